@@ -1,0 +1,327 @@
+"""Files -> checked `ir.Program`: reading, `use`, robots, sequences, thresholds.
+
+`Compiler` keeps every file it has read (so a file used by several others is
+parsed once and its diagnostics reported once) and the sources of everything it
+read (so diagnostics can show excerpts from `.sw` and thresholds files alike).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import check, ir, nodes, robot as robots, thresholds
+from .diagnostic import Diagnostic, Span, did_you_mean, has_errors, make
+from .lower import lower_motion
+from .robot import RobotDescription
+from .source import Source, SourceError, read
+from .syntax import parse
+
+MAX_USE_DEPTH = 32
+MAX_SEQUENCE_DEPTH = 64
+
+
+@dataclass
+class FileUnit:
+    """One `.sw` file, parsed and lowered; sequences are resolved per program."""
+
+    name: str  # as shown in diagnostics
+    path: Path
+    source: Source | None = None
+    module: nodes.Module | None = None
+    motions: dict[str, ir.Motion] = field(default_factory=dict)
+    defined: dict[str, tuple[str, Span]] = field(default_factory=dict)  # name -> (kind, span)
+    sequences: dict[str, ir.Sequence] = field(default_factory=dict)
+    robots: dict[str, RobotDescription] = field(default_factory=dict)
+    uses: list["FileUnit"] = field(default_factory=list)
+    scope: dict[str, tuple[str, "FileUnit"]] = field(default_factory=dict)  # name -> (kind, owner)
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+
+
+def display_name(path: Path) -> str:
+    """A path as users read it: relative to the working directory when inside it."""
+    try:
+        return os.path.relpath(path)
+    except ValueError:
+        return str(path)
+
+
+class Compiler:
+    def __init__(self) -> None:
+        self.units: dict[Path, FileUnit] = {}
+        self.sources: dict[str, Source] = {}
+        self._loading: list[Path] = []
+
+    # -- files -------------------------------------------------------------------
+
+    def unit(self, path: Path, name: str | None = None) -> FileUnit:
+        """The file at `path`, read and lowered once. OSError if it cannot be read."""
+        key = path.resolve()
+        if key in self.units:
+            return self.units[key]
+        unit = FileUnit(name or display_name(path), key)
+        try:
+            unit.source = read(path, unit.name)
+        except SourceError as err:
+            unit.diagnostics.append(make(err.code, err.message, unit.name,
+                                         Span.point(err.line, err.column), err.help))
+            self.units[key] = unit
+            return unit
+        self.sources[unit.name] = unit.source
+        self.units[key] = unit
+        self._loading.append(key)
+        try:
+            self._lower(unit)
+        finally:
+            self._loading.pop()
+        return unit
+
+    def _lower(self, unit: FileUnit) -> None:
+        module, unit.diagnostics = parse(unit.source)
+        unit.module = module
+        out = unit.diagnostics
+        sha = thresholds.sha256(unit.source.text)
+        if not module.items and not module.broken and not out:
+            out.append(make("SW005", "file defines no motion, sequence or group", unit.name,
+                            Span(1, 1, 1, 1), "a motion file holds `motion NAME ... end` blocks"))
+            return
+        for name, span in module.broken.items():
+            unit.defined.setdefault(name, ("broken", span))
+
+        groups: dict[str, nodes.GroupDecl] = {}
+        for item in module.items:
+            if isinstance(item, nodes.Use):
+                self._use(unit, item)
+            elif isinstance(item, nodes.GroupDecl):
+                if item.name.text in groups:
+                    out.append(make("SW109", f"group `{item.name.text}` is declared twice",
+                                    unit.name, item.name.span,
+                                    f"the first is on line {groups[item.name.text].span.line}"))
+                else:
+                    groups[item.name.text] = item
+
+        resolve = self._robot_resolver(unit)
+        for item in module.items:
+            if isinstance(item, (nodes.Motion, nodes.Sequence)):
+                if not self._define(unit, item):
+                    continue
+            if isinstance(item, nodes.Motion):
+                motion, key, robot = lower_motion(item, unit.name, sha, groups, resolve, out)
+                if robot is not None:
+                    unit.robots[key] = robot
+                if motion is not None:
+                    check.check_motion(motion, robot, out)
+                    unit.motions[motion.name] = motion
+        self._scope(unit)
+        for item in module.items:
+            if isinstance(item, nodes.Sequence) and unit.defined[item.name.text][1] is item.name.span:
+                sequence = self._sequence(unit, item)
+                if sequence is not None:
+                    unit.sequences[sequence.name] = sequence
+        self._check_cycles(unit)
+
+    def _use(self, unit: FileUnit, use: nodes.Use) -> None:
+        target = (unit.path.parent / use.path)
+        shown = os.path.normpath(os.path.join(os.path.dirname(unit.name), use.path))
+        if target.resolve() in self._loading:
+            unit.diagnostics.append(make("SW106", f"`use \"{use.path}\"` makes a cycle: the file "
+                                         "is already being loaded", unit.name, use.path_span,
+                                         "remove one of the `use` lines of the cycle"))
+            return
+        if len(self._loading) >= MAX_USE_DEPTH:
+            unit.diagnostics.append(make("SW106", f"`use` chain deeper than {MAX_USE_DEPTH} files",
+                                         unit.name, use.path_span))
+            return
+        try:
+            used = self.unit(target, shown)
+        except OSError as err:
+            unit.diagnostics.append(make("SW006", f"cannot read `{shown}`: "
+                                         f"{err.strerror or err}", unit.name, use.path_span,
+                                         "paths in `use` are relative to this file"))
+            return
+        unit.uses.append(used)
+
+    def _robot_resolver(self, unit: FileUnit):
+        def resolve(name: str, is_path: bool) -> tuple[str, RobotDescription]:
+            if not is_path:
+                if name not in robots.BUILTIN:
+                    raise LookupError(robots.BUILTIN)
+                return name, robots.builtin(name)
+            path = unit.path.parent / name
+            return display_name(path), robots.load(path)
+        return resolve
+
+    def _define(self, unit: FileUnit, item: nodes.Motion | nodes.Sequence) -> bool:
+        name = item.name.text
+        kind = "motion" if isinstance(item, nodes.Motion) else "sequence"
+        if name in unit.defined:
+            first = unit.defined[name][1]
+            unit.diagnostics.append(make("SW108", f"`{name}` is defined twice in this file",
+                                         unit.name, item.name.span,
+                                         f"the first is on line {first.line}"))
+            return False
+        unit.defined[name] = (kind, item.name.span)
+        return True
+
+    def _scope(self, unit: FileUnit) -> None:
+        """Names the file can refer to: its own, then those its `use`s bring in."""
+        scope = {name: (kind, unit) for name, (kind, _) in unit.defined.items()}
+        for used in unit.uses:
+            for name, (kind, owner) in used.scope.items():
+                if name in scope and scope[name][1] is not owner:
+                    other = scope[name][1]
+                    span = unit.defined[name][1] if other is unit else _use_span(unit, used)
+                    unit.diagnostics.append(make(
+                        "SW108", f"`{name}` is defined in both `{other.name}` and `{owner.name}`",
+                        unit.name, span, "rename one of them"))
+                    continue
+                scope[name] = (kind, owner)
+        unit.scope = scope
+
+    def _sequence(self, unit: FileUnit, node: nodes.Sequence) -> ir.Sequence | None:
+        out = unit.diagnostics
+        if not node.items:
+            out.append(make("SW503", f"sequence `{node.name.text}` is empty", unit.name,
+                            node.name.span, "list motions or sequences, e.g. `move_forward x2`"))
+            return None
+        items, ok = [], True
+        for item in node.items:
+            name = item.name.text
+            if item.repeat is not None and item.repeat < 1:
+                out.append(make("SW502", f"`{name}` repeats {item.repeat} times", unit.name,
+                                item.repeat_span, "a repeat count is at least x1; remove the item "
+                                "to skip it"))
+                ok = False
+            if name not in unit.scope:
+                out.append(make("SW103", f"unknown motion or sequence `{name}`", unit.name,
+                                item.name.span, did_you_mean(name, unit.scope)
+                                or "define it here, or bring it in with `use \"FILE\"`"))
+                ok = False
+                continue
+            kind = unit.scope[name][0]
+            if kind == "broken":
+                ok = False  # its syntax error is already reported
+                continue
+            items.append(ir.SequenceItem(name=name, kind=kind, repeat=item.repeat or 1,
+                                         span=_ir_span(unit.name, item.span)))
+        if not ok:
+            return None
+        return ir.Sequence(name=node.name.text, items=tuple(items), file=unit.name,
+                           span=_ir_span(unit.name, node.name.span))
+
+    def _check_cycles(self, unit: FileUnit) -> None:
+        """Cycles and depth over all sequences in scope, without recursion."""
+        table = self.sequences_in_scope(unit)
+        for start in unit.sequences.values():
+            # iterative DFS; path holds (sequence, index of next item)
+            path: list[tuple[ir.Sequence, int]] = [(start, 0)]
+            on_path = {start.name}
+            reported = False
+            while path and not reported:
+                sequence, i = path[-1]
+                if i == len(sequence.items):
+                    path.pop()
+                    on_path.discard(sequence.name)
+                    continue
+                path[-1] = (sequence, i + 1)
+                item = sequence.items[i]
+                if item.kind != "sequence" or item.name not in table:
+                    continue
+                if item.name in on_path:
+                    if item.name == start.name:
+                        chain = " -> ".join([s.name for s, _ in path] + [item.name])
+                        unit.diagnostics.append(make(
+                            "SW501", f"sequence `{start.name}` contains itself: {chain}",
+                            unit.name, start.span.as_span(), "break the cycle"))
+                    reported = True
+                elif len(path) >= MAX_SEQUENCE_DEPTH:
+                    unit.diagnostics.append(make(
+                        "SW504", f"sequence `{start.name}` nests more than {MAX_SEQUENCE_DEPTH} "
+                        "sequences deep", unit.name, start.span.as_span()))
+                    reported = True
+                else:
+                    path.append((table[item.name], 0))
+                    on_path.add(item.name)
+
+    def sequences_in_scope(self, unit: FileUnit) -> dict[str, ir.Sequence]:
+        return {name: owner.sequences[name] for name, (kind, owner) in unit.scope.items()
+                if kind == "sequence" and name in owner.sequences}
+
+    # -- programs ------------------------------------------------------------------
+
+    def program(self, path: Path, thresholds_file: Path | None = None,
+                missing_is_error: bool = False) -> tuple[ir.Program | None, list[Diagnostic]]:
+        """The checked program of one file, with thresholds applied, and every diagnostic.
+
+        OSError if `path` itself cannot be read. The program is None if there are errors.
+        """
+        unit = self.unit(path)
+        out: list[Diagnostic] = []
+        units = _closure(unit)
+        for u in units:
+            out.extend(u.diagnostics)
+        motions: dict[str, ir.Motion] = {}
+        robots_used: dict[str, RobotDescription] = {}
+        loaded_cache: dict[Path, thresholds.Loaded | None] = {}
+        for name, (kind, owner) in unit.scope.items():
+            if kind != "motion" or name not in owner.motions:
+                continue
+            motion = owner.motions[name]
+            robot = owner.robots[motion.robot]
+            file = thresholds_file if thresholds_file and owner is unit else \
+                thresholds.default_path(owner.name)
+            loaded = self._thresholds(file, loaded_cache, out)
+            motions[name] = thresholds.apply(motion, robot, loaded, display_name(file),
+                                             missing_is_error, out)
+            robots_used[motion.robot] = robot
+        diagnostics = _dedupe(out)
+        if has_errors(diagnostics):
+            return None, diagnostics
+        program = ir.Program(file=unit.name, motions=motions,
+                             sequences=self.sequences_in_scope(unit), robots=robots_used)
+        return program, diagnostics
+
+    def _thresholds(self, file: Path, cache: dict, out: list[Diagnostic]):
+        key = file.resolve()
+        if key not in cache:
+            cache[key] = None
+            if file.exists():
+                name = display_name(file)
+                cache[key] = thresholds.load(file, name, out)
+                if cache[key] is not None:
+                    self.sources[name] = cache[key].source
+                elif name not in self.sources:
+                    try:
+                        self.sources[name] = Source(name, file.read_text("utf-8", "replace"))
+                    except OSError:
+                        pass
+        return cache[key]
+
+
+def _closure(unit: FileUnit) -> list[FileUnit]:
+    seen, order, stack = set(), [], [unit]
+    while stack:
+        u = stack.pop()
+        if id(u) in seen:
+            continue
+        seen.add(id(u))
+        order.append(u)
+        stack.extend(reversed(u.uses))
+    return order
+
+
+def _use_span(unit: FileUnit, used: FileUnit) -> Span:
+    for item in unit.module.items:
+        if isinstance(item, nodes.Use) and (unit.path.parent / item.path).resolve() == used.path:
+            return item.path_span
+    return Span(1, 1, 1, 1)
+
+
+def _ir_span(filename: str, span: Span) -> ir.SourceSpan:
+    return ir.SourceSpan(filename=filename, line=span.line, column=span.column,
+                         end_line=span.end_line, end_column=span.end_column)
+
+
+def _dedupe(diagnostics: list[Diagnostic]) -> list[Diagnostic]:
+    return sorted(set(diagnostics), key=Diagnostic.sort_key)

@@ -1,0 +1,123 @@
+"""Diagnostics: what every check reports, with a stable code.
+
+Checks never raise on a user mistake; they append a `Diagnostic` and carry on, so
+one `sw lint` run shows every problem at once. The codes below are part of the
+product's contract (tests, editors and CI scripts match on them): add new ones,
+never renumber.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+from typing import Iterable, Literal
+
+Severity = Literal["error", "warning"]
+
+# code -> (severity, what it is about). The severity is the default; a few
+# checks are errors in `sw run` and warnings in `sw lint` (SW701).
+CODES: dict[str, tuple[Severity, str]] = {
+    # the file itself
+    "SW001": ("error", "syntax error"),
+    "SW002": ("error", "file is not valid UTF-8"),
+    "SW003": ("error", "file is binary"),
+    "SW004": ("error", "file is too large"),
+    "SW005": ("error", "file defines nothing"),
+    "SW006": ("error", "used file cannot be read"),
+    # names
+    "SW101": ("error", "unknown joint or group"),
+    "SW102": ("error", "unknown sensor"),
+    "SW103": ("error", "unknown motion or sequence"),
+    "SW104": ("error", "unknown or invalid robot description"),
+    "SW105": ("error", "unknown unit"),
+    "SW106": ("error", "`use` cycle"),
+    "SW107": ("error", "duplicate state name"),
+    "SW108": ("error", "duplicate motion or sequence name"),
+    "SW109": ("error", "invalid group declaration"),
+    "SW110": ("error", "motion without states"),
+    "SW111": ("error", "statement given twice"),
+    # units
+    "SW201": ("error", "quantity without a unit"),
+    "SW202": ("error", "step unit does not match the target"),
+    "SW203": ("error", "threshold unit does not match the sensor"),
+    "SW204": ("error", "invalid rate"),
+    "SW205": ("error", "invalid state time bound"),
+    "SW206": ("error", "init unit does not match the joint"),
+    "SW207": ("error", "invalid balancer gains"),
+    # joint limits and speeds
+    "SW301": ("error", "initial posture outside joint limits"),
+    "SW302": ("error", "threshold outside joint limits"),
+    "SW303": ("warning", "step faster than the joint's maximum speed"),
+    # conditions that stepping cannot make true
+    "SW401": ("error", "zero step"),
+    "SW402": ("error", "step moves the sensor away from the threshold"),
+    "SW403": ("error", "condition on a joint the state does not move"),
+    # sequences
+    "SW501": ("error", "sequence cycle"),
+    "SW502": ("error", "repeat count below 1"),
+    "SW503": ("error", "empty sequence"),
+    "SW504": ("error", "sequences nested too deeply"),
+    # balancer
+    "SW601": ("error", "state drives the balancer's joint"),
+    "SW602": ("error", "robot has no buttock sensors"),
+    "SW603": ("error", "unknown balancer"),
+    # thresholds files
+    "SW701": ("warning", "taught threshold has no value"),
+    "SW702": ("error", "taught threshold has the wrong unit"),
+    "SW703": ("warning", "threshold for a state that does not exist"),
+    "SW704": ("warning", "thresholds taught from another version of the motion"),
+    "SW705": ("error", "invalid thresholds file"),
+    "SW706": ("error", "thresholds file is for another motion or robot"),
+    "SW707": ("warning", "taught value for a fixed threshold"),
+}
+
+
+@dataclass(frozen=True, slots=True)
+class Span:
+    """1-based line and column; the end is exclusive (as lark reports tokens)."""
+
+    line: int
+    column: int
+    end_line: int
+    end_column: int
+
+    @staticmethod
+    def point(line: int, column: int) -> "Span":
+        return Span(line, column, line, column + 1)
+
+    def to(self, other: "Span") -> "Span":
+        return Span(self.line, self.column, other.end_line, other.end_column)
+
+
+FILE_START = Span(1, 1, 1, 1)
+
+
+@dataclass(frozen=True, slots=True)
+class Diagnostic:
+    code: str
+    severity: Severity
+    message: str
+    filename: str
+    span: Span
+    help: str | None = None
+
+    def sort_key(self) -> tuple:
+        return (self.filename, self.span.line, self.span.column, self.code)
+
+
+def make(code: str, message: str, filename: str, span: Span, help: str | None = None,
+         severity: Severity | None = None) -> Diagnostic:
+    return Diagnostic(code, severity or CODES[code][0], message, filename, span, help)
+
+
+def has_errors(diagnostics: Iterable[Diagnostic]) -> bool:
+    return any(d.severity == "error" for d in diagnostics)
+
+
+def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
+    """A `help:` text naming the closest candidate, or None."""
+    pool = list(candidates)
+    # Case slips (`lk-p` for `lK-p`) are the commonest typo with these names.
+    folded = [c for c in pool if c.lower() == name.lower()]
+    close = folded or difflib.get_close_matches(name, pool, n=1, cutoff=0.6)
+    return f"did you mean `{close[0]}`?" if close else None

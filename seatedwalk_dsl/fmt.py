@@ -1,0 +1,134 @@
+"""The canonical form of a `.sw` file (`sw fmt`).
+
+Works on the syntax tree, so it needs no robot and changes no value: numbers are
+printed as written, only spacing, indentation, line breaks and the alignment of
+state names change. Comments are kept: a comment after code on a statement's
+last line stays there, every other comment goes on its own line before the next
+statement (indented like it). One blank line is kept where the source had one
+or more; blocks are separated by one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import nodes
+from .source import Source
+
+INDENT = "    "
+
+
+@dataclass
+class _Line:
+    """One output line-to-be and where it came from."""
+
+    text: str
+    first: int  # first source line it stands for
+    last: int  # last source line (trailing comments attach here)
+    indent: str  # indentation of comments placed before it
+    block_start: bool = False  # a top-level item: forced blank line before it
+    opens: bool = False  # a block header: no blank line directly after it
+    closes: bool = False  # `end`: no blank line directly before it
+
+
+def _q(q: nodes.Quantity) -> str:
+    return q.number.text if q.unit is None else f"{q.number.text} {q.unit.text}"
+
+
+def _stmt(stmt: nodes.MotionStmt, name_width: int) -> str:
+    if isinstance(stmt, nodes.RobotStmt):
+        return f'robot "{stmt.name.text}"' if stmt.is_path else f"robot {stmt.name.text}"
+    if isinstance(stmt, nodes.RateStmt):
+        return f"rate {_q(stmt.rate)}"
+    if isinstance(stmt, nodes.BalanceStmt):
+        gains = "".join(f" {g.name.text} {g.value.text}" for g in stmt.gains)
+        return f"balance {stmt.kind.text}{gains}"
+    if isinstance(stmt, nodes.InitStmt):
+        return "init " + ", ".join(f"{a.target.text} = {_q(a.value)}" for a in stmt.assignments)
+    threshold = "C" if stmt.threshold is None else _q(stmt.threshold)
+    within = f" within {_q(stmt.within)}" if stmt.within is not None else ""
+    label = f"{stmt.name.text}:".ljust(name_width)
+    return (f"state {label} {stmt.target.text} := u step {_q(stmt.step)} "
+            f"until {stmt.sensor.text} {stmt.op.text} {threshold}{within}")
+
+
+def _item_lines(item: nodes.Item) -> list[_Line]:
+    span = item.span
+    if isinstance(item, nodes.Use):
+        return [_Line(f'use "{item.path}"', span.line, span.end_line, "", block_start=True)]
+    if isinstance(item, nodes.GroupDecl):
+        members = ", ".join(("-" if m.mirrored else "") + m.name.text for m in item.members)
+        return [_Line(f"group {item.name.text} = {members}", span.line, span.end_line, "",
+                      block_start=True)]
+    name = item.name
+    keyword = "motion" if isinstance(item, nodes.Motion) else "sequence"
+    lines = [_Line(f"{keyword} {name.text}", span.line, name.span.end_line, "",
+                   block_start=True, opens=True)]
+    if isinstance(item, nodes.Motion):
+        width = max((len(s.name.text) + 1 for s in item.body if isinstance(s, nodes.StateStmt)),
+                    default=0)
+        for stmt in item.body:
+            lines.append(_Line(INDENT + _stmt(stmt, width), stmt.span.line, stmt.span.end_line,
+                               INDENT))
+    else:
+        for seq_item in item.items:
+            repeat = f" x{seq_item.repeat}" if seq_item.repeat is not None else ""
+            lines.append(_Line(f"{INDENT}{seq_item.name.text}{repeat}", seq_item.span.line,
+                               seq_item.span.end_line, INDENT))
+    lines.append(_Line("end", span.end_line, span.end_line, INDENT, closes=True))
+    return lines
+
+
+def format_module(module: nodes.Module, source: Source) -> str:
+    """The canonical text of a module that parsed without errors."""
+    lines = [line for item in module.items for line in _item_lines(item)]
+    comments = sorted(module.comments, key=lambda c: (c.line, c.column))
+    out: list[str] = []
+    ci = 0
+    prev: _Line | None = None
+
+    def blank_before(line_no: int) -> bool:
+        return line_no > 1 and not source.line(line_no - 1).strip()
+
+    def emit(text: str, line_no: int, block_start: bool) -> None:
+        if out and out[-1] != "":
+            after_header = prev is not None and prev.opens and not block_start
+            if (block_start and prev is not None and not _same_kind(prev, text)) or (
+                    not after_header and blank_before(line_no)):
+                out.append("")
+        out.append(text)
+
+    for line in lines:
+        # comments before this line, or inside it but not at its end
+        leading = []
+        while ci < len(comments) and (comments[ci].line < line.first or (
+                comments[ci].line < line.last)):
+            leading.append(comments[ci])
+            ci += 1
+        first_of_item = True
+        for comment in leading:
+            emit(line.indent + comment.text.rstrip(), comment.line, line.block_start and first_of_item)
+            first_of_item = False
+            prev = _Line("", comment.line, comment.line, line.indent)
+        text = line.text
+        if ci < len(comments) and comments[ci].line == line.last:
+            text += "  " + comments[ci].text.rstrip()
+            ci += 1
+        if line.closes and out and out[-1] == "":
+            out.pop()
+        if first_of_item:
+            emit(text, line.first, line.block_start)
+        else:
+            emit(text, line.first, False)
+        prev = line
+    for comment in comments[ci:]:
+        emit(comment.text.rstrip(), comment.line, False)
+    return "\n".join(out) + "\n" if out else ""
+
+
+def _same_kind(prev: _Line, text: str) -> bool:
+    """Consecutive `use` lines, or `group` lines, stay together."""
+    for keyword in ("use ", "group "):
+        if prev.text.startswith(keyword) and text.startswith(keyword):
+            return True
+    return False

@@ -1,0 +1,305 @@
+"""Syntax tree -> IR: resolve names against the robot, check and convert units.
+
+This is the scoping step: every joint, group, sensor and unit a motion names is
+looked up here, and a name that is not found becomes a diagnostic with a "did
+you mean". Checks that need resolved motions (limits, reachability) are in
+`check`; sequences are resolved by `compiler`, which knows what each file uses.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from . import ir, nodes, units
+from .diagnostic import Diagnostic, Span, did_you_mean, make
+from .robot import RobotDescription, RobotError
+
+DEFAULT_ROBOT = "musashi_olegs"
+DEFAULT_RATE_HZ = 5.0
+
+# (name, is_path) -> (key in Program.robots, description); raises LookupError
+# (unknown built-in), RobotError (invalid) or OSError (unreadable path).
+RobotResolver = Callable[[str, bool], tuple[str, RobotDescription]]
+
+
+class _Lowering:
+    def __init__(self, filename: str, sha256: str, groups: dict[str, nodes.GroupDecl],
+                 diagnostics: list[Diagnostic]):
+        self.filename = filename
+        self.sha256 = sha256
+        self.file_groups = groups
+        self.diagnostics = diagnostics
+
+    # -- helpers ---------------------------------------------------------------
+
+    def error(self, code: str, message: str, span: Span, help: str | None = None) -> None:
+        self.diagnostics.append(make(code, message, self.filename, span, help))
+
+    def span(self, span: Span) -> ir.SourceSpan:
+        return ir.SourceSpan(filename=self.filename, line=span.line, column=span.column,
+                             end_line=span.end_line, end_column=span.end_column)
+
+    def quantity(self, q: nodes.Quantity, to_unit: str, code: str, what: str) -> float | None:
+        """The value of `q` in `to_unit`, or None after a diagnostic."""
+        if q.unit is None:
+            self.error("SW201", f"{what} `{q.number.text}` has no unit", q.span,
+                       f"write `{q.number.text} {to_unit}`")
+            return None
+        unit = q.unit.text
+        if unit not in units.UNITS:
+            self.error("SW105", f"unknown unit `{unit}`", q.unit.span,
+                       did_you_mean(unit, units.UNITS) or f"units are {', '.join(units.UNITS)}")
+            return None
+        if not units.compatible(unit, to_unit):
+            self.error(code, f"{what} is in `{unit}` but must be in `{to_unit}`"
+                       + ("" if units.dimension(to_unit) != "angle" else " or another angle unit"),
+                       q.span)
+            return None
+        return units.convert(q.number.value, unit, to_unit)
+
+    # -- names -----------------------------------------------------------------
+
+    def groups(self, robot: RobotDescription) -> dict[str, tuple[tuple[str, int], ...]]:
+        """The robot's groups with the file's own declarations added."""
+        groups = {name: robot.members(name) for name in robot.groups}
+        for name, decl in self.file_groups.items():
+            members = []
+            for member in decl.members:
+                if member.name.text not in robot.joints:
+                    self.error("SW109", f"group `{name}`: unknown joint `{member.name.text}`",
+                               member.name.span, did_you_mean(member.name.text, robot.joints))
+                    break
+                members.append((member.name.text, -1 if member.mirrored else 1))
+            else:
+                if len({j for j, _ in members}) != len(members):
+                    self.error("SW109", f"group `{name}` names a joint twice", decl.span)
+                elif name in robot.joints:
+                    self.error("SW109", f"group `{name}` has the name of a joint of "
+                               f"`{robot.name}`", decl.name.span, "choose another name")
+                elif name in groups and groups[name] != tuple(members):
+                    self.error("SW109", f"group `{name}` is already defined differently by "
+                               f"`{robot.name}`", decl.name.span,
+                               f"`{robot.name}` defines it as {_members_text(groups[name])}")
+                else:
+                    groups[name] = tuple(members)
+        return groups
+
+    def target(self, name: nodes.Name, robot: RobotDescription,
+               groups: dict[str, tuple[tuple[str, int], ...]]) -> ir.Target | None:
+        text = name.text
+        if text in robot.joints:
+            members, kind = ((text, 1),), "joint"
+        elif text in groups:
+            members, kind = groups[text], "group"
+        else:
+            self.error("SW101", f"unknown joint or group `{text}`", name.span,
+                       did_you_mean(text, [*robot.joints, *groups]))
+            return None
+        lower, upper = robot.u_range(members)
+        return ir.Target(name=text, kind=kind, unit=robot.angle_unit, lower=lower, upper=upper,
+                         members=tuple(ir.Member(joint=j, sign=s) for j, s in members))
+
+    def sensor(self, name: nodes.Name, robot: RobotDescription,
+               groups: dict[str, tuple[tuple[str, int], ...]]) -> ir.SensorRef | None:
+        text = name.text
+        if text in robot.sensors:
+            return ir.SensorRef(name=text, kind="sensor", unit=robot.sensors[text].unit)
+        if text in robot.derived:
+            derived = robot.derived[text]
+            return ir.SensorRef(name=text, kind="derived", unit=derived.unit, parts=derived.sum)
+        if text in robot.joints or text in groups:
+            members = ((text, 1),) if text in robot.joints else groups[text]
+            return ir.SensorRef(name=text, kind="joint" if text in robot.joints else "group",
+                                unit=robot.angle_unit,
+                                members=tuple(ir.Member(joint=j, sign=s) for j, s in members))
+        self.error("SW102", f"unknown sensor `{text}`", name.span, did_you_mean(
+            text, [*robot.sensors, *robot.derived, *robot.joints, *groups]))
+        return None
+
+    # -- statements ------------------------------------------------------------
+
+    def motion(self, node: nodes.Motion, resolve_robot: RobotResolver
+               ) -> tuple[ir.Motion | None, str | None, RobotDescription | None]:
+        """The motion's IR (None if it has errors), and the robot it resolved."""
+        before = len(self.diagnostics)
+        once: dict[type, nodes.MotionStmt] = {}
+        for stmt in node.body:
+            if isinstance(stmt, nodes.StateStmt):
+                continue
+            if type(stmt) in once:
+                self.error("SW111", f"`{_keyword(stmt)}` given twice in motion `{node.name.text}`",
+                           stmt.span, f"the first is on line {once[type(stmt)].span.line}")
+            else:
+                once[type(stmt)] = stmt
+
+        robot_stmt = once.get(nodes.RobotStmt)
+        key, robot = self.robot(robot_stmt, resolve_robot)
+        if robot is None:
+            return None, None, None
+        groups = self.groups(robot)
+
+        rate = DEFAULT_RATE_HZ
+        if (rate_stmt := once.get(nodes.RateStmt)) is not None:
+            value = self.quantity(rate_stmt.rate, "Hz", "SW204", "rate")
+            if value is not None and value <= 0:
+                self.error("SW204", "rate must be positive", rate_stmt.rate.span)
+            elif value is not None:
+                rate = value
+
+        balancer = None
+        if (balance := once.get(nodes.BalanceStmt)) is not None:
+            balancer = self.balancer(balance, robot)
+
+        init, p_init = self.init(once.get(nodes.InitStmt), robot, groups)
+        states = self.states(node, robot, groups)
+        if not any(isinstance(s, nodes.StateStmt) for s in node.body):
+            self.error("SW110", f"motion `{node.name.text}` has no states", node.name.span,
+                       "add `state NAME: TARGET := u step Q until SENSOR OP THRESHOLD`")
+        if len(self.diagnostics) > before and any(
+                d.severity == "error" for d in self.diagnostics[before:]):
+            return None, key, robot
+        motion = ir.Motion(
+            name=node.name.text, robot=key, rate_hz=rate, balancer=balancer, init=init,
+            p_init=p_init, states=tuple(states), file=self.filename, source_sha256=self.sha256,
+            span=self.span(node.name.span))
+        return motion, key, robot
+
+    def robot(self, stmt: nodes.RobotStmt | None, resolve: RobotResolver
+              ) -> tuple[str | None, RobotDescription | None]:
+        name, is_path = (stmt.name.text, stmt.is_path) if stmt else (DEFAULT_ROBOT, False)
+        span = stmt.name.span if stmt else Span(1, 1, 1, 1)
+        try:
+            return resolve(name, is_path)
+        except LookupError as err:
+            known = err.args[0] if err.args else ()
+            self.error("SW104", f"unknown robot `{name}`", span, did_you_mean(name, known)
+                       or 'give a built-in name or a path: robot "robots/x.yaml"')
+        except RobotError as err:
+            self.error("SW104", f"robot description {err.filename}:{err.line}:{err.column}: "
+                       f"{err.message}", span)
+        except OSError as err:
+            self.error("SW104", f"cannot read robot description `{name}`: "
+                       f"{err.strerror or err}", span)
+        return None, None
+
+    def balancer(self, stmt: nodes.BalanceStmt, robot: RobotDescription) -> ir.Balancer | None:
+        if stmt.kind.text != "buttock":
+            self.error("SW603", f"unknown balancer `{stmt.kind.text}`", stmt.kind.span,
+                       did_you_mean(stmt.kind.text, ["buttock"]) or "the balancer is `buttock`")
+            return None
+        if robot.buttock is None:
+            self.error("SW602", f"robot `{robot.name}` has no buttock sensors for the balancer",
+                       stmt.kind.span, "add a `buttock:` section to the robot description")
+            return None
+        gains: dict[str, float] = {}
+        for gain in stmt.gains:
+            if gain.name.text not in ("p", "i"):
+                self.error("SW207", f"unknown balancer gain `{gain.name.text}`", gain.name.span,
+                           "the gains are `p` and `i`: balance buttock p 5.0 i 0.3")
+            elif gain.name.text in gains:
+                self.error("SW207", f"gain `{gain.name.text}` given twice", gain.name.span)
+            elif gain.value.value < 0:
+                self.error("SW207", f"gain `{gain.name.text}` is negative", gain.value.span,
+                           "a negative gain pushes the torso further towards the loaded side")
+            else:
+                gains[gain.name.text] = gain.value.value
+        missing = [g for g in ("p", "i") if g not in gains and
+                   g not in (x.name.text for x in stmt.gains)]
+        if missing:
+            self.error("SW207", f"balancer gain{'s' if len(missing) > 1 else ''} "
+                       f"{' and '.join(f'`{g}`' for g in missing)} missing", stmt.span,
+                       "write both: balance buttock p 5.0 i 0.3")
+            return None
+        if len(gains) < 2:
+            return None
+        return ir.Balancer(joint=robot.buttock.joint, left=robot.buttock.left,
+                           right=robot.buttock.right, p_gain=gains["p"], i_gain=gains["i"],
+                           span=self.span(stmt.span))
+
+    def init(self, stmt: nodes.InitStmt | None, robot: RobotDescription, groups
+             ) -> tuple[tuple[ir.InitSetting, ...], dict[str, ir.Quantity]]:
+        posture = {name: joint.default for name, joint in robot.joints.items()}
+        settings = []
+        set_by: dict[str, nodes.Assignment] = {}
+        for assign in stmt.assignments if stmt else ():
+            target = self.target(assign.target, robot, groups)
+            value = self.quantity(assign.value, robot.angle_unit, "SW206",
+                                  f"initial value of `{assign.target.text}`")
+            if target is None or value is None:
+                continue
+            for member in target.members:
+                if member.joint in set_by:
+                    first = set_by[member.joint]
+                    self.error("SW111", f"`init` sets `{member.joint}` twice", assign.target.span,
+                               f"`{first.target.text}` already sets it on line {first.span.line}")
+                    break
+                set_by[member.joint] = assign
+                posture[member.joint] = member.sign * value
+            settings.append(ir.InitSetting(target=target, value=value, span=self.span(assign.span)))
+        unit = robot.angle_unit
+        return tuple(settings), {j: ir.Quantity(value=v, unit=unit) for j, v in posture.items()}
+
+    def states(self, node: nodes.Motion, robot: RobotDescription, groups) -> list[ir.State]:
+        states: list[ir.State] = []
+        seen: dict[str, nodes.StateStmt] = {}
+        index = 0
+        for stmt in node.body:
+            if not isinstance(stmt, nodes.StateStmt):
+                continue
+            if stmt.name.text in seen:
+                self.error("SW107", f"state `{stmt.name.text}` is defined twice in motion "
+                           f"`{node.name.text}`", stmt.name.span,
+                           f"the first is on line {seen[stmt.name.text].span.line}")
+                continue
+            seen[stmt.name.text] = stmt
+            state = self.state(stmt, index, robot, groups)
+            index += 1
+            if state is not None:
+                states.append(state)
+        return states
+
+    def state(self, stmt: nodes.StateStmt, index: int, robot: RobotDescription, groups
+              ) -> ir.State | None:
+        target = self.target(stmt.target, robot, groups)
+        sensor = self.sensor(stmt.sensor, robot, groups)
+        step = self.quantity(stmt.step, robot.angle_unit, "SW202", "step") if target else None
+        threshold: ir.FixedThreshold | ir.TaughtThreshold | None = ir.TaughtThreshold()
+        if stmt.threshold is not None:
+            threshold = None
+            if sensor is not None:
+                value = self.quantity(stmt.threshold, sensor.unit, "SW203",
+                                      f"threshold for `{sensor.name}`")
+                if value is not None:
+                    threshold = ir.FixedThreshold(value=ir.Quantity(value=value, unit=sensor.unit))
+        timeout, timeout_from = robot.safety.state_timeout_s, "robot"
+        if stmt.within is not None:
+            value = self.quantity(stmt.within, "s", "SW205", "`within`")
+            if value is not None and value <= 0:
+                self.error("SW205", "`within` must be a positive duration", stmt.within.span)
+                value = None
+            if value is None:
+                return None
+            timeout, timeout_from = value, "within"
+        if target is None or sensor is None or step is None or threshold is None:
+            return None
+        return ir.State(
+            name=stmt.name.text, index=index, target=target,
+            step=ir.Quantity(value=step, unit=target.unit),
+            condition=ir.Condition(sensor=sensor, op=stmt.op.text, threshold=threshold),
+            timeout_s=timeout, timeout_from=timeout_from, span=self.span(stmt.span))
+
+
+def _keyword(stmt: nodes.MotionStmt) -> str:
+    return {nodes.RobotStmt: "robot", nodes.RateStmt: "rate", nodes.BalanceStmt: "balance",
+            nodes.InitStmt: "init"}[type(stmt)]
+
+
+def _members_text(members: tuple[tuple[str, int], ...]) -> str:
+    return ", ".join(("-" if sign < 0 else "") + joint for joint, sign in members)
+
+
+def lower_motion(node: nodes.Motion, filename: str, sha256: str,
+                 groups: dict[str, nodes.GroupDecl], resolve_robot: RobotResolver,
+                 diagnostics: list[Diagnostic]):
+    """Lower one motion; see `_Lowering.motion`."""
+    return _Lowering(filename, sha256, groups, diagnostics).motion(node, resolve_robot)

@@ -1,0 +1,149 @@
+"""The syntax tree of a `.sw` file: what the user wrote, with where they wrote it.
+
+`syntax` builds these from the lark tree; `lower` resolves them into the IR and
+`fmt` prints them back. Nothing here knows about robots or units.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Union
+
+from .diagnostic import Span
+
+
+@dataclass(slots=True)
+class Name:
+    text: str
+    span: Span
+
+
+@dataclass(slots=True)
+class Number:
+    text: str  # kept verbatim so that `fmt` never rewrites a value
+    value: float
+    span: Span
+
+
+@dataclass(slots=True)
+class Quantity:
+    number: Number
+    unit: Name | None  # None: the user forgot it (SW201)
+    span: Span
+
+
+@dataclass(slots=True)
+class Use:
+    path: str
+    path_span: Span
+    span: Span
+
+
+@dataclass(slots=True)
+class Member:
+    name: Name
+    mirrored: bool  # written `-rH-r`: the joint takes -u
+    span: Span
+
+
+@dataclass(slots=True)
+class GroupDecl:
+    name: Name
+    members: list[Member]
+    span: Span
+
+
+@dataclass(slots=True)
+class RobotStmt:
+    name: Name  # the built-in name, or the path without its quotes
+    is_path: bool
+    span: Span
+
+
+@dataclass(slots=True)
+class RateStmt:
+    rate: Quantity
+    span: Span
+
+
+@dataclass(slots=True)
+class Gain:
+    name: Name
+    value: Number
+
+
+@dataclass(slots=True)
+class BalanceStmt:
+    kind: Name
+    gains: list[Gain]
+    span: Span
+
+
+@dataclass(slots=True)
+class Assignment:
+    target: Name
+    value: Quantity
+    span: Span
+
+
+@dataclass(slots=True)
+class InitStmt:
+    assignments: list[Assignment]
+    span: Span
+
+
+@dataclass(slots=True)
+class StateStmt:
+    name: Name
+    target: Name
+    step: Quantity
+    sensor: Name
+    op: Name  # `<=` or `>=`
+    threshold: Quantity | None  # None: taught (`C`)
+    threshold_span: Span
+    within: Quantity | None
+    span: Span
+
+
+MotionStmt = Union[RobotStmt, RateStmt, BalanceStmt, InitStmt, StateStmt]
+
+
+@dataclass(slots=True)
+class Motion:
+    name: Name
+    body: list[MotionStmt]
+    span: Span
+
+
+@dataclass(slots=True)
+class SeqItem:
+    name: Name
+    repeat: int | None  # None: written without `xN`, runs once
+    repeat_span: Span | None
+    span: Span
+
+
+@dataclass(slots=True)
+class Sequence:
+    name: Name
+    items: list[SeqItem]
+    span: Span
+
+
+Item = Union[Use, GroupDecl, Motion, Sequence]
+
+
+@dataclass(slots=True)
+class Comment:
+    text: str  # with its leading `#`
+    line: int
+    column: int
+
+
+@dataclass(slots=True)
+class Module:
+    items: list[Item] = field(default_factory=list)
+    comments: list[Comment] = field(default_factory=list)
+    # Blocks that did not parse: their names are known (so a sequence naming
+    # them is not also told "unknown motion") but they have no content.
+    broken: dict[str, Span] = field(default_factory=dict)

@@ -1,0 +1,193 @@
+"""The robot description: joints, limits, groups, sensors, muscles — read from YAML.
+
+One source of truth. The built-in `musashi_olegs` ships as package data
+(`seatedwalk_dsl/robots/musashi_olegs.yaml`); `robot "path.yaml"` in a motion
+points at a user's own file with the same schema (`RobotDescription`).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+
+_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+BUILTIN = ("musashi_olegs",)
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class Joint(_Model):
+    lower: float
+    upper: float
+    max_speed: float = Field(gt=0, description="angle_unit per second")
+    default: float = Field(description="seated posture")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "Joint":
+        if not self.lower < self.upper:
+            raise ValueError(f"lower ({self.lower}) must be below upper ({self.upper})")
+        if not self.lower <= self.default <= self.upper:
+            raise ValueError(f"default {self.default} is outside [{self.lower}, {self.upper}]")
+        return self
+
+
+class Sensor(_Model):
+    unit: Literal["N", "raw", "deg", "rad"]
+    source: Literal["loadcell", "fsr"]
+    side: Literal["left", "right"] | None = None
+    channels: int = Field(4, ge=1)
+    range: tuple[float, float]
+
+
+class Derived(_Model):
+    unit: Literal["N", "raw", "deg", "rad"]
+    sum: tuple[str, ...] = Field(min_length=1)
+
+
+class FSR(_Model):
+    adc_max: int = Field(1023, gt=0)
+    divisor: float = Field(100.0, gt=0)
+
+    def normalise(self, adc: float) -> float:
+        """One FSR: 10-bit value A -> exp(A/divisor) / exp(adc_max/divisor), in (0, 1]."""
+        return math.exp((adc - self.adc_max) / self.divisor)
+
+
+class Buttock(_Model):
+    joint: str
+    left: str
+    right: str
+
+
+class Safety(_Model):
+    state_timeout_s: float = Field(gt=0)
+    stale_after_s: float = Field(gt=0)
+    safe_joint_speed: float = Field(gt=0, description="angle_unit per second")
+
+
+class Muscle(_Model):
+    name: str
+    arms: dict[str, float] = Field(description="metres per radian, by joint")
+    rest_length_m: float = Field(gt=0)
+    max_tension_n: float = Field(gt=0)
+    max_temperature_c: float
+
+
+class RobotDescription(_Model):
+    name: str
+    description: str = ""
+    angle_unit: Literal["deg", "rad"] = "deg"
+    joints: dict[str, Joint] = Field(min_length=1)
+    groups: dict[str, tuple[str, ...]] = {}
+    sensors: dict[str, Sensor] = {}
+    derived: dict[str, Derived] = {}
+    fsr: FSR = FSR()
+    buttock: Buttock | None = None
+    safety: Safety
+    muscles: tuple[Muscle, ...] = ()
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "RobotDescription":
+        seen: dict[str, str] = {}
+        for kind, names in (("joint", self.joints), ("group", self.groups),
+                            ("sensor", self.sensors), ("derived sensor", self.derived)):
+            for name in names:
+                if name in seen:
+                    raise ValueError(f"`{name}` is both a {seen[name]} and a {kind}")
+                seen[name] = kind
+        for group, members in self.groups.items():
+            if not members:
+                raise ValueError(f"group `{group}` has no members")
+            for member in members:
+                if member.removeprefix("-") not in self.joints:
+                    raise ValueError(f"group `{group}`: unknown joint `{member}`")
+        for name, derived in self.derived.items():
+            for part in derived.sum:
+                if part not in self.sensors:
+                    raise ValueError(f"derived sensor `{name}`: unknown sensor `{part}`")
+                if self.sensors[part].unit != derived.unit:
+                    raise ValueError(f"derived sensor `{name}`: `{part}` is in {self.sensors[part].unit}")
+        if self.buttock:
+            if self.buttock.joint not in self.joints:
+                raise ValueError(f"buttock: unknown joint `{self.buttock.joint}`")
+            for side in (self.buttock.left, self.buttock.right):
+                if side not in self.sensors:
+                    raise ValueError(f"buttock: unknown sensor `{side}`")
+        for muscle in self.muscles:
+            for joint in muscle.arms:
+                if joint not in self.joints:
+                    raise ValueError(f"muscle `{muscle.name}`: unknown joint `{joint}`")
+        return self
+
+    def members(self, group: str) -> tuple[tuple[str, int], ...]:
+        """A group's (joint, sign) pairs."""
+        return tuple((m[1:], -1) if m.startswith("-") else (m, 1) for m in self.groups[group])
+
+    def u_range(self, members) -> tuple[float, float]:
+        """The values of `u` that keep every (joint, sign) member within its limits."""
+        lower, upper = float("-inf"), float("inf")
+        for joint, sign in members:
+            j = self.joints[joint]
+            lo, hi = (j.lower, j.upper) if sign > 0 else (-j.upper, -j.lower)
+            lower, upper = max(lower, lo), min(upper, hi)
+        return lower, upper
+
+
+
+class RobotError(Exception):
+    """A robot description that cannot be used; `line`/`column` are in the YAML file."""
+
+    def __init__(self, message: str, filename: str, line: int = 1, column: int = 1):
+        super().__init__(message)
+        self.message = message
+        self.filename = filename
+        self.line = line
+        self.column = column
+
+
+def parse_robot(text: str, filename: str) -> RobotDescription:
+    try:
+        data = yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        raise RobotError(f"not valid YAML: {getattr(err, 'problem', err)}", filename,
+                         mark.line + 1 if mark else 1, mark.column + 1 if mark else 1) from None
+    if not isinstance(data, dict):
+        raise RobotError("a robot description is a YAML mapping", filename)
+    try:
+        return RobotDescription.model_validate(data)
+    except ValidationError as err:
+        first = err.errors()[0]
+        where = ".".join(str(p) for p in first["loc"]) or "(top level)"
+        more = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
+        raise RobotError(f"invalid robot description at `{where}`: {first['msg']}{more}",
+                         filename) from None
+
+
+@lru_cache(maxsize=None)
+def builtin(name: str) -> RobotDescription:
+    text = resources.files("seatedwalk_dsl.robots").joinpath(f"{name}.yaml").read_text("utf-8")
+    return parse_robot(text, f"<builtin {name}>")
+
+
+@lru_cache(maxsize=32)
+def _load_file(path: str, mtime_ns: int) -> RobotDescription:
+    return parse_robot(Path(path).read_text("utf-8"), path)
+
+
+def load(path: Path) -> RobotDescription:
+    """A user's robot description file. Raises RobotError or OSError."""
+    try:
+        return _load_file(str(path), path.stat().st_mtime_ns)
+    except UnicodeDecodeError:
+        raise RobotError("not valid UTF-8", str(path)) from None

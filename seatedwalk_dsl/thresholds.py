@@ -1,0 +1,267 @@
+"""Thresholds files (SPEC section 5): taught `C` values, kept apart from the motion.
+
+`<stem>.thresholds.yaml` next to the `.sw` file that defines a motion, or any
+file given with `--thresholds`. Reading is strict (pydantic, `extra="forbid"`)
+and every problem is a diagnostic located in the YAML file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import yaml
+from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
+
+from . import ir, units
+from .diagnostic import Diagnostic, Span, make
+from .robot import RobotDescription
+from .source import Source, SourceError, decode
+from .units import format_value
+
+_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+SUFFIX = ".thresholds.yaml"
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class Taught(_Model):
+    """Who taught a file, on what, when."""
+
+    by: str
+    backend: str | None = None
+    at: str | None = None
+
+
+class Value(_Model):
+    """One state's threshold; teaching adds where it came from."""
+
+    value: float | None
+    unit: str
+    u: float | None = None
+    tick: int | None = None
+    time_s: float | None = None
+    sensors: dict[str, float] | None = None
+
+
+class MotionThresholds(_Model):
+    robot: str | None = None
+    source_sha256: str | None = None
+    taught: Taught | None = None
+    thresholds: dict[str, Value]
+
+
+class ThresholdsFile(_Model):
+    """Either one motion (`motion:` and `thresholds:`) or several (`motions:`)."""
+
+    motion: str | None = None
+    robot: str | None = None
+    source_sha256: str | None = None
+    taught: Taught | None = None
+    thresholds: dict[str, Value] | None = None
+    motions: dict[str, MotionThresholds] | None = None
+
+    @model_validator(mode="after")
+    def _one_form(self) -> "ThresholdsFile":
+        if (self.thresholds is None) == (self.motions is None):
+            raise ValueError("give either `motion:` with `thresholds:`, or `motions:`")
+        if self.thresholds is not None and self.motion is None:
+            raise ValueError("`thresholds:` needs `motion:` naming the motion")
+        return self
+
+    def for_motion(self, name: str) -> tuple[MotionThresholds | None, tuple]:
+        """The entry for motion `name` and its path in the YAML document."""
+        if self.motions is not None:
+            entry = self.motions.get(name)
+            return entry, ("motions", name)
+        if self.motion != name:
+            return None, ()
+        return MotionThresholds(robot=self.robot, source_sha256=self.source_sha256,
+                                taught=self.taught, thresholds=self.thresholds or {}), ()
+
+
+def default_path(motion_file: str) -> Path:
+    path = Path(motion_file)
+    return path.with_name(path.name.removesuffix(".sw") + SUFFIX)
+
+
+def sha256(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _marks(node, path=(), out=None) -> dict[tuple, Span]:
+    """YAML path -> span of the key (mappings) or item (sequences)."""
+    out = {} if out is None else out
+    if isinstance(node, yaml.MappingNode):
+        for key, value in node.value:
+            sub = path + (key.value,)
+            out[sub] = Span(key.start_mark.line + 1, key.start_mark.column + 1,
+                            key.end_mark.line + 1, key.end_mark.column + 1)
+            out[sub + ("=",)] = Span(value.start_mark.line + 1, value.start_mark.column + 1,
+                                     value.end_mark.line + 1, value.end_mark.column + 1)
+            _marks(value, sub, out)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            out[path + (i,)] = Span(item.start_mark.line + 1, item.start_mark.column + 1,
+                                    item.end_mark.line + 1, item.end_mark.column + 1)
+            _marks(item, path + (i,), out)
+    return out
+
+
+class Loaded:
+    """A parsed thresholds file with the positions of its keys."""
+
+    def __init__(self, source: Source, doc: ThresholdsFile | None, marks: dict[tuple, Span]):
+        self.source = source
+        self.doc = doc
+        self.marks = marks
+
+    def span(self, *path, value: bool = False) -> Span:
+        """The span of `path` (its value with value=True), or of the closest parent."""
+        key = tuple(path) + (("=",) if value else ())
+        while key and key not in self.marks:
+            key = key[:-1]
+        return self.marks.get(key, Span(1, 1, 1, 1))
+
+
+def load(path: Path, name: str, out: list[Diagnostic]) -> Loaded | None:
+    """Read and validate a thresholds file; None (after diagnostics) if unusable."""
+    try:
+        source = decode(name, path.read_bytes(), path)
+    except SourceError as err:
+        out.append(make("SW705", err.message, name, Span.point(err.line, err.column), err.help))
+        return None
+    try:
+        root = yaml.compose(source.text, Loader=_Loader)
+        data = yaml.load(source.text, Loader=_Loader)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        span = Span.point(mark.line + 1, mark.column + 1) if mark else Span(1, 1, 1, 1)
+        span = _clip(span, source)
+        out.append(make("SW705", f"not valid YAML: {getattr(err, 'problem', None) or err}",
+                        name, span))
+        return None
+    marks = _marks(root) if root is not None else {}
+    loaded = Loaded(source, None, marks)
+    if not isinstance(data, dict):
+        kind = "empty" if data is None else f"a {type(data).__name__}"
+        out.append(make("SW705", f"a thresholds file is a YAML mapping, this one is {kind}",
+                        name, Span(1, 1, 1, 1), "see SPEC section 5 for the format"))
+        return None
+    try:
+        loaded.doc = ThresholdsFile.model_validate(data)
+    except ValidationError as err:
+        for problem in err.errors()[:10]:
+            loc = tuple(problem["loc"])
+            where = ".".join(str(p) for p in loc) or "file"
+            out.append(make("SW705", f"`{where}`: {problem['msg']}", name,
+                            loaded.span(*loc), "see SPEC section 5 for the format"))
+        return None
+    return loaded
+
+
+def _clip(span: Span, source: Source) -> Span:
+    """Keep a span inside the file (YAML marks can point one past the end)."""
+    line = min(span.line, source.line_count)
+    column = min(span.column, len(source.line(line)) + 1)
+    return Span(line, column, line, min(column + 1, len(source.line(line)) + 1))
+
+
+def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, filename: str,
+          missing_is_error: bool, out: list[Diagnostic]) -> ir.Motion:
+    """The motion with its taught thresholds filled in from `loaded`.
+
+    Reports states without a value (SW701: a warning for lint, an error for run),
+    wrong units (SW702), states that no longer exist (SW703), a stale hash (SW704),
+    a file for another motion or robot (SW706), values for fixed thresholds (SW707)
+    and taught joint angles outside the limits (SW302).
+    """
+    taught = [s for s in motion.states if s.condition.threshold.kind == "taught"]
+    severity = "error" if missing_is_error else "warning"
+    entry, base = (None, ())
+    if loaded is not None and loaded.doc is not None:
+        entry, base = loaded.doc.for_motion(motion.name)
+        if entry is None:
+            if taught:
+                other = loaded.doc.motion or ", ".join(loaded.doc.motions or {})
+                out.append(make("SW706", f"`{filename}` holds thresholds for `{other}`, not for "
+                                f"motion `{motion.name}`", filename, loaded.span("motion"),
+                                help="teach this motion, or pass its own file with --thresholds"))
+            return motion
+    if entry is None:
+        if taught:
+            names = ", ".join(f"`{s.name}`" for s in taught)
+            out.append(make("SW701", f"motion `{motion.name}` has taught thresholds ({names}) "
+                            f"but no thresholds file `{filename}`", motion.span.filename,
+                            motion.span.as_span(), f"write `{filename}` (SPEC section 5)",
+                            severity=severity))
+        return motion
+
+    if entry.robot is not None and entry.robot != motion.robot and \
+            Path(entry.robot).name != Path(motion.robot).name:
+        out.append(make("SW706", f"thresholds were taught on robot `{entry.robot}`, the motion "
+                        f"runs on `{motion.robot}`", filename, loaded.span(*base, "robot", value=True)))
+    if entry.source_sha256 is not None and entry.source_sha256 != motion.source_sha256:
+        out.append(make("SW704", f"thresholds were taught from another version of "
+                        f"`{motion.span.filename}` (sha256 differs)", filename,
+                        loaded.span(*base, "source_sha256", value=True),
+                        "re-teach the states you changed, or update `source_sha256` if the "
+                        "change does not affect them"))
+    by_name = {s.name: s for s in motion.states}
+    for name in entry.thresholds:
+        if name not in by_name:
+            out.append(make("SW703", f"motion `{motion.name}` has no state `{name}`", filename,
+                            loaded.span(*base, "thresholds", name), "remove the entry"))
+        elif by_name[name].condition.threshold.kind == "fixed":
+            out.append(make("SW707", f"state `{name}` has a fixed threshold; this value is "
+                            "ignored", filename, loaded.span(*base, "thresholds", name)))
+
+    states = list(motion.states)
+    for i, state in enumerate(states):
+        if state.condition.threshold.kind != "taught":
+            continue
+        value = entry.thresholds.get(state.name)
+        path = (*base, "thresholds", state.name)
+        if value is None or value.value is None:
+            where = (filename, loaded.span(*path)) if value is not None else \
+                (state.span.filename, state.span.as_span())
+            out.append(make("SW701", f"state `{state.name}` has not been taught (no value in "
+                            f"`{filename}`)", *where, f"teach it, or add `{state.name}: "
+                            f"{{value: ..., unit: {state.condition.sensor.unit}}}` under "
+                            "`thresholds:`", severity=severity))
+            continue
+        quantity = _quantity(state, value, loaded, path, filename, robot, out)
+        if quantity is not None:
+            condition = state.condition.model_copy(update={"threshold": ir.TaughtThreshold(
+                value=quantity, source=filename)})
+            states[i] = state.model_copy(update={"condition": condition})
+    return motion.model_copy(update={"states": tuple(states)})
+
+
+def _quantity(state: ir.State, value: Value, loaded: Loaded, path: tuple, filename: str,
+              robot: RobotDescription, out: list[Diagnostic]) -> ir.Quantity | None:
+    sensor = state.condition.sensor
+    span = loaded.span(*path, "unit", value=True)
+    if value.unit not in units.UNITS:
+        out.append(make("SW702", f"unknown unit `{value.unit}` for state `{state.name}`",
+                        filename, span, f"`{sensor.name}` is in {sensor.unit}"))
+        return None
+    if not units.compatible(value.unit, sensor.unit):
+        out.append(make("SW702", f"threshold of state `{state.name}` is in `{value.unit}`, but "
+                        f"`{sensor.name}` is in `{sensor.unit}`", filename, span,
+                        f"write `unit: {sensor.unit}` if the number is right"))
+        return None
+    converted = units.convert(value.value, value.unit, sensor.unit)
+    if sensor.kind in ("joint", "group"):
+        lower, upper = robot.u_range((m.joint, m.sign) for m in sensor.members)
+        if not lower <= converted <= upper:
+            out.append(make("SW302", f"taught threshold {format_value(converted)} {sensor.unit} "
+                            f"for `{sensor.name}` is outside its joint limits "
+                            f"[{format_value(lower)}, {format_value(upper)}] {sensor.unit}",
+                            filename, loaded.span(*path, "value", value=True)))
+            return None
+    return ir.Quantity(value=converted, unit=sensor.unit)
+

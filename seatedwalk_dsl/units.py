@@ -1,0 +1,55 @@
+"""Units of the language: `deg`, `rad`, `N`, `raw`, `s`, `Hz`.
+
+A quantity always carries its unit. Units of the same dimension convert (deg and
+rad); nothing else does.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+# unit -> (dimension, factor to the dimension's base unit)
+UNITS: dict[str, tuple[str, float]] = {
+    "deg": ("angle", math.pi / 180.0),
+    "rad": ("angle", 1.0),
+    "N": ("force", 1.0),
+    "raw": ("raw", 1.0),  # dimensionless FSR values
+    "s": ("time", 1.0),
+    "Hz": ("frequency", 1.0),
+}
+
+_QUANTITY = re.compile(r"\s*([+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)\s*([A-Za-z]+)\s*")
+
+
+def dimension(unit: str) -> str:
+    return UNITS[unit][0]
+
+
+def compatible(a: str, b: str) -> bool:
+    return a in UNITS and b in UNITS and UNITS[a][0] == UNITS[b][0]
+
+
+def convert(value: float, unit: str, to: str) -> float:
+    """`value` in `unit` expressed in `to`; ValueError if they do not convert."""
+    if unit == to:
+        return value
+    if not compatible(unit, to):
+        raise ValueError(f"cannot convert {unit} to {to}")
+    return value * UNITS[unit][1] / UNITS[to][1]
+
+
+def parse_quantity(text: str) -> tuple[float, str]:
+    """`"38N"`, `"38 N"` or `"-2.5 deg"` -> (value, unit), as given on a command line."""
+    match = _QUANTITY.fullmatch(text)
+    if not match:
+        raise ValueError(f"not a quantity: {text!r} (write a number and a unit, e.g. 38N)")
+    value, unit = float(match.group(1)), match.group(2)
+    if unit not in UNITS:
+        raise ValueError(f"unknown unit {unit!r} in {text!r} (units: {', '.join(UNITS)})")
+    return value, unit
+
+
+def format_value(value: float) -> str:
+    """A float as a short literal: 90.0 -> '90', 51.3 -> '51.3'."""
+    return f"{value:.6g}"
