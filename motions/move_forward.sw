@@ -1,7 +1,7 @@
 # motions/move_forward.sw — Move-Forward of seated walk (paper, section IV-C)
 motion move_forward
-    robot musashi_olegs  # built-in robot description, or a path: robot "robots/x.yaml"
-    rate 5 Hz  # control period (default 5 Hz)
+    robot musashi_olegs          # built-in robot description, or a path: robot "robots/x.yaml"
+    rate 5 Hz                    # control period (default 5 Hz)
     balance buttock p 5.0 i 0.3  # PI balancer on T-r; omit the line for none
     init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg, H-r = 0 deg
 

@@ -1,7 +1,7 @@
 # motions/move_forward.thresholds.yaml — the paper's thresholds, taught on the real robot
 motion: move_forward
 robot: musashi_olegs
-source_sha256: 5e634653db2aa29979a969c75b6fe0c9057e6317d45b0b4382fd711d3cb60211
+source_sha256: 2267312968324b359b5447a9da8559f691f4688eaba5b2682f2061d9d3ac69ec
 taught: {by: paper, backend: hardware, at: "2024-04-01T00:00:00Z"}
 thresholds:
   lean_back:  {value: 0.0, unit: N}

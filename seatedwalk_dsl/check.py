@@ -65,7 +65,7 @@ def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, re
         value = threshold.value.value
         if not lower <= value <= upper:
             report("SW302", f"threshold {format_value(value)} {unit} for `{sensor.name}` is "
-                   f"outside its joint limits {_range_text(lower, upper, unit)}", state.span,
+                   f"outside its joint limits {_range_text(lower, upper, unit)}", cond.span,
                    "the commanded angle can never reach it")
     if sensor.kind in ("joint", "group") and step != 0:
         _check_direction(state, motion, report)
@@ -80,7 +80,7 @@ def _check_direction(state: ir.State, motion: ir.Motion, report) -> None:
         if motion.balancer and first.joint == motion.balancer.joint:
             return  # the balancer moves it
         report("SW403", f"condition on `{cond.sensor.name}`, which state `{state.name}` does "
-               f"not move: it is true on entry or never", state.span,
+               f"not move: it is true on entry or never", cond.span,
                f"step `{cond.sensor.name}` itself, or use a sensor that `{state.target.name}` "
                "changes")
         return
@@ -90,7 +90,7 @@ def _check_direction(state: ir.State, motion: ir.Motion, report) -> None:
         direction = "rises" if rate > 0 else "falls"
         report("SW402", f"`{cond.sensor.name}` {direction} with every step of "
                f"`{state.target.name}` ({state.step.value:+g} {state.step.unit}), so "
-               f"`{cond.sensor.name} {cond.op} ...` can only hold on entry", state.span,
+               f"`{cond.sensor.name} {cond.op} ...` can only hold on entry", cond.span,
                f"flip the sign of the step, or the condition to "
                f"`{'>=' if cond.op == '<=' else '<='}`")
 

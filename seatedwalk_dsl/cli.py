@@ -7,6 +7,7 @@ Exit status: 0 no errors (warnings allowed), 1 errors found (or, for
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import sys
 from pathlib import Path
@@ -177,6 +178,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    # Checking a file allocates many small objects that live until the end; with
+    # the default thresholds the collector rescans them over and over (a third of
+    # the time of a long file). Nothing here makes reference cycles worth chasing.
+    gc.set_threshold(100_000, 50, 100)
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from . import check, ir, nodes, robot as robots, thresholds
 from .diagnostic import Diagnostic, Span, did_you_mean, has_errors, make
-from .lower import lower_motion
+from .lower import Lowering
 from .robot import RobotDescription
 from .source import Source, SourceError, read
 from .syntax import parse
@@ -32,7 +32,9 @@ class FileUnit:
     module: nodes.Module | None = None
     motions: dict[str, ir.Motion] = field(default_factory=dict)
     defined: dict[str, tuple[str, Span]] = field(default_factory=dict)  # name -> (kind, span)
-    sequences: dict[str, ir.Sequence] = field(default_factory=dict)
+    sequences: dict[str, ir.Sequence] = field(default_factory=dict)  # those without errors
+    # every own sequence's sub-sequences, errors or not, for the cycle check
+    nesting: dict[str, tuple[list[str], Span]] = field(default_factory=dict)
     robots: dict[str, RobotDescription] = field(default_factory=dict)
     uses: list["FileUnit"] = field(default_factory=list)
     scope: dict[str, tuple[str, "FileUnit"]] = field(default_factory=dict)  # name -> (kind, owner)
@@ -102,20 +104,25 @@ class Compiler:
                     groups[item.name.text] = item
 
         resolve = self._robot_resolver(unit)
+        lowering = Lowering(unit.name, sha, groups, out)
         for item in module.items:
             if isinstance(item, (nodes.Motion, nodes.Sequence)):
                 if not self._define(unit, item):
                     continue
             if isinstance(item, nodes.Motion):
-                motion, key, robot = lower_motion(item, unit.name, sha, groups, resolve, out)
-                if robot is not None:
-                    unit.robots[key] = robot
+                motion, ok, key, robot = lowering.motion(item, resolve)
                 if motion is not None:
+                    unit.robots[key] = robot
+                    before = len(out)
                     check.check_motion(motion, robot, out)
-                    unit.motions[motion.name] = motion
+                    if ok and not has_errors(out[before:]):
+                        unit.motions[motion.name] = motion
         self._scope(unit)
         for item in module.items:
             if isinstance(item, nodes.Sequence) and unit.defined[item.name.text][1] is item.name.span:
+                unit.nesting[item.name.text] = (
+                    [i.name.text for i in item.items
+                     if unit.scope.get(i.name.text, ("",))[0] == "sequence"], item.name.span)
                 sequence = self._sequence(unit, item)
                 if sequence is not None:
                     unit.sequences[sequence.name] = sequence
@@ -204,45 +211,44 @@ class Compiler:
                 ok = False  # its syntax error is already reported
                 continue
             items.append(ir.SequenceItem(name=name, kind=kind, repeat=item.repeat or 1,
-                                         span=_ir_span(unit.name, item.span)))
+                                         span=ir.SourceSpan.of(unit.name, item.span)))
         if not ok:
             return None
         return ir.Sequence(name=node.name.text, items=tuple(items), file=unit.name,
-                           span=_ir_span(unit.name, node.name.span))
+                           span=ir.SourceSpan.of(unit.name, node.name.span))
 
     def _check_cycles(self, unit: FileUnit) -> None:
-        """Cycles and depth over all sequences in scope, without recursion."""
-        table = self.sequences_in_scope(unit)
-        for start in unit.sequences.values():
-            # iterative DFS; path holds (sequence, index of next item)
-            path: list[tuple[ir.Sequence, int]] = [(start, 0)]
-            on_path = {start.name}
-            reported = False
-            while path and not reported:
-                sequence, i = path[-1]
-                if i == len(sequence.items):
+        """Cycles and depth of the file's own sequences, without recursion."""
+        graph = {name: owner.nesting[name][0] for name, (kind, owner) in unit.scope.items()
+                 if kind == "sequence" and name in owner.nesting}
+        for start, (_, span) in unit.nesting.items():
+            # iterative depth-first search; path holds (sequence, index of its next child)
+            path: list[tuple[str, int]] = [(start, 0)]
+            on_path = {start}
+            while path:
+                name, i = path[-1]
+                children = graph.get(name, [])
+                if i == len(children):
                     path.pop()
-                    on_path.discard(sequence.name)
+                    on_path.discard(name)
                     continue
-                path[-1] = (sequence, i + 1)
-                item = sequence.items[i]
-                if item.kind != "sequence" or item.name not in table:
-                    continue
-                if item.name in on_path:
-                    if item.name == start.name:
-                        chain = " -> ".join([s.name for s, _ in path] + [item.name])
+                path[-1] = (name, i + 1)
+                child = children[i]
+                if child in on_path:
+                    if child == start:
+                        chain = " -> ".join([n for n, _ in path] + [child])
                         unit.diagnostics.append(make(
-                            "SW501", f"sequence `{start.name}` contains itself: {chain}",
-                            unit.name, start.span.as_span(), "break the cycle"))
-                    reported = True
-                elif len(path) >= MAX_SEQUENCE_DEPTH:
+                            "SW501", f"sequence `{start}` contains itself: {chain}",
+                            unit.name, span, "break the cycle"))
+                        break
+                    continue  # a cycle through another sequence: reported there
+                if len(path) >= MAX_SEQUENCE_DEPTH:
                     unit.diagnostics.append(make(
-                        "SW504", f"sequence `{start.name}` nests more than {MAX_SEQUENCE_DEPTH} "
-                        "sequences deep", unit.name, start.span.as_span()))
-                    reported = True
-                else:
-                    path.append((table[item.name], 0))
-                    on_path.add(item.name)
+                        "SW504", f"sequence `{start}` nests more than {MAX_SEQUENCE_DEPTH} "
+                        "sequences deep", unit.name, span, "flatten the sequence"))
+                    break
+                path.append((child, 0))
+                on_path.add(child)
 
     def sequences_in_scope(self, unit: FileUnit) -> dict[str, ir.Sequence]:
         return {name: owner.sequences[name] for name, (kind, owner) in unit.scope.items()
@@ -316,11 +322,6 @@ def _use_span(unit: FileUnit, used: FileUnit) -> Span:
         if isinstance(item, nodes.Use) and (unit.path.parent / item.path).resolve() == used.path:
             return item.path_span
     return Span(1, 1, 1, 1)
-
-
-def _ir_span(filename: str, span: Span) -> ir.SourceSpan:
-    return ir.SourceSpan(filename=filename, line=span.line, column=span.column,
-                         end_line=span.end_line, end_column=span.end_column)
 
 
 def _dedupe(diagnostics: list[Diagnostic]) -> list[Diagnostic]:

@@ -86,12 +86,13 @@ def format_module(module: nodes.Module, source: Source) -> str:
     out: list[str] = []
     ci = 0
     prev: _Line | None = None
+    trailing: dict[int, tuple[int, str]] = {}  # output line -> (code width, comment)
 
     def blank_before(line_no: int) -> bool:
         return line_no > 1 and not source.line(line_no - 1).strip()
 
-    def emit(text: str, line_no: int, block_start: bool) -> None:
-        if out and out[-1] != "":
+    def emit(text: str, line_no: int, block_start: bool, blank_ok: bool = True) -> None:
+        if out and out[-1] != "" and blank_ok:
             after_header = prev is not None and prev.opens and not block_start
             if (block_start and prev is not None and not _same_kind(prev, text)) or (
                     not after_header and blank_before(line_no)):
@@ -110,20 +111,30 @@ def format_module(module: nodes.Module, source: Source) -> str:
             emit(line.indent + comment.text.rstrip(), comment.line, line.block_start and first_of_item)
             first_of_item = False
             prev = _Line("", comment.line, comment.line, line.indent)
-        text = line.text
+        comment = None
         if ci < len(comments) and comments[ci].line == line.last:
-            text += "  " + comments[ci].text.rstrip()
+            comment = comments[ci].text.rstrip()
             ci += 1
-        if line.closes and out and out[-1] == "":
-            out.pop()
-        if first_of_item:
-            emit(text, line.first, line.block_start)
-        else:
-            emit(text, line.first, False)
+        emit(line.text, line.first, line.block_start and first_of_item, not line.closes)
+        if comment is not None:
+            trailing[len(out) - 1] = (len(line.text), comment)
         prev = line
     for comment in comments[ci:]:
         emit(comment.text.rstrip(), comment.line, False)
+    _align(out, trailing)
     return "\n".join(out) + "\n" if out else ""
+
+
+def _align(out: list[str], trailing: dict[int, tuple[int, str]]) -> None:
+    """Trailing comments of consecutive lines start in one column (as gofmt does)."""
+    run: list[int] = []
+    for index in sorted(trailing) + [-1]:
+        if run and index != run[-1] + 1:
+            column = max(trailing[i][0] for i in run) + 2
+            for i in run:
+                out[i] = out[i].ljust(column) + trailing[i][1]
+            run = []
+        run.append(index)
 
 
 def _same_kind(prev: _Line, text: str) -> bool:

@@ -33,6 +33,11 @@ class SourceSpan(_IR):
     end_line: int
     end_column: int
 
+    @classmethod
+    def of(cls, filename: str, span: Span) -> "SourceSpan":
+        return cls(filename=filename, line=span.line, column=span.column,
+                   end_line=span.end_line, end_column=span.end_column)
+
     def as_span(self) -> Span:
         return Span(self.line, self.column, self.end_line, self.end_column)
 
@@ -90,6 +95,7 @@ class Condition(_IR):
     sensor: SensorRef
     op: Op
     threshold: Threshold
+    span: SourceSpan
 
 
 class State(_IR):

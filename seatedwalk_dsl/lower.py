@@ -22,13 +22,21 @@ DEFAULT_RATE_HZ = 5.0
 RobotResolver = Callable[[str, bool], tuple[str, RobotDescription]]
 
 
-class _Lowering:
+class Lowering:
+    """Lowers the motions of one file; resolved names are shared between its motions."""
+
     def __init__(self, filename: str, sha256: str, groups: dict[str, nodes.GroupDecl],
                  diagnostics: list[Diagnostic]):
         self.filename = filename
         self.sha256 = sha256
         self.file_groups = groups
         self.diagnostics = diagnostics
+        # Caches keyed by robot identity: a long file names the same joints and
+        # sensors in every motion, and the IR is immutable, so one object serves all.
+        self._groups: dict[int, dict] = {}
+        self._targets: dict[tuple[int, str], ir.Target] = {}
+        self._sensors: dict[tuple[int, str], ir.SensorRef] = {}
+        self._quantities: dict[tuple[float, str], ir.Quantity] = {}
 
     # -- helpers ---------------------------------------------------------------
 
@@ -36,13 +44,19 @@ class _Lowering:
         self.diagnostics.append(make(code, message, self.filename, span, help))
 
     def span(self, span: Span) -> ir.SourceSpan:
-        return ir.SourceSpan(filename=self.filename, line=span.line, column=span.column,
-                             end_line=span.end_line, end_column=span.end_column)
+        return ir.SourceSpan.of(self.filename, span)
+
+    def q(self, value: float, unit: str) -> ir.Quantity:
+        key = (value, unit)
+        found = self._quantities.get(key)
+        if found is None:
+            found = self._quantities[key] = ir.Quantity(value=value, unit=unit)
+        return found
 
     def quantity(self, q: nodes.Quantity, to_unit: str, code: str, what: str) -> float | None:
         """The value of `q` in `to_unit`, or None after a diagnostic."""
         if q.unit is None:
-            self.error("SW201", f"{what} `{q.number.text}` has no unit", q.span,
+            self.error("SW201", f"{what} has no unit: `{q.number.text}`", q.span,
                        f"write `{q.number.text} {to_unit}`")
             return None
         unit = q.unit.text
@@ -60,7 +74,12 @@ class _Lowering:
     # -- names -----------------------------------------------------------------
 
     def groups(self, robot: RobotDescription) -> dict[str, tuple[tuple[str, int], ...]]:
-        """The robot's groups with the file's own declarations added."""
+        """The robot's groups with the file's own declarations added (reported once)."""
+        if id(robot) not in self._groups:
+            self._groups[id(robot)] = self._resolve_groups(robot)
+        return self._groups[id(robot)]
+
+    def _resolve_groups(self, robot: RobotDescription) -> dict[str, tuple[tuple[str, int], ...]]:
         groups = {name: robot.members(name) for name in robot.groups}
         for name, decl in self.file_groups.items():
             members = []
@@ -87,6 +106,9 @@ class _Lowering:
     def target(self, name: nodes.Name, robot: RobotDescription,
                groups: dict[str, tuple[tuple[str, int], ...]]) -> ir.Target | None:
         text = name.text
+        found = self._targets.get((id(robot), text))
+        if found is not None:
+            return found
         if text in robot.joints:
             members, kind = ((text, 1),), "joint"
         elif text in groups:
@@ -96,11 +118,22 @@ class _Lowering:
                        did_you_mean(text, [*robot.joints, *groups]))
             return None
         lower, upper = robot.u_range(members)
-        return ir.Target(name=text, kind=kind, unit=robot.angle_unit, lower=lower, upper=upper,
-                         members=tuple(ir.Member(joint=j, sign=s) for j, s in members))
+        target = ir.Target(name=text, kind=kind, unit=robot.angle_unit, lower=lower, upper=upper,
+                           members=tuple(ir.Member(joint=j, sign=s) for j, s in members))
+        self._targets[(id(robot), text)] = target
+        return target
 
     def sensor(self, name: nodes.Name, robot: RobotDescription,
                groups: dict[str, tuple[tuple[str, int], ...]]) -> ir.SensorRef | None:
+        found = self._sensors.get((id(robot), name.text))
+        if found is None:
+            found = self._sensor(name, robot, groups)
+            if found is not None:
+                self._sensors[(id(robot), name.text)] = found
+        return found
+
+    def _sensor(self, name: nodes.Name, robot: RobotDescription,
+                groups: dict[str, tuple[tuple[str, int], ...]]) -> ir.SensorRef | None:
         text = name.text
         if text in robot.sensors:
             return ir.SensorRef(name=text, kind="sensor", unit=robot.sensors[text].unit)
@@ -119,8 +152,12 @@ class _Lowering:
     # -- statements ------------------------------------------------------------
 
     def motion(self, node: nodes.Motion, resolve_robot: RobotResolver
-               ) -> tuple[ir.Motion | None, str | None, RobotDescription | None]:
-        """The motion's IR (None if it has errors), and the robot it resolved."""
+               ) -> tuple[ir.Motion | None, bool, str | None, RobotDescription | None]:
+        """The motion's IR, whether it lowered without errors, and its robot.
+
+        With errors the IR holds the parts that did lower, so that `check` still
+        reports what is wrong with them; it is None only without a robot.
+        """
         before = len(self.diagnostics)
         once: dict[type, nodes.MotionStmt] = {}
         for stmt in node.body:
@@ -135,7 +172,7 @@ class _Lowering:
         robot_stmt = once.get(nodes.RobotStmt)
         key, robot = self.robot(robot_stmt, resolve_robot)
         if robot is None:
-            return None, None, None
+            return None, False, None, None
         groups = self.groups(robot)
 
         rate = DEFAULT_RATE_HZ
@@ -155,14 +192,12 @@ class _Lowering:
         if not any(isinstance(s, nodes.StateStmt) for s in node.body):
             self.error("SW110", f"motion `{node.name.text}` has no states", node.name.span,
                        "add `state NAME: TARGET := u step Q until SENSOR OP THRESHOLD`")
-        if len(self.diagnostics) > before and any(
-                d.severity == "error" for d in self.diagnostics[before:]):
-            return None, key, robot
+        ok = not any(d.severity == "error" for d in self.diagnostics[before:])
         motion = ir.Motion(
             name=node.name.text, robot=key, rate_hz=rate, balancer=balancer, init=init,
             p_init=p_init, states=tuple(states), file=self.filename, source_sha256=self.sha256,
             span=self.span(node.name.span))
-        return motion, key, robot
+        return motion, ok, key, robot
 
     def robot(self, stmt: nodes.RobotStmt | None, resolve: RobotResolver
               ) -> tuple[str | None, RobotDescription | None]:
@@ -237,7 +272,7 @@ class _Lowering:
                 posture[member.joint] = member.sign * value
             settings.append(ir.InitSetting(target=target, value=value, span=self.span(assign.span)))
         unit = robot.angle_unit
-        return tuple(settings), {j: ir.Quantity(value=v, unit=unit) for j, v in posture.items()}
+        return tuple(settings), {j: self.q(v, unit) for j, v in posture.items()}
 
     def states(self, node: nodes.Motion, robot: RobotDescription, groups) -> list[ir.State]:
         states: list[ir.State] = []
@@ -270,7 +305,7 @@ class _Lowering:
                 value = self.quantity(stmt.threshold, sensor.unit, "SW203",
                                       f"threshold for `{sensor.name}`")
                 if value is not None:
-                    threshold = ir.FixedThreshold(value=ir.Quantity(value=value, unit=sensor.unit))
+                    threshold = ir.FixedThreshold(value=self.q(value, sensor.unit))
         timeout, timeout_from = robot.safety.state_timeout_s, "robot"
         if stmt.within is not None:
             value = self.quantity(stmt.within, "s", "SW205", "`within`")
@@ -284,8 +319,9 @@ class _Lowering:
             return None
         return ir.State(
             name=stmt.name.text, index=index, target=target,
-            step=ir.Quantity(value=step, unit=target.unit),
-            condition=ir.Condition(sensor=sensor, op=stmt.op.text, threshold=threshold),
+            step=self.q(step, target.unit),
+            condition=ir.Condition(sensor=sensor, op=stmt.op.text, threshold=threshold,
+                                   span=self.span(stmt.sensor.span.to(stmt.threshold_span))),
             timeout_s=timeout, timeout_from=timeout_from, span=self.span(stmt.span))
 
 
@@ -296,10 +332,3 @@ def _keyword(stmt: nodes.MotionStmt) -> str:
 
 def _members_text(members: tuple[tuple[str, int], ...]) -> str:
     return ", ".join(("-" if sign < 0 else "") + joint for joint, sign in members)
-
-
-def lower_motion(node: nodes.Motion, filename: str, sha256: str,
-                 groups: dict[str, nodes.GroupDecl], resolve_robot: RobotResolver,
-                 diagnostics: list[Diagnostic]):
-    """Lower one motion; see `_Lowering.motion`."""
-    return _Lowering(filename, sha256, groups, diagnostics).motion(node, resolve_robot)

@@ -70,6 +70,7 @@ class RateStmt:
 class Gain:
     name: Name
     value: Number
+    span: Span
 
 
 @dataclass(slots=True)
