@@ -38,9 +38,10 @@ def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, re
     target, step, cond = state.target, state.step.value, state.condition
     unit = target.unit
     if target.lower > target.upper:
-        report("SW109", f"the joints of group `{target.name}` have no common range", state.span)
+        report("SW109", f"the joints of group `{target.name}` have no common range",
+               state.target_span)
     if step == 0:
-        report("SW401", f"state `{state.name}` has a zero step: `u` never moves", state.span,
+        report("SW401", f"state `{state.name}` has a zero step: `u` never moves", state.step_span,
                "give `step` a non-zero value")
     speed = abs(step) * motion.rate_hz
     for member in target.members:
@@ -48,14 +49,14 @@ def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, re
         if speed > joint.max_speed:
             report("SW303", f"step {format_value(step)} {unit} at {format_value(motion.rate_hz)} Hz "
                    f"is {format_value(speed)} {unit}/s, above `{member.joint}`'s maximum speed "
-                   f"{format_value(joint.max_speed)} {unit}/s", state.span,
+                   f"{format_value(joint.max_speed)} {unit}/s", state.step_span,
                    "use a smaller step or a lower rate")
             break
 
     balancer = motion.balancer
     if balancer and any(m.joint == balancer.joint for m in target.members):
         report("SW601", f"state `{state.name}` drives `{balancer.joint}`, which the buttock "
-               "balancer controls", state.span,
+               "balancer controls", state.target_span,
                "remove the `balance` line, or drive another joint in this state")
 
     sensor = cond.sensor

@@ -30,7 +30,9 @@ class FileUnit:
     path: Path
     source: Source | None = None
     module: nodes.Module | None = None
-    motions: dict[str, ir.Motion] = field(default_factory=dict)
+    motions: dict[str, ir.Motion] = field(default_factory=dict)  # those without errors
+    lowered: dict[str, ir.Motion] = field(default_factory=dict)  # all that have an IR
+    state_names: dict[str, set[str]] = field(default_factory=dict)  # as written, per motion
     defined: dict[str, tuple[str, Span]] = field(default_factory=dict)  # name -> (kind, span)
     sequences: dict[str, ir.Sequence] = field(default_factory=dict)  # those without errors
     # every own sequence's sub-sequences, errors or not, for the cycle check
@@ -113,6 +115,9 @@ class Compiler:
                 motion, ok, key, robot = lowering.motion(item, resolve)
                 if motion is not None:
                     unit.robots[key] = robot
+                    unit.lowered[motion.name] = motion
+                    unit.state_names[motion.name] = {
+                        s.name.text for s in item.body if isinstance(s, nodes.StateStmt)}
                     before = len(out)
                     check.check_motion(motion, robot, out)
                     if ok and not has_errors(out[before:]):
@@ -271,16 +276,20 @@ class Compiler:
         robots_used: dict[str, RobotDescription] = {}
         loaded_cache: dict[Path, thresholds.Loaded | None] = {}
         for name, (kind, owner) in unit.scope.items():
-            if kind != "motion" or name not in owner.motions:
+            if kind != "motion" or name not in owner.lowered:
                 continue
-            motion = owner.motions[name]
+            # Motions with errors are matched against their thresholds too, so
+            # that one run shows every problem; only clean ones enter the program.
+            motion = owner.lowered[name]
             robot = owner.robots[motion.robot]
             file = thresholds_file if thresholds_file and owner is unit else \
                 thresholds.default_path(owner.name)
             loaded = self._thresholds(file, loaded_cache, out)
-            motions[name] = thresholds.apply(motion, robot, loaded, display_name(file),
-                                             missing_is_error, out)
-            robots_used[motion.robot] = robot
+            applied = thresholds.apply(motion, robot, loaded, display_name(file),
+                                       missing_is_error, out, owner.state_names[name])
+            if name in owner.motions:
+                motions[name] = applied
+                robots_used[motion.robot] = robot
         diagnostics = _dedupe(out)
         if has_errors(diagnostics):
             return None, diagnostics

@@ -107,15 +107,21 @@ def format_module(module: nodes.Module, source: Source) -> str:
             leading.append(comments[ci])
             ci += 1
         first_of_item = True
+        inside = False  # a comment from within a multi-line statement, moved above it
         for comment in leading:
-            emit(line.indent + comment.text.rstrip(), comment.line, line.block_start and first_of_item)
+            was_inside, inside = inside, comment.line >= line.first
+            # the statement's own blank line goes before the comments moved above it
+            anchor = line.first if inside else comment.line
+            emit(line.indent + comment.text.rstrip(), anchor,
+                 line.block_start and first_of_item, not was_inside)
             first_of_item = False
             prev = _Line("", comment.line, comment.line, line.indent)
         comment = None
         if ci < len(comments) and comments[ci].line == line.last:
             comment = comments[ci].text.rstrip()
             ci += 1
-        emit(line.text, line.first, line.block_start and first_of_item, not line.closes)
+        emit(line.text, line.first, line.block_start and first_of_item,
+             not (line.closes or inside))
         if comment is not None:
             trailing[len(out) - 1] = (len(line.text), comment)
         prev = line

@@ -107,6 +107,8 @@ class State(_IR):
     timeout_s: float = Field(gt=0)
     timeout_from: Literal["within", "robot"]
     span: SourceSpan
+    target_span: SourceSpan
+    step_span: SourceSpan
 
 
 class Balancer(_IR):
@@ -172,7 +174,7 @@ def comparable(program: Program) -> dict:
     def strip(value):
         if isinstance(value, dict):
             return {k: strip(v) for k, v in value.items()
-                    if k not in ("span", "file", "source_sha256", "source")}
+                    if not k.endswith("span") and k not in ("file", "source_sha256", "source")}
         if isinstance(value, (list, tuple)):
             return [strip(v) for v in value]
         return value

@@ -322,7 +322,8 @@ class Lowering:
             step=self.q(step, target.unit),
             condition=ir.Condition(sensor=sensor, op=stmt.op.text, threshold=threshold,
                                    span=self.span(stmt.sensor.span.to(stmt.threshold_span))),
-            timeout_s=timeout, timeout_from=timeout_from, span=self.span(stmt.span))
+            timeout_s=timeout, timeout_from=timeout_from, span=self.span(stmt.span),
+            target_span=self.span(stmt.target.span), step_span=self.span(stmt.step.span))
 
 
 def _keyword(stmt: nodes.MotionStmt) -> str:

@@ -58,14 +58,15 @@ def as_json(diagnostics: Iterable[Diagnostic]) -> str:
 def summary(diagnostics: list[Diagnostic], files: int) -> str:
     errors = sum(d.severity == "error" for d in diagnostics)
     warnings = len(diagnostics) - errors
+    checked = f"{files} file{'s' if files != 1 else ''} checked"
     if not diagnostics:
-        return f"All checks passed ({files} file{'s' if files != 1 else ''})."
+        return f"All checks passed ({checked})."
     parts = []
     if errors:
         parts.append(f"{errors} error{'s' if errors != 1 else ''}")
     if warnings:
         parts.append(f"{warnings} warning{'s' if warnings != 1 else ''}")
-    return f"Found {' and '.join(parts)} in {files} file{'s' if files != 1 else ''}."
+    return f"Found {' and '.join(parts)} ({checked})."
 
 
 def render(diagnostics: list[Diagnostic], fmt: str, sources: Mapping[str, Source],

@@ -171,13 +171,15 @@ def _clip(span: Span, source: Source) -> Span:
 
 
 def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, filename: str,
-          missing_is_error: bool, out: list[Diagnostic]) -> ir.Motion:
+          missing_is_error: bool, out: list[Diagnostic],
+          declared: set[str] | None = None) -> ir.Motion:
     """The motion with its taught thresholds filled in from `loaded`.
 
     Reports states without a value (SW701: a warning for lint, an error for run),
     wrong units (SW702), states that no longer exist (SW703), a stale hash (SW704),
     a file for another motion or robot (SW706), values for fixed thresholds (SW707)
-    and taught joint angles outside the limits (SW302).
+    and taught joint angles outside the limits (SW302). `declared` names every
+    state of the source, for a motion whose IR lacks the states that had errors.
     """
     taught = [s for s in motion.states if s.condition.threshold.kind == "taught"]
     severity = "error" if missing_is_error else "warning"
@@ -212,6 +214,8 @@ def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, fil
                         "change does not affect them"))
     by_name = {s.name: s for s in motion.states}
     for name in entry.thresholds:
+        if name not in by_name and declared is not None and name in declared:
+            continue  # the state has errors of its own
         if name not in by_name:
             out.append(make("SW703", f"motion `{motion.name}` has no state `{name}`", filename,
                             loaded.span(*base, "thresholds", name), "remove the entry"))

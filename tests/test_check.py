@@ -1,0 +1,203 @@
+"""Every check of SPEC section 4: a failing example and a passing one, per code.
+
+The passing example differs from the failing one only in the mistake, so each
+pair shows exactly what the check is about.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from conftest import MOTION, check_files, codes
+from seatedwalk_dsl.diagnostic import CODES
+
+
+def edit(old: str, new: str, text: str = MOTION) -> str:
+    assert old in text, old
+    return text.replace(old, new)
+
+
+ROBOT_NO_BUTTOCK = """\
+name: stool_bot
+joints:
+  T-r: {lower: -30, upper: 30, max_speed: 30, default: 0}
+  T-p: {lower: -40, upper: 40, max_speed: 30, default: 0}
+  K-p: {lower: 0, upper: 140, max_speed: 40, default: 90}
+safety: {state_timeout_s: 30, stale_after_s: 0.5, safe_joint_speed: 10}
+sensors:
+  F_foot: {unit: N, source: loadcell, range: [0, 500]}
+"""
+ROBOT_WITH_BUTTOCK = ROBOT_NO_BUTTOCK + """\
+  F_lhip: {unit: raw, source: fsr, range: [0, 4]}
+  F_rhip: {unit: raw, source: fsr, range: [0, 4]}
+buttock: {joint: T-r, left: F_lhip, right: F_rhip}
+"""
+STOOL = """\
+motion s
+    robot "stool.yaml"
+    balance buttock p 5.0 i 0.3
+    state push: K-p := u step -1 deg until F_foot >= 10 N
+end
+"""
+
+
+def nested(depth: int) -> str:
+    """A motion inside `depth` sequences, each containing the next."""
+    lines = [MOTION]
+    for i in range(depth):
+        inner = f"s{i + 1}" if i + 1 < depth else "m"
+        lines.append(f"sequence s{i}\n    {inner} x1\nend\n")
+    return "\n".join(lines)
+
+
+# code -> (failing files, passing files); "m.sw" is the file checked.
+CASES = {
+    "SW001": ({"m.sw": edit("state extend:", "state extend")}, {"m.sw": MOTION}),
+    "SW006": ({"m.sw": 'use "other.sw"\n' + MOTION},
+              {"m.sw": 'use "other.sw"\n' + MOTION, "other.sw": edit("motion m", "motion o")}),
+    "SW101": ({"m.sw": edit("K-p := u step -3", "lK-q := u step -3")},
+              {"m.sw": edit("K-p := u step -3", "lK-p := u step -3")}),
+    "SW102": ({"m.sw": edit("until F_foot <= 0 N", "until F_fot <= 0 N")}, {"m.sw": MOTION}),
+    "SW103": ({"m.sw": MOTION + "sequence s\n    mm x2\nend\n"},
+              {"m.sw": MOTION + "sequence s\n    m x2\nend\n"}),
+    "SW104": ({"m.sw": edit("robot musashi_olegs", "robot musashi_olegz")},
+              {"m.sw": STOOL.replace("    balance buttock p 5.0 i 0.3\n", ""),
+               "stool.yaml": ROBOT_NO_BUTTOCK}),
+    "SW105": ({"m.sw": edit("step -3 deg", "step -3 degs")}, {"m.sw": MOTION}),
+    "SW106": ({"m.sw": 'use "other.sw"\n' + MOTION,
+               "other.sw": 'use "m.sw"\n' + edit("motion m", "motion o")},
+              {"m.sw": 'use "other.sw"\n' + MOTION, "other.sw": edit("motion m", "motion o")}),
+    "SW107": ({"m.sw": edit("state lean_fwd:  ", "state lean_back: ")}, {"m.sw": MOTION}),
+    "SW108": ({"m.sw": MOTION + "\n" + MOTION}, {"m.sw": MOTION + "\n" + edit("motion m", "motion o")}),
+    "SW109": ({"m.sw": "group K2 = lK-p, -rK-q\n" + edit("K-p := u step -3", "K2 := u step -3")},
+              {"m.sw": "group K2 = lK-p, rK-p\n" + edit("K-p := u step -3", "K2 := u step -3")}),
+    "SW110": ({"m.sw": "motion m\n    init T-p = 0 deg\nend\n"}, {"m.sw": MOTION}),
+    "SW111": ({"m.sw": edit("rate 5 Hz", "rate 5 Hz\n    rate 10 Hz")}, {"m.sw": MOTION}),
+    "SW201": ({"m.sw": edit("step -3 deg", "step -3")}, {"m.sw": MOTION}),
+    "SW202": ({"m.sw": edit("step -3 deg", "step -3 N")}, {"m.sw": edit("step -3 deg", "step -0.05 rad")}),
+    "SW203": ({"m.sw": edit("F_foot <= 0 N", "F_foot <= 0 deg")},
+              {"m.sw": edit("lK-p <= 51.3 deg", "lK-p <= 0.9 rad")}),
+    "SW204": ({"m.sw": edit("rate 5 Hz", "rate 5 s")}, {"m.sw": edit("rate 5 Hz", "rate 10 Hz")}),
+    "SW205": ({"m.sw": edit("within 60 s", "within 60 Hz")}, {"m.sw": edit("within 60 s", "within 2 s")}),
+    "SW206": ({"m.sw": edit("T-p = 0 deg", "T-p = 0 N")}, {"m.sw": edit("T-p = 0 deg", "T-p = 0 rad")}),
+    "SW207": ({"m.sw": edit("p 5.0 i 0.3", "p 5.0")}, {"m.sw": edit("p 5.0 i 0.3", "i 0.3 p 5.0")}),
+    "SW301": ({"m.sw": edit("K-p = 90 deg", "K-p = 200 deg")}, {"m.sw": edit("K-p = 90 deg", "K-p = 100 deg")}),
+    "SW302": ({"m.sw": edit("lK-p <= 51.3 deg", "lK-p <= -10 deg")}, {"m.sw": MOTION}),
+    "SW303": ({"m.sw": edit("step -3 deg", "step -20 deg")}, {"m.sw": edit("step -3 deg", "step -8 deg")}),
+    "SW401": ({"m.sw": edit("step -3 deg", "step 0 deg")}, {"m.sw": MOTION}),
+    "SW402": ({"m.sw": edit("K-p := u step -3 deg until lK-p <= 51.3 deg",
+                            "K-p := u step +2 deg until lK-p <= 40 deg")},
+              {"m.sw": edit("K-p := u step -3 deg until lK-p <= 51.3 deg",
+                            "K-p := u step -2 deg until lK-p <= 40 deg")}),
+    "SW403": ({"m.sw": edit("T-p := u step -2 deg until F_foot <= 0 N",
+                            "T-p := u step -2 deg until lK-p <= 40 deg")},
+              {"m.sw": edit("T-p := u step -2 deg until F_foot <= 0 N",
+                            "T-p := u step -2 deg until T-p <= -20 deg")}),
+    "SW501": ({"m.sw": MOTION + "sequence a\n    b x1\nend\nsequence b\n    a x1\nend\n"},
+              {"m.sw": MOTION + "sequence a\n    b x1\nend\nsequence b\n    m x1\nend\n"}),
+    "SW502": ({"m.sw": MOTION + "sequence s\n    m x0\nend\n"}, {"m.sw": MOTION + "sequence s\n    m\nend\n"}),
+    "SW503": ({"m.sw": MOTION + "sequence s\nend\n"}, {"m.sw": MOTION + "sequence s\n    m x1\nend\n"}),
+    "SW504": ({"m.sw": nested(70)}, {"m.sw": nested(20)}),
+    "SW601": ({"m.sw": edit("T-p := u step -2 deg", "T-r := u step -2 deg")},
+              {"m.sw": edit("T-p := u step -2 deg", "T-r := u step -2 deg").replace(
+                  "    balance buttock p 5.0 i 0.3\n", "")}),
+    "SW602": ({"m.sw": STOOL, "stool.yaml": ROBOT_NO_BUTTOCK},
+              {"m.sw": STOOL, "stool.yaml": ROBOT_WITH_BUTTOCK}),
+    "SW603": ({"m.sw": edit("balance buttock", "balance butock")}, {"m.sw": MOTION}),
+}
+
+
+@pytest.mark.parametrize("code", sorted(CASES))
+def test_check_fails_then_passes(code, tmp_path):
+    bad, good = CASES[code]
+    _, found = check_files(tmp_path / "bad", bad, "m.sw")
+    assert code in codes(found), [f"{d.code} {d.message}" for d in found]
+    hit = next(d for d in found if d.code == code)
+    assert hit.severity == CODES[code][0]
+    assert hit.filename.endswith(".sw")
+
+    program, clean = check_files(tmp_path / "good", good, "m.sw")
+    assert code not in codes(clean), [f"{d.code} {d.message}" for d in clean]
+    assert [d for d in clean if d.severity == "error"] == []
+    assert program is not None
+
+
+def test_every_code_has_a_test():
+    """Codes outside this table are tested where their input lives."""
+    elsewhere = {"SW002", "SW003", "SW004", "SW005",  # test_source.py
+                 "SW701", "SW702", "SW703", "SW704", "SW705", "SW706", "SW707"}  # test_thresholds.py
+    assert set(CODES) == set(CASES) | elsewhere
+
+
+def test_all_problems_reported_in_one_pass(check):
+    text = (edit("step -3 deg", "step -3 degs")
+            .replace("F_foot <= 0 N", "F_fot <= 0 N")
+            .replace("K-p = 90 deg", "K-p = 200 deg")
+            .replace("rate 5 Hz", "rate 5 s")) + "sequence s\n    nope x0\nend\n"
+    _, found = check(text)
+    assert {"SW105", "SW102", "SW301", "SW204", "SW103", "SW502"} <= set(codes(found))
+
+
+def test_later_blocks_checked_after_a_syntax_error(check):
+    broken = edit("state extend:", "state extend")
+    later = edit("motion m", "motion o").replace("step -2 deg", "step -2 degs")
+    _, found = check(broken + "\n" + later)
+    assert codes(found).count("SW001") == 1
+    assert "SW105" in codes(found)  # in the motion after the broken one
+
+
+def test_several_syntax_errors_in_one_motion(check):
+    text = edit("state extend:", "state extend").replace("step +2 deg until F_foot >= 75.8 N",
+                                                         "step +2 deg until F_foot = 75.8 N")
+    _, found = check(text)
+    assert [d.span.line for d in found if d.code == "SW001"] == [7, 8]
+
+
+def test_sequence_naming_a_broken_motion_is_not_also_unknown(check):
+    _, found = check(edit("state extend:", "state extend") + "sequence s\n    m x2\nend\n")
+    assert codes(found) == ["SW001"]
+
+
+def test_did_you_mean(check):
+    _, found = check(edit("K-p := u step -3", "lk-p := u step -3"))
+    (d,) = [d for d in found if d.code == "SW101"]
+    assert d.help == "did you mean `lK-p`?"
+    assert (d.span.line, d.span.column, d.span.end_column) == (7, 23, 27)
+
+
+def test_mirrored_group_sensor_direction(check):
+    """H-r drives rH-r = -u: stepping u up moves rH-r down."""
+    wrong = edit("K-p := u step -3 deg until lK-p <= 51.3 deg",
+                 "H-r := u step +2 deg until rH-r >= -20 deg")
+    right = edit("K-p := u step -3 deg until lK-p <= 51.3 deg",
+                 "H-r := u step +2 deg until rH-r <= -20 deg")
+    assert "SW402" in codes(check(wrong)[1])
+    assert "SW402" not in codes(check(right)[1])
+
+
+def test_balancer_joint_as_sensor_is_moved_by_the_balancer(check):
+    text = edit("T-p := u step -2 deg until F_foot <= 0 N", "T-p := u step -2 deg until T-r >= 1 deg")
+    assert "SW403" not in codes(check(text)[1])
+    assert "SW403" in codes(check(text.replace("    balance buttock p 5.0 i 0.3\n", ""))[1])
+
+
+def test_group_in_init_sets_members_mirrored(check):
+    program, found = check(edit("H-r = 0 deg", "H-r = 10 deg"))
+    assert not found
+    p_init = program.motions["m"].p_init
+    assert p_init["lH-r"].value == 10 and p_init["rH-r"].value == -10
+    assert p_init["lK-p"].value == 90 and p_init["T-y"].value == 0  # robot default
+
+
+def test_state_timeout_defaults_to_robot(check):
+    program, _ = check(MOTION)
+    states = program.motions["m"].states
+    assert [(s.timeout_s, s.timeout_from) for s in states] == [
+        (60.0, "robot"), (60.0, "robot"), (60.0, "robot"), (60.0, "within")]
+
+
+def test_units_are_converted_to_the_targets(check):
+    program, _ = check(edit("step -3 deg", "step -0.05 rad").replace("lK-p <= 51.3 deg", "lK-p <= 0.9 rad"))
+    state = program.motions["m"].states[1]
+    assert state.step.unit == "deg" and state.step.value == pytest.approx(-2.8648, abs=1e-4)
+    assert state.condition.threshold.value.value == pytest.approx(51.566, abs=1e-3)

@@ -1,0 +1,158 @@
+"""Thresholds files (SPEC section 5) validated against their motion."""
+
+from __future__ import annotations
+
+import pytest
+
+from conftest import MOTIONS, check_files, codes
+from seatedwalk_dsl.thresholds import sha256
+
+TAUGHT = """\
+motion m
+    balance buttock p 5.0 i 0.3
+    init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg, H-r = 0 deg
+    state lean_back:  T-p := u step -2 deg until F_foot <= C
+    state extend:     K-p := u step -3 deg until lK-p <= C
+    state lean_fwd:   T-p := u step +2 deg until F_foot >= C
+    state bend_knees: K-p := u step +1 deg until lK-p >= C within 60 s
+end
+"""
+GOOD = """\
+motion: m
+robot: musashi_olegs
+taught: {by: paper, backend: hardware, at: "2024-04-01T00:00:00Z"}
+thresholds:
+  lean_back:  {value: 0.0,  unit: N}
+  extend:     {value: 51.3, unit: deg}
+  lean_fwd:   {value: 75.8, unit: N}
+  bend_knees: {value: 90.0, unit: deg}
+"""
+
+
+def run(tmp_path, thresholds: str | None, text: str = TAUGHT, **kw):
+    files = {"m.sw": text}
+    if thresholds is not None:
+        files["m.thresholds.yaml"] = thresholds
+    return check_files(tmp_path, files, "m.sw", **kw)
+
+
+def test_values_are_applied(tmp_path):
+    program, found = run(tmp_path, GOOD)
+    assert found == []
+    values = [s.condition.threshold.value.value for s in program.motions["m"].states]
+    assert values == [0.0, 51.3, 75.8, 90.0]
+    assert program.motions["m"].states[0].condition.threshold.source == "m.thresholds.yaml"
+
+
+def test_rad_is_converted(tmp_path):
+    program, found = run(tmp_path, GOOD.replace("{value: 51.3, unit: deg}", "{value: 0.9, unit: rad}"))
+    assert found == []
+    assert program.motions["m"].states[1].condition.threshold.value.value == pytest.approx(51.566, 1e-4)
+
+
+def test_no_file_is_a_warning_in_lint_and_an_error_in_run(tmp_path):
+    program, found = run(tmp_path, None)
+    assert codes(found) == ["SW701"] and found[0].severity == "warning"
+    assert "lean_back" in found[0].message and program is not None
+    program, found = run(tmp_path, None, missing_is_error=True)
+    assert codes(found) == ["SW701"] and found[0].severity == "error" and program is None
+
+
+def test_missing_state_and_null_value(tmp_path):
+    text = GOOD.replace("  extend:     {value: 51.3, unit: deg}\n", "").replace("value: 90.0", "value: null")
+    _, found = run(tmp_path, text)
+    assert codes(found) == ["SW701", "SW701"]
+    assert {d.filename for d in found} == {"m.sw", "m.thresholds.yaml"}
+    null = next(d for d in found if d.filename == "m.thresholds.yaml")
+    assert null.span.line == 7  # bend_knees, one line up after extend was removed
+
+
+def test_the_papers_unit_slip_is_caught(tmp_path):
+    """Rotate-Left's C_4 printed as `0.0 deg` for the force F_rfoot."""
+    text = (MOTIONS / "rotate_left.thresholds.yaml").read_text().replace(
+        "lift_right:  {value: 0.0, unit: N}", "lift_right:  {value: 0.0, unit: deg}")
+    _, found = check_files(tmp_path, {"rotate_left.sw": (MOTIONS / "rotate_left.sw").read_text(),
+                                      "rotate_left.thresholds.yaml": text}, "rotate_left.sw")
+    (d,) = found
+    assert d.code == "SW702" and d.severity == "error"
+    assert "`F_rfoot` is in `N`" in d.message and d.filename == "rotate_left.thresholds.yaml"
+    line = text.splitlines()[d.span.line - 1]
+    assert line[d.span.column - 1:d.span.end_column - 1] == "deg"
+
+
+def test_unknown_unit(tmp_path):
+    _, found = run(tmp_path, GOOD.replace("unit: N}", "unit: newton}", 1))
+    assert codes(found) == ["SW702"]
+
+
+def test_state_that_no_longer_exists(tmp_path):
+    _, found = run(tmp_path, GOOD + "  old_state:  {value: 1.0, unit: N}\n")
+    assert codes(found) == ["SW703"] and found[0].span.line == 9
+
+
+def test_stale_hash_is_a_warning_and_matching_hash_is_clean(tmp_path):
+    _, found = run(tmp_path, GOOD.replace("robot:", "source_sha256: 3f0c\nrobot:"))
+    assert codes(found) == ["SW704"] and found[0].severity == "warning"
+    _, found = run(tmp_path, GOOD.replace("robot:", f"source_sha256: {sha256(TAUGHT)}\nrobot:"))
+    assert found == []
+
+
+@pytest.mark.parametrize("text", [
+    "- just\n- a list\n",
+    "",
+    "motion: [unclosed\n",
+    "motion: m\nthresholds:\n  extend: {value: fast, unit: deg}\n",
+    "motion: m\nthresholds: {}\nextra_key: 1\n",
+    "thresholds: {}\n",
+])
+def test_malformed_files(tmp_path, text):
+    program, found = run(tmp_path, text)
+    assert "SW705" in codes(found) and program is None
+    for d in found:
+        assert 1 <= d.span.line <= max(1, len(text.splitlines()) + 1)
+
+
+def test_file_for_another_motion_or_robot(tmp_path):
+    _, found = run(tmp_path, GOOD.replace("motion: m", "motion: other"))
+    assert codes(found) == ["SW706"]
+    _, found = run(tmp_path, GOOD.replace("robot: musashi_olegs", "robot: other_bot"))
+    assert codes(found) == ["SW706"]
+
+
+def test_value_for_a_fixed_threshold_is_ignored(tmp_path):
+    text = TAUGHT.replace("lK-p <= C", "lK-p <= 51.3 deg")
+    program, found = run(tmp_path, GOOD.replace("{value: 51.3", "{value: 40.0"), text)
+    assert codes(found) == ["SW707"]
+    assert program.motions["m"].states[1].condition.threshold.value.value == 51.3
+
+
+def test_taught_joint_threshold_outside_limits(tmp_path):
+    _, found = run(tmp_path, GOOD.replace("value: 51.3", "value: 151.3"))
+    assert codes(found) == ["SW302"] and found[0].filename == "m.thresholds.yaml"
+
+
+def test_several_motions_in_one_file(tmp_path):
+    text = TAUGHT + "\n" + TAUGHT.replace("motion m", "motion n")
+    body = "\n".join(GOOD.splitlines()[3:])
+    indented = "\n".join("    " + line for line in body.splitlines())
+    multi = f"robot: musashi_olegs\nmotions:\n  m:\n{indented}\n  n:\n{indented}\n"
+    program, found = run(tmp_path, multi, text)
+    assert found == [], found
+    assert program.motions["n"].states[2].condition.threshold.value.value == 75.8
+
+
+def test_thresholds_option_picks_another_profile(tmp_path):
+    (tmp_path / "sim.yaml").write_text(GOOD.replace("75.8", "12.5"))
+    from pathlib import Path
+
+    program, found = run(tmp_path, GOOD, thresholds_file=Path("sim.yaml"))
+    assert found == []
+    assert program.motions["m"].states[2].condition.threshold.value.value == 12.5
+
+
+def test_used_motion_takes_thresholds_next_to_its_own_file(tmp_path):
+    files = {"main/carry.sw": 'use "../lib/m.sw"\nsequence c\n    m x2\nend\n',
+             "lib/m.sw": TAUGHT, "lib/m.thresholds.yaml": GOOD}
+    program, found = check_files(tmp_path, files, "main/carry.sw")
+    assert found == []
+    assert program.motions["m"].states[1].condition.threshold.source == "lib/m.thresholds.yaml"
