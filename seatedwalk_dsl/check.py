@@ -19,8 +19,8 @@ def _range_text(lower: float, upper: float, unit: str) -> str:
 
 
 def check_motion(motion: ir.Motion, robot: RobotDescription, out: list[Diagnostic]) -> None:
-    def report(code: str, message: str, span: ir.SourceSpan, help: str | None = None) -> None:
-        out.append(make(code, message, span.filename, span.as_span(), help))
+    def report(code: str, message: str, where: ir.Loc, help: str | None = None) -> None:
+        out.append(make(code, message, motion.file, ir.span_of(where), help))
 
     unit = robot.angle_unit
     for setting in motion.init:

@@ -216,11 +216,11 @@ class Compiler:
                 ok = False  # its syntax error is already reported
                 continue
             items.append(ir.SequenceItem(name=name, kind=kind, repeat=item.repeat or 1,
-                                         span=ir.SourceSpan.of(unit.name, item.span)))
+                                         span=ir.loc(item.span)))
         if not ok:
             return None
         return ir.Sequence(name=node.name.text, items=tuple(items), file=unit.name,
-                           span=ir.SourceSpan.of(unit.name, node.name.span))
+                           span=ir.loc(node.name.span))
 
     def _check_cycles(self, unit: FileUnit) -> None:
         """Cycles and depth of the file's own sequences, without recursion."""

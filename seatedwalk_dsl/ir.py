@@ -24,22 +24,18 @@ class _IR(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
 
 
-class SourceSpan(_IR):
-    """1-based; the end is exclusive."""
+# Where a construct was written: (line, column, end_line, end_column), 1-based,
+# end exclusive, in the file of the motion or sequence that holds it (`file`).
+# Plain tuples: a long file has tens of thousands and they need no validation.
+Loc = tuple[int, int, int, int]
 
-    filename: str
-    line: int
-    column: int
-    end_line: int
-    end_column: int
 
-    @classmethod
-    def of(cls, filename: str, span: Span) -> "SourceSpan":
-        return cls(filename=filename, line=span.line, column=span.column,
-                   end_line=span.end_line, end_column=span.end_column)
+def loc(span: Span) -> Loc:
+    return (span.line, span.column, span.end_line, span.end_column)
 
-    def as_span(self) -> Span:
-        return Span(self.line, self.column, self.end_line, self.end_column)
+
+def span_of(location: Loc) -> Span:
+    return Span(*location)
 
 
 class Quantity(_IR):
@@ -95,7 +91,7 @@ class Condition(_IR):
     sensor: SensorRef
     op: Op
     threshold: Threshold
-    span: SourceSpan
+    span: Loc
 
 
 class State(_IR):
@@ -106,9 +102,9 @@ class State(_IR):
     condition: Condition
     timeout_s: float = Field(gt=0)
     timeout_from: Literal["within", "robot"]
-    span: SourceSpan
-    target_span: SourceSpan
-    step_span: SourceSpan
+    span: Loc
+    target_span: Loc
+    step_span: Loc
 
 
 class Balancer(_IR):
@@ -120,7 +116,7 @@ class Balancer(_IR):
     right: str
     p_gain: float
     i_gain: float
-    span: SourceSpan
+    span: Loc
 
 
 class InitSetting(_IR):
@@ -128,7 +124,7 @@ class InitSetting(_IR):
 
     target: Target
     value: float
-    span: SourceSpan
+    span: Loc
 
 
 class Motion(_IR):
@@ -142,21 +138,21 @@ class Motion(_IR):
     states: tuple[State, ...]
     file: str
     source_sha256: str
-    span: SourceSpan
+    span: Loc
 
 
 class SequenceItem(_IR):
     name: str
     kind: Literal["motion", "sequence"]
     repeat: int = Field(ge=1, description="loops of a motion, runs of a sequence")
-    span: SourceSpan
+    span: Loc
 
 
 class Sequence(_IR):
     name: str
     items: tuple[SequenceItem, ...] = Field(min_length=1)
     file: str
-    span: SourceSpan
+    span: Loc
 
 
 class Program(_IR):

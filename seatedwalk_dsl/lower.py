@@ -16,6 +16,7 @@ from .robot import RobotDescription, RobotError
 
 DEFAULT_ROBOT = "musashi_olegs"
 DEFAULT_RATE_HZ = 5.0
+_UNTAUGHT = ir.TaughtThreshold()  # immutable: one serves every `C` until thresholds are applied
 
 # (name, is_path) -> (key in Program.robots, description); raises LookupError
 # (unknown built-in), RobotError (invalid) or OSError (unreadable path).
@@ -43,8 +44,9 @@ class Lowering:
     def error(self, code: str, message: str, span: Span, help: str | None = None) -> None:
         self.diagnostics.append(make(code, message, self.filename, span, help))
 
-    def span(self, span: Span) -> ir.SourceSpan:
-        return ir.SourceSpan.of(self.filename, span)
+    @staticmethod
+    def span(span: Span) -> ir.Loc:
+        return (span.line, span.column, span.end_line, span.end_column)
 
     def q(self, value: float, unit: str) -> ir.Quantity:
         key = (value, unit)
@@ -298,7 +300,7 @@ class Lowering:
         target = self.target(stmt.target, robot, groups)
         sensor = self.sensor(stmt.sensor, robot, groups)
         step = self.quantity(stmt.step, robot.angle_unit, "SW202", "step") if target else None
-        threshold: ir.FixedThreshold | ir.TaughtThreshold | None = ir.TaughtThreshold()
+        threshold: ir.FixedThreshold | ir.TaughtThreshold | None = _UNTAUGHT
         if stmt.threshold is not None:
             threshold = None
             if sensor is not None:

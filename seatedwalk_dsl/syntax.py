@@ -121,12 +121,21 @@ class _Lexer(Lexer):
 
 
 def _pos(node) -> Span:
-    return node.span if not isinstance(node, Token) else \
+    return node.span if type(node) is not Token else \
         Span(node.line, node.column, node.end_line, node.end_column)
 
 
 def _span(children) -> Span:
-    return _pos(children[0]).to(_pos(children[-1]))
+    """From the first child's start to the last one's end (one of the hottest paths)."""
+    first, last = children[0], children[-1]
+    if type(first) is Token:
+        line, column = first.line, first.column
+    else:
+        line, column = first.span.line, first.span.column
+    if type(last) is Token:
+        return Span(line, column, last.end_line, last.end_column)
+    end = last.span
+    return Span(line, column, end.end_line, end.end_column)
 
 
 def _name(token: Token) -> nodes.Name:

@@ -197,8 +197,8 @@ def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, fil
         if taught:
             names = ", ".join(f"`{s.name}`" for s in taught)
             out.append(make("SW701", f"motion `{motion.name}` has taught thresholds ({names}) "
-                            f"but no thresholds file `{filename}`", motion.span.filename,
-                            motion.span.as_span(), f"write `{filename}` (SPEC section 5)",
+                            f"but no thresholds file `{filename}`", motion.file,
+                            ir.span_of(motion.span), f"write `{filename}` (SPEC section 5)",
                             severity=severity))
         return motion
 
@@ -208,7 +208,7 @@ def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, fil
                         f"runs on `{motion.robot}`", filename, loaded.span(*base, "robot", value=True)))
     if entry.source_sha256 is not None and entry.source_sha256 != motion.source_sha256:
         out.append(make("SW704", f"thresholds were taught from another version of "
-                        f"`{motion.span.filename}` (sha256 differs)", filename,
+                        f"`{motion.file}` (sha256 differs)", filename,
                         loaded.span(*base, "source_sha256", value=True),
                         "re-teach the states you changed, or update `source_sha256` if the "
                         "change does not affect them"))
@@ -231,7 +231,7 @@ def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, fil
         path = (*base, "thresholds", state.name)
         if value is None or value.value is None:
             where = (filename, loaded.span(*path)) if value is not None else \
-                (state.span.filename, state.span.as_span())
+                (motion.file, ir.span_of(state.span))
             out.append(make("SW701", f"state `{state.name}` has not been taught (no value in "
                             f"`{filename}`)", *where, f"teach it, or add `{state.name}: "
                             f"{{value: ..., unit: {state.condition.sensor.unit}}}` under "

@@ -1,0 +1,56 @@
+"""`sw compile`: the checked IR as JSON, and its JSON Schema."""
+
+from __future__ import annotations
+
+import json
+
+import pydantic
+import pytest
+
+from conftest import MOTION, sw
+from seatedwalk_dsl import ir
+
+
+def test_ir_round_trips_through_json():
+    status, out, err = sw("compile", "motions/carry_bag.sw", "--emit", "ir")
+    assert status == 0 and err == ""
+    program = ir.Program.model_validate_json(out)
+    assert set(program.motions) == {"move_forward", "rotate_right"}
+    assert set(program.sequences) == {"carry_bag"}
+    assert set(program.robots) == {"musashi_olegs"}
+    assert json.loads(program.model_dump_json()) == json.loads(out)
+    state = program.motions["move_forward"].states[1]
+    assert state.target.members == (ir.Member(joint="lK-p", sign=1), ir.Member(joint="rK-p", sign=1))
+    assert state.condition.threshold.value == ir.Quantity(value=51.3, unit="deg")
+    assert program.motions["move_forward"].file == "motions/move_forward.sw"
+    assert state.span == (11, 5, 11, 59)  # line, column, end line, end column
+
+
+def test_schema():
+    status, out, _ = sw("compile", "--emit", "schema")
+    schema = json.loads(out)
+    assert status == 0 and schema["title"] == "Program"
+    assert {"Motion", "State", "Sequence", "Condition", "Balancer", "RobotDescription",
+            "TaughtThreshold", "FixedThreshold"} <= set(schema["$defs"])
+    assert schema["$defs"]["State"]["additionalProperties"] is False
+
+
+def test_errors_print_diagnostics_and_no_ir(tmp_path):
+    (tmp_path / "m.sw").write_text(MOTION.replace("step -3 deg", "step -3 N"))
+    status, out, err = sw("compile", "m.sw", cwd=tmp_path)
+    assert status == 1 and out == "" and "SW202" in err
+
+
+def test_missing_file_is_a_usage_error(tmp_path):
+    status, _, err = sw("compile", "nope.sw", cwd=tmp_path)
+    assert status == 2 and "no such file" in err
+
+
+def test_ir_is_frozen_and_strict():
+    q = ir.Quantity(value=1.0, unit="deg")
+    with pytest.raises(pydantic.ValidationError):
+        q.value = 2.0
+    with pytest.raises(pydantic.ValidationError):
+        ir.Quantity(value=1.0, unit="deg", comment="x")
+    with pytest.raises(pydantic.ValidationError):
+        ir.Quantity(value=1.0, unit="furlong")

@@ -1,0 +1,66 @@
+"""`pip install .` (not editable) into a fresh venv gives a working `sw`.
+
+Also: the lint path imports neither the runtime nor numpy (SPEC section 11).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+import pytest
+
+from conftest import REPO
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory):
+    root = tmp_path_factory.mktemp("install")
+    src = root / "src"
+    # a copy, so the build never writes into the working tree
+    shutil.copytree(REPO, src, ignore=shutil.ignore_patterns(
+        ".venv", ".git", "*.egg-info", "build", "__pycache__", ".pytest_cache", ".hypothesis"))
+    env_dir = root / "venv"
+    venv.create(env_dir, with_pip=True)
+    py = env_dir / "bin" / "python"
+    subprocess.run([py, "-m", "pip", "install", "-q", str(src)], check=True, timeout=600,
+                   capture_output=True)
+    shutil.rmtree(src)  # the installed package must not need the source tree
+    return env_dir
+
+
+def run(env_dir: Path, *args: str, cwd: Path):
+    return subprocess.run(list(args), cwd=cwd, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "PATH": f"{env_dir / 'bin'}:{os.environ['PATH']}"})
+
+
+def test_console_script_and_module(installed, tmp_path):
+    shutil.copytree(REPO / "motions", tmp_path / "motions")
+    sw = run(installed, str(installed / "bin" / "sw"), "lint", "motions", cwd=tmp_path)
+    assert sw.returncode == 0 and "All checks passed (5 files checked)." in sw.stdout, sw.stderr
+    mod = run(installed, str(installed / "bin" / "python"), "-m", "seatedwalk_dsl", "compile",
+              "motions/carry_bag.sw", cwd=tmp_path)
+    assert mod.returncode == 0 and '"carry_bag"' in mod.stdout, mod.stderr
+    fmt = run(installed, str(installed / "bin" / "sw"), "fmt", "--check", "motions", cwd=tmp_path)
+    assert fmt.returncode == 0
+
+
+def test_package_data_and_subpackages(installed, tmp_path):
+    code = ("import importlib.resources as r, seatedwalk_dsl.runtime, seatedwalk_dsl.grammars;"
+            "print(r.files('seatedwalk_dsl.grammars').joinpath('sw.lark').is_file(),"
+            " r.files('seatedwalk_dsl.robots').joinpath('musashi_olegs.yaml').is_file(),"
+            " seatedwalk_dsl.runtime.__file__.startswith(sys.prefix))")
+    out = run(installed, str(installed / "bin" / "python"), "-c", "import sys; " + code, cwd=tmp_path)
+    assert out.stdout.split() == ["True", "True", "True"], out.stderr
+
+
+def test_lint_path_imports_no_runtime_or_numpy():
+    code = ("import sys, io, contextlib\nfrom seatedwalk_dsl.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()): main(['lint', 'motions/'])\n"
+            "print(sorted(m for m in sys.modules if m.startswith(('numpy', 'seatedwalk_dsl.runtime'))))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True)
+    assert out.stdout.strip() == "[]", out.stderr

@@ -1,0 +1,127 @@
+"""Property tests (SPEC section 12) for the parser, the checker and the formatter."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections import Counter
+from pathlib import Path
+
+from hypothesis import HealthCheck, given, settings, strategies as st
+from lark.exceptions import UnexpectedInput
+
+from seatedwalk_dsl import ir, syntax
+from seatedwalk_dsl.compiler import Compiler
+from seatedwalk_dsl.fmt import format_module
+from seatedwalk_dsl.render import render
+from seatedwalk_dsl.source import Source
+from strategies import mutated, program
+
+SETTINGS = settings(max_examples=int(os.environ.get("SW_EXAMPLES", "150")), deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow])
+_reference = syntax.reference_parser()
+
+
+def compile_text(text: str | bytes, name: str = "p.sw"):
+    """Write to a fresh folder and compile; (program, diagnostics, sources)."""
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / name
+        path.write_bytes(text if isinstance(text, bytes) else text.encode("utf-8"))
+        compiler = Compiler()
+        program_, diagnostics = compiler.program(path)
+        return program_, diagnostics, compiler.sources
+
+
+def fmt(text: str) -> str:
+    module, errors = syntax.parse(Source("p.sw", text))
+    assert errors == []
+    return format_module(module, Source("p.sw", text))
+
+
+def comments(text: str) -> Counter:
+    module, _ = syntax.parse(Source("p.sw", text))
+    return Counter(c.text.rstrip() for c in module.comments)
+
+
+@SETTINGS
+@given(program())
+def test_valid_programs_check_clean(text):
+    compiled, diagnostics, _ = compile_text(text)
+    errors = [f"{d.code} {d.message}" for d in diagnostics if d.severity == "error"]
+    assert errors == [] and compiled is not None, text
+
+
+@SETTINGS
+@given(program())
+def test_fmt_round_trip(text):
+    once = fmt(text)
+    assert fmt(once) == once  # idempotent
+    assert comments(once) == comments(text)  # every comment kept
+    before, _, _ = compile_text(text)
+    after, _, _ = compile_text(once)
+    assert ir.comparable(before) == ir.comparable(after)
+
+
+def leaves(tree):
+    return [(t.type, str(t), t.line, t.column, t.end_line, t.end_column)
+            for t in tree.scan_values(lambda v: hasattr(v, "type"))]
+
+
+_fast_tree = None
+
+
+def fast_tree(text):
+    global _fast_tree
+    if _fast_tree is None:
+        from lark import Lark
+
+        _fast_tree = Lark.open_from_package("seatedwalk_dsl.grammars", "sw.lark",
+                                            lexer=syntax._Lexer, **syntax._OPTIONS)
+    return _fast_tree.parse(text, start="start")
+
+
+@SETTINGS
+@given(st.one_of(program(), mutated()))
+def test_fast_lexer_agrees_with_larks(text):
+    """Same tokens, same positions, same tree as lark's contextual lexer, or both reject."""
+    try:
+        expected = _reference.parse(text, start="start")
+    except UnexpectedInput:
+        expected = None
+    try:
+        got = fast_tree(text)
+    except UnexpectedInput:
+        got = None
+    assert (expected is None) == (got is None), text
+    if expected is not None:
+        assert got == expected and leaves(got) == leaves(expected)
+
+
+def assert_spans_inside(diagnostics, sources):
+    for d in diagnostics:
+        source = sources.get(d.filename)
+        if source is None:  # not decodable: the position of the first bad byte
+            assert d.code in ("SW002", "SW003") and d.span.line >= 1, d
+            continue
+        s = d.span
+        assert 1 <= s.line <= s.end_line <= source.line_count, d
+        assert 1 <= s.column <= len(source.line(s.line)) + 1, d
+        assert 1 <= s.end_column <= len(source.line(s.end_line)) + 1, d
+        assert (s.end_line, s.end_column) >= (s.line, s.column), d
+
+
+@SETTINGS
+@given(mutated())
+def test_mutated_programs_never_crash(text):
+    _, diagnostics, sources = compile_text(text)
+    assert_spans_inside(diagnostics, sources)
+    for fmt_name in ("full", "concise", "json"):
+        render(diagnostics, fmt_name, sources, 1)
+
+
+@SETTINGS
+@given(st.binary(max_size=400))
+def test_random_bytes_never_crash(data):
+    _, diagnostics, sources = compile_text(data)
+    assert diagnostics  # random bytes are never a motion
+    assert_spans_inside(diagnostics, sources)
