@@ -8,7 +8,7 @@ unit errors were reported while lowering; sequence structure is checked in
 from __future__ import annotations
 
 from . import ir
-from .diagnostic import Diagnostic, Span, make
+from .diagnostic import Diagnostic, make
 from .robot import RobotDescription
 from .units import format_value
 

@@ -148,7 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
     lint = sub.add_parser("lint", help="check motion files and directories",
                           description="Check .sw files (directories are searched for *.sw) and "
                           "their thresholds files; every problem is reported in one pass.")
-    lint.add_argument("paths", nargs="+", metavar="PATH")
+    lint.add_argument("paths", nargs="+", metavar="PATH", help=".sw files or directories")
     lint.add_argument("--format", choices=FORMATS, default="full",
                       help="full (default): excerpt and help; concise: one line each; json")
     lint.add_argument("--thresholds", metavar="FILE",
@@ -158,7 +158,7 @@ def build_parser() -> argparse.ArgumentParser:
     fmt = sub.add_parser("fmt", help="print or rewrite files in canonical form",
                          description="Canonical formatting (comments kept). Prints the result "
                          "unless --check or -w is given.")
-    fmt.add_argument("paths", nargs="+", metavar="PATH")
+    fmt.add_argument("paths", nargs="+", metavar="PATH", help=".sw files or directories")
     mode = fmt.add_mutually_exclusive_group()
     mode.add_argument("--check", action="store_true",
                       help="change nothing; exit 1 if any file is not canonical")
@@ -168,7 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
     comp = sub.add_parser("compile", help="print the checked IR or its JSON Schema",
                           description="Check FILE and print its IR (motions, sequences and "
                           "robots in scope, thresholds applied) as JSON.")
-    comp.add_argument("file", nargs="?", metavar="FILE")
+    comp.add_argument("file", nargs="?", metavar="FILE", help="a .sw file")
     comp.add_argument("--emit", choices=("ir", "schema"), default="ir",
                       help="ir (default): the program; schema: the IR's JSON Schema")
     comp.add_argument("--thresholds", metavar="FILE",

@@ -124,6 +124,7 @@ class Compiler:
                         unit.motions[motion.name] = motion
         self._scope(unit)
         for item in module.items:
+            # a sequence defined twice (SW108) is resolved once, the first time
             if isinstance(item, nodes.Sequence) and unit.defined[item.name.text][1] is item.name.span:
                 unit.nesting[item.name.text] = (
                     [i.name.text for i in item.items

@@ -89,8 +89,6 @@ class Span:
         return Span(self.line, self.column, other.end_line, other.end_column)
 
 
-FILE_START = Span(1, 1, 1, 1)
-
 
 @dataclass(frozen=True, slots=True)
 class Diagnostic:

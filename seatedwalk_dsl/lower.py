@@ -44,10 +44,6 @@ class Lowering:
     def error(self, code: str, message: str, span: Span, help: str | None = None) -> None:
         self.diagnostics.append(make(code, message, self.filename, span, help))
 
-    @staticmethod
-    def span(span: Span) -> ir.Loc:
-        return (span.line, span.column, span.end_line, span.end_column)
-
     def q(self, value: float, unit: str) -> ir.Quantity:
         key = (value, unit)
         found = self._quantities.get(key)
@@ -198,7 +194,7 @@ class Lowering:
         motion = ir.Motion(
             name=node.name.text, robot=key, rate_hz=rate, balancer=balancer, init=init,
             p_init=p_init, states=tuple(states), file=self.filename, source_sha256=self.sha256,
-            span=self.span(node.name.span))
+            span=ir.loc(node.name.span))
         return motion, ok, key, robot
 
     def robot(self, stmt: nodes.RobotStmt | None, resolve: RobotResolver
@@ -251,7 +247,7 @@ class Lowering:
             return None
         return ir.Balancer(joint=robot.buttock.joint, left=robot.buttock.left,
                            right=robot.buttock.right, p_gain=gains["p"], i_gain=gains["i"],
-                           span=self.span(stmt.span))
+                           span=ir.loc(stmt.span))
 
     def init(self, stmt: nodes.InitStmt | None, robot: RobotDescription, groups
              ) -> tuple[tuple[ir.InitSetting, ...], dict[str, ir.Quantity]]:
@@ -272,7 +268,7 @@ class Lowering:
                     break
                 set_by[member.joint] = assign
                 posture[member.joint] = member.sign * value
-            settings.append(ir.InitSetting(target=target, value=value, span=self.span(assign.span)))
+            settings.append(ir.InitSetting(target=target, value=value, span=ir.loc(assign.span)))
         unit = robot.angle_unit
         return tuple(settings), {j: self.q(v, unit) for j, v in posture.items()}
 
@@ -323,9 +319,9 @@ class Lowering:
             name=stmt.name.text, index=index, target=target,
             step=self.q(step, target.unit),
             condition=ir.Condition(sensor=sensor, op=stmt.op.text, threshold=threshold,
-                                   span=self.span(stmt.sensor.span.to(stmt.threshold_span))),
-            timeout_s=timeout, timeout_from=timeout_from, span=self.span(stmt.span),
-            target_span=self.span(stmt.target.span), step_span=self.span(stmt.step.span))
+                                   span=ir.loc(stmt.sensor.span.to(stmt.threshold_span))),
+            timeout_s=timeout, timeout_from=timeout_from, span=ir.loc(stmt.span),
+            target_span=ir.loc(stmt.target.span), step_span=ir.loc(stmt.step.span))
 
 
 def _keyword(stmt: nodes.MotionStmt) -> str:

@@ -68,9 +68,6 @@ class Source:
         index = bisect.bisect_right(self._starts, offset) - 1
         return index + 1, offset - self._starts[index] + 1
 
-    def end_position(self) -> tuple[int, int]:
-        return self.position(len(self.text))
-
 
 def _too_large(size: int) -> SourceError:
     return SourceError(

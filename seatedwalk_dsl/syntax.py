@@ -41,9 +41,10 @@ class _Lexer(Lexer):
     Words are classified by what the parser accepts next, the way the contextual
     lexer does: `motion C` names a motion `C`, while `until F_foot <= C` is the
     taught threshold. It scans with one regular expression instead of one per
-    parser state, which makes `sw lint` several times faster; tests check that
-    it yields the same tokens as lark's own lexer. Everything it knows comes
-    from the grammar's terminals.
+    parser state and skips blanks inside each match, which with the tree built
+    during the parse makes parsing about 2.5 times faster (bench/lint.py); tests
+    check that it yields the same tokens as lark's own lexer. The patterns and
+    keywords come from the grammar's terminals.
     """
 
     __future_interface__ = 2
@@ -71,6 +72,7 @@ class _Lexer(Lexer):
             f"({by_name['NAME'].pattern.to_regexp()})",
             f"({symbols})",
         ]) + ")")
+        assert self.scanner.groups == len(self.kinds) - 1, "a terminal's regexp has a group"
         self.blanks = re.compile(r"[ \t\f\r]*")
         self.terminals = {t.name for t in conf.terminals} | {"$END"}
         self.comments: list[Token] = []  # `fmt` puts them back
@@ -82,7 +84,7 @@ class _Lexer(Lexer):
         line_start = text.rfind("\n", 0, pos) + 1
         states = parser_state.parse_conf.states
         keywords, symbols, kinds = self.keywords, self.symbols, self.kinds
-        match, make = self.scanner.match, Token._future_new
+        match = self.scanner.match
         while True:
             m = match(text, pos, end)
             if m is None:
@@ -103,7 +105,7 @@ class _Lexer(Lexer):
             kind = kinds[index]
             column = start - line_start + 1
             if index == 3:
-                self.comments.append(make("COMMENT", value, start, line, column, line,
+                self.comments.append(Token("COMMENT", value, start, line, column, line,
                                           column + stop - start, stop))
                 pos = stop
                 continue
@@ -116,7 +118,7 @@ class _Lexer(Lexer):
                     kind = "REPEAT"
             elif index == 8:
                 kind = symbols[value]
-            yield make(kind, value, start, line, column, line, column + stop - start, stop)
+            yield Token(kind, value, start, line, column, line, column + stop - start, stop)
             pos = stop
 
 
