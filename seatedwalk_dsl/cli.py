@@ -174,7 +174,56 @@ def build_parser() -> argparse.ArgumentParser:
     comp.add_argument("--thresholds", metavar="FILE",
                       help="thresholds file for FILE's motions (default: <stem>.thresholds.yaml)")
     comp.set_defaults(run=cmd_compile)
+
+    run = sub.add_parser("run", help="reproduce a motion or sequence on a robot",
+                         description="Reproduce a motion or a sequence: go to p_init, step each "
+                         "state until its condition holds, loop, with the buttock balancer "
+                         "alongside. Logs every tick (JSON Lines, and MCAP for Foxglove).")
+    run.add_argument("file", metavar="FILE", help="a .sw file")
+    run.add_argument("--motion", metavar="NAME",
+                     help="motion or sequence to run (default: the file's only or last one)")
+    run.add_argument("--thresholds", metavar="FILE",
+                     help="thresholds for FILE's motions (default: <stem>.thresholds.yaml)")
+    run.add_argument("--robot", choices=("mock", "sim", "hardware"), default="mock",
+                     help="backend (default: mock)")
+    run.add_argument("--config", metavar="FILE", help="hardware configuration (--robot hardware)")
+    run.add_argument("--loops", type=_positive_int, metavar="N",
+                     help="loops of a motion, runs of a sequence (default 1)")
+    run.add_argument("--no-balance", action="store_true", help="turn the buttock balancer off")
+    run.add_argument("--set", action="append", metavar="STATE=QUANTITY",
+                     help="override one threshold, e.g. --set lean_fwd=38N (repeatable; "
+                     "MOTION.STATE=... in a sequence)")
+    run.add_argument("--rate", type=float, metavar="HZ", help="control rate instead of the motion's")
+    speed = run.add_mutually_exclusive_group()
+    speed.add_argument("--fast", dest="realtime", action="store_false", default=None,
+                       help="simulated clock, as fast as possible (default on mock and sim)")
+    speed.add_argument("--realtime", dest="realtime", action="store_true",
+                       help="wall clock (default on hardware)")
+    run.add_argument("--log", metavar="FILE",
+                     help="telemetry log (default: runs/<name>-<UTC time>.jsonl; the MCAP "
+                     "file goes beside it)")
+    run.add_argument("--no-mcap", action="store_true", help="write the JSON Lines log only")
+    run.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    run.add_argument("--seed", type=int, metavar="N", help="mock: seeded sensor noise")
+    run.add_argument("--mock-params", metavar="FILE", help="mock: model parameters file")
+    run.set_defaults(run=cmd_run)
     return parser
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, not {value}")
+    return value
+
+
+def cmd_run(args) -> int:
+    from . import run
+
+    try:
+        return run.cmd_run(args)
+    except run.UsageError as err:
+        raise _UsageError(str(err)) from None
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -46,9 +46,10 @@ class FileUnit:
 def display_name(path: Path) -> str:
     """A path as users read it: relative to the working directory when inside it."""
     try:
-        return os.path.relpath(path)
+        relative = os.path.relpath(path)
     except ValueError:
         return str(path)
+    return relative if not relative.startswith("..") else str(Path(path).absolute())
 
 
 class Compiler:

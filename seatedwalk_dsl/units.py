@@ -7,6 +7,7 @@ rad); nothing else does.
 from __future__ import annotations
 
 import math
+import re
 
 # unit -> (dimension, factor to the dimension's base unit)
 UNITS: dict[str, tuple[str, float]] = {
@@ -17,6 +18,8 @@ UNITS: dict[str, tuple[str, float]] = {
     "s": ("time", 1.0),
     "Hz": ("frequency", 1.0),
 }
+
+_QUANTITY = re.compile(r"\s*([+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)\s*([A-Za-z]+)\s*")
 
 
 def dimension(unit: str) -> str:
@@ -34,6 +37,17 @@ def convert(value: float, unit: str, to: str) -> float:
     if not compatible(unit, to):
         raise ValueError(f"cannot convert {unit} to {to}")
     return value * UNITS[unit][1] / UNITS[to][1]
+
+
+def parse_quantity(text: str) -> tuple[float, str]:
+    """`"38N"`, `"38 N"` or `"-2.5 deg"` -> (value, unit), as given on a command line."""
+    match = _QUANTITY.fullmatch(text)
+    if not match:
+        raise ValueError(f"not a quantity: {text!r} (write a number and a unit, e.g. 38N)")
+    value, unit = float(match.group(1)), match.group(2)
+    if unit not in UNITS:
+        raise ValueError(f"unknown unit {unit!r} in {text!r} (units: {', '.join(UNITS)})")
+    return value, unit
 
 
 def format_value(value: float) -> str:

@@ -1,0 +1,26 @@
+"""`--robot mock|sim|hardware`: the backend a run or a teaching session drives."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+KINDS = ("mock", "sim", "hardware")
+
+
+class BackendUnavailable(Exception):
+    """The backend asked for cannot be used here (not built yet, or missing its config)."""
+
+
+def make_backend(kind: str, robot, clock, seed: int | None = None,
+                 mock_params: Path | None = None, config: Path | None = None):
+    if kind == "mock":
+        from .mock import MockRobot, load_params
+
+        return MockRobot(robot, clock, load_params(mock_params), seed=seed)
+    if kind == "sim":
+        raise BackendUnavailable("the MuJoCo simulator backend (`--robot sim`) is not part of "
+                                 "this version yet; use `--robot mock`")
+    if kind == "hardware":
+        raise BackendUnavailable("the hardware backend (`--robot hardware --config FILE`) is not "
+                                 "part of this version yet; use `--robot mock`")
+    raise BackendUnavailable(f"unknown backend `{kind}` (one of {', '.join(KINDS)})")

@@ -1,0 +1,285 @@
+"""The reproduction engine: ticks a plan against a backend (SPEC section 6).
+
+Everything it depends on is passed in: the robot description, the backend
+(sensors, actuators, chair pose), the clock, the telemetry sink. One tick:
+one snapshot; safety; at most one transition; the step with clamping; the
+buttock balancer; one write of every joint; one telemetry record. A fault is a
+safe stop: stepping stops, the last commanded posture is written again and
+held, the fault is recorded, and the result says so.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .clock import Scheduler
+from .drivers import Backend, Pose
+from .program import JOINT, SUM, MotionCode, Plan
+
+
+class EStop(Exception):
+    """Raised (for example by a signal handler) to stop the robot at once."""
+
+
+class _SafeStop(Exception):
+    def __init__(self, reason: str):
+        super().__init__(reason)
+        self.reason = reason
+
+
+@dataclass(slots=True)
+class Transition:
+    motion: str
+    loop: int
+    state: str
+    tick: int
+    time: float
+    s: float
+    u: float
+
+
+@dataclass(slots=True)
+class LoopResult:
+    motion: str
+    loop: int  # 1-based, per motion item
+    dx: float
+    dy: float
+    dyaw_deg: float
+    ticks: int
+
+
+@dataclass
+class RunResult:
+    plan: str
+    ticks: int = 0
+    duration_s: float = 0.0
+    faults: list[str] = field(default_factory=list)
+    per_loop: list[LoopResult] = field(default_factory=list)
+    transitions: list[Transition] = field(default_factory=list)
+    final_pose: Pose | None = None
+    late_ticks: int = 0
+    interrupted: bool = False
+
+    @property
+    def loops(self) -> int:
+        return len(self.per_loop)
+
+
+class Engine:
+    """Runs plans on one backend. `telemetry(record)` gets one dict per tick, if given."""
+
+    def __init__(self, robot, backend: Backend, clock, telemetry=None, balance: bool = True,
+                 progress=None):
+        self.robot = robot
+        self.backend = backend
+        self.clock = clock
+        self.telemetry = telemetry
+        self.balance = balance
+        self.progress = progress
+        self.joints = tuple(robot.joints)
+        self.sensor_names = backend.sensors.names
+        self.stale_after = robot.safety.stale_after_s
+        self.safe_speed = robot.safety.safe_joint_speed
+        self.limits = [(j.lower, j.upper) for j in robot.joints.values()]
+        self.integral = 0.0  # the balancer's D, kept across the items of a sequence
+        self.tick = 0
+        self.item = 0  # which item of the plan is running
+        self._origin: Pose | None = None
+        self._last_fault: str | None = None
+
+    # -- frame -----------------------------------------------------------------------
+
+    def _pose(self) -> Pose | None:
+        """The chair's pose in the run's frame (the chair's pose at the start)."""
+        pose = self.backend.pose()
+        if pose is None or self._origin is None:
+            return pose
+        o = self._origin
+        c, s = math.cos(math.radians(o.yaw_deg)), math.sin(math.radians(o.yaw_deg))
+        dx, dy = pose.x - o.x, pose.y - o.y
+        return Pose(c * dx + s * dy, -s * dx + c * dy, pose.yaw_deg - o.yaw_deg)
+
+    # -- run -------------------------------------------------------------------------
+
+    def run(self, plan: Plan) -> RunResult:
+        result = RunResult(plan.name)
+        self._origin = self.backend.pose()
+        cmd = list(self.backend.commanded())
+        start = self.clock.now()
+        scheduler = Scheduler(self.clock, plan.items[0][0].rate_hz if plan.items else 5.0)
+        try:
+            for self.item, (motion, loops) in enumerate(plan.items):
+                scheduler.set_rate(motion.rate_hz)
+                self._ramp(motion, cmd, scheduler, result)
+                self._states(motion, loops, cmd, scheduler, result)
+        except _SafeStop as stop:
+            result.faults.append(stop.reason)
+            self._hold(cmd)
+        except (KeyboardInterrupt, EStop) as stop:
+            result.faults.append(f"e-stop{': ' + str(stop) if str(stop) else ''}")
+            result.interrupted = True
+            self._hold(cmd)
+        result.ticks = self.tick
+        result.duration_s = self.clock.now() - start
+        result.late_ticks = scheduler.late
+        result.final_pose = self._pose()
+        return result
+
+    def _hold(self, cmd: list[float]) -> None:
+        """Safe stop: the last commanded posture, written once more and held."""
+        try:
+            self.backend.actuators.write(cmd)
+        except Exception as err:  # the link may be what failed; the fault is already recorded
+            self._last_fault = f"could not write the hold posture: {err}"
+
+    def _read(self, now: float):
+        """A snapshot that passed the safety checks (SPEC section 6, point 2)."""
+        snap = self.backend.sensors.read()
+        if snap.fault is not None:
+            raise _SafeStop(snap.fault)
+        if now - snap.time > self.stale_after:
+            raise _SafeStop(f"stale sensor data: last snapshot {now - snap.time:.3f} s old "
+                            f"(stale_after {self.stale_after} s)")
+        total = sum(snap.values)
+        if not -math.inf < total < math.inf:
+            bad = [n for n, v in zip(self.sensor_names, snap.values) if not math.isfinite(v)]
+            raise _SafeStop(f"sensor value not finite: {', '.join(bad)}")
+        return snap
+
+    def _balance(self, motion: MotionCode, values: list[float], cmd: list[float]):
+        """The buttock PI on T-r, clamped, with the integral held while clamped."""
+        b = motion.balancer
+        d = values[b.left] - values[b.right]
+        integral = self.integral + d
+        out = b.p_gain * d + b.i_gain * integral
+        if out > b.upper:
+            out = b.upper
+        elif out < b.lower:
+            out = b.lower
+        else:
+            self.integral = integral  # anti-windup: D only grows while the output is free
+        cmd[b.joint] = out
+        return d, out
+
+    def _record(self, motion, state, loop, u, s, c, values, cmd, bal, fault=None):
+        pose = self._pose()
+        self.telemetry({
+            "time": round(self.clock.now(), 6), "tick": self.tick, "item": self.item,
+            "motion": motion,
+            "state": state, "loop": loop, "u": u, "s": s, "C": c,
+            "joints": dict(zip(self.joints, cmd)),
+            "sensors": dict(zip(self.sensor_names, values)),
+            "balancer": None if bal is None else {"d": bal[0], "D": self.integral, "out": bal[1]},
+            "pose": None if pose is None else {"x": pose.x, "y": pose.y, "yaw_deg": pose.yaw_deg},
+            "fault": fault,
+        })
+
+    def _ramp(self, motion: MotionCode, cmd: list[float], scheduler: Scheduler, result) -> None:
+        """Go to p_init at the robot's safe joint speed before the first state."""
+        step = self.safe_speed / motion.rate_hz
+        balancer = motion.balancer if self.balance else None
+        skip = balancer.joint if balancer else -1
+        write = self.backend.actuators.write
+        while True:
+            done = True
+            for j, target in enumerate(motion.p_init):
+                if j == skip:
+                    continue
+                delta = target - cmd[j]
+                if delta > step:
+                    cmd[j] += step
+                    done = False
+                elif delta < -step:
+                    cmd[j] -= step
+                    done = False
+                else:
+                    cmd[j] = target
+            now = scheduler.wait()
+            snap = self._read(now)
+            bal = self._balance(motion, snap.values, cmd) if balancer else None
+            write(cmd)
+            if self.telemetry:
+                self._record(motion.name, "p_init", 0, None, None, None, snap.values, cmd, bal)
+            self.tick += 1
+            if done:
+                return
+
+    def _states(self, motion: MotionCode, loops: int, cmd: list[float], scheduler: Scheduler,
+                result: RunResult) -> None:
+        balancer = motion.balancer if self.balance else None
+        write = self.backend.actuators.write
+        telemetry, progress = self.telemetry, self.progress
+        states = motion.states
+        index, loop = 0, 1
+        state = states[0]
+        u = state.first_sign * cmd[state.first]
+        in_state = 0
+        pose0 = self._pose()
+        loop_start = self.tick
+        while True:
+            now = scheduler.wait()
+            try:
+                snap = self._read(now)
+            except _SafeStop as stop:
+                if telemetry:
+                    self._record(motion.name, state.name, loop, u, None, state.threshold,
+                                 [math.nan] * len(self.sensor_names), cmd, None, stop.reason)
+                raise
+            values = snap.values
+            if state.kind == JOINT:
+                j, sign = state.sources[0]
+                s = sign * cmd[j]
+            elif state.kind == SUM:
+                s = 0.0
+                for i, _ in state.sources:
+                    s += values[i]
+            else:
+                s = values[state.sources[0][0]]
+            finished = False
+            # the record shows the state this tick ran in, before any transition
+            shown_state, shown_loop, shown_u, shown_c = state.name, loop, u, state.threshold
+            if (s <= state.threshold) if state.le else (s >= state.threshold):
+                result.transitions.append(Transition(motion.name, loop, state.name, self.tick,
+                                                     now, s, u))
+                index += 1
+                if index == len(states):
+                    pose1 = self._pose()
+                    if pose1 is not None and pose0 is not None:
+                        result.per_loop.append(LoopResult(
+                            motion.name, loop, pose1.x - pose0.x, pose1.y - pose0.y,
+                            pose1.yaw_deg - pose0.yaw_deg, self.tick + 1 - loop_start))
+                    else:
+                        result.per_loop.append(LoopResult(motion.name, loop, 0.0, 0.0, 0.0,
+                                                          self.tick + 1 - loop_start))
+                    pose0, loop_start = pose1, self.tick + 1
+                    finished = loop == loops
+                    index, loop = 0, loop + 1
+                state = states[index]
+                u = state.first_sign * cmd[state.first]  # u starts at the target's command
+                in_state = 0
+            else:
+                in_state += 1
+                if in_state > state.timeout_ticks:
+                    at_limit = u <= state.lower or u >= state.upper
+                    reason = ("limit reached before condition" if at_limit else "state timeout")
+                    raise _SafeStop(f"{reason}: state `{state.name}` of `{motion.name}` "
+                                    f"(u = {u:g}, {state.sensor} = {s:g}, waiting for "
+                                    f"{'<=' if state.le else '>='} {state.threshold:g})")
+                u += state.step
+                if u > state.upper:
+                    u = state.upper
+                elif u < state.lower:
+                    u = state.lower
+                for j, sign in state.members:
+                    cmd[j] = sign * u
+            bal = self._balance(motion, values, cmd) if balancer else None
+            write(cmd)
+            if telemetry:
+                self._record(motion.name, shown_state, shown_loop, shown_u, s, shown_c, values,
+                             cmd, bal)
+            if progress:
+                progress(motion.name, shown_state, loop, shown_u, s)
+            self.tick += 1
+            if finished:
+                return

@@ -1,0 +1,182 @@
+"""The mock robot: a deterministic quasi-static model of the seated robot on a caster chair.
+
+Built from mechanisms (SPEC section 8), never from motion or state names: a motion a
+user writes behaves as the model says it should.
+
+- Foot load: the feet carry `load_n` upright; leaning forward adds to it, extending a
+  knee (its foot swings forward and up) takes from it, and raising a thigh above level
+  takes that foot off the floor, its share moving to the other foot.
+- Chair travel: a foot on the floor that moves relative to the chair (the knee turning)
+  drags the chair the other way, by the share of its travel its grip allows. Pulling
+  (knee flexing) relies on friction and needs load; pushing (knee extending) wedges the
+  shank and grips with little load. Below the load the foot slips.
+- Swivel: a planted leg's hip roll turns the swivel seat.
+- Buttocks: each side's FSR sum falls as the feet take weight, shifts with torso roll
+  and with a lifted foot, and with the body's sideways creep on the seat, which grows
+  with the distance travelled unless the torso roll walks it back. Past
+  `fall_limit_raw` of imbalance the robot falls: the sensors report a fault.
+
+Parameters: `mock.yaml` beside this file (or any file with the same keys).
+"""
+
+from __future__ import annotations
+
+import math
+from importlib import resources
+from pathlib import Path
+from typing import Sequence
+
+import yaml
+
+from .drivers import Pose, Snapshot
+
+
+def load_params(path: Path | None = None) -> dict:
+    if path is None:
+        text = resources.files("seatedwalk_dsl.runtime").joinpath("mock.yaml").read_text("utf-8")
+    else:
+        text = Path(path).read_text("utf-8")
+    return yaml.safe_load(text)
+
+
+def _clamp(x: float, lo: float, hi: float) -> float:
+    return lo if x < lo else hi if x > hi else x
+
+
+def _grip(load: float, mode: dict) -> float:
+    return _clamp((load - mode["min_load_n"]) / mode["band_n"], 0.0, 1.0)
+
+
+class _Sensors:
+    def __init__(self, robot: "MockRobot"):
+        self._robot = robot
+        self.names = robot.sensor_names
+
+    def read(self) -> Snapshot:
+        return self._robot.snapshot()
+
+
+class _Actuators:
+    def __init__(self, robot: "MockRobot"):
+        self._robot = robot
+        self.joints = robot.joint_names
+
+    def write(self, angles: Sequence[float]) -> None:
+        self._robot.command(angles)
+
+
+class MockRobot:
+    """The `mock` backend. `clock` stamps snapshots; `seed` turns on sensor noise."""
+
+    name = "mock"
+
+    def __init__(self, robot, clock, params: dict | None = None, seed: int | None = None):
+        self.robot = robot
+        self.clock = clock
+        self.p = params or load_params()
+        self.joint_names = tuple(robot.joints)
+        self.sensor_names = tuple(robot.sensors)
+        self._j = {name: i for i, name in enumerate(self.joint_names)}
+        self.cmd = [j.default for j in robot.joints.values()]
+        self.x = self.y = self.yaw = 0.0
+        self.creep = 0.0  # the body's sideways offset on the seat, as buttock imbalance (raw)
+        self.fallen: str | None = None
+        self._rng = None
+        if seed is not None:
+            import numpy as np
+
+            self._rng = np.random.default_rng(seed)
+        self.fsr_floor = 4 * robot.fsr.normalise(0)
+        self.sensors = _Sensors(self)
+        self.actuators = _Actuators(self)
+        self._units = [robot.sensors[n].unit for n in self.sensor_names]
+
+    # -- the model ----------------------------------------------------------------
+
+    def _angle(self, cmd, name: str) -> float:
+        return cmd[self._j[name]]
+
+    def foot_loads(self, cmd) -> tuple[float, float]:
+        f = self.p["feet"]
+        a = lambda n: self._angle(cmd, n)  # noqa: E731
+        total = f["load_n"] + f["lean_n_per_deg"] * a("T-p")
+        total -= f["knee_n_per_deg"] * ((f["knee_ref_deg"] - a("lK-p")) + (f["knee_ref_deg"] - a("rK-p"))) / 2
+        total = max(0.0, total)
+        contact = []
+        for hip in ("lH-p", "rH-p"):
+            lift = max(0.0, f["thigh_level_deg"] - a(hip))
+            contact.append(_clamp(1.0 - lift / f["lift_range_deg"], 0.0, 1.0))
+        both = contact[0] + contact[1]
+        if both == 0.0:
+            return 0.0, 0.0
+        # the feet share the load by how much each is down; a lifted foot's share
+        # goes to the other, until neither is down
+        carried = total * min(1.0, both)
+        return carried * contact[0] / both, carried * contact[1] / both
+
+    def _foot_x(self, cmd, knee: str) -> float:
+        f = self.p["feet"]
+        return f["shank_m"] * math.sin(math.radians(f["knee_ref_deg"] - self._angle(cmd, knee)))
+
+    def buttocks(self, cmd, loads) -> tuple[float, float]:
+        b = self.p["buttocks"]
+        lean = self.creep - b["roll_raw_per_deg"] * self._angle(cmd, "T-r")
+        asym = b["foot_asym_raw_per_n"] * (loads[1] - loads[0])
+        unload = b["unload_raw_per_n"] * (loads[0] + loads[1]) / 2
+        left = _clamp(b["side_raw"] - unload + lean + asym / 2, self.fsr_floor, 4.0)
+        right = _clamp(b["side_raw"] - unload - lean - asym / 2, self.fsr_floor, 4.0)
+        return left, right
+
+    def command(self, angles: Sequence[float]) -> None:
+        if self.fallen:
+            return
+        old, new = self.cmd, list(angles)
+        loads = self.foot_loads(new)
+        t = self.p["traction"]
+        dx = 0.0
+        for knee, load in (("lK-p", loads[0]), ("rK-p", loads[1])):
+            travel = self._foot_x(new, knee) - self._foot_x(old, knee)
+            mode = t["pull"] if travel < 0 else t["push"]
+            dx -= _grip(load, mode) * travel / 2
+        roll_l = self._angle(new, "lH-r") - self._angle(old, "lH-r")
+        roll_r = -(self._angle(new, "rH-r") - self._angle(old, "rH-r"))  # outward positive
+        dyaw = self.p["swivel_deg_per_deg"] * (_grip(loads[1], t["swivel"]) * roll_r
+                                                - _grip(loads[0], t["swivel"]) * roll_l)
+        heading = math.radians(self.yaw)
+        self.x += dx * math.cos(heading)
+        self.y += dx * math.sin(heading)
+        self.yaw += dyaw
+        d = self.p["drift"]
+        self.creep += abs(dx) * (d["raw_per_m"] - d["roll_correction_raw_per_m_per_deg"]
+                                 * self._angle(new, "T-r"))
+        self.cmd = new
+        left, right = self.buttocks(new, loads)
+        limit = self.p["buttocks"]["fall_limit_raw"]
+        if abs(left - right) > limit:
+            self.fallen = (f"fall: buttock imbalance F_lhip - F_rhip = {left - right:+.2f} raw "
+                           f"is past {limit} raw (mock robot fell off the chair)")
+
+    def values(self) -> list[float]:
+        loads = self.foot_loads(self.cmd)
+        left, right = self.buttocks(self.cmd, loads)
+        by_name = {"F_lfoot": loads[0], "F_rfoot": loads[1], "F_lhip": left, "F_rhip": right}
+        values = [by_name[n] for n in self.sensor_names]
+        if self._rng is not None:
+            noise = self.p["noise"]
+            values = [max(0.0, v + self._rng.normal(0.0, noise.get(u, 0.0)))
+                      for v, u in zip(values, self._units)]
+        return values
+
+    def snapshot(self) -> Snapshot:
+        return Snapshot(self.clock.now(), self.values(), self.fallen)
+
+    # -- the Backend protocol ---------------------------------------------------------
+
+    def pose(self) -> Pose:
+        return Pose(self.x, self.y, self.yaw)
+
+    def commanded(self) -> list[float]:
+        return list(self.cmd)
+
+    def close(self) -> None:
+        pass
