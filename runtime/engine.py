@@ -175,6 +175,12 @@ class Engine:
             "fault": fault,
         })
 
+    def _fault_record(self, motion, state, loop, u, c, cmd, reason) -> None:
+        """The tick on which a fault was found is logged too, with what is known."""
+        if self.telemetry:
+            self._record(motion, state, loop, u, None, c, [math.nan] * len(self.sensor_names),
+                         cmd, None, reason)
+
     def _ramp(self, motion: MotionCode, cmd: list[float], scheduler: Scheduler, result) -> None:
         """Go to p_init at the robot's safe joint speed before the first state."""
         step = self.safe_speed / motion.rate_hz
@@ -196,7 +202,11 @@ class Engine:
                 else:
                     cmd[j] = target
             now = scheduler.wait()
-            snap = self._read(now)
+            try:
+                snap = self._read(now)
+            except _SafeStop as stop:
+                self._fault_record(motion.name, "p_init", 0, None, None, cmd, stop.reason)
+                raise
             bal = self._balance(motion, snap.values, cmd) if balancer else None
             write(cmd)
             if self.telemetry:
@@ -222,9 +232,8 @@ class Engine:
             try:
                 snap = self._read(now)
             except _SafeStop as stop:
-                if telemetry:
-                    self._record(motion.name, state.name, loop, u, None, state.threshold,
-                                 [math.nan] * len(self.sensor_names), cmd, None, stop.reason)
+                self._fault_record(motion.name, state.name, loop, u, state.threshold, cmd,
+                                   stop.reason)
                 raise
             values = snap.values
             if state.kind == JOINT:
@@ -262,10 +271,14 @@ class Engine:
                 in_state += 1
                 if in_state > state.timeout_ticks:
                     at_limit = u <= state.lower or u >= state.upper
-                    reason = ("limit reached before condition" if at_limit else "state timeout")
-                    raise _SafeStop(f"{reason}: state `{state.name}` of `{motion.name}` "
-                                    f"(u = {u:g}, {state.sensor} = {s:g}, waiting for "
-                                    f"{'<=' if state.le else '>='} {state.threshold:g})")
+                    reason = (f"{'limit reached before condition' if at_limit else 'state timeout'}"
+                              f": state `{state.name}` of `{motion.name}` (u = {u:g}, "
+                              f"{state.sensor} = {s:g}, waiting for "
+                              f"{'<=' if state.le else '>='} {state.threshold:g})")
+                    if telemetry:
+                        self._record(motion.name, state.name, loop, u, s, state.threshold,
+                                     values, cmd, None, reason)
+                    raise _SafeStop(reason)
                 u += state.step
                 if u > state.upper:
                     u = state.upper

@@ -1,0 +1,90 @@
+"""The paper's experiments on the mock robot, as SPEC section 10 states them.
+
+Each runs `sw run ... --robot mock --loops N --json`, the way a user would.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from conftest import sw
+from seatedwalk_dsl.runtime.telemetry import read_log
+
+
+def run(tmp_path, file, *flags):
+    log = tmp_path / "run.jsonl"
+    status, out, err = sw("run", f"motions/{file}", "--robot", "mock", "--json", "--log", str(log),
+                          *flags)
+    assert "Traceback" not in err
+    return status, json.loads(out), log
+
+
+def mean(per_loop, key):
+    return sum(loop[key] for loop in per_loop) / len(per_loop)
+
+
+def test_e1_forward(tmp_path):
+    status, result, _ = run(tmp_path, "move_forward.sw", "--loops", "3")
+    assert status == 0 and result["faults"] == [] and result["loops"] == 3
+    assert all(0.16 <= loop["dx"] <= 0.24 for loop in result["per_loop"])  # 0.20 m +-20%
+
+
+def test_e2_backward(tmp_path):
+    status, result, _ = run(tmp_path, "move_backward.sw", "--loops", "3")
+    assert status == 0
+    assert all(-0.18 <= loop["dx"] <= -0.12 for loop in result["per_loop"])  # -0.15 m +-20%
+
+
+@pytest.mark.parametrize("file, sign", [("rotate_left.sw", +1), ("rotate_right.sw", -1)])
+def test_e3_rotation(tmp_path, file, sign):
+    status, result, _ = run(tmp_path, file, "--loops", "3")
+    assert status == 0
+    for loop in result["per_loop"]:
+        assert 18.4 <= sign * loop["dyaw_deg"] <= 27.6  # 23 deg +-20%
+        assert abs(loop["dx"]) < 0.02
+
+
+def test_e4_feet_slip_with_a_low_threshold(tmp_path):
+    status, result, _ = run(tmp_path, "move_forward.sw", "--loops", "3", "--set", "lean_fwd=38N")
+    assert status == 0 and result["loops"] == 3
+    assert all(abs(loop["dx"]) < 0.02 for loop in result["per_loop"])
+
+
+def imbalance(log):
+    _, ticks, _ = read_log(log)
+    return [t["sensors"]["F_lhip"] - t["sensors"]["F_rhip"] for t in ticks
+            if t["sensors"]["F_lhip"] is not None]
+
+
+def test_e5_balancer(tmp_path):
+    status, without, log = run(tmp_path, "move_forward.sw", "--loops", "3", "--no-balance")
+    assert status == 1 and without["loops"] == 2  # the fall comes in the third loop
+    (fault,) = without["faults"]
+    assert fault.startswith("fall")
+    grows = imbalance(log)
+    assert abs(grows[-1]) > 4 * abs(grows[len(grows) // 4])
+
+    status, with_balancer, log = run(tmp_path, "move_forward.sw", "--loops", "3")
+    assert status == 0 and with_balancer["faults"] == []
+    assert max(abs(d) for d in imbalance(log)) < 0.5  # bounded
+
+    # rotation: no significant difference
+    _, rot_on, log_on = run(tmp_path, "rotate_left.sw", "--loops", "3")
+    _, rot_off, log_off = run(tmp_path, "rotate_left.sw", "--loops", "3", "--no-balance")
+    assert rot_on["faults"] == rot_off["faults"] == []
+    assert abs(mean(rot_on["per_loop"], "dyaw_deg") - mean(rot_off["per_loop"], "dyaw_deg")) < 1
+
+
+def test_e7_carry_bag(tmp_path):
+    status, result, _ = run(tmp_path, "carry_bag.sw")
+    assert status == 0 and result["faults"] == [] and result["loops"] == 7
+    assert result["final_pose"]["x"] == pytest.approx(1.14, abs=0.15)
+    assert result["final_pose"]["y"] == pytest.approx(-0.18, abs=0.15)
+
+
+def test_loop_time_is_the_papers(tmp_path):
+    """Not a SPEC tolerance, but a sign the model is right: ~17 s per forward loop."""
+    _, result, _ = run(tmp_path, "move_forward.sw", "--loops", "2")
+    assert 14 <= result["per_loop"][1]["ticks"] / 5.0 <= 20

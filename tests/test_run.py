@@ -1,0 +1,129 @@
+"""`sw run`: flags, the --json object, logs on every kind of exit."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from mcap.reader import make_reader
+
+from conftest import MOTION, REPO, sw
+from seatedwalk_dsl.runtime.telemetry import read_log
+
+KEYS = {"motion", "robot", "loops", "ticks", "duration_s", "final_pose", "per_loop", "faults", "log"}
+
+
+def test_json_object(tmp_path):
+    log = tmp_path / "a.jsonl"
+    status, out, _ = sw("run", "motions/move_forward.sw", "--loops", "2", "--json", "--log", str(log))
+    result = json.loads(out)
+    assert status == 0 and set(result) == KEYS
+    assert set(result["final_pose"]) == {"x", "y", "yaw_deg"}
+    assert [set(loop) for loop in result["per_loop"]] == [{"loop", "dx", "dy", "dyaw_deg", "ticks"}] * 2
+    assert result["motion"] == "move_forward" and result["robot"] == "musashi_olegs"
+    assert result["log"] == str(log)
+
+
+def test_log_holds_every_tick_and_mcap_opens(tmp_path):
+    log = tmp_path / "a.jsonl"
+    _, out, _ = sw("run", "motions/carry_bag.sw", "--json", "--log", str(log))
+    result = json.loads(out)
+    run, ticks, summary = read_log(log)
+    assert run["plan"] == "carry_bag" and summary == result
+    assert [t["tick"] for t in ticks] == list(range(result["ticks"]))
+    first = ticks[0]
+    assert set(first) >= {"time", "tick", "motion", "state", "loop", "u", "s", "C", "joints",
+                          "sensors", "balancer", "pose", "fault"}
+    assert len(first["joints"]) == 13 and set(first["sensors"]) == {"F_lfoot", "F_rfoot", "F_lhip", "F_rhip"}
+    with open(log.with_suffix(".mcap"), "rb") as handle:
+        messages = list(make_reader(handle).iter_messages())
+    assert len(messages) == result["ticks"]
+    assert messages[0][1].topic == "/seatedwalk/tick"
+    assert json.loads(messages[5][2].data)["tick"] == 5
+
+
+def test_default_target_and_loops(tmp_path):
+    status, out, _ = sw("run", "motions/rotate_left.sw", "--json", "--log", str(tmp_path / "l.jsonl"))
+    result = json.loads(out)
+    assert status == 0 and result["motion"] == "rotate_left" and result["loops"] == 1
+
+
+def test_human_output(tmp_path):
+    status, out, _ = sw("run", "motions/move_forward.sw", "--log", str(tmp_path / "l.jsonl"))
+    assert status == 0 and "loop  1: dx +0.201 m" in out and "final pose" in out
+
+
+def test_missing_thresholds_say_how_to_teach(tmp_path):
+    (tmp_path / "m.sw").write_text(MOTION.replace("<= 51.3 deg", "<= C"))
+    status, _, err = sw("run", "m.sw", cwd=tmp_path)
+    assert status == 1 and "m.extend" in err and "sw teach m.sw" in err and "--set" in err
+    status, out, _ = sw("run", "m.sw", "--set", "extend=51.3deg", "--json", "--log", "x.jsonl",
+                        cwd=tmp_path)
+    assert status == 0 and json.loads(out)["loops"] == 1
+
+
+def test_usage_errors(tmp_path):
+    for args, message in [
+        (("--motion", "nope"), "no motion or sequence `nope`"),
+        (("--set", "lean_fwd=38"), "not a quantity"),
+        (("--set", "lean_fwd=38deg"), "is in N, not deg"),
+        (("--set", "nothing=1N"), "no state `nothing`"),
+        (("--robot", "sim"), "not part of this version yet"),
+        (("--loops", "0"), "must be at least 1"),
+    ]:
+        status, _, err = sw("run", "motions/move_forward.sw", *args, "--log", str(tmp_path / "x.jsonl"))
+        assert status == 2 and message in err, (args, err)
+
+
+def test_errors_in_the_motion(tmp_path):
+    (tmp_path / "m.sw").write_text(MOTION.replace("step -3 deg", "step -3 N"))
+    status, _, err = sw("run", "m.sw", cwd=tmp_path)
+    assert status == 1 and "SW202" in err
+
+
+def _start(tmp_path, *extra):
+    log = tmp_path / "live.jsonl"
+    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run", "motions/carry_bag.sw",
+                             "--realtime", "--rate", "50", "--json", "--log", str(log), *extra],
+                            cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline:  # wait until it is ticking
+        if log.exists() and log.read_text().count("\n") > 10:
+            break
+        time.sleep(0.05)
+    return proc, log
+
+
+def _stopped(proc, log, sig, code):
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=20)
+    assert proc.returncode == code, err
+    result = json.loads(out)
+    (fault,) = result["faults"]
+    _, ticks, summary = read_log(log)
+    assert summary == result and len(ticks) == result["ticks"]  # every tick that ran is logged
+    return fault
+
+
+def test_ctrl_c_is_an_estop(tmp_path):
+    proc, log = _start(tmp_path)
+    assert _stopped(proc, log, signal.SIGINT, 130) == "e-stop"
+
+
+def test_sigterm_stops_safely(tmp_path):
+    proc, log = _start(tmp_path)
+    assert _stopped(proc, log, signal.SIGTERM, 130) == "e-stop: SIGTERM"
+
+
+def test_kill_9_leaves_every_tick_on_disk(tmp_path):
+    proc, log = _start(tmp_path)
+    time.sleep(0.3)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=10)
+    _, ticks, summary = read_log(log)  # a torn last line is dropped, nothing else
+    assert summary is None and ticks
+    assert [t["tick"] for t in ticks] == list(range(len(ticks)))
