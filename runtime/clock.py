@@ -41,19 +41,20 @@ class MonotonicClock:
 class Scheduler:
     """Fixed-rate ticks against a clock; late ticks are counted and skipped, never bunched."""
 
-    def __init__(self, clock, rate_hz: float):
+    def __init__(self, clock, rate_hz: float, keep_lateness: bool = False):
         self.clock = clock
         self.period = 1.0 / rate_hz
         self.next = clock.now()
-        self.late = 0  # ticks that started after their deadline had passed
-        self.lateness: list[float] = []  # seconds past each deadline (for benchmarks)
+        self.late = 0  # ticks that started a whole period or more after their deadline
+        self.lateness: list[float] | None = [] if keep_lateness else None  # s past each deadline
 
     def wait(self) -> float:
         """Wait for the next tick; its start time."""
         self.clock.sleep_until(self.next)
         now = self.clock.now()
         behind = now - self.next
-        self.lateness.append(behind)
+        if self.lateness is not None:
+            self.lateness.append(behind)
         if behind > self.period:
             self.late += 1
             missed = int(behind // self.period)

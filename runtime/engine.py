@@ -18,8 +18,12 @@ from .drivers import Backend, Pose
 from .program import JOINT, SUM, MotionCode, Plan
 
 
-class EStop(Exception):
-    """Raised (for example by a signal handler) to stop the robot at once."""
+class EStop(BaseException):
+    """Raised (by a signal handler, a panel) to stop the robot at once.
+
+    A BaseException, like KeyboardInterrupt, so that no handler for driver errors
+    can swallow it.
+    """
 
 
 class _SafeStop(Exception):
@@ -59,6 +63,7 @@ class RunResult:
     transitions: list[Transition] = field(default_factory=list)
     final_pose: Pose | None = None
     late_ticks: int = 0
+    lateness: list[float] | None = None  # seconds past each tick's deadline, if kept
     interrupted: bool = False
 
     @property
@@ -70,13 +75,14 @@ class Engine:
     """Runs plans on one backend. `telemetry(record)` gets one dict per tick, if given."""
 
     def __init__(self, robot, backend: Backend, clock, telemetry=None, balance: bool = True,
-                 progress=None):
+                 progress=None, keep_lateness: bool = False):
         self.robot = robot
         self.backend = backend
         self.clock = clock
         self.telemetry = telemetry
         self.balance = balance
         self.progress = progress
+        self.keep_lateness = keep_lateness
         self.joints = tuple(robot.joints)
         self.sensor_names = backend.sensors.names
         self.stale_after = robot.safety.stale_after_s
@@ -107,7 +113,8 @@ class Engine:
         self._origin = self.backend.pose()
         cmd = list(self.backend.commanded())
         start = self.clock.now()
-        scheduler = Scheduler(self.clock, plan.items[0][0].rate_hz if plan.items else 5.0)
+        scheduler = Scheduler(self.clock, plan.items[0][0].rate_hz if plan.items else 5.0,
+                              self.keep_lateness)
         try:
             for self.item, (motion, loops) in enumerate(plan.items):
                 scheduler.set_rate(motion.rate_hz)
@@ -123,6 +130,7 @@ class Engine:
         result.ticks = self.tick
         result.duration_s = self.clock.now() - start
         result.late_ticks = scheduler.late
+        result.lateness = scheduler.lateness
         result.final_pose = self._pose()
         return result
 
@@ -135,7 +143,14 @@ class Engine:
 
     def _read(self, now: float):
         """A snapshot that passed the safety checks (SPEC section 6, point 2)."""
-        snap = self.backend.sensors.read()
+        try:
+            snap = self.backend.sensors.read()
+        except Exception as err:  # a driver that fails is a fault, never a crash
+            raise _SafeStop(f"sensor read failed: {err}") from err
+        self._check(snap, now)
+        return snap
+
+    def _check(self, snap, now: float) -> None:
         if snap.fault is not None:
             raise _SafeStop(snap.fault)
         if now - snap.time > self.stale_after:
@@ -145,7 +160,6 @@ class Engine:
         if not -math.inf < total < math.inf:
             bad = [n for n, v in zip(self.sensor_names, snap.values) if not math.isfinite(v)]
             raise _SafeStop(f"sensor value not finite: {', '.join(bad)}")
-        return snap
 
     def _balance(self, motion: MotionCode, values: list[float], cmd: list[float]):
         """The buttock PI on T-r, clamped, with the integral held while clamped."""
@@ -208,7 +222,12 @@ class Engine:
                 self._fault_record(motion.name, "p_init", 0, None, None, cmd, stop.reason)
                 raise
             bal = self._balance(motion, snap.values, cmd) if balancer else None
-            write(cmd)
+            try:
+                write(cmd)
+            except Exception as err:
+                self._fault_record(motion.name, "p_init", 0, None, None, cmd,
+                                   f"actuator write failed: {err}")
+                raise _SafeStop(f"actuator write failed: {err}") from err
             if self.telemetry:
                 self._record(motion.name, "p_init", 0, None, None, None, snap.values, cmd, bal)
             self.tick += 1
@@ -217,50 +236,59 @@ class Engine:
 
     def _states(self, motion: MotionCode, loops: int, cmd: list[float], scheduler: Scheduler,
                 result: RunResult) -> None:
-        balancer = motion.balancer if self.balance else None
-        write = self.backend.actuators.write
+        """The states, looped. Written for speed: what a tick needs is in local variables."""
+        read, write = self.backend.sensors.read, self.backend.actuators.write
+        wait, stale, inf = scheduler.wait, self.stale_after, math.inf
         telemetry, progress = self.telemetry, self.progress
+        balancer = motion.balancer if self.balance else None
+        if balancer:
+            b_left, b_right, b_joint = balancer.left, balancer.right, balancer.joint
+            b_p, b_i, b_lo, b_hi = balancer.p_gain, balancer.i_gain, balancer.lower, balancer.upper
         states = motion.states
         index, loop = 0, 1
+        pose0, loop_start = self._pose(), self.tick
         state = states[0]
         u = state.first_sign * cmd[state.first]
         in_state = 0
-        pose0 = self._pose()
-        loop_start = self.tick
         while True:
-            now = scheduler.wait()
+            now = wait()
             try:
-                snap = self._read(now)
-            except _SafeStop as stop:
+                snap = read()
+            except Exception as err:  # a driver that fails is a fault, never a crash
                 self._fault_record(motion.name, state.name, loop, u, state.threshold, cmd,
-                                   stop.reason)
-                raise
+                                   f"sensor read failed: {err}")
+                raise _SafeStop(f"sensor read failed: {err}") from err
             values = snap.values
-            if state.kind == JOINT:
+            total = sum(values)
+            if snap.fault is not None or now - snap.time > stale or not -inf < total < inf:
+                try:
+                    self._check(snap, now)
+                except _SafeStop as stop:
+                    self._fault_record(motion.name, state.name, loop, u, state.threshold, cmd,
+                                       stop.reason)
+                    raise
+            kind = state.kind
+            if kind == JOINT:
                 j, sign = state.sources[0]
                 s = sign * cmd[j]
-            elif state.kind == SUM:
+            elif kind == SUM:
                 s = 0.0
                 for i, _ in state.sources:
                     s += values[i]
             else:
                 s = values[state.sources[0][0]]
+            ran, ran_loop, ran_u = state, loop, u  # what this tick's record shows
             finished = False
-            # the record shows the state this tick ran in, before any transition
-            shown_state, shown_loop, shown_u, shown_c = state.name, loop, u, state.threshold
             if (s <= state.threshold) if state.le else (s >= state.threshold):
                 result.transitions.append(Transition(motion.name, loop, state.name, self.tick,
                                                      now, s, u))
                 index += 1
                 if index == len(states):
                     pose1 = self._pose()
-                    if pose1 is not None and pose0 is not None:
-                        result.per_loop.append(LoopResult(
-                            motion.name, loop, pose1.x - pose0.x, pose1.y - pose0.y,
-                            pose1.yaw_deg - pose0.yaw_deg, self.tick + 1 - loop_start))
-                    else:
-                        result.per_loop.append(LoopResult(motion.name, loop, 0.0, 0.0, 0.0,
-                                                          self.tick + 1 - loop_start))
+                    moved = (pose1.x - pose0.x, pose1.y - pose0.y, pose1.yaw_deg - pose0.yaw_deg) \
+                        if pose1 is not None and pose0 is not None else (0.0, 0.0, 0.0)
+                    result.per_loop.append(LoopResult(motion.name, loop, *moved,
+                                                      self.tick + 1 - loop_start))
                     pose0, loop_start = pose1, self.tick + 1
                     finished = loop == loops
                     index, loop = 0, loop + 1
@@ -270,15 +298,7 @@ class Engine:
             else:
                 in_state += 1
                 if in_state > state.timeout_ticks:
-                    at_limit = u <= state.lower or u >= state.upper
-                    reason = (f"{'limit reached before condition' if at_limit else 'state timeout'}"
-                              f": state `{state.name}` of `{motion.name}` (u = {u:g}, "
-                              f"{state.sensor} = {s:g}, waiting for "
-                              f"{'<=' if state.le else '>='} {state.threshold:g})")
-                    if telemetry:
-                        self._record(motion.name, state.name, loop, u, s, state.threshold,
-                                     values, cmd, None, reason)
-                    raise _SafeStop(reason)
+                    self._timeout(motion, state, loop, u, s, values, cmd)
                 u += state.step
                 if u > state.upper:
                     u = state.upper
@@ -286,13 +306,41 @@ class Engine:
                     u = state.lower
                 for j, sign in state.members:
                     cmd[j] = sign * u
-            bal = self._balance(motion, values, cmd) if balancer else None
-            write(cmd)
+            bal = None
+            if balancer:  # `_balance`, inlined: this loop is the hot path
+
+                d = values[b_left] - values[b_right]
+                integral = self.integral + d
+                out = b_p * d + b_i * integral
+                if out > b_hi:
+                    out = b_hi
+                elif out < b_lo:
+                    out = b_lo
+                else:
+                    self.integral = integral
+                cmd[b_joint] = out
+                bal = (d, out)
+            try:
+                write(cmd)
+            except Exception as err:
+                self._fault_record(motion.name, ran.name, ran_loop, ran_u, ran.threshold, cmd,
+                                   f"actuator write failed: {err}")
+                raise _SafeStop(f"actuator write failed: {err}") from err
             if telemetry:
-                self._record(motion.name, shown_state, shown_loop, shown_u, s, shown_c, values,
+                self._record(motion.name, ran.name, ran_loop, ran_u, s, ran.threshold, values,
                              cmd, bal)
             if progress:
-                progress(motion.name, shown_state, loop, shown_u, s)
+                progress(motion.name, ran.name, ran_loop, ran_u, s)
             self.tick += 1
             if finished:
                 return
+
+    def _timeout(self, motion, state, loop, u, s, values, cmd) -> None:
+        at_limit = u <= state.lower or u >= state.upper
+        reason = (f"{'limit reached before condition' if at_limit else 'state timeout'}: state "
+                  f"`{state.name}` of `{motion.name}` (u = {u:g}, {state.sensor} = {s:g}, "
+                  f"waiting for {'<=' if state.le else '>='} {state.threshold:g})")
+        if self.telemetry:
+            self._record(motion.name, state.name, loop, u, s, state.threshold, values, cmd, None,
+                         reason)
+        raise _SafeStop(reason)

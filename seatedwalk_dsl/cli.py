@@ -207,7 +207,31 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, metavar="N", help="mock: seeded sensor noise")
     run.add_argument("--mock-params", metavar="FILE", help="mock: model parameters file")
     run.set_defaults(run=cmd_run)
+
+    rep = sub.add_parser("report", help="per-loop table and plots of a run's log",
+                         description="Read a run's telemetry log: the per-loop displacement "
+                         "table and, with --plots, PNGs of the buttock imbalance, the chair "
+                         "trajectory and u and s per state.")
+    rep.add_argument("log", metavar="LOG", help="a .jsonl log written by sw run")
+    rep.add_argument("--plots", metavar="DIR", help="write PNG plots into DIR")
+    rep.set_defaults(run=cmd_report)
     return parser
+
+
+def cmd_report(args) -> int:
+    from . import report
+
+    log = Path(args.log)
+    if not log.is_file():
+        raise _UsageError(f"no such log: {args.log}")
+    try:
+        print(report.table(log))
+        if args.plots:
+            for path in report.plots(log, Path(args.plots)):
+                print(f"wrote {display_name(path)}")
+    except (ValueError, KeyError) as err:
+        raise _UsageError(f"{args.log} is not a run log: {err}") from None
+    return EXIT_OK
 
 
 def _positive_int(text: str) -> int:

@@ -209,7 +209,7 @@ def cmd_run(args) -> int:
 
 def _print_human(report: dict, result) -> None:
     pose = report["final_pose"]
-    print(f"{report['motion']} on {report['robot']}: {report['loops']} loops, "
+    print(f"{report['motion']} on {report['robot']}: {report['loops']} loop{'s' if report['loops'] != 1 else ''}, "
           f"{report['ticks']} ticks, {report['duration_s']:.1f} s")
     for loop in report["per_loop"]:
         print(f"  loop {loop['loop']:>2}: dx {loop['dx']:+.3f} m  dy {loop['dy']:+.3f} m  "

@@ -211,3 +211,48 @@ def test_estop_is_a_safe_stop(tmp_path):
     result, backend, records, _ = setup(tmp_path, KNEE, sensors=sensors, loops=3)
     assert result.faults == ["e-stop: operator"] and result.interrupted
     assert backend.writes[-1] == backend.writes[-2]
+
+
+def test_sensor_read_error_is_a_fault(tmp_path):
+    def sensors(t, cmd):
+        if t == 4:
+            raise OSError("[Errno 5] Input/output error: /dev/ttyACM0")
+        return [10, 10, 2, 2]
+
+    result, backend, records, _ = setup(tmp_path, KNEE, sensors=sensors, loops=3)
+    (fault,) = result.faults
+    assert fault.startswith("sensor read failed: [Errno 5]")
+    assert records[-1]["fault"] == fault and backend.writes[-1] == backend.writes[-2]
+
+
+def test_actuator_write_error_is_a_fault(tmp_path):
+    program, _ = check_files(tmp_path, {"m.sw": KNEE}, "m.sw")
+    robot = next(iter(program.robots.values()))
+    clock = SimulatedClock()
+    backend = Scripted(robot, clock)
+    calls = []
+
+    def failing(angles):
+        calls.append(list(angles))
+        if len(calls) == 4:
+            raise OSError("muscle board: write timeout")
+
+    backend.actuators.write = failing
+    records = []
+    result = Engine(robot, backend, clock, telemetry=records.append).run(
+        make_plan(program, "m", SENSORS, 2))
+    assert result.faults == ["actuator write failed: muscle board: write timeout"]
+    assert len(calls) == 5 and calls[-1] == calls[-2]  # one more try to hold the posture
+    assert records[-1]["fault"] == result.faults[0]
+
+
+def test_mock_noise_is_seeded(tmp_path):
+    from seatedwalk_dsl.runtime.mock import MockRobot
+
+    program, _ = check_files(tmp_path, {"m.sw": KNEE}, "m.sw")
+    robot = next(iter(program.robots.values()))
+    a, b, c = (MockRobot(robot, SimulatedClock(), seed=seed) for seed in (7, 7, 8))
+    quiet = MockRobot(robot, SimulatedClock())
+    assert a.values() == b.values() != c.values()
+    assert quiet.values() == MockRobot(robot, SimulatedClock()).values()
+    assert abs(a.values()[0] - quiet.values()[0]) < 3  # noise of a fraction of a newton

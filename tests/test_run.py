@@ -127,3 +127,32 @@ def test_kill_9_leaves_every_tick_on_disk(tmp_path):
     _, ticks, summary = read_log(log)  # a torn last line is dropped, nothing else
     assert summary is None and ticks
     assert [t["tick"] for t in ticks] == list(range(len(ticks)))
+
+
+def test_progress_line_on_a_terminal(tmp_path):
+    """On a terminal (a real pseudo-terminal here) a live line shows state, loop, u and s."""
+    import pty
+
+    leader, follower = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run", "motions/move_forward.sw",
+                             "--realtime", "--rate", "100", "--log", str(tmp_path / "p.jsonl")],
+                            cwd=REPO, stdout=subprocess.PIPE, stderr=follower)
+    os.close(follower)
+    out, _ = proc.communicate(timeout=60)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(leader, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        seen += chunk
+    os.close(leader)
+    assert proc.returncode == 0 and b"loop  1: dx" in out
+    assert b"\r" in seen and b"move_forward loop 1 lean_back: u=" in seen and b" s=" in seen
+
+
+def test_no_progress_line_when_not_a_terminal(tmp_path):
+    status, _, err = sw("run", "motions/move_forward.sw", "--log", str(tmp_path / "p.jsonl"))
+    assert status == 0 and err == ""

@@ -1,0 +1,359 @@
+"""Engine cost per tick, side by side with peers, and loop timing (SPEC section 11).
+
+Prints one JSON object. The workload is the paper's move_forward (four states,
+buttock balancer, safety checks) with its sensor snapshots recorded from the mock
+in advance and replayed, so only the control logic is timed. The same replayed
+ticks run through:
+
+- `engine_us_per_tick`: this project's engine;
+- `plain_us_per_tick`: the same logic as a hand-written Python loop;
+- `transitions_us_per_tick`: a `transitions` state machine (conditions, internal
+  transitions for the step);
+- `py_trees_us_per_tick`: a `py_trees` memory sequence of one behaviour per state,
+  sharing sensor values and commands through the blackboard as py_trees programs do.
+
+Also: the engine time of a whole mock `carry_bag` run (mock physics included), and
+the lateness of ticks on the wall clock at 5, 100 and 1000 Hz (p50, p99, missed).
+
+Usage: python bench/engine.py [--loops N] [--seconds S]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import statistics
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def load():
+    from seatedwalk_dsl.compiler import Compiler
+
+    cwd = os.getcwd()
+    os.chdir(REPO)
+    try:
+        program, _ = Compiler().program(Path("motions/carry_bag.sw"))
+    finally:
+        os.chdir(cwd)
+    return program, program.robots["musashi_olegs"]
+
+
+class Replay:
+    """A backend that replays recorded snapshots; writes go nowhere."""
+
+    name = "replay"
+
+    def __init__(self, snapshots, names, joints, start, clock):
+        self.snaps, self.i, self.start, self.clock = snapshots, 0, list(start), clock
+        replay = self
+
+        class S:
+            pass
+
+        class A:
+            pass
+
+        self.sensors, self.actuators = S(), A()
+        self.sensors.names = names
+        self.sensors.read = self._read
+        self.actuators.joints = joints
+        self.actuators.write = lambda angles: None
+
+    def _read(self):
+        snap = self.snaps[self.i]
+        self.i += 1
+        snap.time = self.clock.now()  # fresh, as a live source would stamp it
+        return snap
+
+    def pose(self):
+        return None
+
+    def commanded(self):
+        return list(self.start)
+
+    def close(self):
+        pass
+
+
+def record(program, robot, loops):
+    """Snapshots of a mock move_forward run, and its tick count."""
+    from seatedwalk_dsl.runtime.clock import SimulatedClock
+    from seatedwalk_dsl.runtime.engine import Engine
+    from seatedwalk_dsl.runtime.mock import MockRobot
+    from seatedwalk_dsl.runtime.program import plan
+
+    clock = SimulatedClock()
+    mock = MockRobot(robot, clock)
+    snaps = []
+    read = mock.sensors.read
+    mock.sensors.read = lambda: snaps.append(read()) or snaps[-1]
+    p = plan(program, "move_forward", mock.sensors.names, loops)
+    result = Engine(robot, mock, clock).run(p)
+    assert not result.faults, result.faults
+    return snaps, result.ticks, p
+
+
+def time_engine(program, robot, snaps, p, runs=5):
+    from seatedwalk_dsl.runtime.clock import SimulatedClock
+    from seatedwalk_dsl.runtime.engine import Engine
+
+    best = math.inf
+    for _ in range(runs):
+        clock = SimulatedClock()
+        backend = Replay(snaps, tuple(robot.sensors), tuple(robot.joints),
+                         [j.default for j in robot.joints.values()], clock)
+        engine = Engine(robot, backend, clock)
+        start = time.perf_counter()
+        result = engine.run(p)
+        best = min(best, time.perf_counter() - start)
+        assert result.ticks == len(snaps) and not result.faults
+    return best / len(snaps) * 1e6
+
+
+# -- the peers: the same tick, written three other ways ------------------------------
+
+def workload(robot, motion):
+    """The move_forward tables the peers share: (states, balancer, joint order)."""
+    joints = list(robot.joints)
+    j = {n: i for i, n in enumerate(joints)}
+    states = []
+    for s in motion.states:
+        members = [(j[m.joint], m.sign) for m in s.target.members]
+        sensor = s.condition.sensor
+        states.append({
+            "members": members, "step": s.step.value, "lo": s.target.lower, "hi": s.target.upper,
+            "joint": j[sensor.members[0].joint] if sensor.kind == "joint" else None,
+            "sum": sensor.kind == "derived", "le": s.condition.op == "<=",
+            "C": s.condition.threshold.value.value})
+    tr = robot.joints["T-r"]
+    return states, (j["T-r"], motion.balancer.p_gain, motion.balancer.i_gain, tr.lower, tr.upper)
+
+
+def _safety(snap, now, stale):
+    if snap.fault is not None or now - snap.time > stale:
+        raise RuntimeError("fault")
+    total = sum(snap.values)
+    if not -math.inf < total < math.inf:
+        raise RuntimeError("nan")
+
+
+def plain(robot, motion, snaps, start):
+    states, (bj, p, i, blo, bhi) = workload(robot, motion)
+    cmd, stale, D = list(start), robot.safety.stale_after_s, 0.0
+    index, st = 0, states[0]
+    u = st["members"][0][1] * cmd[st["members"][0][0]]
+    t0 = time.perf_counter()
+    for k, snap in enumerate(snaps):
+        now = k * 0.2
+        snap.time = now
+        _safety(snap, now, stale)
+        v = snap.values
+        s = cmd[st["joint"]] if st["joint"] is not None else (v[0] + v[1] if st["sum"] else v[0])
+        if (s <= st["C"]) if st["le"] else (s >= st["C"]):
+            index = (index + 1) % 4
+            st = states[index]
+            u = st["members"][0][1] * cmd[st["members"][0][0]]
+        else:
+            u = min(st["hi"], max(st["lo"], u + st["step"]))
+            for jj, sign in st["members"]:
+                cmd[jj] = sign * u
+        d = v[2] - v[3]
+        out = p * d + i * (D + d)
+        if blo < out < bhi:
+            D += d
+        cmd[bj] = min(bhi, max(blo, out))
+    return (time.perf_counter() - t0) / len(snaps) * 1e6
+
+
+def with_transitions(robot, motion, snaps, start):
+    from transitions import Machine
+
+    states, (bj, p, i, blo, bhi) = workload(robot, motion)
+    names = [f"s{k}" for k in range(4)]
+
+    class Model:
+        def __init__(self):
+            self.cmd, self.values, self.D = list(start), None, 0.0
+            self.index = 0
+            self.u = states[0]["members"][0][1] * self.cmd[states[0]["members"][0][0]]
+
+        def met(self):
+            st = states[self.index]
+            v = self.values
+            s = self.cmd[st["joint"]] if st["joint"] is not None else (
+                v[0] + v[1] if st["sum"] else v[0])
+            return (s <= st["C"]) if st["le"] else (s >= st["C"])
+
+        def enter(self):
+            self.index = (self.index + 1) % 4
+            st = states[self.index]
+            self.u = st["members"][0][1] * self.cmd[st["members"][0][0]]
+
+        def step(self):
+            st = states[self.index]
+            self.u = min(st["hi"], max(st["lo"], self.u + st["step"]))
+            for jj, sign in st["members"]:
+                self.cmd[jj] = sign * self.u
+
+    model = Model()
+    machine = Machine(model=model, states=names, initial=names[0], auto_transitions=False)
+    for k in range(4):
+        machine.add_transition("tick", names[k], names[(k + 1) % 4], conditions="met",
+                               after="enter")
+        machine.add_transition("tick", names[k], None, unless="met", after="step")
+    stale = robot.safety.stale_after_s
+    t0 = time.perf_counter()
+    for k, snap in enumerate(snaps):
+        now = k * 0.2
+        snap.time = now
+        _safety(snap, now, stale)
+        model.values = v = snap.values
+        model.tick()
+        d = v[2] - v[3]
+        out = p * d + i * (model.D + d)
+        if blo < out < bhi:
+            model.D += d
+        model.cmd[bj] = min(bhi, max(blo, out))
+    return (time.perf_counter() - t0) / len(snaps) * 1e6
+
+
+def with_py_trees(robot, motion, snaps, start):
+    """As py_trees programs are written: sensor data and commands on the blackboard."""
+    import py_trees
+    from py_trees.common import Access, Status
+
+    py_trees.blackboard.Blackboard.clear()
+    states, (bj, p, i, blo, bhi) = workload(robot, motion)
+    writer = py_trees.blackboard.Client(name="driver")
+    writer.register_key("values", access=Access.WRITE)
+    writer.register_key("cmd", access=Access.WRITE)
+    writer.cmd = list(start)
+
+    class State(py_trees.behaviour.Behaviour):
+        def __init__(self, k):
+            super().__init__(name=f"s{k}")
+            self.st = states[k]
+            self.bb = self.attach_blackboard_client(name=f"s{k}")
+            self.bb.register_key("values", access=Access.READ)
+            self.bb.register_key("cmd", access=Access.WRITE)
+
+        def initialise(self):
+            cmd = self.bb.cmd
+            self.u = self.st["members"][0][1] * cmd[self.st["members"][0][0]]
+
+        def update(self):
+            st, cmd, v = self.st, self.bb.cmd, self.bb.values
+            s = cmd[st["joint"]] if st["joint"] is not None else (v[0] + v[1] if st["sum"] else v[0])
+            if (s <= st["C"]) if st["le"] else (s >= st["C"]):
+                return Status.SUCCESS
+            self.u = min(st["hi"], max(st["lo"], self.u + st["step"]))
+            for jj, sign in st["members"]:
+                cmd[jj] = sign * self.u
+            return Status.RUNNING
+
+    root = py_trees.composites.Sequence("move_forward", memory=True,
+                                        children=[State(k) for k in range(4)])
+    tree = py_trees.trees.BehaviourTree(root)
+    stale, D = robot.safety.stale_after_s, 0.0
+    t0 = time.perf_counter()
+    for k, snap in enumerate(snaps):
+        now = k * 0.2
+        snap.time = now
+        _safety(snap, now, stale)
+        writer.values = v = snap.values
+        tree.tick()
+        d = v[2] - v[3]
+        out = p * d + i * (D + d)
+        if blo < out < bhi:
+            D += d
+        writer.cmd[bj] = min(bhi, max(blo, out))
+    return (time.perf_counter() - t0) / len(snaps) * 1e6
+
+
+def carry_bag_ms(program, robot, runs=5):
+    from seatedwalk_dsl.runtime.clock import SimulatedClock
+    from seatedwalk_dsl.runtime.engine import Engine
+    from seatedwalk_dsl.runtime.mock import MockRobot
+    from seatedwalk_dsl.runtime.program import plan
+
+    best, ticks = math.inf, 0
+    for _ in range(runs):
+        clock = SimulatedClock()
+        mock = MockRobot(robot, clock)
+        p = plan(program, "carry_bag", mock.sensors.names)
+        start = time.perf_counter()
+        result = Engine(robot, mock, clock).run(p)
+        best = min(best, time.perf_counter() - start)
+        ticks = result.ticks
+    return best * 1000, ticks
+
+
+def lateness(program, robot, snaps, rate, seconds):
+    """Ticks on the wall clock at `rate`: how late each started (p50, p99) and how many missed."""
+    from seatedwalk_dsl.runtime.clock import MonotonicClock
+    from seatedwalk_dsl.runtime.engine import Engine
+    from seatedwalk_dsl.runtime.program import plan as make_plan
+
+    clock = MonotonicClock()
+    loops = max(1, math.ceil(rate * seconds / 84))  # a move_forward loop is about 84 ticks
+    backend = Replay(snaps, tuple(robot.sensors), tuple(robot.joints),
+                     [j.default for j in robot.joints.values()], clock)
+    run_plan = make_plan(program, "move_forward", tuple(robot.sensors), loops)
+    for motion, _ in run_plan.items:
+        motion.rate_hz = rate
+    result = Engine(robot, backend, clock, keep_lateness=True).run(run_plan)
+    assert not result.faults, result.faults
+    late = sorted(result.lateness)
+    return {"ticks": len(late), "p50_ms": round(statistics.median(late) * 1000, 3),
+            "p99_ms": round(late[int(0.99 * (len(late) - 1))] * 1000, 3),
+            "missed": result.late_ticks}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--loops", type=int, default=40, help="move_forward loops replayed")
+    parser.add_argument("--seconds", type=float, default=2.0, help="wall time per timing rate")
+    args = parser.parse_args()
+    program, robot = load()
+    snaps, ticks, p = record(program, robot, args.loops)
+    start = [j.default for j in robot.joints.values()]
+    motion = program.motions["move_forward"]
+    engine_us = time_engine(program, robot, snaps, p)
+    plain_us = min(plain(robot, motion, snaps, start) for _ in range(5))
+    transitions_us = min(with_transitions(robot, motion, snaps, start) for _ in range(3))
+    py_trees_us = min(with_py_trees(robot, motion, snaps, start) for _ in range(3))
+    carry_ms, carry_ticks = carry_bag_ms(program, robot)
+    result = {
+        "bench": "engine",
+        "workload": f"move_forward x{args.loops}, balancer and safety checks, {ticks} replayed ticks",
+        "engine_us_per_tick": round(engine_us, 3),
+        "plain_us_per_tick": round(plain_us, 3),
+        "transitions_us_per_tick": round(transitions_us, 3),
+        "py_trees_us_per_tick": round(py_trees_us, 3),
+        "engine_vs_plain": round(engine_us / plain_us, 2),
+        "transitions_vs_engine": round(transitions_us / engine_us, 1),
+        "py_trees_vs_engine": round(py_trees_us / engine_us, 1),
+        "carry_bag_mock_ms": round(carry_ms, 2),
+        "carry_bag_ticks": carry_ticks,
+        "lateness": {f"{rate}_hz": lateness(program, robot, snaps, rate, args.seconds)
+                     for rate in (5, 100, 1000)},
+    }
+    result["targets"] = {"engine_us_per_tick": 1.0, "transitions_vs_engine": 6,
+                         "py_trees_vs_engine": 45, "engine_vs_plain": 6, "carry_bag_mock_ms": 50}
+    result["meets"] = {
+        "engine_us_per_tick": engine_us <= 1.0,
+        "transitions_vs_engine": transitions_us / engine_us >= 6,
+        "py_trees_vs_engine": py_trees_us / engine_us >= 45,
+        "engine_vs_plain": engine_us / plain_us <= 6,
+        "carry_bag_mock_ms": carry_ms < 50,
+    }
+    print(json.dumps(result, indent=2))
+
+
+if __name__ == "__main__":
+    main()
