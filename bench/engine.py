@@ -50,7 +50,6 @@ class Replay:
 
     def __init__(self, snapshots, names, joints, start, clock):
         self.snaps, self.i, self.start, self.clock = snapshots, 0, list(start), clock
-        replay = self
 
         class S:
             pass

@@ -39,7 +39,7 @@ class MonotonicClock:
 
 
 class Scheduler:
-    """Fixed-rate ticks against a clock; late ticks are counted and skipped, never bunched."""
+    """Fixed-rate ticks against a clock; late ticks are counted, never bunched."""
 
     def __init__(self, clock, rate_hz: float, keep_lateness: bool = False):
         self.clock = clock
@@ -56,10 +56,13 @@ class Scheduler:
         if self.lateness is not None:
             self.lateness.append(behind)
         if behind > self.period:
+            # A tick that overran whole periods: count it and start the grid again from
+            # now, so that the next tick is a full period away (two steps never come
+            # closer together than the rate allows, and nothing is caught up).
             self.late += 1
-            missed = int(behind // self.period)
-            self.next += missed * self.period  # skip the missed deadlines
-        self.next += self.period
+            self.next = now + self.period
+        else:
+            self.next += self.period
         return now
 
     def set_rate(self, rate_hz: float) -> None:

@@ -87,12 +87,10 @@ class Engine:
         self.sensor_names = backend.sensors.names
         self.stale_after = robot.safety.stale_after_s
         self.safe_speed = robot.safety.safe_joint_speed
-        self.limits = [(j.lower, j.upper) for j in robot.joints.values()]
         self.integral = 0.0  # the balancer's D, kept across the items of a sequence
         self.tick = 0
         self.item = 0  # which item of the plan is running
         self._origin: Pose | None = None
-        self._last_fault: str | None = None
 
     # -- frame -----------------------------------------------------------------------
 
@@ -118,15 +116,15 @@ class Engine:
         try:
             for self.item, (motion, loops) in enumerate(plan.items):
                 scheduler.set_rate(motion.rate_hz)
-                self._ramp(motion, cmd, scheduler, result)
+                self._ramp(motion, cmd, scheduler)
                 self._states(motion, loops, cmd, scheduler, result)
         except _SafeStop as stop:
             result.faults.append(stop.reason)
-            self._hold(cmd)
+            self._hold(cmd, result)
         except (KeyboardInterrupt, EStop) as stop:
             result.faults.append(f"e-stop{': ' + str(stop) if str(stop) else ''}")
             result.interrupted = True
-            self._hold(cmd)
+            self._hold(cmd, result)
         result.ticks = self.tick
         result.duration_s = self.clock.now() - start
         result.late_ticks = scheduler.late
@@ -134,12 +132,12 @@ class Engine:
         result.final_pose = self._pose()
         return result
 
-    def _hold(self, cmd: list[float]) -> None:
+    def _hold(self, cmd: list[float], result: RunResult) -> None:
         """Safe stop: the last commanded posture, written once more and held."""
         try:
             self.backend.actuators.write(cmd)
-        except Exception as err:  # the link may be what failed; the fault is already recorded
-            self._last_fault = f"could not write the hold posture: {err}"
+        except Exception as err:  # the link may be what failed: say so, after the cause
+            result.faults.append(f"could not write the hold posture: {err}")
 
     def _read(self, now: float):
         """A snapshot that passed the safety checks (SPEC section 6, point 2)."""
@@ -195,7 +193,7 @@ class Engine:
             self._record(motion, state, loop, u, None, c, [math.nan] * len(self.sensor_names),
                          cmd, None, reason)
 
-    def _ramp(self, motion: MotionCode, cmd: list[float], scheduler: Scheduler, result) -> None:
+    def _ramp(self, motion: MotionCode, cmd: list[float], scheduler: Scheduler) -> None:
         """Go to p_init at the robot's safe joint speed before the first state."""
         step = self.safe_speed / motion.rate_hz
         balancer = motion.balancer if self.balance else None

@@ -256,3 +256,18 @@ def test_mock_noise_is_seeded(tmp_path):
     assert a.values() == b.values() != c.values()
     assert quiet.values() == MockRobot(robot, SimulatedClock()).values()
     assert abs(a.values()[0] - quiet.values()[0]) < 3  # noise of a fraction of a newton
+
+
+def test_hold_that_cannot_be_written_is_reported_too(tmp_path):
+    program, _ = check_files(tmp_path, {"m.sw": KNEE}, "m.sw")
+    robot = next(iter(program.robots.values()))
+    clock = SimulatedClock()
+    backend = Scripted(robot, clock)
+
+    def unplugged(angles):
+        raise OSError("port vanished")
+
+    backend.actuators.write = unplugged
+    result = Engine(robot, backend, clock).run(make_plan(program, "m", SENSORS, 1))
+    assert result.faults == ["actuator write failed: port vanished",
+                             "could not write the hold posture: port vanished"]
