@@ -120,15 +120,12 @@ def cmd_compile(args) -> int:
         return EXIT_OK
     if not args.file:
         raise _UsageError("compile needs a FILE (or --emit schema)")
-    path = Path(args.file)
-    if not path.is_file():
-        raise _UsageError(f"no such file: {args.file}")
-    compiler = Compiler()
+    from .run import UsageError, load_program
+
     try:
-        program, diagnostics = compiler.program(
-            path, Path(args.thresholds) if args.thresholds else None)
-    except OSError as err:
-        raise _UsageError(f"cannot read {path}: {err.strerror or err}") from None
+        compiler, program, diagnostics = load_program(args.file, args.thresholds)
+    except UsageError as err:
+        raise _UsageError(str(err)) from None
     if diagnostics:
         print(render(diagnostics, "full", compiler.sources, 1), file=sys.stderr)
     if program is None:

@@ -20,6 +20,19 @@ class UsageError(Exception):
     pass
 
 
+def load_program(file: str, thresholds: str | None):
+    """Check `file` as `sw compile` and `sw run` do: (compiler, program or None, diagnostics)."""
+    path = Path(file)
+    if not path.is_file():
+        raise UsageError(f"no such file: {file}")
+    compiler = Compiler()
+    try:
+        program, diagnostics = compiler.program(path, Path(thresholds) if thresholds else None)
+    except OSError as err:
+        raise UsageError(f"cannot read {path}: {err.strerror or err}") from None
+    return compiler, program, diagnostics
+
+
 def default_target(program, file: str) -> str:
     """The file's only, or last, motion or sequence (of the file itself, not its `use`s)."""
     own = [(m.span[0], name) for name, m in program.motions.items() if m.file == file]
@@ -122,14 +135,7 @@ def cmd_run(args) -> int:
     from .runtime.telemetry import JsonlLog, write_mcap
 
     path = Path(args.file)
-    if not path.is_file():
-        raise UsageError(f"no such file: {args.file}")
-    compiler = Compiler()
-    try:
-        program, diagnostics = compiler.program(
-            path, Path(args.thresholds) if args.thresholds else None)
-    except OSError as err:
-        raise UsageError(f"cannot read {path}: {err.strerror or err}") from None
+    compiler, program, diagnostics = load_program(args.file, args.thresholds)
     if program is None:
         print(render(diagnostics, "full", compiler.sources, 1), file=sys.stderr)
         return EXIT_ERRORS
@@ -209,7 +215,8 @@ def cmd_run(args) -> int:
 
 def _print_human(report: dict, result) -> None:
     pose = report["final_pose"]
-    print(f"{report['motion']} on {report['robot']}: {report['loops']} loop{'s' if report['loops'] != 1 else ''}, "
+    loops = report["loops"]
+    print(f"{report['motion']} on {report['robot']}: {loops} loop{'s' if loops != 1 else ''}, "
           f"{report['ticks']} ticks, {report['duration_s']:.1f} s")
     for loop in report["per_loop"]:
         print(f"  loop {loop['loop']:>2}: dx {loop['dx']:+.3f} m  dy {loop['dy']:+.3f} m  "
