@@ -175,6 +175,8 @@ class Engine:
         return d, out
 
     def _record(self, motion, state, loop, u, s, c, values, cmd, bal, fault=None):
+        if not self.telemetry:
+            return
         pose = self._pose()
         self.telemetry({
             "time": round(self.clock.now(), 6), "tick": self.tick, "item": self.item,
@@ -233,8 +235,12 @@ class Engine:
                 return
 
     def _states(self, motion: MotionCode, loops: int, cmd: list[float], scheduler: Scheduler,
-                result: RunResult) -> None:
-        """The states, looped. Written for speed: what a tick needs is in local variables."""
+                result: RunResult, stop_before: int | None = None):
+        """The states, looped; with `stop_before`, only the states before that index, once.
+
+        Written for speed: what a tick needs is in local variables. Returns the last
+        snapshot's values (teaching carries on from them).
+        """
         read, write = self.backend.sensors.read, self.backend.actuators.write
         wait, stale, inf = scheduler.wait, self.stale_after, math.inf
         telemetry, progress = self.telemetry, self.progress
@@ -290,6 +296,8 @@ class Engine:
                     pose0, loop_start = pose1, self.tick + 1
                     finished = loop == loops
                     index, loop = 0, loop + 1
+                if index == stop_before:
+                    finished = True
                 state = states[index]
                 u = state.first_sign * cmd[state.first]  # u starts at the target's command
                 in_state = 0
@@ -331,7 +339,7 @@ class Engine:
                 progress(motion.name, ran.name, ran_loop, ran_u, s)
             self.tick += 1
             if finished:
-                return
+                return values
 
     def _timeout(self, motion, state, loop, u, s, values, cmd) -> None:
         at_limit = u <= state.lower or u >= state.upper

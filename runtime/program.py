@@ -69,11 +69,13 @@ class Plan:
 
 
 def compile_motion(motion: ir.Motion, robot, sensor_names: tuple[str, ...],
-                   overrides: dict[str, float] | None = None) -> MotionCode:
+                   overrides: dict[str, float] | None = None,
+                   untaught_ok: bool = False) -> MotionCode:
     """Bind a motion to a robot's joints and a backend's sensor order.
 
     `overrides` replaces thresholds by state name (`sw run --set`), already in
-    the sensor's unit.
+    the sensor's unit. With `untaught_ok` (teaching) a state without a value
+    gets NaN, which no condition ever meets.
     """
     joints = list(robot.joints)
     jindex = {name: i for i, name in enumerate(joints)}
@@ -84,6 +86,8 @@ def compile_motion(motion: ir.Motion, robot, sensor_names: tuple[str, ...],
         cond = state.condition
         if state.name in overrides:
             threshold = overrides[state.name]
+        elif cond.threshold.value is None and untaught_ok:
+            threshold = math.nan
         elif cond.threshold.value is None:
             raise ProgramError(f"state `{state.name}` of `{motion.name}` has no taught threshold")
         else:

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
+from .atomic import write_atomic
 from .compiler import Compiler, display_name
 from .diagnostic import Diagnostic, Span, has_errors, make
 from .render import FORMATS, full, render
@@ -88,28 +89,11 @@ def cmd_fmt(args) -> int:
                 status = EXIT_ERRORS
         elif args.write:
             if text != source.text:
-                _write_atomic(file, text)
+                write_atomic(file, text)
                 print(f"reformatted {name}", file=sys.stderr)
         else:
             sys.stdout.write(text)
     return status
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    import os
-    import tempfile
-
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(tmp, path.stat().st_mode & 0o7777)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 def cmd_compile(args) -> int:
@@ -205,29 +189,81 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--mock-params", metavar="FILE", help="mock: model parameters file")
     run.set_defaults(run=cmd_run)
 
+    teach = sub.add_parser("teach", help="teach a motion's thresholds",
+                           description="Constrained teaching: go to p_init, then per state move "
+                           "u (slider, keys or script) and press next; the sensor value at that "
+                           "moment becomes the state's threshold C. Saved after every next to "
+                           "<out>.partial; the thresholds file is replaced when complete.")
+    teach.add_argument("file", metavar="FILE", help="a .sw file")
+    teach.add_argument("--motion", metavar="NAME", help="motion to teach (default: the file's only or last one)")
+    teach.add_argument("--robot", choices=("mock", "sim", "hardware"), default="mock",
+                       help="backend (default: mock)")
+    teach.add_argument("--config", metavar="FILE", help="hardware configuration (--robot hardware)")
+    teach.add_argument("--panel", choices=("web", "keys", "script"), default="web",
+                       help="operator input (default: web)")
+    teach.add_argument("--script", metavar="FILE", help="teaching script (--panel script)")
+    teach.add_argument("--out", metavar="FILE",
+                       help="thresholds file to write (default: <stem>.thresholds.yaml beside the motion)")
+    teach.add_argument("--state", metavar="NAME", help="re-teach this state only; keep the others")
+    teach.add_argument("--resume", action="store_true", help="go on from <out>.partial")
+    teach.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
+    teach.add_argument("--port", type=int, default=0, help="web panel port (default: a free one)")
+    teach.add_argument("--token", help="web panel access token (required off loopback)")
+    teach.add_argument("--no-balance", action="store_true", help="turn the buttock balancer off")
+    tspeed = teach.add_mutually_exclusive_group()
+    tspeed.add_argument("--fast", dest="realtime", action="store_false", default=None,
+                        help="simulated clock (default with --panel script)")
+    tspeed.add_argument("--realtime", dest="realtime", action="store_true",
+                        help="wall clock (default with a person at the panel)")
+    teach.add_argument("--log", metavar="FILE",
+                       help="teaching log (default: runs/teach-<motion>-<UTC time>.jsonl)")
+    teach.add_argument("--seed", type=int, metavar="N", help="mock: seeded sensor noise")
+    teach.set_defaults(run=cmd_teach)
+
     rep = sub.add_parser("report", help="per-loop table and plots of a run's log",
                          description="Read a run's telemetry log: the per-loop displacement "
                          "table and, with --plots, PNGs of the buttock imbalance, the chair "
-                         "trajectory and u and s per state.")
-    rep.add_argument("log", metavar="LOG", help="a .jsonl log written by sw run")
+                         "trajectory and u and s per state. A teaching log: how long each "
+                         "state took and what it taught.")
+    rep.add_argument("logs", nargs="+", metavar="LOG",
+                     help=".jsonl logs written by sw run or sw teach (a teaching log and a run "
+                     "log together: their durations side by side)")
     rep.add_argument("--plots", metavar="DIR", help="write PNG plots into DIR")
     rep.set_defaults(run=cmd_report)
     return parser
 
 
+def cmd_teach(args) -> int:
+    from . import run, teach
+
+    try:
+        return teach.cmd_teach(args)
+    except run.UsageError as err:
+        raise _UsageError(str(err)) from None
+
+
 def cmd_report(args) -> int:
     from . import report
 
-    log = Path(args.log)
-    if not log.is_file():
-        raise _UsageError(f"no such log: {args.log}")
+    logs = [Path(log) for log in args.logs]
+    for log in logs:
+        if not log.is_file():
+            raise _UsageError(f"no such log: {log}")
     try:
-        print(report.table(log))
+        kinds = [report.is_teaching(log) for log in logs]
+        for log, teaching in zip(logs, kinds):
+            print(report.teaching(log) if teaching else report.table(log))
+            print()
+        if True in kinds and False in kinds:
+            print(report.compare(logs[kinds.index(True)], logs[kinds.index(False)]))
         if args.plots:
-            for path in report.plots(log, Path(args.plots)):
-                print(f"wrote {display_name(path)}")
-    except (ValueError, KeyError) as err:
-        raise _UsageError(f"{args.log} is not a run log: {err}") from None
+            runs = [log for log, teaching in zip(logs, kinds) if not teaching]
+            for log in runs:
+                folder = Path(args.plots) if len(runs) == 1 else Path(args.plots) / log.stem
+                for path in report.plots(log, folder):
+                    print(f"wrote {display_name(path)}")
+    except (ValueError, KeyError, TypeError) as err:
+        raise _UsageError(f"not a log written by sw run or sw teach: {err}") from None
     return EXIT_OK
 
 

@@ -277,6 +277,7 @@ class Compiler:
         motions: dict[str, ir.Motion] = {}
         robots_used: dict[str, RobotDescription] = {}
         loaded_cache: dict[Path, thresholds.Loaded | None] = {}
+        given = self._thresholds(thresholds_file, loaded_cache, out) if thresholds_file else None
         for name, (kind, owner) in unit.scope.items():
             if kind != "motion" or name not in owner.lowered:
                 continue
@@ -284,7 +285,10 @@ class Compiler:
             # that one run shows every problem; only clean ones enter the program.
             motion = owner.lowered[name]
             robot = owner.robots[motion.robot]
-            file = thresholds_file if thresholds_file and owner is unit else \
+            # --thresholds serves the file's own motions, and every used one it has an entry for
+            mentioned = given is not None and given.doc is not None and \
+                given.doc.for_motion(name)[0] is not None
+            file = thresholds_file if thresholds_file and (owner is unit or mentioned) else \
                 thresholds.default_path(owner.name)
             loaded = self._thresholds(file, loaded_cache, out)
             applied = thresholds.apply(motion, robot, loaded, display_name(file),

@@ -56,6 +56,49 @@ def loops(ticks: list[dict]) -> list[Loop]:
     return out
 
 
+def teaching(log: Path) -> str:
+    """A teaching session: how long it took, state by state, and what it taught."""
+    run, ticks, summary = read_log(log)
+    lines = [f"teaching {run.get('teach')} on {run.get('robot', '?')} ({run.get('backend', '?')}, "
+             f"{run.get('panel', '?')} panel, {run.get('clock', '?')} clock)", ""]
+    spans: dict[str, list[float]] = {}
+    for tick in ticks:
+        if tick["state"] != "p_init":
+            spans.setdefault(tick["state"], []).append(tick["time"])
+    rate = (run.get("rates_hz") or [5.0])[0]
+    taught = (summary or {}).get("teaching", {}).get("taught", {})
+    for state, times in spans.items():
+        value = taught.get(state)
+        shown = f"C = {value:.4g}" if value is not None else "not taught"
+        lines.append(f" {state:<16} {len(times) / rate:6.1f} s  {shown}")
+    if summary:
+        t = summary["teaching"]
+        lines += ["", f" {t['status']} in {t['duration_s']:.1f} s ({t['ticks']} ticks)"]
+        lines += [f" FAULT: {fault}" for fault in t["faults"]]
+    else:
+        lines += ["", " (the session did not end by itself: no summary in the log)"]
+    return "\n".join(lines)
+
+
+def is_teaching(log: Path) -> bool:
+    return "teach" in read_log(log)[0]
+
+
+def compare(teach_log: Path, run_log: Path) -> str:
+    """Teaching time next to reproduction time (the paper's E6: 47 s -> 17 s)."""
+    _, _, summary = read_log(teach_log)
+    taught_s = summary["teaching"]["duration_s"] if summary else float("nan")
+    run, ticks, _ = read_log(run_log)
+    rows = loops(ticks)
+    rates = run.get("rates_hz") or [5.0]
+    per_loop = [r.ticks / rates[min(r.item, len(rates) - 1)] for r in rows]
+    if not per_loop:
+        return " reproduction: no complete loop"
+    loop_s = sum(per_loop) / len(per_loop)
+    return (f" teaching {taught_s:.1f} s -> reproduction {loop_s:.1f} s per loop "
+            f"({loop_s / taught_s:.2f} of the teaching time)")
+
+
 def table(log: Path) -> str:
     run, ticks, summary = read_log(log)
     rows = loops(ticks)

@@ -269,3 +269,55 @@ def _quantity(state: ir.State, value: Value, loaded: Loaded, path: tuple, filena
             return None
     return ir.Quantity(value=converted, unit=sensor.unit)
 
+
+
+# -- writing (sw teach) ---------------------------------------------------------------------
+
+def read_file(path: Path) -> ThresholdsFile | None:
+    """An existing file, validated; None if there is none. ValueError if it is unusable."""
+    if not path.exists():
+        return None
+    found: list[Diagnostic] = []
+    loaded = load(path, str(path), found)
+    if loaded is None or loaded.doc is None:
+        raise ValueError("; ".join(f"{d.filename}:{d.span.line}: {d.message}" for d in found))
+    return loaded.doc
+
+
+def entries(doc: ThresholdsFile | None) -> dict[str, MotionThresholds]:
+    """Every motion's entry of a file, whichever form it has."""
+    if doc is None:
+        return {}
+    if doc.motions is not None:
+        return dict(doc.motions)
+    entry, _ = doc.for_motion(doc.motion)
+    return {doc.motion: entry}
+
+
+def dump(motions: dict[str, MotionThresholds]) -> str:
+    """A thresholds file: the single-motion form for one motion, `motions:` for several."""
+    def entry(m: MotionThresholds) -> dict:
+        data = m.model_dump(exclude_none=True)
+        data["thresholds"] = {name: {k: v for k, v in value.items() if v is not None}
+                              for name, value in data["thresholds"].items()}
+        return data
+
+    if len(motions) == 1:
+        (name, only), = motions.items()
+        data = {"motion": name, **entry(only)}
+    else:
+        robots = {m.robot for m in motions.values()}
+        data = {"robot": robots.pop()} if len(robots) == 1 else {}
+        data["motions"] = {name: {k: v for k, v in entry(m).items()
+                                  if not (k == "robot" and "robot" in data)}
+                           for name, m in motions.items()}
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
+
+
+def write(path: Path, motion: str, taught: MotionThresholds) -> None:
+    """Replace `motion`'s entry in the file at `path` (others are kept), atomically."""
+    from .atomic import write_atomic
+
+    motions = entries(read_file(path))
+    motions[motion] = taught
+    write_atomic(path, dump(motions))

@@ -1,0 +1,202 @@
+"""The teaching engine: the constrained teaching method's *teaching* phase (SPEC section 7).
+
+On the same backends, clock and telemetry as reproduction: go to p_init; then, state by
+state, the operator moves `u` (absolute, clamped to the target's limits and
+rate-limited to the robot's safe joint speed) and presses *next*, which records the
+state's sensor value `s_i` from the latest snapshot as its threshold `C_i`, with where
+it came from. *back* re-teaches the previous state, *stop* ends without a complete
+file, *e-stop* is a safe stop. The balancer runs as in reproduction; the safety checks
+stay on, but a state has no timeout: the operator is in charge.
+
+States before the first one to teach (re-teaching one state, resuming) are replayed
+automatically with the thresholds they already have, so the robot is in the posture
+that state starts from.
+
+Operators (web panel, keyboard, script) implement `poll(view) -> commands`, called
+once a tick; `on_taught(index, value)` is called after every *next* so the caller can
+save what was taught at once.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .clock import Scheduler
+from .engine import Engine, EStop, RunResult, _SafeStop
+from .program import JOINT, SUM, MotionCode
+
+# Commands an operator can give: ("u", value), ("next",), ("back",), ("stop",), ("estop",)
+
+
+@dataclass(slots=True)
+class Taught:
+    """One state's threshold as captured on *next*."""
+
+    value: float
+    u: float
+    tick: int
+    time_s: float
+    sensors: dict[str, float]
+
+
+@dataclass
+class View:
+    """What a panel shows; updated every tick."""
+
+    motion: str
+    states: list[dict]  # name, target, sensor, op, unit, lower, upper, step, taught
+    index: int = 0
+    u: float = 0.0
+    target_u: float = 0.0
+    s: float = math.nan
+    sensors: dict[str, float] = field(default_factory=dict)
+    pose: dict | None = None
+    time: float = 0.0
+    tick: int = 0
+    phase: str = "p_init"  # p_init, replay, teaching, done, stopped, fault
+    message: str = ""
+
+
+@dataclass
+class TeachResult:
+    status: str  # "complete", "stopped", "e-stop", "fault"
+    taught: dict[int, Taught]
+    faults: list[str]
+    ticks: int
+    duration_s: float
+
+
+class Teacher(Engine):
+    """Teaches one motion. `states[i]["taught"]` may hold earlier values (resume, re-teach)."""
+
+    def __init__(self, robot, backend, clock, motion: MotionCode, operator, view: View,
+                 on_taught=None, telemetry=None, balance: bool = True):
+        super().__init__(robot, backend, clock, telemetry=telemetry, balance=balance)
+        self.motion = motion
+        self.operator = operator
+        self.view = view
+        self.on_taught = on_taught or (lambda index, taught: None)
+
+    def teach(self, first: int = 0, only: int | None = None) -> TeachResult:
+        """Teach from state `first` to the last one, or just state `only`."""
+        start_index = only if only is not None else first
+        taught: dict[int, Taught] = {}
+        result = RunResult(self.motion.name)
+        self._origin = self.backend.pose()
+        cmd = list(self.backend.commanded())
+        start = self.clock.now()
+        scheduler = Scheduler(self.clock, self.motion.rate_hz)
+        status = "complete"
+        try:
+            self.view.phase = "p_init"
+            self._ramp(self.motion, cmd, scheduler)
+            if start_index > 0:
+                self.view.phase = "replay"
+                self._states(self.motion, 1, cmd, scheduler, result, stop_before=start_index)
+            status = self._teach(cmd, scheduler, start_index, only, taught)
+        except _SafeStop as stop:
+            status = "fault"
+            result.faults.append(stop.reason)
+            self._hold(cmd, result)
+        except (KeyboardInterrupt, EStop) as stop:
+            status = "e-stop"
+            result.faults.append(f"e-stop{': ' + str(stop) if str(stop) else ''}")
+            self._hold(cmd, result)
+        self.view.phase = {"complete": "done", "stopped": "stopped"}.get(status, "fault")
+        self.view.message = "; ".join(result.faults)
+        return TeachResult(status, taught, result.faults, self.tick, self.clock.now() - start)
+
+    def _sensor_value(self, state, values, cmd) -> float:
+        if state.kind == JOINT:
+            j, sign = state.sources[0]
+            return sign * cmd[j]
+        if state.kind == SUM:
+            return sum(values[i] for i, _ in state.sources)
+        return values[state.sources[0][0]]
+
+    def _teach(self, cmd, scheduler, index, only, taught) -> str:
+        motion, view = self.motion, self.view
+        states = motion.states
+        max_step = self.safe_speed / motion.rate_hz
+        balancer = motion.balancer if self.balance else None
+        write = self.backend.actuators.write
+        state = states[index]
+        u = target = state.first_sign * cmd[state.first]
+        view.phase = "teaching"
+        while True:
+            now = scheduler.wait()
+            try:
+                snap = self._read(now)
+            except _SafeStop as stop:
+                self._fault_record(motion.name, state.name, 1, u, None, cmd, stop.reason)
+                raise
+            values = snap.values
+            s = self._sensor_value(state, values, cmd)
+            self._show(index, u, target, s, values, now)
+            command = None
+            for item in self.operator.poll(view):
+                if item[0] == "u":
+                    target = min(state.upper, max(state.lower, float(item[1])))
+                elif command is None:
+                    command = item[0]  # at most one of next/back/stop/e-stop a tick
+            if command == "estop":
+                raise EStop("operator")
+            if command == "stop":
+                self._record(motion.name, state.name, 1, u, s, None, values, cmd, None)
+                self.tick += 1
+                return "stopped"
+            if command == "next":
+                value = Taught(round(s, 6), round(u, 6), self.tick, round(now, 6),
+                               {n: round(v, 6) for n, v in zip(self.sensor_names, values)})
+                taught[index] = value
+                view.states[index]["taught"] = s
+                self.on_taught(index, value)
+                if only is not None or index == len(states) - 1:
+                    self._record(motion.name, state.name, 1, u, s, s, values, cmd, None)
+                    self.tick += 1
+                    self._show(index, u, target, s, values, now)
+                    return "complete"
+                index += 1
+            elif command == "back" and index > 0 and only is None:
+                index -= 1
+            if command in ("next", "back"):
+                state = states[index]
+                u = target = state.first_sign * cmd[state.first]  # from the target's command
+            else:
+                # move u towards the operator's value, no faster than the safe joint speed
+                u += max(-max_step, min(max_step, target - u))
+                for j, sign in state.members:
+                    cmd[j] = sign * u
+            bal = self._balance(motion, values, cmd) if balancer else None
+            try:
+                write(cmd)
+            except Exception as err:
+                raise _SafeStop(f"actuator write failed: {err}") from err
+            if self.telemetry:
+                self._record(motion.name, state.name, 1, u, s, view.states[index]["taught"],
+                             values, cmd, bal)
+            self.tick += 1
+
+    def _show(self, index, u, target, s, values, now) -> None:
+        view = self.view
+        view.index, view.u, view.target_u, view.s = index, u, target, s
+        view.sensors = dict(zip(self.sensor_names, values))
+        pose = self._pose()
+        view.pose = None if pose is None else {"x": pose.x, "y": pose.y, "yaw_deg": pose.yaw_deg}
+        view.time, view.tick = now, self.tick
+
+
+def view_for(motion: MotionCode, ir_motion, taught: dict[str, float]) -> View:
+    """The panel's description of a motion's states (from the IR: names, units, limits)."""
+    states = []
+    for code, state in zip(motion.states, ir_motion.states):
+        states.append({
+            "name": state.name, "target": state.target.name, "sensor": state.condition.sensor.name,
+            "op": state.condition.op, "unit": state.condition.sensor.unit,
+            "target_unit": state.target.unit, "lower": state.target.lower,
+            "upper": state.target.upper, "step": state.step.value,
+            "taught": taught.get(state.name)})
+    return View(motion.name, states)
+
+

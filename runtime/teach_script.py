@@ -1,0 +1,126 @@
+"""Teaching scripts (`sw teach --panel script --script FILE`): an operator written down.
+
+Per state, drive `u` at a rate until a sensor condition holds (or for a time), wait a
+moment as a person would, then press *next*:
+
+    motion: move_forward
+    states:
+      lean_back:  {rate: -3 deg/s, until: F_foot <= 0 N, pause: 2 s}
+      extend:     {rate: -5 deg/s, until: lK-p <= 51.3 deg}
+      bend_knees: {rate: +2 deg/s, for: 10 s}
+
+`until` names the state's own sensor, or any measured or derived sensor of the robot.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+_QUANTITY = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+_RATE = re.compile(rf"\s*({_QUANTITY})\s*(deg|rad)\s*/\s*s\s*")
+_SECONDS = re.compile(rf"\s*({_QUANTITY})\s*s\s*")
+_CONDITION = re.compile(rf"\s*([A-Za-z_][A-Za-z0-9_-]*)\s*(<=|>=)\s*({_QUANTITY})\s*([A-Za-z]+)\s*")
+
+
+class ScriptError(Exception):
+    pass
+
+
+class _Step(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)
+
+    rate: str
+    until: str | None = None
+    for_: str | None = Field(None, alias="for")
+    pause: str = "0 s"
+
+
+class _Script(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    motion: str | None = None
+    states: dict[str, _Step]
+
+
+def _seconds(text: str, where: str) -> float:
+    match = _SECONDS.fullmatch(text)
+    if not match or float(match.group(1)) < 0:
+        raise ScriptError(f"{where}: `{text}` is not a duration like `2 s`")
+    return float(match.group(1))
+
+
+class ScriptOperator:
+    """Plays a teaching script against the view the teacher shows."""
+
+    def __init__(self, path: Path, view, robot, units_of: dict[str, str]):
+        try:
+            data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+            script = _Script.model_validate(data)
+        except (OSError, yaml.YAMLError, ValidationError) as err:
+            raise ScriptError(f"{path}: {err}") from None
+        names = [s["name"] for s in view.states]
+        if script.motion not in (None, view.motion):
+            raise ScriptError(f"{path}: the script is for `{script.motion}`, not `{view.motion}`")
+        unknown = [n for n in script.states if n not in names]
+        if unknown:
+            raise ScriptError(f"{path}: no state {', '.join(unknown)} in `{view.motion}`")
+        self.derived = {name: d.sum for name, d in robot.derived.items()}
+        self.steps = {}
+        for name, step in script.states.items():
+            where = f"{path}: state `{name}`"
+            rate = _RATE.fullmatch(step.rate)
+            if not rate:
+                raise ScriptError(f"{where}: rate `{step.rate}` is not like `-3 deg/s`")
+            value = float(rate.group(1)) * (1.0 if rate.group(2) == "deg" else 180 / math.pi)
+            state = view.states[names.index(name)]
+            if (step.until is None) == (step.for_ is None):
+                raise ScriptError(f"{where}: give `until: SENSOR OP QUANTITY` or `for: DURATION`")
+            condition = None
+            if step.until is not None:
+                match = _CONDITION.fullmatch(step.until)
+                if not match:
+                    raise ScriptError(f"{where}: `{step.until}` is not like `F_foot <= 0 N`")
+                sensor, op, number, unit = match.groups()
+                if sensor != state["sensor"] and sensor not in units_of and sensor not in self.derived:
+                    raise ScriptError(f"{where}: unknown sensor `{sensor}`")
+                condition = (sensor, op == "<=", float(number))
+            duration = _seconds(step.for_, where) if step.for_ is not None else None
+            self.steps[name] = (value, condition, duration, _seconds(step.pause, where))
+        self.index = None
+        self.started = self.met_at = None
+
+    def _value(self, sensor, view) -> float:
+        if sensor == view.states[view.index]["sensor"]:
+            return view.s
+        if sensor in self.derived:
+            return sum(view.sensors[p] for p in self.derived[sensor])
+        return view.sensors[sensor]
+
+    def poll(self, view) -> list[tuple]:
+        state = view.states[view.index]
+        if view.index != self.index:  # a new state: start driving it
+            self.index, self.started, self.met_at = view.index, view.time, None
+            self.last = view.time
+        if state["name"] not in self.steps:
+            raise ScriptError(f"the script has no entry for state `{state['name']}`")
+        rate, condition, duration, pause = self.steps[state["name"]]
+        dt, self.last = view.time - self.last, view.time
+        if self.met_at is None:
+            if condition is not None:
+                sensor, le, threshold = condition
+                value = self._value(sensor, view)
+                met = value <= threshold if le else value >= threshold
+            else:
+                met = view.time - self.started >= duration
+            if met:
+                self.met_at = view.time
+            else:
+                return [("u", view.target_u + rate * dt)]
+        if view.time - self.met_at >= pause:
+            return [("next",)]
+        return []

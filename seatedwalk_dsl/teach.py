@@ -1,0 +1,167 @@
+"""`sw teach`: teach a motion's thresholds from a panel, a keyboard or a script.
+
+Everything taught is saved at once: after every *next* the states taught so far go
+to `<out>.partial` (atomically), so a session that dies loses nothing; the thresholds
+file itself is only replaced, atomically, when the session is complete. `--resume`
+goes on from the `.partial` file; `--state NAME` re-teaches one state and keeps the
+others.
+"""
+
+from __future__ import annotations
+
+import sys
+from datetime import datetime, timezone
+from pathlib import Path
+
+from . import thresholds
+from .compiler import display_name
+from .render import render
+from .run import UsageError, load_program
+
+EXIT_OK, EXIT_ERRORS, EXIT_INTERRUPTED = 0, 1, 130
+
+
+def _motion_name(program, file: str, asked: str | None) -> str:
+    if asked:
+        if asked not in program.motions:
+            raise UsageError(f"no motion `{asked}` in {file} (sequences are taught motion by motion)")
+        return asked
+    own = [(m.span[0], name) for name, m in program.motions.items() if m.file == file]
+    if not own:
+        raise UsageError(f"{file} defines no motion to teach")
+    return max(own)[1]
+
+
+def _entry(state_values: dict[str, thresholds.Value], motion, backend: str, by: str):
+    return thresholds.MotionThresholds(
+        robot=motion.robot, source_sha256=motion.source_sha256,
+        taught=thresholds.Taught(by=by, backend=backend,
+                                 at=datetime.now(timezone.utc).isoformat(timespec="seconds")),
+        thresholds={s.name: state_values[s.name] for s in motion.states if s.name in state_values})
+
+
+def _known(path: Path, motion: str) -> dict[str, thresholds.Value]:
+    try:
+        entry = thresholds.entries(thresholds.read_file(path)).get(motion)
+    except ValueError as err:
+        raise UsageError(f"cannot use {display_name(path)}: {err}") from None
+    return dict(entry.thresholds) if entry else {}
+
+
+def cmd_teach(args) -> int:
+    from .runtime.backends import BackendUnavailable, make_backend
+    from .runtime.clock import MonotonicClock, SimulatedClock
+    from .runtime.program import compile_motion
+    from .runtime.teach import Teacher, view_for
+    from .runtime.telemetry import JsonlLog
+
+    compiler, program, diagnostics = load_program(args.file, None)
+    if program is None:
+        print(render([d for d in diagnostics if d.severity == "error"], "full", compiler.sources, 1),
+              file=sys.stderr)
+        return EXIT_ERRORS
+    name = _motion_name(program, display_name(Path(args.file)), args.motion)
+    motion = program.motions[name]
+    robot = program.robots[motion.robot]
+    out = Path(args.out) if args.out else thresholds.default_path(motion.file)
+    partial = out.with_name(out.name + ".partial")
+    names = [s.name for s in motion.states]
+
+    known = _known(out, name)  # kept by --state; used to replay the states before it
+    if args.resume:
+        if not partial.exists():
+            raise UsageError(f"nothing to resume: no {display_name(partial)}")
+        known.update(_known(partial, name))
+        session = _known(partial, name)
+        first = next((i for i, n in enumerate(names) if n not in session), None)
+        if first is None:
+            raise UsageError(f"{display_name(partial)} already holds every state; nothing to resume")
+        only = None
+    elif args.state:
+        if args.state not in names:
+            raise UsageError(f"no state `{args.state}` in `{name}` (states: {', '.join(names)})")
+        session = {n: v for n, v in known.items() if n != args.state}
+        first = only = names.index(args.state)
+    else:
+        session, first, only = {}, 0, None
+    for before in names[:first]:
+        if before not in known:
+            raise UsageError(f"state `{before}` comes before `{names[first]}` and has no "
+                             f"threshold to replay it with; teach the whole motion first")
+
+    fixed = {s.name: s.condition.threshold.value.value for s in motion.states
+             if s.condition.threshold.kind == "fixed"}
+    units = {s.name: s.condition.sensor.unit for s in motion.states}
+    overrides = {**{n: v.value for n, v in known.items() if v.value is not None}, **fixed}
+    realtime = args.realtime if args.realtime is not None else args.panel != "script"
+    clock = MonotonicClock() if realtime else SimulatedClock()
+    try:
+        backend = make_backend(args.robot, robot, clock, seed=args.seed,
+                               config=Path(args.config) if args.config else None)
+    except BackendUnavailable as err:
+        raise UsageError(str(err)) from None
+    code = compile_motion(motion, robot, backend.sensors.names, overrides, untaught_ok=True)
+    view = view_for(code, motion, {n: v.value for n, v in session.items()})
+    operator, closer = _operator(args, view, robot, backend)
+
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
+    log_path = Path(args.log) if args.log else Path("runs") / f"teach-{name}-{stamp}.jsonl"
+    log = JsonlLog(log_path, {"teach": name, "plan": name, "file": motion.file,
+                              "robot": motion.robot, "backend": args.robot, "panel": args.panel,
+                              "clock": "wall" if realtime else "simulated",
+                              "balance": not args.no_balance, "rates_hz": [code.rate_hz],
+                              "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
+    values = dict(session)
+    by = {"script": f"script {args.script}", "web": "operator (web panel)",
+          "keys": "operator (keyboard)"}[args.panel]
+
+    def on_taught(index, taught):
+        state = motion.states[index]
+        values[state.name] = thresholds.Value(value=taught.value, unit=units[state.name],
+                                              u=taught.u, tick=taught.tick, time_s=taught.time_s,
+                                              sensors=taught.sensors)
+        thresholds.write(partial, name, _entry(values, motion, args.robot, by))
+
+    teacher = Teacher(robot, backend, clock, code, operator, view, on_taught=on_taught,
+                      telemetry=log, balance=not args.no_balance)
+    try:
+        result = teacher.teach(first, only)
+    finally:
+        closer()
+    log.close({"teaching": {"status": result.status, "duration_s": round(result.duration_s, 3),
+                            "ticks": result.ticks, "faults": result.faults,
+                            "taught": {motion.states[i].name: t.value
+                                       for i, t in result.taught.items()}}})
+    backend.close()
+    if result.status == "complete":
+        thresholds.write(out, name, _entry(values, motion, args.robot, by))
+        partial.unlink(missing_ok=True)
+        print(f"taught {len(result.taught)} state{'s' if len(result.taught) != 1 else ''} of "
+              f"{name} in {result.duration_s:.1f} s -> {display_name(out)}")
+        for i, t in sorted(result.taught.items()):
+            state = motion.states[i]
+            print(f"  {state.name}: {state.condition.sensor.name} {state.condition.op} "
+                  f"{t.value:.4g} {units[state.name]}")
+        print(f"  log: {display_name(log_path)}")
+        return EXIT_OK
+    kept = f"; the states taught so far are in {display_name(partial)} " \
+           f"(continue with --resume)" if partial.exists() else ""
+    print(f"teaching {result.status}: {display_name(out)} is unchanged{kept}", file=sys.stderr)
+    for fault in result.faults:
+        print(f"  {fault}", file=sys.stderr)
+    return {"stopped": EXIT_OK, "e-stop": EXIT_INTERRUPTED}.get(result.status, EXIT_ERRORS)
+
+
+def _operator(args, view, robot, backend):
+    """The operator input for --panel, and what to call when the session ends."""
+    if args.panel == "script":
+        from .runtime.teach_script import ScriptError, ScriptOperator
+
+        if not args.script:
+            raise UsageError("--panel script needs --script FILE")
+        try:
+            return ScriptOperator(Path(args.script), view, robot,
+                                  {n: s.unit for n, s in robot.sensors.items()}), lambda: None
+        except ScriptError as err:
+            raise UsageError(str(err)) from None
+    raise UsageError(f"--panel {args.panel} is not available yet")

@@ -1,0 +1,205 @@
+"""Teaching (SPEC section 7): capture, back, stop, e-stop, resume, re-teach one state."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from conftest import MOTIONS, REPO, check_files, sw
+from seatedwalk_dsl.runtime.clock import SimulatedClock
+from seatedwalk_dsl.runtime.mock import MockRobot
+from seatedwalk_dsl.runtime.program import compile_motion
+from seatedwalk_dsl.runtime.teach import Teacher, view_for
+from seatedwalk_dsl.thresholds import sha256
+
+SCRIPT = MOTIONS / "teach" / "move_forward.yaml"
+TEACH = """\
+motion m
+    balance buttock p 5.0 i 0.3
+    state lean: T-p := u step -2 deg until F_foot <= C
+    state knee: K-p := u step -3 deg until lK-p <= C
+    state up:   T-p := u step +2 deg until F_foot >= C
+end
+"""
+
+
+class Operator:
+    """Plays a list of (tick, command) pairs; ticks are counted from the first poll."""
+
+    def __init__(self, plan):
+        self.plan = dict(plan)
+        self.polls = 0
+        self.views = []
+
+    def poll(self, view):
+        self.views.append((view.index, view.u, view.target_u, view.s))
+        command = self.plan.get(self.polls)
+        self.polls += 1
+        return [command] if command else []
+
+
+def teacher(tmp_path, plan, text=TEACH):
+    program, found = check_files(tmp_path, {"m.sw": text}, "m.sw")
+    motion = program.motions["m"]
+    robot = program.robots[motion.robot]
+    clock = SimulatedClock()
+    mock = MockRobot(robot, clock)
+    code = compile_motion(motion, robot, mock.sensors.names, untaught_ok=True)
+    view = view_for(code, motion, {})
+    taught = []
+    operator = Operator(plan)
+    t = Teacher(robot, mock, clock, code, operator, view,
+                on_taught=lambda i, v: taught.append((i, v)))
+    return t, operator, taught, mock
+
+
+def test_next_captures_the_sensor_value_with_provenance(tmp_path):
+    t, op, saved, mock = teacher(tmp_path, [(0, ("u", -14)), (10, ("next",)), (11, ("u", 40)),
+                                            (40, ("next",)), (41, ("u", 10)), (60, ("next",))])
+    result = t.teach()
+    assert result.status == "complete" and [i for i, _ in saved] == [0, 1, 2]
+    lean = result.taught[0]
+    assert lean.value == 0.0 and lean.u == -14.0  # F_foot reached 0 leaning back to -14 deg
+    assert set(lean.sensors) == {"F_lfoot", "F_rfoot", "F_lhip", "F_rhip"}
+    assert result.taught[1].value == result.taught[1].u == 40.0  # lK-p reads the command
+    # u moves towards the operator's value at the safe joint speed (10 deg/s = 2 deg a tick)
+    us = [u for index, u, _, _ in op.views if index == 0]
+    assert us[:8] == [0.0, -2.0, -4.0, -6.0, -8.0, -10.0, -12.0, -14.0]
+
+
+def test_slider_is_clamped_to_the_targets_limits(tmp_path):
+    t, op, _, _ = teacher(tmp_path, [(0, ("u", -500)), (40, ("stop",))])
+    result = t.teach()
+    assert result.status == "stopped"
+    assert min(u for _, u, _, _ in op.views) == -40.0  # T-p's lower limit
+
+
+def test_back_reteaches_the_previous_state(tmp_path):
+    t, op, saved, _ = teacher(tmp_path, [(0, ("u", -14)), (10, ("next",)), (12, ("back",)),
+                                         (13, ("u", -16)), (20, ("next",)), (21, ("stop",))])
+    result = t.teach()
+    assert result.status == "stopped"
+    assert [i for i, _ in saved] == [0, 0]  # taught twice
+    assert saved[1][1].u == -16.0
+
+
+def test_estop_is_a_safe_stop(tmp_path):
+    t, op, saved, mock = teacher(tmp_path, [(0, ("u", -14)), (5, ("estop",))])
+    posture = None
+
+    def hold_seen(angles):
+        nonlocal posture
+        posture = list(angles)
+        MockRobot.command(mock, angles)
+
+    mock.actuators.write = hold_seen
+    result = t.teach()
+    assert result.status == "e-stop" and result.faults == ["e-stop: operator"]
+    assert saved == [] and posture == mock.cmd
+
+
+def run_teach(tmp_path, *args, script=SCRIPT):
+    out = tmp_path / "mf.thresholds.yaml"
+    status, stdout, err = sw("teach", "motions/move_forward.sw", "--panel", "script", "--script",
+                             str(script), "--out", str(out), "--log", str(tmp_path / "t.jsonl"),
+                             *args)
+    return status, stdout, err, out
+
+
+def test_scripted_teaching_writes_the_file(tmp_path):
+    status, out, err, path = run_teach(tmp_path)
+    assert status == 0, err
+    data = yaml.safe_load(path.read_text())
+    assert data["motion"] == "move_forward" and data["robot"] == "musashi_olegs"
+    assert data["source_sha256"] == sha256((MOTIONS / "move_forward.sw").read_text())
+    assert data["taught"]["backend"] == "mock" and data["taught"]["by"].startswith("script")
+    lean = data["thresholds"]["lean_back"]
+    assert lean["unit"] == "N" and lean["value"] == 0.0
+    assert set(lean) == {"value", "unit", "u", "tick", "time_s", "sensors"}
+    assert data["thresholds"]["extend"]["value"] == pytest.approx(51.3, abs=1.0)
+    assert not path.with_name(path.name + ".partial").exists()
+    # what was taught runs, and lints clean next to the motion
+    status, result, _ = sw("run", "motions/move_forward.sw", "--thresholds", str(path), "--json",
+                           "--log", str(tmp_path / "r.jsonl"))
+    assert status == 0 and json.loads(result)["loops"] == 1
+
+
+def test_e6_teaching_takes_longer_than_reproduction(tmp_path):
+    """E6: teaching >= 40 s of simulated time; reproduction at the paper's steps under half."""
+    status, _, _, path = run_teach(tmp_path)
+    assert status == 0
+    _, out, _ = sw("run", "motions/move_forward.sw", "--thresholds", str(path), "--loops", "2",
+                   "--json", "--log", str(tmp_path / "r.jsonl"))
+    run = json.loads(out)
+    _, ticks, summary = __import__("seatedwalk_dsl.runtime.telemetry", fromlist=["x"]).read_log(
+        tmp_path / "t.jsonl")
+    teaching_s = summary["teaching"]["duration_s"]
+    loop_s = run["per_loop"][1]["ticks"] / 5.0
+    assert teaching_s >= 40 and loop_s < teaching_s / 2
+    status, report, _ = sw("report", str(tmp_path / "t.jsonl"), str(tmp_path / "r.jsonl"))
+    assert status == 0 and f"teaching {teaching_s:.1f} s -> reproduction" in report
+
+
+def test_reteach_one_state_keeps_the_others(tmp_path):
+    status, _, _, path = run_teach(tmp_path)
+    before = yaml.safe_load(path.read_text())["thresholds"]
+    faster = tmp_path / "script.yaml"
+    faster.write_text(SCRIPT.read_text().replace("until: F_foot >= 75.8 N", "until: F_foot >= 60 N"))
+    status, out, err, _ = run_teach(tmp_path, "--state", "lean_fwd", script=faster)
+    assert status == 0, err
+    after = yaml.safe_load(path.read_text())["thresholds"]
+    assert after["lean_fwd"]["value"] < before["lean_fwd"]["value"]
+    for name in ("lean_back", "extend", "bend_knees"):
+        assert after[name] == before[name]
+
+
+def test_reteach_needs_the_states_before_it(tmp_path):
+    status, _, err, _ = run_teach(tmp_path, "--state", "lean_fwd")
+    assert status == 2 and "teach the whole motion first" in err
+
+
+def test_bad_scripts_are_usage_errors(tmp_path):
+    for text, message in [("motion: move_forward\nstates:\n  nope: {rate: 1 deg/s, for: 1 s}\n", "no state nope"),
+                          ("states:\n  lean_back: {rate: fast, for: 1 s}\n", "not like `-3 deg/s`"),
+                          ("states:\n  lean_back: {rate: 1 deg/s, until: F_foot = 0 N}\n", "not like"),
+                          ("[1, 2", "")]:
+        script = tmp_path / "s.yaml"
+        script.write_text(text)
+        status, _, err, _ = run_teach(tmp_path, script=script)
+        assert status == 2 and message in err and "Traceback" not in err
+
+
+def test_kill_9_loses_nothing_and_resume_finishes(tmp_path):
+    out = tmp_path / "mf.thresholds.yaml"
+    previous = (MOTIONS / "move_forward.thresholds.yaml").read_text()
+    out.write_text(previous)
+    partial = out.with_name(out.name + ".partial")
+    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "teach", "motions/move_forward.sw",
+                             "--panel", "script", "--script", str(SCRIPT), "--out", str(out),
+                             "--realtime", "--log", str(tmp_path / "t.jsonl")],
+                            cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:  # until two states are taught
+        if partial.exists() and len(yaml.safe_load(partial.read_text())["thresholds"]) >= 2:
+            break
+        time.sleep(0.1)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=10)
+    assert out.read_text() == previous  # the previous file is intact
+    taught = yaml.safe_load(partial.read_text())["thresholds"]
+    assert list(taught)[:2] == ["lean_back", "extend"]
+
+    status, stdout, err, _ = run_teach(tmp_path, "--resume")
+    assert status == 0, err
+    final = yaml.safe_load(out.read_text())["thresholds"]
+    assert list(final) == ["lean_back", "extend", "lean_fwd", "bend_knees"]
+    assert final["lean_back"] == taught["lean_back"] and final["extend"] == taught["extend"]
+    assert not partial.exists()
