@@ -9,7 +9,9 @@ others.
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -51,6 +53,7 @@ def _known(path: Path, motion: str) -> dict[str, thresholds.Value]:
 def cmd_teach(args) -> int:
     from .runtime.backends import BackendUnavailable, make_backend
     from .runtime.clock import MonotonicClock, SimulatedClock
+    from .runtime.engine import EStop
     from .runtime.program import compile_motion
     from .runtime.teach import Teacher, view_for
     from .runtime.telemetry import JsonlLog
@@ -124,9 +127,15 @@ def cmd_teach(args) -> int:
 
     teacher = Teacher(robot, backend, clock, code, operator, view, on_taught=on_taught,
                       telemetry=log, balance=not args.no_balance)
+
+    def on_sigterm(signum, frame):
+        raise EStop("SIGTERM")
+
+    previous = signal.signal(signal.SIGTERM, on_sigterm)
     try:
         result = teacher.teach(first, only)
     finally:
+        signal.signal(signal.SIGTERM, previous)
         closer()
     log.close({"teaching": {"status": result.status, "duration_s": round(result.duration_s, 3),
                             "ticks": result.ticks, "faults": result.faults,
@@ -164,4 +173,26 @@ def _operator(args, view, robot, backend):
                                   {n: s.unit for n, s in robot.sensors.items()}), lambda: None
         except ScriptError as err:
             raise UsageError(str(err)) from None
-    raise UsageError(f"--panel {args.panel} is not available yet")
+    if args.panel == "web":
+        from .panel.web import PanelServer, WebOperator, is_loopback, make_app, url
+
+        if not is_loopback(args.host) and not args.token:
+            raise UsageError(f"--host {args.host} is not a loopback address: give --token too")
+        operator = WebOperator(view)
+        server = PanelServer(make_app(operator, args.token), args.host, args.port)
+        try:
+            port = server.start()
+        except OSError as err:
+            raise UsageError(str(err)) from None
+        print(f"teaching panel: {url(args.host, port, args.token)}", flush=True)
+
+        def close():
+            operator.publish(view)  # the page shows how the session ended
+            threading.Event().wait(0.5)
+            server.stop()
+
+        return operator, close
+    from .panel.keys import KeysOperator
+
+    operator = KeysOperator(view)
+    return operator, operator.close

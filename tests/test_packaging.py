@@ -53,9 +53,11 @@ def test_package_data_and_subpackages(installed, tmp_path):
     code = ("import importlib.resources as r, seatedwalk_dsl.runtime, seatedwalk_dsl.grammars;"
             "print(r.files('seatedwalk_dsl.grammars').joinpath('sw.lark').is_file(),"
             " r.files('seatedwalk_dsl.robots').joinpath('musashi_olegs.yaml').is_file(),"
+            " r.files('seatedwalk_dsl.runtime').joinpath('mock.yaml').is_file(),"
+            " r.files('seatedwalk_dsl.panel').joinpath('static/index.html').is_file(),"
             " seatedwalk_dsl.runtime.__file__.startswith(sys.prefix))")
     out = run(installed, str(installed / "bin" / "python"), "-c", "import sys; " + code, cwd=tmp_path)
-    assert out.stdout.split() == ["True", "True", "True"], out.stderr
+    assert out.stdout.split() == ["True"] * 5, out.stderr
 
 
 def test_lint_path_imports_no_runtime_or_numpy():
