@@ -202,3 +202,17 @@ def test_kill_9_loses_nothing_and_resume_finishes(tmp_path):
     assert list(final) == ["lean_back", "extend", "lean_fwd", "bend_knees"]
     assert final["lean_back"] == taught["lean_back"] and final["extend"] == taught["extend"]
     assert not partial.exists()
+
+
+def test_no_state_timeout_while_teaching_but_safety_stays_on(tmp_path):
+    # idle far past the robot's 60 s state timeout: the operator is in charge
+    t, op, saved, mock = teacher(tmp_path, [(400, ("stop",))])
+    result = t.teach()
+    assert result.status == "stopped" and result.faults == [] and result.duration_s > 60
+
+    t, op, saved, mock = teacher(tmp_path, [(0, ("u", -14)), (10, ("next",))])
+    values = mock.values
+    mock.values = lambda: [float("nan")] + values()[1:] if op.polls > 12 else values()
+    result = t.teach()
+    assert result.status == "fault" and "not finite: F_lfoot" in result.faults[0]
+    assert [i for i, _ in saved] == [0]  # what was taught before the fault was handed over
