@@ -17,12 +17,9 @@ from .atomic import write_atomic
 from .compiler import Compiler, display_name
 from .diagnostic import Diagnostic, Span, has_errors, make
 from .render import FORMATS, full, render
+from .usage import UsageError
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
-
-
-class _UsageError(Exception):
-    pass
 
 
 def _motion_files(paths: list[str]) -> list[Path]:
@@ -38,21 +35,21 @@ def _motion_files(paths: list[str]) -> list[Path]:
         elif path.exists():
             files.append(path)
         else:
-            raise _UsageError(f"no such file or directory: {text}")
+            raise UsageError(f"no such file or directory: {text}")
     return files
 
 
 def cmd_lint(args) -> int:
     files = _motion_files(args.paths)
     if args.thresholds and len(files) != 1:
-        raise _UsageError("--thresholds applies to one motion file; name exactly one")
+        raise UsageError("--thresholds applies to one motion file; name exactly one")
     compiler = Compiler()
     diagnostics: set[Diagnostic] = set()
     for file in files:
         try:
             _, found = compiler.program(file, Path(args.thresholds) if args.thresholds else None)
         except OSError as err:
-            raise _UsageError(f"cannot read {file}: {err.strerror or err}") from None
+            raise UsageError(f"cannot read {file}: {err.strerror or err}") from None
         diagnostics.update(found)
     ordered = sorted(diagnostics, key=Diagnostic.sort_key)
     print(render(ordered, args.format, compiler.sources, len(files)))
@@ -70,7 +67,7 @@ def cmd_fmt(args) -> int:
         try:
             source = read(file, name)
         except OSError as err:
-            raise _UsageError(f"cannot read {file}: {err.strerror or err}") from None
+            raise UsageError(f"cannot read {file}: {err.strerror or err}") from None
         except SourceError as err:
             d = make(err.code, err.message, name, Span.point(err.line, err.column), err.help)
             print(full(d, None), file=sys.stderr)
@@ -103,13 +100,10 @@ def cmd_compile(args) -> int:
         print(json.dumps(ir.Program.model_json_schema(), indent=2))
         return EXIT_OK
     if not args.file:
-        raise _UsageError("compile needs a FILE (or --emit schema)")
-    from .run import UsageError, load_program
+        raise UsageError("compile needs a FILE (or --emit schema)")
+    from .run import load_program
 
-    try:
-        compiler, program, diagnostics = load_program(args.file, args.thresholds)
-    except UsageError as err:
-        raise _UsageError(str(err)) from None
+    compiler, program, diagnostics = load_program(args.file, args.thresholds)
     if diagnostics:
         print(render(diagnostics, "full", compiler.sources, 1), file=sys.stderr)
     if program is None:
@@ -234,12 +228,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def cmd_teach(args) -> int:
-    from . import run, teach
+    from .teach import cmd_teach as teach
 
-    try:
-        return teach.cmd_teach(args)
-    except run.UsageError as err:
-        raise _UsageError(str(err)) from None
+    return teach(args)
 
 
 def cmd_report(args) -> int:
@@ -248,7 +239,7 @@ def cmd_report(args) -> int:
     logs = [Path(log) for log in args.logs]
     for log in logs:
         if not log.is_file():
-            raise _UsageError(f"no such log: {log}")
+            raise UsageError(f"no such log: {log}")
     try:
         kinds = [report.is_teaching(log) for log in logs]
         for log, teaching in zip(logs, kinds):
@@ -263,7 +254,7 @@ def cmd_report(args) -> int:
                 for path in report.plots(log, folder):
                     print(f"wrote {display_name(path)}")
     except (ValueError, KeyError, TypeError) as err:
-        raise _UsageError(f"not a log written by sw run or sw teach: {err}") from None
+        raise UsageError(f"not a log written by sw run or sw teach: {err}") from None
     return EXIT_OK
 
 
@@ -275,12 +266,9 @@ def _positive_int(text: str) -> int:
 
 
 def cmd_run(args) -> int:
-    from . import run
+    from .run import cmd_run as run
 
-    try:
-        return run.cmd_run(args)
-    except run.UsageError as err:
-        raise _UsageError(str(err)) from None
+    return run(args)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -292,7 +280,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.run(args)
-    except _UsageError as err:
+    except UsageError as err:
         print(f"sw {args.command}: error: {err}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:

@@ -12,12 +12,9 @@ from pathlib import Path
 from . import units
 from .compiler import Compiler, display_name
 from .render import render
+from .usage import UsageError
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
-
-
-class UsageError(Exception):
-    pass
 
 
 def load_program(file: str, thresholds: str | None):

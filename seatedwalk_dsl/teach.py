@@ -18,7 +18,8 @@ from pathlib import Path
 from . import thresholds
 from .compiler import display_name
 from .render import render
-from .run import UsageError, load_program
+from .run import load_program
+from .usage import UsageError
 
 EXIT_OK, EXIT_ERRORS, EXIT_INTERRUPTED = 0, 1, 130
 
