@@ -59,24 +59,38 @@ def cmd_teach(args) -> int:
     from .runtime.teach import Teacher, view_for
     from .runtime.telemetry import JsonlLog
 
-    compiler, program, diagnostics = load_program(args.file, None)
+    def check(thresholds_file):
+        compiler, program, diagnostics = load_program(args.file, thresholds_file)
+        if program is None:
+            print(render([d for d in diagnostics if d.severity == "error"], "full",
+                         compiler.sources, 1), file=sys.stderr)
+        return program
+
+    program = check(None)
     if program is None:
-        print(render([d for d in diagnostics if d.severity == "error"], "full", compiler.sources, 1),
-              file=sys.stderr)
         return EXIT_ERRORS
     name = _motion_name(program, display_name(Path(args.file)), args.motion)
+    out = Path(args.out) if args.out else thresholds.default_path(program.motions[name].file)
+    if out.exists() and out.resolve() != thresholds.default_path(program.motions[name].file).resolve():
+        program = check(str(out))  # what --out holds is checked against the motion too
+        if program is None:
+            return EXIT_ERRORS
     motion = program.motions[name]
     robot = program.robots[motion.robot]
-    out = Path(args.out) if args.out else thresholds.default_path(motion.file)
     partial = out.with_name(out.name + ".partial")
     names = [s.name for s in motion.states]
 
-    known = _known(out, name)  # kept by --state; used to replay the states before it
+    # thresholds already known (checked and converted by the compiler), to replay the
+    # states before the first one to teach; the file's entries are kept as they are
+    replay = {s.name: s.condition.threshold.value.value for s in motion.states
+              if s.condition.threshold.kind == "taught" and s.condition.threshold.value is not None
+              } if out.exists() else {}
+    kept = _known(out, name)
     if args.resume:
         if not partial.exists():
             raise UsageError(f"nothing to resume: no {display_name(partial)}")
-        known.update(_known(partial, name))
         session = _known(partial, name)
+        replay.update({n: v.value for n, v in session.items() if v.value is not None})
         first = next((i for i, n in enumerate(names) if n not in session), None)
         if first is None:
             raise UsageError(f"{display_name(partial)} already holds every state; nothing to resume")
@@ -84,19 +98,17 @@ def cmd_teach(args) -> int:
     elif args.state:
         if args.state not in names:
             raise UsageError(f"no state `{args.state}` in `{name}` (states: {', '.join(names)})")
-        session = {n: v for n, v in known.items() if n != args.state}
+        session = {n: v for n, v in kept.items() if n != args.state}
         first = only = names.index(args.state)
     else:
         session, first, only = {}, 0, None
     for before in names[:first]:
-        if before not in known:
+        if before not in replay and motion.states[names.index(before)].condition.threshold.kind == "taught":
             raise UsageError(f"state `{before}` comes before `{names[first]}` and has no "
                              f"threshold to replay it with; teach the whole motion first")
 
-    fixed = {s.name: s.condition.threshold.value.value for s in motion.states
-             if s.condition.threshold.kind == "fixed"}
     units = {s.name: s.condition.sensor.unit for s in motion.states}
-    overrides = {**{n: v.value for n, v in known.items() if v.value is not None}, **fixed}
+    overrides = replay
     realtime = args.realtime if args.realtime is not None else args.panel != "script"
     clock = MonotonicClock() if realtime else SimulatedClock()
     try:
@@ -195,5 +207,8 @@ def _operator(args, view, robot, backend):
         return operator, close
     from .panel.keys import KeysOperator
 
-    operator = KeysOperator(view)
+    try:
+        operator = KeysOperator(view)
+    except OSError as err:
+        raise UsageError(str(err)) from None
     return operator, operator.close
