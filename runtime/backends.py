@@ -21,6 +21,14 @@ def make_backend(kind: str, robot, clock, seed: int | None = None,
         raise BackendUnavailable("the MuJoCo simulator backend (`--robot sim`) is not part of "
                                  "this version yet; use `--robot mock`")
     if kind == "hardware":
-        raise BackendUnavailable("the hardware backend (`--robot hardware --config FILE`) is not "
-                                 "part of this version yet; use `--robot mock`")
+        from .hardware import HardwareBackend, load_config
+
+        if config is None:
+            raise BackendUnavailable("--robot hardware needs --config FILE (ports and channel "
+                                     "maps; `sw emulate --config FILE` writes one for emulated "
+                                     "boards)")
+        try:
+            return HardwareBackend(robot, load_config(config), clock).start()
+        except (ValueError, OSError) as err:
+            raise BackendUnavailable(str(err)) from None
     raise BackendUnavailable(f"unknown backend `{kind}` (one of {', '.join(KINDS)})")

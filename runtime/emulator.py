@@ -21,14 +21,21 @@ from . import wire
 
 
 class BoardEmulator:
-    """A board that sends SAMPLES at `rate_hz` and answers PING, VERSION? and SET_RATE."""
+    """A board that sends data frames at `rate_hz` and answers PING, VERSION? and SET_RATE.
 
-    def __init__(self, link: Path, values: Callable[[], list[int]], rate_hz: float = 50.0,
-                 version: str = "fsr_board 1.0 (emulated)"):
+    `kind` is the data frame (SAMPLES: uint16 values, SAMPLES32: int32, MUSCLES: three
+    floats per muscle); `on_command(kind, payload)` gets every other command.
+    """
+
+    def __init__(self, link: Path, values: Callable[[], list], rate_hz: float = 50.0,
+                 version: str = "fsr_board 1.0 (emulated)", kind: int = wire.SAMPLES,
+                 on_command: Callable[[int, bytes], None] | None = None):
         self.link = Path(link)
         self.values = values
         self.rate_hz = rate_hz
         self.version = version
+        self.kind = kind
+        self.on_command = on_command
         self.seq = 0
         self._inject: list[str] = []
         self._stalled = False
@@ -107,10 +114,16 @@ class BoardEmulator:
         with self._lock:
             faults, self._inject = self._inject, []
         if "out_of_range" in faults:
-            values[0] = 4095
+            values[0] = 4095 if self.kind == wire.SAMPLES else 2 ** 30
         if "gap" in faults:
             self.seq = (self.seq + 3) & 0xFF
-        data = self._frame(wire.SAMPLES, bytes((len(values),)) + struct.pack(f"<{len(values)}H", *values))
+        if self.kind == wire.MUSCLES:
+            payload = wire.floats([x for item in values for x in item])
+            payload = bytes((len(values),)) + payload[1:]
+        else:
+            code = "H" if self.kind == wire.SAMPLES else "i"
+            payload = bytes((len(values),)) + struct.pack(f"<{len(values)}{code}", *values)
+        data = self._frame(self.kind, payload)
         if "bad_crc" in faults:
             data = data[:-1] + bytes((data[-1] ^ 0xFF,))
         if "truncate" in faults:
@@ -130,6 +143,8 @@ class BoardEmulator:
                 if 1 <= rate <= 1000:
                     self.rate_hz = rate
                 self._send(self._frame(wire.RATE_OK, struct.pack("<H", int(self.rate_hz))))
+            elif self.on_command is not None:
+                self.on_command(kind, payload)
         buffer.clear()
 
     def _run(self) -> None:

@@ -91,6 +91,7 @@ class Engine:
         self.tick = 0
         self.item = 0  # which item of the plan is running
         self._origin: Pose | None = None
+        self._health: dict = {}  # the latest snapshot's board health, for the log
 
     # -- frame -----------------------------------------------------------------------
 
@@ -187,6 +188,7 @@ class Engine:
             "balancer": None if bal is None else {"d": bal[0], "D": self.integral, "out": bal[1]},
             "pose": None if pose is None else {"x": pose.x, "y": pose.y, "yaw_deg": pose.yaw_deg},
             "fault": fault,
+            **({"health": self._health} if self._health else {}),
         })
 
     def _fault_record(self, motion, state, loop, u, c, cmd, reason) -> None:
@@ -263,6 +265,7 @@ class Engine:
                                    f"sensor read failed: {err}")
                 raise _SafeStop(f"sensor read failed: {err}") from err
             values = snap.values
+            self._health = snap.health
             total = sum(values)
             if snap.fault is not None or now - snap.time > stale or not -inf < total < inf:
                 try:

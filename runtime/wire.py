@@ -6,9 +6,9 @@ Every message, in both directions, is one frame:
     0       2     sync marker 0xA5 0x5A
     2       1     type (below)
     3       1     sequence number: +1 per frame sent, wrapping 255 -> 0
-    4       1     payload length n (0..250)
-    5       n     payload
-    5+n     2     CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF) of bytes 2 .. 4+n, big-endian
+    4       2     payload length n, uint16 little-endian (0..1024)
+    6       n     payload
+    6+n     2     CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF) of bytes 2 .. 5+n, big-endian
 
 Types, board -> host:
     0x01 SAMPLES   payload: channel count k, then k values, uint16 little-endian
@@ -16,10 +16,20 @@ Types, board -> host:
     0x02 PONG      payload: empty (answer to PING)
     0x03 VERSION   payload: ASCII, e.g. "fsr_board 1.0"
     0x04 RATE_OK   payload: uint16 little-endian, the sample rate now in force (Hz)
+    0x05 MUSCLES   payload: muscle count k, then per muscle three float32 little-endian:
+                   temperature c (deg C), tension f (N), length l (m)
+    0x06 SAMPLES32 payload: channel count k, then k values, int32 little-endian
+                   (a loadcell amplifier's signed counts, e.g. HX711)
 Types, host -> board:
     0x10 PING      payload: empty
     0x11 VERSION?  payload: empty
     0x12 SET_RATE  payload: uint16 little-endian, samples per second (1..1000)
+    0x20 TARGETS   payload: muscle count k, then k float32 little-endian length targets (m)
+    0x21 RELAX     payload: empty: every muscle to its rest tension, targets ignored
+                   until the next TARGETS frame
+
+Channel maps (which channel is which FSR, loadcell or muscle) live in the hardware
+configuration file (runtime/hardware.py), not on the boards.
 
 The firmware in firmware/fsr_board/ and the emulators in runtime/emulator.py speak it;
 `FrameParser` reads it, resynchronising on the sync marker after garbage and counting
@@ -32,9 +42,9 @@ import struct
 from dataclasses import dataclass, field
 
 SYNC = b"\xa5\x5a"
-SAMPLES, PONG, VERSION, RATE_OK = 0x01, 0x02, 0x03, 0x04
-PING, GET_VERSION, SET_RATE = 0x10, 0x11, 0x12
-MAX_PAYLOAD = 250
+SAMPLES, PONG, VERSION, RATE_OK, MUSCLES, SAMPLES32 = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06
+PING, GET_VERSION, SET_RATE, TARGETS, RELAX = 0x10, 0x11, 0x12, 0x20, 0x21
+MAX_PAYLOAD = 1024
 
 
 def crc16(data: bytes, crc: int = 0xFFFF) -> int:
@@ -49,7 +59,7 @@ def crc16(data: bytes, crc: int = 0xFFFF) -> int:
 def frame(kind: int, seq: int, payload: bytes = b"") -> bytes:
     if len(payload) > MAX_PAYLOAD:
         raise ValueError(f"payload of {len(payload)} bytes is over {MAX_PAYLOAD}")
-    body = bytes((kind, seq & 0xFF, len(payload))) + payload
+    body = bytes((kind, seq & 0xFF)) + struct.pack("<H", len(payload)) + payload
     return SYNC + body + struct.pack(">H", crc16(body))
 
 
@@ -95,23 +105,23 @@ class FrameParser:
             if start:
                 self._skip(start)
                 del buf[:start]
-            if len(buf) < 5:
+            if len(buf) < 6:
                 return out
-            n = buf[4]
+            n = buf[4] | buf[5] << 8
             if n > MAX_PAYLOAD:
                 self.counters.bad_frames += 1
                 self.problems.append(f"bad frame length {n}")
                 del buf[:2]
                 continue
-            if len(buf) < 7 + n:
+            if len(buf) < 8 + n:
                 return out  # wait for the rest
-            body, crc = bytes(buf[2:5 + n]), struct.unpack(">H", buf[5 + n:7 + n])[0]
+            body, crc = bytes(buf[2:6 + n]), struct.unpack(">H", buf[6 + n:8 + n])[0]
             if crc16(body) != crc:
                 self.counters.crc_errors += 1
                 self.problems.append("CRC mismatch")
                 del buf[:2]  # resynchronise on the next marker
                 continue
-            del buf[:7 + n]
+            del buf[:8 + n]
             kind, seq = body[0], body[1]
             if self._last_seq is not None and seq != (self._last_seq + 1) & 0xFF:
                 lost = (seq - self._last_seq - 1) & 0xFF
@@ -119,7 +129,7 @@ class FrameParser:
                 self.problems.append(f"sequence gap: {lost} frame{'s' if lost != 1 else ''} lost")
             self._last_seq = seq
             self.counters.frames += 1
-            out.append((kind, seq, body[3:]))
+            out.append((kind, seq, body[4:]))
 
     def restart(self) -> None:
         """A new connection: forget the partial frame and the sequence, keep the counts."""
@@ -127,9 +137,12 @@ class FrameParser:
         self._last_seq = None
 
     def _skip(self, count: int) -> None:
-        if count > 0:
-            self.counters.skipped_bytes += count
-            self.problems.append(f"{count} garbage byte{'s' if count != 1 else ''}")
+        if count <= 0:
+            return
+        if self._last_seq is None:
+            return  # joining a stream mid-frame (a new connection) is not garbage
+        self.counters.skipped_bytes += count
+        self.problems.append(f"{count} garbage byte{'s' if count != 1 else ''}")
 
 
 def decode_samples(payload: bytes) -> list[int]:
@@ -137,3 +150,26 @@ def decode_samples(payload: bytes) -> list[int]:
     if not payload or len(payload) != 1 + 2 * payload[0]:
         raise ValueError(f"samples payload of {len(payload)} bytes does not match its count")
     return list(struct.unpack(f"<{payload[0]}H", payload[1:]))
+
+
+def samples32(seq: int, values) -> bytes:
+    return frame(SAMPLES32, seq, bytes((len(values),)) + struct.pack(f"<{len(values)}i", *values))
+
+
+def decode_samples32(payload: bytes) -> list[int]:
+    if not payload or len(payload) != 1 + 4 * payload[0]:
+        raise ValueError(f"samples payload of {len(payload)} bytes does not match its count")
+    return list(struct.unpack(f"<{payload[0]}i", payload[1:]))
+
+
+def floats(values) -> bytes:
+    """A count, then float32 little-endian values (TARGETS)."""
+    return bytes((len(values),)) + struct.pack(f"<{len(values)}f", *values)
+
+
+def decode_floats(payload: bytes, per_item: int = 1) -> list[tuple[float, ...]]:
+    """TARGETS (per_item 1) or MUSCLES (per_item 3) payloads."""
+    if not payload or len(payload) != 1 + 4 * per_item * payload[0]:
+        raise ValueError(f"payload of {len(payload)} bytes does not match its count")
+    flat = struct.unpack(f"<{payload[0] * per_item}f", payload[1:])
+    return [tuple(flat[i:i + per_item]) for i in range(0, len(flat), per_item)]

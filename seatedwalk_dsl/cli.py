@@ -214,6 +214,28 @@ def build_parser() -> argparse.ArgumentParser:
     teach.add_argument("--seed", type=int, metavar="N", help="mock: seeded sensor noise")
     teach.set_defaults(run=cmd_teach)
 
+    emu = sub.add_parser("emulate", help="emulated FSR, loadcell and muscle boards on pseudo-terminals",
+                         description="Start emulated FSR, loadcell and muscle boards on "
+                         "pseudo-terminals, driven by the mock robot model (the sensors "
+                         "respond to the commanded muscle lengths), write a hardware config "
+                         "pointing at them, and serve until stopped.")
+    emu.add_argument("--config", metavar="FILE", required=True, help="hardware config to write")
+    emu.add_argument("--robot-description", default="musashi_olegs", metavar="NAME|FILE",
+                     help="robot description (default: musashi_olegs)")
+    emu.add_argument("--rate", type=float, default=100.0, metavar="HZ",
+                     help="frames per second of each board (default 100)")
+    emu.add_argument("--seed", type=int, metavar="N", help="seeded sensor noise")
+    emu.set_defaults(run=cmd_emulate)
+
+    sens = sub.add_parser("sensors", help="live readout of every sensor and board health",
+                          description="Check the wiring before running anything: every "
+                          "sensor's value and every board's health, live.")
+    sens.add_argument("--robot", choices=("mock", "sim", "hardware"), default="hardware")
+    sens.add_argument("--config", metavar="FILE", help="hardware configuration")
+    sens.add_argument("--robot-description", default="musashi_olegs", metavar="NAME|FILE")
+    sens.add_argument("--once", action="store_true", help="print one reading and exit")
+    sens.set_defaults(run=cmd_sensors)
+
     rep = sub.add_parser("report", help="per-loop table and plots of a run's log",
                          description="Read a run's telemetry log: the per-loop displacement "
                          "table and, with --plots, PNGs of the buttock imbalance, the chair "
@@ -231,6 +253,18 @@ def cmd_teach(args) -> int:
     from .teach import cmd_teach as teach
 
     return teach(args)
+
+
+def cmd_emulate(args) -> int:
+    from .hardware_cli import cmd_emulate as emulate
+
+    return emulate(args)
+
+
+def cmd_sensors(args) -> int:
+    from .hardware_cli import cmd_sensors as sensors
+
+    return sensors(args)
 
 
 def cmd_report(args) -> int:

@@ -26,12 +26,12 @@ static uint16_t crc16(const uint8_t *data, uint8_t len, uint16_t crc) {
 }
 
 static void send_frame(uint8_t type, const uint8_t *payload, uint8_t n) {
-  uint8_t head[3] = {type, seq++, n};
-  uint16_t crc = crc16(head, 3, 0xFFFF);
+  uint8_t head[4] = {type, seq++, n, 0};  // length: uint16 little-endian
+  uint16_t crc = crc16(head, 4, 0xFFFF);
   crc = crc16(payload, n, crc);
   Serial.write(SYNC0);
   Serial.write(SYNC1);
-  Serial.write(head, 3);
+  Serial.write(head, 4);
   Serial.write(payload, n);
   Serial.write((uint8_t)(crc >> 8));
   Serial.write((uint8_t)(crc & 0xFF));
@@ -71,12 +71,12 @@ static void poll_commands() {
     if (rx_len == 0 && b != SYNC0) continue;
     if (rx_len == 1 && b != SYNC1) { rx_len = 0; continue; }
     rx[rx_len++] = b;
-    if (rx_len >= 5) {
-      uint8_t n = rx[4];
-      if (n > sizeof rx - 7) { rx_len = 0; continue; }
-      if (rx_len == 7 + n) {
-        uint16_t crc = (uint16_t)rx[5 + n] << 8 | rx[6 + n];
-        if (crc16(rx + 2, 3 + n, 0xFFFF) == crc) handle(rx[2], rx + 5, n);
+    if (rx_len >= 6) {
+      uint16_t n = rx[4] | (uint16_t)rx[5] << 8;
+      if (n > sizeof rx - 8) { rx_len = 0; continue; }
+      if (rx_len == 8 + n) {
+        uint16_t crc = (uint16_t)rx[6 + n] << 8 | rx[7 + n];
+        if (crc16(rx + 2, 4 + n, 0xFFFF) == crc) handle(rx[2], rx + 6, n);
         rx_len = 0;
       }
     }

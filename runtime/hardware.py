@@ -1,0 +1,160 @@
+"""`--robot hardware --config FILE`: the real robot, composed from its boards.
+
+The configuration names each board's port, baud rate and channel map:
+
+    fsr:       {port: /dev/ttyACM0, baud: 1000000, left: [0, 1, 2, 3], right: [4, 5, 6, 7]}
+    loadcells: {port: /dev/ttyACM1, baud: 1000000, left: [0, 1, 2, 3], right: [4, 5, 6, 7],
+                offsets: [0, 0, 0, 0, 0, 0, 0, 0], gains: [0.01, ...]}   # N per count
+    muscles:   {port: /dev/ttyACM2, baud: 1000000}   # muscles in the robot description's order
+    max_errors: 0          # integrity errors tolerated per board before a safe stop
+
+Sensors: F_lfoot, F_rfoot from the loadcells; F_lhip, F_rhip from the FSRs. Joint
+commands go to the muscle modules as lengths (runtime/muscles.py); while the muscle
+board is in fault every write is a RELAX. There is no odometry on the hardware backend
+yet: the chair pose is unknown (None).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from .board import SerialBoard
+from .drivers import Snapshot
+from .fsr import FsrBoard
+from .loadcell import LoadcellBoard
+from .muscles import MomentArmModel, MuscleBoard
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class Link(_Model):
+    port: str
+    baud: int = Field(1_000_000, gt=0)
+
+
+class FsrConfig(Link):
+    left: list[int] = Field(min_length=1)
+    right: list[int] = Field(min_length=1)
+
+
+class LoadcellConfig(Link):
+    left: list[int] = Field(min_length=1)
+    right: list[int] = Field(min_length=1)
+    offsets: list[float]
+    gains: list[float]
+
+    @model_validator(mode="after")
+    def _sizes(self) -> "LoadcellConfig":
+        cells = max(self.left + self.right) + 1
+        if len(self.offsets) < cells or len(self.gains) < cells:
+            raise ValueError(f"offsets and gains need {cells} entries, one per cell")
+        return self
+
+
+class HardwareConfig(_Model):
+    fsr: FsrConfig
+    loadcells: LoadcellConfig
+    muscles: Link
+    max_errors: int = Field(0, ge=0)
+
+
+def load_config(path: Path) -> HardwareConfig:
+    try:
+        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+        return HardwareConfig.model_validate(data)
+    except (OSError, yaml.YAMLError) as err:
+        raise ValueError(f"{path}: {err}") from None
+    except ValidationError as err:
+        first = err.errors()[0]
+        where = ".".join(str(p) for p in first["loc"]) or "(top level)"
+        raise ValueError(f"{path}: `{where}`: {first['msg']}") from None
+
+
+class _Sensors:
+    def __init__(self, backend: "HardwareBackend"):
+        self.backend = backend
+        self.names = backend.sensor_names
+
+    def read(self) -> Snapshot:
+        return self.backend.snapshot()
+
+
+class _Actuators:
+    def __init__(self, backend: "HardwareBackend"):
+        self.backend = backend
+        self.joints = backend.joint_names
+
+    def write(self, angles: Sequence[float]) -> None:
+        self.backend.command(angles)
+
+
+class HardwareBackend:
+    name = "hardware"
+
+    def __init__(self, robot, config: HardwareConfig, clock, model=None):
+        self.robot, self.clock = robot, clock
+        self.joint_names = tuple(robot.joints)
+        self.sensor_names = tuple(robot.sensors)
+        stale = robot.safety.stale_after_s
+        link = {"stale_after": stale, "max_errors": config.max_errors}
+        self.model = model or MomentArmModel(robot)
+        self.fsr = FsrBoard(config.fsr.port, config.fsr.left, config.fsr.right, robot.fsr, clock,
+                            baud=config.fsr.baud, **link)
+        c = config.loadcells
+        self.loadcells = LoadcellBoard(c.port, c.left, c.right, c.offsets, c.gains, clock,
+                                       baud=c.baud, **link)
+        self.muscles = MuscleBoard(config.muscles.port, robot, clock, baud=config.muscles.baud,
+                                   **link)
+        self.boards: list[SerialBoard] = [self.loadcells, self.fsr, self.muscles]
+        self.cmd = [j.default for j in robot.joints.values()]  # assumed: seated, at rest
+        self.relaxed = False
+        self.sensors, self.actuators = _Sensors(self), _Actuators(self)
+
+    def start(self) -> "HardwareBackend":
+        started = []
+        try:
+            for board in self.boards:
+                started.append(board.start())
+        except OSError:
+            for board in started:
+                board.close()
+            raise
+        return self
+
+    def snapshot(self) -> Snapshot:
+        foot_t, feet = self.loadcells.latest()
+        hip_t, hips = self.fsr.latest()
+        by_name = {"F_lfoot": feet[0], "F_rfoot": feet[1], "F_lhip": hips[0], "F_rhip": hips[1]}
+        fault = next((f for f in (b.fault() for b in self.boards) if f), None)
+        health = {f"{b.name}.{k}": v for b in self.boards for k, v in b.health().items()}
+        return Snapshot(min(foot_t, hip_t), [by_name[n] for n in self.sensor_names], fault, health)
+
+    def command(self, angles: Sequence[float]) -> None:
+        self.cmd = list(angles)
+        if self.muscles.fault() is not None:
+            if not self.relaxed:
+                self.muscles.relax()  # over-temperature or over-tension: let go
+                self.relaxed = True
+            return
+        self.muscles.targets(self.model.lengths(angles))
+
+    def muscle_status(self) -> list[tuple[float, float, float]]:
+        """(c, f, l) of every muscle, as last reported."""
+        _, flat = self.muscles.latest()
+        return [tuple(flat[i:i + 3]) for i in range(0, len(flat), 3)]
+
+    def pose(self):
+        return None
+
+    def commanded(self) -> list[float]:
+        return list(self.cmd)
+
+    def close(self) -> None:
+        for board in self.boards:
+            board.close()
