@@ -141,7 +141,9 @@ class SerialBoard:
                     time.sleep(0.05)
                     continue
             try:
-                data = self._serial.read(4096)
+                # what is there now, or wait (up to the timeout) for the first byte:
+                # a frame is handled as soon as it has arrived, not when a buffer fills
+                data = self._serial.read(max(1, min(4096, self._serial.in_waiting)))
             except (serial.SerialException, OSError) as err:
                 self._problem(f"port vanished ({err})")
                 self.connected = False

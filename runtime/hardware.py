@@ -133,6 +133,13 @@ class HardwareBackend:
         by_name = {"F_lfoot": feet[0], "F_rfoot": feet[1], "F_lhip": hips[0], "F_rhip": hips[1]}
         fault = next((f for f in (b.fault() for b in self.boards) if f), None)
         health = {f"{b.name}.{k}": v for b in self.boards for k, v in b.health().items()}
+        latest = self.muscles.latest()
+        if latest is not None:  # every muscle's temperature, tension and length, logged
+            for muscle, i in zip(self.robot.muscles, range(0, len(latest[1]), 3)):
+                c, f, length = latest[1][i:i + 3]
+                health[f"{muscle.name}.c"] = round(c, 2)
+                health[f"{muscle.name}.f"] = round(f, 2)
+                health[f"{muscle.name}.l"] = round(length, 5)
         return Snapshot(min(foot_t, hip_t), [by_name[n] for n in self.sensor_names], fault, health)
 
     def command(self, angles: Sequence[float]) -> None:

@@ -234,6 +234,8 @@ def build_parser() -> argparse.ArgumentParser:
     sens.add_argument("--config", metavar="FILE", help="hardware configuration")
     sens.add_argument("--robot-description", default="musashi_olegs", metavar="NAME|FILE")
     sens.add_argument("--once", action="store_true", help="print one reading and exit")
+    sens.add_argument("--tare", action="store_true",
+                      help="take the loadcells' current counts as zero and print the offsets")
     sens.set_defaults(run=cmd_sensors)
 
     rep = sub.add_parser("report", help="per-loop table and plots of a run's log",

@@ -58,13 +58,19 @@ def cmd_sensors(args) -> int:
                                config=Path(args.config) if args.config else None)
     except BackendUnavailable as err:
         raise UsageError(str(err)) from None
+    if args.tare:
+        offsets = backend.loadcells.tare()
+        print("# the loadcells' zero with the feet off the floor; put it in the config:")
+        print(f"offsets: [{', '.join(f'{o:g}' for o in offsets)}]")
+        backend.close()
+        return 0
     live = sys.stdout.isatty() and not args.once
     try:
         while True:
             snap = backend.sensors.read()
             values = "  ".join(f"{n} {v:8.3f}" for n, v in zip(backend.sensors.names, snap.values))
             health = "  ".join(f"{k} {v}" for k, v in snap.health.items()
-                               if not k.endswith(("skipped_bytes", "bad_frames")))
+                               if " board." in k and not k.endswith(("skipped_bytes", "bad_frames")))
             age = clock.now() - snap.time
             line = f"{values}   age {age * 1000:5.0f} ms   {snap.fault or 'ok'}"
             if live:

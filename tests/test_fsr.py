@@ -44,7 +44,7 @@ def test_frames_are_read_corrected_and_summed(board):
     assert right == pytest.approx(4 * math.exp((500 - 1023) / 100))
     values["adc"] = [0] * 8
     assert wait_for(lambda: driver.latest()[1][0] < 0.01)
-    assert driver.fault() is None and driver.health()["frames"] > 3
+    assert driver.fault() is None and wait_for(lambda: driver.health()["frames"] > 3)
 
 
 def test_commands_ping_version_rate(board):

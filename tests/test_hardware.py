@@ -12,7 +12,6 @@ import sys
 import time
 
 import pytest
-import yaml
 
 from conftest import REPO, sw
 from seatedwalk_dsl.robot import builtin
@@ -109,3 +108,45 @@ def test_fault_matrix(emulated, tmp_path, name):
         assert robot.relaxed  # the modules were told to let go
     if name == "port vanishes":
         robot.fsr.come_back()
+
+
+def test_tare_and_muscle_status_logged(emulated, tmp_path):
+    robot, config = emulated
+    status, out, _ = sw("sensors", "--config", str(config), "--tare")
+    assert status == 0
+    # the emulated feet carry 20 N each: their counts are the offset plus the load
+    offsets = [float(x) for x in out.split("[")[1].split("]")[0].split(",")]
+    assert offsets == [8000 + 500] * 8
+    status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
+                          str(config), "--rate", "25", "--log", str(tmp_path / "r.jsonl"))
+    _, ticks, _ = read_log(tmp_path / "r.jsonl")
+    health = ticks[-1]["health"]
+    assert {"l_vastus.c", "l_vastus.f", "l_vastus.l"} <= set(health)
+    assert health["l_vastus.l"] < ROBOT.muscles[[m.name for m in ROBOT.muscles].index("l_vastus")].rest_length_m + 0.1
+
+
+def test_sw_emulate_then_run(tmp_path):
+    config = tmp_path / "emulated.yaml"
+    emulate = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "emulate", "--config",
+                                str(config)], cwd=REPO, stdout=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not config.exists():
+            time.sleep(0.05)
+        status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
+                              str(config), "--rate", "25", "--json", "--log", str(tmp_path / "r.jsonl"))
+        assert status == 0, err
+        assert json.loads(out)["loops"] == 1
+    finally:
+        emulate.terminate()
+        emulate.wait(timeout=10)
+    assert emulate.returncode == 0
+
+
+def test_bad_config_is_a_usage_error(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("fsr: {port: /dev/nothing}\n")
+    status, _, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config", str(bad))
+    assert status == 2 and "fsr.left" in err
+    status, _, err = sw("run", "motions/move_forward.sw", "--robot", "hardware")
+    assert status == 2 and "needs --config" in err
