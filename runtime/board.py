@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import threading
 import time
+from abc import ABC, abstractmethod
 
 import serial
 
@@ -21,7 +22,7 @@ class BoardError(Exception):
     """A frame the board sent that cannot be used (the subclass raises it)."""
 
 
-class SerialBoard:
+class SerialBoard(ABC):
     data_types: tuple[int, ...] = (wire.SAMPLES,)
 
     def __init__(self, port: str, clock, baud: int = 1_000_000, stale_after: float = 0.5,
@@ -117,9 +118,9 @@ class SerialBoard:
 
     # -- for subclasses -----------------------------------------------------------------
 
+    @abstractmethod
     def decode(self, kind: int, payload: bytes) -> list[float]:
         """The values of a data frame, or BoardError."""
-        raise NotImplementedError
 
     # -- the reader thread --------------------------------------------------------------
 
