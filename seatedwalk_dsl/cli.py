@@ -158,28 +158,21 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--motion", metavar="NAME",
                      help="motion or sequence to run (default: the file's only or last one)")
     run.add_argument("--thresholds", metavar="FILE",
-                     help="thresholds for FILE's motions (default: <stem>.thresholds.yaml)")
-    run.add_argument("--robot", choices=("mock", "sim", "hardware"), default="mock",
-                     help="backend (default: mock)")
-    run.add_argument("--config", metavar="FILE", help="hardware configuration (--robot hardware)")
+                     help="a thresholds profile: for FILE's motions, and every used motion it "
+                     "has an entry for (default: <stem>.thresholds.yaml beside each motion)")
+    _backend_args(run, fast="simulated clock, as fast as possible (default on mock and sim)",
+                  realtime="wall clock (default on hardware)")
     run.add_argument("--loops", type=_positive_int, metavar="N",
                      help="loops of a motion, runs of a sequence (default 1)")
-    run.add_argument("--no-balance", action="store_true", help="turn the buttock balancer off")
     run.add_argument("--set", action="append", metavar="STATE=QUANTITY",
                      help="override one threshold, e.g. --set lean_fwd=38N (repeatable; "
                      "MOTION.STATE=... in a sequence)")
     run.add_argument("--rate", type=float, metavar="HZ", help="control rate instead of the motion's")
-    speed = run.add_mutually_exclusive_group()
-    speed.add_argument("--fast", dest="realtime", action="store_false", default=None,
-                       help="simulated clock, as fast as possible (default on mock and sim)")
-    speed.add_argument("--realtime", dest="realtime", action="store_true",
-                       help="wall clock (default on hardware)")
     run.add_argument("--log", metavar="FILE",
                      help="telemetry log (default: runs/<name>-<UTC time>.jsonl; the MCAP "
                      "file goes beside it)")
     run.add_argument("--no-mcap", action="store_true", help="write the JSON Lines log only")
     run.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    run.add_argument("--seed", type=int, metavar="N", help="mock: seeded sensor noise")
     run.add_argument("--mock-params", metavar="FILE", help="mock: model parameters file")
     run.set_defaults(run=cmd_run)
 
@@ -190,9 +183,8 @@ def build_parser() -> argparse.ArgumentParser:
                            "<out>.partial; the thresholds file is replaced when complete.")
     teach.add_argument("file", metavar="FILE", help="a .sw file")
     teach.add_argument("--motion", metavar="NAME", help="motion to teach (default: the file's only or last one)")
-    teach.add_argument("--robot", choices=("mock", "sim", "hardware"), default="mock",
-                       help="backend (default: mock)")
-    teach.add_argument("--config", metavar="FILE", help="hardware configuration (--robot hardware)")
+    _backend_args(teach, fast="simulated clock (default with --panel script)",
+                  realtime="wall clock (default with a person at the panel)")
     teach.add_argument("--panel", choices=("web", "keys", "script"), default="web",
                        help="operator input (default: web)")
     teach.add_argument("--script", metavar="FILE", help="teaching script (--panel script)")
@@ -203,15 +195,8 @@ def build_parser() -> argparse.ArgumentParser:
     teach.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
     teach.add_argument("--port", type=int, default=0, help="web panel port (default: a free one)")
     teach.add_argument("--token", help="web panel access token (required off loopback)")
-    teach.add_argument("--no-balance", action="store_true", help="turn the buttock balancer off")
-    tspeed = teach.add_mutually_exclusive_group()
-    tspeed.add_argument("--fast", dest="realtime", action="store_false", default=None,
-                        help="simulated clock (default with --panel script)")
-    tspeed.add_argument("--realtime", dest="realtime", action="store_true",
-                        help="wall clock (default with a person at the panel)")
     teach.add_argument("--log", metavar="FILE",
                        help="teaching log (default: runs/teach-<motion>-<UTC time>.jsonl)")
-    teach.add_argument("--seed", type=int, metavar="N", help="mock: seeded sensor noise")
     teach.set_defaults(run=cmd_teach)
 
     emu = sub.add_parser("emulate", help="emulated FSR, loadcell and muscle boards on pseudo-terminals",
@@ -292,6 +277,18 @@ def cmd_report(args) -> int:
     except (ValueError, KeyError, TypeError) as err:
         raise UsageError(f"not a log written by sw run or sw teach: {err}") from None
     return EXIT_OK
+
+
+def _backend_args(parser, fast: str, realtime: str) -> None:
+    """What `sw run` and `sw teach` share: the backend, the balancer, the clock."""
+    parser.add_argument("--robot", choices=("mock", "sim", "hardware"), default="mock",
+                        help="backend (default: mock)")
+    parser.add_argument("--config", metavar="FILE", help="hardware configuration (--robot hardware)")
+    parser.add_argument("--no-balance", action="store_true", help="turn the buttock balancer off")
+    speed = parser.add_mutually_exclusive_group()
+    speed.add_argument("--fast", dest="realtime", action="store_false", default=None, help=fast)
+    speed.add_argument("--realtime", dest="realtime", action="store_true", help=realtime)
+    parser.add_argument("--seed", type=int, metavar="N", help="mock: seeded sensor noise")
 
 
 def _positive_int(text: str) -> int:
