@@ -223,6 +223,16 @@ def build_parser() -> argparse.ArgumentParser:
                       help="take the loadcells' current counts as zero and print the offsets")
     sens.set_defaults(run=cmd_sensors)
 
+    exp = sub.add_parser("experiments", help="the paper's experiments next to the paper's figures",
+                         description="Run the paper's experiments E1-E7 (SPEC section 10) and "
+                         "print them next to the paper's figures, each checked against its "
+                         "tolerance. Exit 1 if any is outside.")
+    exp.add_argument("--robot", choices=("mock", "sim"), default="mock", help="backend (default: mock)")
+    exp.add_argument("--motions", default="motions", metavar="DIR",
+                     help="the paper's motions, thresholds and teaching scripts (default: motions)")
+    exp.add_argument("--json", action="store_true", help="print the rows as JSON")
+    exp.set_defaults(run=cmd_experiments)
+
     rep = sub.add_parser("report", help="per-loop table and plots of a run's log",
                          description="Read a run's telemetry log: the per-loop displacement "
                          "table and, with --plots, PNGs of the buttock imbalance, the chair "
@@ -252,6 +262,12 @@ def cmd_sensors(args) -> int:
     from .hardware_cli import cmd_sensors as sensors
 
     return sensors(args)
+
+
+def cmd_experiments(args) -> int:
+    from .experiments import cmd_experiments as experiments
+
+    return experiments(args)
 
 
 def cmd_report(args) -> int:

@@ -88,3 +88,15 @@ def test_loop_time_is_the_papers(tmp_path):
     """Not a SPEC tolerance, but a sign the model is right: ~17 s per forward loop."""
     _, result, _ = run(tmp_path, "move_forward.sw", "--loops", "2")
     assert 14 <= result["per_loop"][1]["ticks"] / 5.0 <= 20
+
+
+def test_sw_experiments_table():
+    status, out, err = sw("experiments", "--json")
+    rows = json.loads(out)
+    assert status == 0, err
+    assert [r["id"] for r in rows] == ["E1", "E2", "E3", "E4", "E5", "E6", "E7"]
+    assert all(r["ok"] for r in rows)
+    status, text, _ = sw("experiments")
+    assert status == 0 and "E7" in text and "x 1.14 m, y -0.18 m" in text
+    status, _, err = sw("experiments", "--robot", "sim")
+    assert status == 2 and "only the mock" in err
