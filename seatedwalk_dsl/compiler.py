@@ -264,10 +264,13 @@ class Compiler:
     # -- programs ------------------------------------------------------------------
 
     def program(self, path: Path, thresholds_file: Path | None = None,
-                missing_is_error: bool = False) -> tuple[ir.Program | None, list[Diagnostic]]:
+                missing_is_error: bool = False, with_thresholds: bool = True
+                ) -> tuple[ir.Program | None, list[Diagnostic]]:
         """The checked program of one file, with thresholds applied, and every diagnostic.
 
-        OSError if `path` itself cannot be read. The program is None if there are errors.
+        With `with_thresholds=False` no thresholds file is read: taught thresholds stay
+        without a value (`sw teach`, which is about to teach them). OSError if `path`
+        itself cannot be read. The program is None if there are errors.
         """
         unit = self.unit(path)
         out: list[Diagnostic] = []
@@ -285,6 +288,10 @@ class Compiler:
             # that one run shows every problem; only clean ones enter the program.
             motion = owner.lowered[name]
             robot = owner.robots[motion.robot]
+            if not with_thresholds:
+                if name in owner.motions:
+                    motions[name], robots_used[motion.robot] = motion, robot
+                continue
             # --thresholds serves the file's own motions, and every used one it has an entry for
             mentioned = given is not None and given.doc is not None and \
                 given.doc.for_motion(name)[0] is not None

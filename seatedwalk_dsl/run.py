@@ -17,14 +17,15 @@ from .usage import UsageError
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
-def load_program(file: str, thresholds: str | None):
+def load_program(file: str, thresholds: str | None, with_thresholds: bool = True):
     """Check `file` as `sw compile` and `sw run` do: (compiler, program or None, diagnostics)."""
     path = Path(file)
     if not path.is_file():
         raise UsageError(f"no such file: {file}")
     compiler = Compiler()
     try:
-        program, diagnostics = compiler.program(path, Path(thresholds) if thresholds else None)
+        program, diagnostics = compiler.program(path, Path(thresholds) if thresholds else None,
+                                                with_thresholds=with_thresholds)
     except OSError as err:
         raise UsageError(f"cannot read {path}: {err.strerror or err}") from None
     return compiler, program, diagnostics

@@ -59,32 +59,33 @@ def cmd_teach(args) -> int:
     from .runtime.teach import Teacher, view_for
     from .runtime.telemetry import JsonlLog
 
-    def check(thresholds_file):
-        compiler, program, diagnostics = load_program(args.file, thresholds_file)
+    def check(thresholds_file, with_thresholds=True):
+        compiler, program, diagnostics = load_program(args.file, thresholds_file, with_thresholds)
         if program is None:
             print(render([d for d in diagnostics if d.severity == "error"], "full",
                          compiler.sources, 1), file=sys.stderr)
         return program
 
-    program = check(None)
+    program = check(None, with_thresholds=False)  # the motion itself must be right
     if program is None:
         return EXIT_ERRORS
     name = _motion_name(program, display_name(Path(args.file)), args.motion)
     out = Path(args.out) if args.out else thresholds.default_path(program.motions[name].file)
-    if out.exists() and out.resolve() != thresholds.default_path(program.motions[name].file).resolve():
-        program = check(str(out))  # what --out holds is checked against the motion too
-        if program is None:
+    replay: dict[str, float] = {}
+    if _known(out, name):
+        # what --out already holds for this motion, checked against it and in its units,
+        # replays the states before the first one to teach
+        checked = check(str(out))
+        if checked is None:
             return EXIT_ERRORS
+        replay = {s.name: s.condition.threshold.value.value for s in checked.motions[name].states
+                  if s.condition.threshold.kind == "taught"
+                  and s.condition.threshold.value is not None}
     motion = program.motions[name]
     robot = program.robots[motion.robot]
     partial = out.with_name(out.name + ".partial")
     names = [s.name for s in motion.states]
 
-    # thresholds already known (checked and converted by the compiler), to replay the
-    # states before the first one to teach; the file's entries are kept as they are
-    replay = {s.name: s.condition.threshold.value.value for s in motion.states
-              if s.condition.threshold.kind == "taught" and s.condition.threshold.value is not None
-              } if out.exists() else {}
     kept = _known(out, name)
     if args.resume:
         if not partial.exists():

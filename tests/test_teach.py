@@ -216,3 +216,18 @@ def test_no_state_timeout_while_teaching_but_safety_stays_on(tmp_path):
     result = t.teach()
     assert result.status == "fault" and "not finite: F_lfoot" in result.faults[0]
     assert [i for i, _ in saved] == [0]  # what was taught before the fault was handed over
+
+
+def test_one_profile_for_a_sequence(tmp_path):
+    """The main job: two motions taught into one profile, then the sequence runs with it."""
+    profile = tmp_path / "mock.thresholds.yaml"
+    for motion in ("move_forward", "rotate_right"):
+        status, _, err = sw("teach", f"motions/{motion}.sw", "--panel", "script", "--script",
+                            f"motions/teach/{motion}.yaml", "--out", str(profile),
+                            "--log", str(tmp_path / f"{motion}.jsonl"))
+        assert status == 0, err
+    assert set(yaml.safe_load(profile.read_text())["motions"]) == {"move_forward", "rotate_right"}
+    status, out, err = sw("run", "motions/carry_bag.sw", "--thresholds", str(profile), "--json",
+                          "--log", str(tmp_path / "carry.jsonl"))
+    assert status == 0, err
+    assert json.loads(out)["loops"] == 7
