@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import importlib
 import json
 import sys
 from pathlib import Path
@@ -174,7 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-mcap", action="store_true", help="write the JSON Lines log only")
     run.add_argument("--json", action="store_true", help="print the result as one JSON object")
     run.add_argument("--mock-params", metavar="FILE", help="mock: model parameters file")
-    run.set_defaults(run=cmd_run)
+    run.set_defaults(run=_lazy("run", "cmd_run"))
 
     teach = sub.add_parser("teach", help="teach a motion's thresholds",
                            description="Constrained teaching: go to p_init, then per state move "
@@ -197,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
     teach.add_argument("--token", help="web panel access token (required off loopback)")
     teach.add_argument("--log", metavar="FILE",
                        help="teaching log (default: runs/teach-<motion>-<UTC time>.jsonl)")
-    teach.set_defaults(run=cmd_teach)
+    teach.set_defaults(run=_lazy("teach", "cmd_teach"))
 
     emu = sub.add_parser("emulate", help="emulated FSR, loadcell and muscle boards on pseudo-terminals",
                          description="Start emulated FSR, loadcell and muscle boards on "
@@ -210,7 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
     emu.add_argument("--rate", type=float, default=100.0, metavar="HZ",
                      help="frames per second of each board (default 100)")
     emu.add_argument("--seed", type=int, metavar="N", help="seeded sensor noise")
-    emu.set_defaults(run=cmd_emulate)
+    emu.set_defaults(run=_lazy("hardware_cli", "cmd_emulate"))
 
     sens = sub.add_parser("sensors", help="live readout of every sensor and board health",
                           description="Check the wiring before running anything: every "
@@ -221,7 +222,7 @@ def build_parser() -> argparse.ArgumentParser:
     sens.add_argument("--once", action="store_true", help="print one reading and exit")
     sens.add_argument("--tare", action="store_true",
                       help="take the loadcells' current counts as zero and print the offsets")
-    sens.set_defaults(run=cmd_sensors)
+    sens.set_defaults(run=_lazy("hardware_cli", "cmd_sensors"))
 
     exp = sub.add_parser("experiments", help="the paper's experiments next to the paper's figures",
                          description="Run the paper's experiments E1-E7 (SPEC section 10) and "
@@ -231,7 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--motions", default="motions", metavar="DIR",
                      help="the paper's motions, thresholds and teaching scripts (default: motions)")
     exp.add_argument("--json", action="store_true", help="print the rows as JSON")
-    exp.set_defaults(run=cmd_experiments)
+    exp.set_defaults(run=_lazy("experiments", "cmd_experiments"))
 
     rep = sub.add_parser("report", help="per-loop table and plots of a run's log",
                          description="Read a run's telemetry log: the per-loop displacement "
@@ -246,28 +247,8 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def cmd_teach(args) -> int:
-    from .teach import cmd_teach as teach
-
-    return teach(args)
 
 
-def cmd_emulate(args) -> int:
-    from .hardware_cli import cmd_emulate as emulate
-
-    return emulate(args)
-
-
-def cmd_sensors(args) -> int:
-    from .hardware_cli import cmd_sensors as sensors
-
-    return sensors(args)
-
-
-def cmd_experiments(args) -> int:
-    from .experiments import cmd_experiments as experiments
-
-    return experiments(args)
 
 
 def cmd_report(args) -> int:
@@ -295,6 +276,13 @@ def cmd_report(args) -> int:
     return EXIT_OK
 
 
+def _lazy(module: str, function: str):
+    """A command that imports its module only when it runs (the lint path stays light)."""
+    def run(args) -> int:
+        return getattr(importlib.import_module(f"seatedwalk_dsl.{module}"), function)(args)
+    return run
+
+
 def _backend_args(parser, fast: str, realtime: str) -> None:
     """What `sw run` and `sw teach` share: the backend, the balancer, the clock."""
     parser.add_argument("--robot", choices=("mock", "sim", "hardware"), default="mock",
@@ -313,11 +301,6 @@ def _positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"must be at least 1, not {value}")
     return value
 
-
-def cmd_run(args) -> int:
-    from .run import cmd_run as run
-
-    return run(args)
 
 
 def main(argv: list[str] | None = None) -> int:
