@@ -18,8 +18,16 @@ def make_backend(kind: str, robot, clock, seed: int | None = None,
 
         return MockRobot(robot, clock, load_params(mock_params), seed=seed)
     if kind == "sim":
-        raise BackendUnavailable("the MuJoCo simulator backend (`--robot sim`) is not part of "
-                                 "this version yet; use `--robot mock`")
+        try:
+            from .sim import SimBackend
+        except ImportError:
+            raise BackendUnavailable("--robot sim needs MuJoCo: pip install '.[sim]'") from None
+        from .scene import SceneError
+
+        try:
+            return SimBackend(robot, clock)
+        except (SceneError, ImportError) as err:
+            raise BackendUnavailable(str(err)) from None
     if kind == "hardware":
         from .hardware import HardwareBackend, load_config
 

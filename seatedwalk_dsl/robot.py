@@ -83,6 +83,14 @@ class Muscle(_Model):
     max_temperature_c: float
 
 
+class Body(_Model):
+    """Masses and lengths for the physics simulator's scene (runtime/scene.py)."""
+
+    masses: dict[Literal["pelvis", "torso", "thigh", "shank", "foot"], float]
+    lengths: dict[Literal["thigh", "shank", "torso_com", "hip_spacing"], float]
+    zero: dict[str, float] = Field({}, description="angle at which a joint's link is straight")
+
+
 class RobotDescription(_Model):
     name: str
     description: str = ""
@@ -95,6 +103,7 @@ class RobotDescription(_Model):
     buttock: Buttock | None = None
     safety: Safety
     muscles: tuple[Muscle, ...] = ()
+    body: Body | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> "RobotDescription":
@@ -123,6 +132,9 @@ class RobotDescription(_Model):
             for side in (self.buttock.left, self.buttock.right):
                 if side not in self.sensors:
                     raise ValueError(f"buttock: unknown sensor `{side}`")
+        for joint in (self.body.zero if self.body else {}):
+            if joint not in self.joints:
+                raise ValueError(f"body.zero: unknown joint `{joint}`")
         for muscle in self.muscles:
             for joint in muscle.arms:
                 if joint not in self.joints:

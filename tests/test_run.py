@@ -72,7 +72,7 @@ def test_usage_errors(tmp_path):
         (("--set", "lean_fwd=38"), "not a quantity"),
         (("--set", "lean_fwd=38deg"), "is in N, not deg"),
         (("--set", "nothing=1N"), "no state `nothing`"),
-        (("--robot", "sim"), "not part of this version yet"),
+        (("--robot", "hardware"), "needs --config FILE"),
         (("--loops", "0"), "must be at least 1"),
     ]:
         status, _, err = sw("run", "motions/move_forward.sw", *args, "--log", str(tmp_path / "x.jsonl"))

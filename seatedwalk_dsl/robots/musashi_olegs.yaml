@@ -99,3 +99,12 @@ muscles:
   - {name: r_vastus,            arms: {rK-p: -0.045},             rest_length_m: 0.30, max_tension_n: 1200, max_temperature_c: 70}
   - {name: r_popliteus,         arms: {rK-y: 0.015},              rest_length_m: 0.08, max_tension_n: 300, max_temperature_c: 70}
   - {name: r_biceps_femoris_sh, arms: {rK-y: -0.015, rK-p: 0.020}, rest_length_m: 0.25, max_tension_n: 500, max_temperature_c: 70}
+
+# For the physics simulator (runtime/scene.py generates its MuJoCo scene from this file):
+# link masses (kg) and lengths (m), and each joint's angle at which the scene's link is
+# straight (thigh horizontal forward, shank vertical); joints not named are straight at 0.
+# ILLUSTRATIVE values of a human-sized lower body, like the muscles above.
+body:
+  masses: {pelvis: 4.0, torso: 20.0, thigh: 2.5, shank: 1.5, foot: 0.5}
+  lengths: {thigh: 0.36, shank: 0.50, torso_com: 0.30, hip_spacing: 0.18}
+  zero: {lH-p: -90, rH-p: -90, lK-p: 90, rK-p: 90}

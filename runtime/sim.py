@@ -1,0 +1,130 @@
+"""`--robot sim`: the MuJoCo physics backend (`pip install .[sim]`).
+
+The physics runs on the engine's clock: each snapshot first steps the simulation up to
+the clock's time, so a tick at the motion's rate sees the physics that happened since
+the last one — with the simulated clock as fast as the machine allows, with the wall
+clock in real time. Foot loadcells are touch sensors summed per foot (N); each FSR is a
+touch sensor turned into the 10-bit count a real FSR406 would give and read through the
+same correction and normalisation as the hardware driver. The chair pose is the seat's
+(the base's position, the base's yaw plus the swivel's).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+from .drivers import Pose, Snapshot
+from .scene import load_params, scene_xml
+
+
+class _Sensors:
+    def __init__(self, sim: "SimBackend"):
+        self.sim, self.names = sim, sim.sensor_names
+
+    def read(self) -> Snapshot:
+        return self.sim.snapshot()
+
+
+class _Actuators:
+    def __init__(self, sim: "SimBackend"):
+        self.sim, self.joints = sim, sim.joint_names
+
+    def write(self, angles: Sequence[float]) -> None:
+        self.sim.command(angles)
+
+
+class SimBackend:
+    name = "sim"
+
+    def __init__(self, robot, clock, params: dict | None = None, settle_s: float = 1.0):
+        import mujoco  # an optional extra: `pip install .[sim]`
+
+        self.mujoco = mujoco
+        self.robot, self.clock = robot, clock
+        self.params = params or load_params()
+        self.model = mujoco.MjModel.from_xml_string(scene_xml(robot, self.params))
+        self.data = mujoco.MjData(self.model)
+        self.joint_names = tuple(robot.joints)
+        self.sensor_names = tuple(robot.sensors)
+        self.rad = math.radians if robot.angle_unit == "deg" else float
+        self.zero = [robot.body.zero.get(n, 0.0) for n in self.joint_names]
+        self.actuator = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"a_{n}")
+                         for n in self.joint_names]
+        self.touch = {name: self.model.sensor(name).adr[0] for name in
+                      [f"{s}_{k}{i}" for s in "lr" for k in ("lc", "fsr") for i in range(4)]}
+        self.swivel = self.model.joint("swivel").qposadr[0]
+        self.cmd = [j.default for j in robot.joints.values()]
+        self.command(self.cmd)
+        for name, angle in zip(self.joint_names, self.cmd):  # start seated, then let it settle
+            self.data.qpos[self.model.joint(name).qposadr[0]] = self.rad(
+                angle - self.zero[self.joint_names.index(name)])
+        mujoco.mj_forward(self.model, self.data)
+        for _ in range(int(settle_s / self.model.opt.timestep)):
+            mujoco.mj_step(self.model, self.data)
+        self.origin = self.clock.now() - self.data.time  # physics time on the engine's clock
+        self.steps = 0
+        self.sensors, self.actuators = _Sensors(self), _Actuators(self)
+
+    def _advance(self) -> None:
+        target = self.clock.now() - self.origin
+        dt = self.model.opt.timestep
+        step = self.mujoco.mj_step
+        while self.data.time + dt / 2 <= target:
+            step(self.model, self.data)
+            self.steps += 1
+
+    def command(self, angles: Sequence[float]) -> None:
+        self.cmd = list(angles)
+        ctrl = self.data.ctrl
+        for k, (angle, zero) in enumerate(zip(angles, self.zero)):
+            ctrl[self.actuator[k]] = self.rad(angle - zero)
+
+    def _fsr(self, force: float) -> float:
+        """One FSR: force -> the count an FSR406 gives -> the hardware driver's normalisation."""
+        fsr = self.robot.fsr
+        full = self.params["fsr_full_scale_n"]
+        if force <= 0:
+            return fsr.normalise(0)
+        count = round(fsr.adc_max + fsr.divisor * math.log(min(1.0, force / full)))
+        return fsr.normalise(max(0, count))
+
+    def values(self) -> dict[str, float]:
+        s = self.data.sensordata
+        t = self.touch
+        return {
+            "F_lfoot": float(sum(s[t[f"l_lc{i}"]] for i in range(4))),
+            "F_rfoot": float(sum(s[t[f"r_lc{i}"]] for i in range(4))),
+            "F_lhip": sum(self._fsr(s[t[f"l_fsr{i}"]]) for i in range(4)),
+            "F_rhip": sum(self._fsr(s[t[f"r_fsr{i}"]]) for i in range(4)),
+        }
+
+    def snapshot(self) -> Snapshot:
+        self._advance()
+        values = self.values()
+        return Snapshot(self.clock.now(), [values[n] for n in self.sensor_names])
+
+    def pose(self) -> Pose:
+        x, y, _, w, qx, qy, qz = self.data.qpos[:7]
+        yaw = math.atan2(2 * (w * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+        return Pose(float(x), float(y), math.degrees(yaw + self.data.qpos[self.swivel]))
+
+    def weight_n(self) -> float:
+        """The weight the seat and the floor carry from the robot (its bodies on the pelvis)."""
+        pelvis = self.model.body("pelvis").id
+        mass = sum(self.model.body_mass[b] for b in range(self.model.nbody)
+                   if self._under(b, pelvis))
+        return mass * -self.model.opt.gravity[2]
+
+    def _under(self, body: int, root: int) -> bool:
+        while body > 0:
+            if body == root:
+                return True
+            body = self.model.body_parentid[body]
+        return False
+
+    def commanded(self) -> list[float]:
+        return list(self.cmd)
+
+    def close(self) -> None:
+        pass

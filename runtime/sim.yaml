@@ -1,0 +1,11 @@
+# Parameters of the physics scene (runtime/scene.py) that are not the robot's: the chair,
+# the contacts, the actuators' servo gains, the sensors' scale. The robot's joints, limits,
+# masses and lengths come from its description.
+timestep_s: 0.002
+friction: {floor: 1.0, foot: 1.0, caster: 0.02, buttock: 0.8}   # caster 0.02-0.05 is workable
+chair: {base_mass: 6.0, seat_mass: 3.0, seat_height: 0.35, casters: 5, caster_radius_m: 0.3}
+gains:            # position servos: stiffness (N m/rad) and joint damping (N m s/rad)
+  torso: {kp: 1500, kd: 60}
+  hip: {kp: 800, kd: 40}
+  knee: {kp: 600, kd: 25}
+fsr_full_scale_n: 60.0   # the force at which one FSR406 reads 1023 counts

@@ -1,0 +1,79 @@
+"""The MuJoCo scene and the `sim` backend (`pip install .[sim]`; the test extra has it)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from conftest import sw
+from seatedwalk_dsl.robot import builtin
+from seatedwalk_dsl.runtime.clock import SimulatedClock
+
+mujoco = pytest.importorskip("mujoco")
+from seatedwalk_dsl.runtime.scene import scene_xml  # noqa: E402
+from seatedwalk_dsl.runtime.sim import SimBackend  # noqa: E402
+
+ROBOT = builtin("musashi_olegs")
+
+
+def test_scene_is_generated_from_the_robot_description():
+    model = mujoco.MjModel.from_xml_string(scene_xml(ROBOT))
+    assert sorted(model.actuator(i).name for i in range(model.nu)) == sorted(f"a_{j}" for j in ROBOT.joints)
+    assert model.nsensor == 16  # 4 loadcells a foot, 4 FSRs a buttock
+    knee = model.joint("lK-p")
+    lower, upper = ROBOT.joints["lK-p"].lower - 90, ROBOT.joints["lK-p"].upper - 90
+    assert tuple(knee.range) == pytest.approx((math.radians(lower), math.radians(upper)), abs=1e-5)
+
+
+@pytest.fixture
+def sim():
+    clock = SimulatedClock()
+    return SimBackend(ROBOT, clock), clock
+
+
+def test_seated_robot_weighs_on_its_sensors(sim):
+    backend, _ = sim
+    total = float(sum(backend.data.sensordata))
+    assert total == pytest.approx(backend.weight_n(), rel=0.02)  # everything rests on them
+    values = backend.values()
+    assert values["F_lfoot"] == pytest.approx(values["F_rfoot"], rel=0.01) and values["F_lfoot"] > 10
+    assert 0 < values["F_lhip"] <= 4 and values["F_lhip"] == pytest.approx(values["F_rhip"], rel=0.01)
+
+
+def settle(backend, clock, angles, seconds=1.5):
+    backend.command(angles)
+    clock.sleep_until(clock.now() + seconds)
+    return dict(zip(backend.sensor_names, backend.snapshot().values))
+
+
+def test_sign_conventions_hold_in_physics(sim):
+    backend, clock = sim
+    joints = list(ROBOT.joints)
+    base = dict(zip(backend.sensor_names, backend.snapshot().values))
+    forward = backend.commanded()
+    forward[joints.index("T-p")] = 20.0  # lean forward: the feet take more load
+    leaning = settle(backend, clock, forward)
+    assert leaning["F_lfoot"] + leaning["F_rfoot"] > base["F_lfoot"] + base["F_rfoot"] + 10
+    lifted = backend.commanded()
+    lifted[joints.index("T-p")] = 0.0
+    lifted[joints.index("lH-p")] = -110.0  # raise the left thigh: its foot leaves the floor
+    one_foot = settle(backend, clock, lifted)
+    assert one_foot["F_lfoot"] < 1 and one_foot["F_rfoot"] > base["F_rfoot"]
+    rolled = backend.commanded()
+    rolled[joints.index("lH-p")] = -90.0
+    rolled[joints.index("T-r")] = 15.0  # raise the left side of the torso: weight to the right
+    roll = settle(backend, clock, rolled)
+    assert roll["F_rhip"] > roll["F_lhip"]
+
+
+def test_sw_run_on_the_simulator(tmp_path):
+    (tmp_path / "lean.sw").write_text(
+        "motion lean\n    state fwd: T-p := u step +2 deg until F_foot >= 90 N\n"
+        "    state back: T-p := u step -2 deg until T-p <= 0 deg\nend\n")
+    status, out, err = sw("run", str(tmp_path / "lean.sw"), "--robot", "sim", "--loops", "2",
+                          "--json", "--log", str(tmp_path / "sim.jsonl"))
+    assert status == 0, err
+    result = json.loads(out)
+    assert result["loops"] == 2 and result["faults"] == [] and result["final_pose"] is not None
