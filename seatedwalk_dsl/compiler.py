@@ -8,6 +8,7 @@ read (so diagnostics can show excerpts from `.sw` and thresholds files alike).
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from .source import Source, SourceError, read
 from .syntax import parse
 
 MAX_USE_DEPTH = 32
+_REPEAT = re.compile(r"x[0-9]+")
 MAX_SEQUENCE_DEPTH = 64
 
 
@@ -169,6 +171,11 @@ class Compiler:
     def _define(self, unit: FileUnit, item: nodes.Motion | nodes.Sequence) -> bool:
         name = item.name.text
         kind = "motion" if isinstance(item, nodes.Motion) else "sequence"
+        if _REPEAT.fullmatch(name):
+            # in a sequence `a x2` would repeat `a`, never run `x2`
+            unit.diagnostics.append(make("SW112", f"`{name}` cannot name a {kind}: in a sequence "
+                                         "it reads as a repeat count", unit.name, item.name.span,
+                                         f"choose another name, e.g. `{kind}_{name}`"))
         if name in unit.defined:
             first = unit.defined[name][1]
             unit.diagnostics.append(make("SW108", f"`{name}` is defined twice in this file",

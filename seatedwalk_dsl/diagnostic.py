@@ -36,6 +36,7 @@ CODES: dict[str, tuple[Severity, str]] = {
     "SW109": ("error", "invalid group declaration"),
     "SW110": ("error", "motion without states"),
     "SW111": ("error", "statement given twice"),
+    "SW112": ("error", "name reads as a repeat count"),
     # units
     "SW201": ("error", "quantity without a unit"),
     "SW202": ("error", "step unit does not match the target"),

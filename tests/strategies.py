@@ -8,6 +8,7 @@ users write.
 
 from __future__ import annotations
 
+import re
 import string
 
 from hypothesis import strategies as st
@@ -20,7 +21,9 @@ KEYWORDS = {"motion", "end", "robot", "rate", "balance", "init", "state", "step"
 FORCES = {"F_foot": "N", "F_lfoot": "N", "F_rfoot": "N", "F_lhip": "raw", "F_rhip": "raw"}
 TARGETS = ["T-p", "T-y", "K-p", "lK-p", "rK-p", "H-p", "lH-p", "rH-p", "H-r", "lH-y", "rK-y"]
 
-names = st.from_regex(r"[a-z][a-z0-9_]{0,8}", fullmatch=True).filter(lambda n: n not in KEYWORDS)
+# not keywords, and not `x2`-like: those read as repeat counts in a sequence (SW112)
+names = st.from_regex(r"[a-z][a-z0-9_]{0,8}", fullmatch=True).filter(
+    lambda n: n not in KEYWORDS and not re.fullmatch(r"x[0-9]+", n))
 comment_text = st.text(alphabet=string.ascii_letters + string.digits + " _-.,:=<>()'\"#é—", max_size=30)
 
 

@@ -73,6 +73,8 @@ CASES = {
               {"m.sw": "group K2 = lK-p, rK-p\n" + edit("K-p := u step -3", "K2 := u step -3")}),
     "SW110": ({"m.sw": "motion m\n    init T-p = 0 deg\nend\n"}, {"m.sw": MOTION}),
     "SW111": ({"m.sw": edit("rate 5 Hz", "rate 5 Hz\n    rate 10 Hz")}, {"m.sw": MOTION}),
+    "SW112": ({"m.sw": MOTION.replace("motion m", "motion x2")},
+              {"m.sw": MOTION.replace("motion m", "motion x2b")}),
     "SW201": ({"m.sw": edit("step -3 deg", "step -3")}, {"m.sw": MOTION}),
     "SW202": ({"m.sw": edit("step -3 deg", "step -3 N")}, {"m.sw": edit("step -3 deg", "step -0.05 rad")}),
     "SW203": ({"m.sw": edit("F_foot <= 0 N", "F_foot <= 0 deg")},
