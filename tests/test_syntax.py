@@ -64,6 +64,12 @@ def test_keywords_are_names_where_a_name_is_expected():
     assert seq.name.text == "x1" and [(i.name.text, i.repeat) for i in seq.items] == [("C", 2), ("x4", None)]
 
 
+def test_keywords_are_whole_words():
+    """`untilK-p` is a name, not `until K-p` (lark's own lexer would split it)."""
+    (d,) = errors("motion m\n state s: T-p := u step 1 deg untilK-p >= C\nend\n")
+    assert d.code == "SW001" and "untilK-p" in d.message
+
+
 def test_comments_are_collected():
     module, _ = parse(Source("t.sw", "# a\nmotion m # b\n state s: T-p := u step 1 deg until F_foot >= C\nend # c\n"))
     assert [(c.text, c.line, c.column) for c in module.comments] == [("# a", 1, 1), ("# b", 2, 10),
