@@ -5,7 +5,8 @@ the parser or the checker; nothing on the `sw lint` path imports it.
 
 - `drivers` (the protocols), `clock`, `program` (IR -> tables), `engine`, `teach`,
   `teach_script`, `telemetry`;
-- backends: `mock` (+ `mock.yaml`), `hardware` with its boards (`wire`, `board`, `fsr`,
+- backends: `mock`, `hardware` with its boards (`wire`, `board`, `fsr`,
   `loadcell`, `muscles`), and the emulated boards behind `sw emulate` (`emulator`,
-  `emulated`); `backends` picks one for `--robot`.
+  `emulated`), `sim` on `scene`; `params` reads `mock.yaml` and `sim.yaml`; `backends`
+  picks one for `--robot`.
 """

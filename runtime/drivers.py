@@ -50,6 +50,22 @@ class ActuatorSink(Protocol):
         """Command every joint (in `joints` order, in the robot's angle unit)."""
 
 
+class Sensors:
+    """A `SensorSource` made of a backend's sensor names and its read function."""
+
+    def __init__(self, names: tuple[str, ...], read):
+        self.names = names
+        self.read = read
+
+
+class Actuators:
+    """An `ActuatorSink` made of a backend's joint names and its write function."""
+
+    def __init__(self, joints: tuple[str, ...], write):
+        self.joints = joints
+        self.write = write
+
+
 class Backend(Protocol):
     """A robot: its sensors, its actuators and, when it knows it, the chair's pose."""
 

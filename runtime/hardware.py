@@ -23,7 +23,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from .board import SerialBoard
-from .drivers import Snapshot
+from .drivers import Actuators, Sensors, Snapshot
 from .fsr import FsrBoard
 from .loadcell import LoadcellBoard
 from .muscles import MomentArmModel, MuscleBoard
@@ -76,22 +76,6 @@ def load_config(path: Path) -> HardwareConfig:
         raise ValueError(f"{path}: `{where}`: {first['msg']}") from None
 
 
-class _Sensors:
-    def __init__(self, backend: "HardwareBackend"):
-        self.backend = backend
-        self.names = backend.sensor_names
-
-    def read(self) -> Snapshot:
-        return self.backend.snapshot()
-
-
-class _Actuators:
-    def __init__(self, backend: "HardwareBackend"):
-        self.backend = backend
-        self.joints = backend.joint_names
-
-    def write(self, angles: Sequence[float]) -> None:
-        self.backend.command(angles)
 
 
 class HardwareBackend:
@@ -114,7 +98,8 @@ class HardwareBackend:
         self.boards: list[SerialBoard] = [self.loadcells, self.fsr, self.muscles]
         self.cmd = [j.default for j in robot.joints.values()]  # assumed: seated, at rest
         self.relaxed = False
-        self.sensors, self.actuators = _Sensors(self), _Actuators(self)
+        self.sensors = Sensors(self.sensor_names, self.snapshot)
+        self.actuators = Actuators(self.joint_names, self.command)
 
     def start(self) -> "HardwareBackend":
         started = []

@@ -22,21 +22,16 @@ Parameters: `mock.yaml` beside this file (or any file with the same keys).
 from __future__ import annotations
 
 import math
-from importlib import resources
 from pathlib import Path
 from typing import Sequence
 
-import yaml
 
-from .drivers import Pose, Snapshot
+from .drivers import Actuators, Pose, Sensors, Snapshot
+from .params import load_params as _load
 
 
 def load_params(path: Path | None = None) -> dict:
-    if path is None:
-        text = resources.files("seatedwalk_dsl.runtime").joinpath("mock.yaml").read_text("utf-8")
-    else:
-        text = Path(path).read_text("utf-8")
-    return yaml.safe_load(text)
+    return _load("mock.yaml", path)
 
 
 def _clamp(x: float, lo: float, hi: float) -> float:
@@ -47,22 +42,6 @@ def _grip(load: float, mode: dict) -> float:
     return _clamp((load - mode["min_load_n"]) / mode["band_n"], 0.0, 1.0)
 
 
-class _Sensors:
-    def __init__(self, robot: "MockRobot"):
-        self._robot = robot
-        self.names = robot.sensor_names
-
-    def read(self) -> Snapshot:
-        return self._robot.snapshot()
-
-
-class _Actuators:
-    def __init__(self, robot: "MockRobot"):
-        self._robot = robot
-        self.joints = robot.joint_names
-
-    def write(self, angles: Sequence[float]) -> None:
-        self._robot.command(angles)
 
 
 class MockRobot:
@@ -87,8 +66,8 @@ class MockRobot:
 
             self._rng = np.random.default_rng(seed)
         self.fsr_floor = 4 * robot.fsr.normalise(0)
-        self.sensors = _Sensors(self)
-        self.actuators = _Actuators(self)
+        self.sensors = Sensors(self.sensor_names, self.snapshot)
+        self.actuators = Actuators(self.joint_names, self.command)
         self._units = [robot.sensors[n].unit for n in self.sensor_names]
 
     # -- the model ----------------------------------------------------------------

@@ -13,10 +13,10 @@ contacts between a body and its parent).
 from __future__ import annotations
 
 import math
-from importlib import resources
 from pathlib import Path
 
-import yaml
+from .params import load_params as _load
+
 
 TORSO = ("T-r", "T-p", "T-y")
 LEG = ("H-y", "H-r", "H-p", "K-p", "K-y")
@@ -26,11 +26,7 @@ BUTTOCK_PADS = ((0.03, 0.06), (0.03, 0.11), (-0.05, 0.06), (-0.05, 0.11))
 
 
 def load_params(path: Path | None = None) -> dict:
-    if path is None:
-        text = resources.files("seatedwalk_dsl.runtime").joinpath("sim.yaml").read_text("utf-8")
-    else:
-        text = Path(path).read_text("utf-8")
-    return yaml.safe_load(text)
+    return _load("sim.yaml", path)
 
 
 class SceneError(Exception):

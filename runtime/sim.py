@@ -14,24 +14,10 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from .drivers import Pose, Snapshot
+from .drivers import Actuators, Pose, Sensors, Snapshot
 from .scene import load_params, scene_xml
 
 
-class _Sensors:
-    def __init__(self, sim: "SimBackend"):
-        self.sim, self.names = sim, sim.sensor_names
-
-    def read(self) -> Snapshot:
-        return self.sim.snapshot()
-
-
-class _Actuators:
-    def __init__(self, sim: "SimBackend"):
-        self.sim, self.joints = sim, sim.joint_names
-
-    def write(self, angles: Sequence[float]) -> None:
-        self.sim.command(angles)
 
 
 class SimBackend:
@@ -64,7 +50,8 @@ class SimBackend:
             mujoco.mj_step(self.model, self.data)
         self.origin = self.clock.now() - self.data.time  # physics time on the engine's clock
         self.steps = 0
-        self.sensors, self.actuators = _Sensors(self), _Actuators(self)
+        self.sensors = Sensors(self.sensor_names, self.snapshot)
+        self.actuators = Actuators(self.joint_names, self.command)
 
     def _advance(self) -> None:
         target = self.clock.now() - self.origin
