@@ -12,7 +12,8 @@ class BackendUnavailable(Exception):
 
 
 def make_backend(kind: str, robot, clock, seed: int | None = None,
-                 mock_params: Path | None = None, config: Path | None = None):
+                 mock_params: Path | None = None, config: Path | None = None,
+                 sim_params: dict | None = None):
     if kind == "mock":
         from .mock import MockRobot, load_params
 
@@ -25,7 +26,7 @@ def make_backend(kind: str, robot, clock, seed: int | None = None,
         from .scene import SceneError
 
         try:
-            return SimBackend(robot, clock)
+            return SimBackend(robot, clock, sim_params)
         except (SceneError, ImportError) as err:
             raise BackendUnavailable(str(err)) from None
     if kind == "hardware":

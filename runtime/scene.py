@@ -133,7 +133,7 @@ def scene_xml(robot, params: dict | None = None) -> str:
           <body name="torso_roll" pos="0 0 0.12"><inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>{torso['T-r']}
             <body name="torso_pitch"><inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>{torso['T-p']}
               <body name="torso">{torso['T-y']}
-                <geom class="vis" type="box" pos="0 0 {length['torso_com']}" size="0.1 0.16 0.2" mass="{m['torso']}"/>
+                <geom class="vis" type="box" pos="0 0 {length['torso_com']}" size="0.1 0.16 0.2" mass="{m['torso']}"/>{_payload(p.get("payload"))}
               </body>
             </body>
           </body>{legs}
@@ -150,3 +150,12 @@ def scene_xml(robot, params: dict | None = None) -> str:
 
 def _group(joint: str) -> str:
     return "torso" if joint.startswith("T") else "knee" if joint[1] == "K" else "hip"
+
+
+def _payload(payload: dict | None) -> str:
+    """A load carried on the torso (a bag), off-centre: the asymmetry the balancer must remove."""
+    if not payload or not payload.get("mass_kg"):
+        return ""
+    x, y, z = payload["pos_m"]
+    return (f'<geom name="payload" type="box" pos="{x} {y} {z}" size="0.06 0.04 0.08" '
+            f'mass="{payload["mass_kg"]}" rgba="0.6 0.4 0.2 1"/>')

@@ -14,6 +14,8 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
+import numpy as np
+
 from .drivers import Actuators, Pose, Sensors, Snapshot
 from .scene import load_params, scene_xml
 
@@ -41,7 +43,11 @@ class SimBackend:
                       [f"{s}_{k}{i}" for s in "lr" for k in ("lc", "fsr") for i in range(4)]}
         self.swivel = self.model.joint("swivel").qposadr[0]
         self.cmd = [j.default for j in robot.joints.values()]
-        self.command(self.cmd)
+        self.actuator = np.array(self.actuator)
+        self.zero_rad = np.array([self.rad(z) for z in self.zero])
+        self.goal = self.start = np.array([self.rad(a) for a in self.cmd]) - self.zero_rad
+        self.ramp_t0, self.ramp_s, self.last_command = 0.0, 0.0, None
+        self.data.ctrl[self.actuator] = self.goal
         for name, angle in zip(self.joint_names, self.cmd):  # start seated, then let it settle
             self.data.qpos[self.model.joint(name).qposadr[0]] = self.rad(
                 angle - self.zero[self.joint_names.index(name)])
@@ -57,15 +63,31 @@ class SimBackend:
         target = self.clock.now() - self.origin
         dt = self.model.opt.timestep
         step = self.mujoco.mj_step
-        while self.data.time + dt / 2 <= target:
-            step(self.model, self.data)
+        data, ctrl, actuator = self.data, self.data.ctrl, self.actuator
+        while data.time + dt / 2 <= target:
+            if self.ramp_s:
+                frac = (data.time - self.ramp_t0) / self.ramp_s
+                if frac >= 1.0:
+                    frac, self.ramp_s = 1.0, 0.0
+                ctrl[actuator] = self.start + frac * (self.goal - self.start)
+            step(self.model, data)
             self.steps += 1
 
     def command(self, angles: Sequence[float]) -> None:
+        """New servo targets, reached by a linear ramp over one control period.
+
+        Real joint controllers (and muscles) do not jump to a new target; a position servo
+        that did would jerk the robot at every tick and shove the chair. The ramp lasts as
+        long as the time since the previous command (the engine's period), at most 0.5 s.
+        """
         self.cmd = list(angles)
-        ctrl = self.data.ctrl
-        for k, (angle, zero) in enumerate(zip(angles, self.zero)):
-            ctrl[self.actuator[k]] = self.rad(angle - zero)
+        self._advance()
+        now = self.data.time
+        period = now - self.last_command if self.last_command is not None else 0.0
+        self.last_command = now
+        self.start = self.data.ctrl[self.actuator].copy()
+        self.goal = np.array([self.rad(a) for a in angles]) - self.zero_rad
+        self.ramp_t0, self.ramp_s = now, min(max(period, self.model.opt.timestep), 0.5)
 
     def _fsr(self, force: float) -> float:
         """One FSR: force -> the count an FSR406 gives -> the hardware driver's normalisation."""

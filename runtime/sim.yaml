@@ -8,4 +8,5 @@ gains:            # position servos: stiffness (N m/rad) and joint damping (N m 
   torso: {kp: 1500, kd: 60}
   hip: {kp: 800, kd: 40}
   knee: {kp: 600, kd: 25}
-fsr_full_scale_n: 60.0   # the force at which one FSR406 reads 1023 counts
+fsr_full_scale_n: 150.0  # the force at which one FSR406 reads 1023 counts (no saturation when leaning)
+payload: {mass_kg: 0.0, pos_m: [0.0, 0.2, 0.25]}   # a bag on the torso (torso frame); 0 kg: none

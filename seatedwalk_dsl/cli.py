@@ -127,8 +127,9 @@ def build_parser() -> argparse.ArgumentParser:
     lint.add_argument("paths", nargs="+", metavar="PATH", help=".sw files or directories")
     lint.add_argument("--format", choices=FORMATS, default="full",
                       help="full (default): excerpt and help; concise: one line each; json")
-    lint.add_argument("--thresholds", metavar="FILE",
-                      help="thresholds file for the (single) motion file named")
+    lint.add_argument("--thresholds", metavar="FILE|DIR",
+                      help="thresholds file for the (single) motion file named, or a profile "
+                      "folder holding <stem>.thresholds.yaml files (e.g. motions/sim)")
     lint.set_defaults(run=cmd_lint)
 
     fmt = sub.add_parser("fmt", help="print or rewrite files in canonical form",
@@ -147,8 +148,9 @@ def build_parser() -> argparse.ArgumentParser:
     comp.add_argument("file", nargs="?", metavar="FILE", help="a .sw file")
     comp.add_argument("--emit", choices=("ir", "schema"), default="ir",
                       help="ir (default): the program; schema: the IR's JSON Schema")
-    comp.add_argument("--thresholds", metavar="FILE",
-                      help="thresholds file for FILE's motions (default: <stem>.thresholds.yaml)")
+    comp.add_argument("--thresholds", metavar="FILE|DIR",
+                      help="thresholds file for FILE's motions (default: <stem>.thresholds.yaml), "
+                      "or a profile folder holding such files (e.g. motions/sim)")
     comp.set_defaults(run=cmd_compile)
 
     run = sub.add_parser("run", help="reproduce a motion or sequence on a robot",
@@ -158,9 +160,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("file", metavar="FILE", help="a .sw file")
     run.add_argument("--motion", metavar="NAME",
                      help="motion or sequence to run (default: the file's only or last one)")
-    run.add_argument("--thresholds", metavar="FILE",
-                     help="a thresholds profile: for FILE's motions, and every used motion it "
-                     "has an entry for (default: <stem>.thresholds.yaml beside each motion)")
+    run.add_argument("--thresholds", metavar="FILE|DIR",
+                     help="a thresholds file: for FILE's motions, and every used motion it has "
+                     "an entry for; or a profile folder (e.g. motions/sim) holding each "
+                     "motion's <stem>.thresholds.yaml (default: beside each motion)")
     _backend_args(run, fast="simulated clock, as fast as possible (default on mock and sim)",
                   realtime="wall clock (default on hardware)")
     run.add_argument("--loops", type=_positive_int, metavar="N",

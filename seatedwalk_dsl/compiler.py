@@ -287,6 +287,11 @@ class Compiler:
         motions: dict[str, ir.Motion] = {}
         robots_used: dict[str, RobotDescription] = {}
         loaded_cache: dict[Path, thresholds.Loaded | None] = {}
+        # A folder is a thresholds profile (`motions/sim/`): every motion takes its file
+        # from there, named as beside its own `.sw` file.
+        profile = thresholds_file if thresholds_file and thresholds_file.is_dir() else None
+        if profile:
+            thresholds_file = None
         given = self._thresholds(thresholds_file, loaded_cache, out) if thresholds_file else None
         for name, (kind, owner) in unit.scope.items():
             if kind != "motion" or name not in owner.lowered:
@@ -304,6 +309,8 @@ class Compiler:
                 given.doc.for_motion(name)[0] is not None
             file = thresholds_file if thresholds_file and (owner is unit or mentioned) else \
                 thresholds.default_path(owner.name)
+            if profile:
+                file = profile / file.name
             loaded = self._thresholds(file, loaded_cache, out)
             applied = thresholds.apply(motion, robot, loaded, display_name(file),
                                        missing_is_error, out, owner.state_names[name])

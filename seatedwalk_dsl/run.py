@@ -145,8 +145,8 @@ def cmd_run(args) -> int:
     missing = missing_thresholds(program, _items(program, target), overrides)
     if missing:
         print(f"sw run: error: taught thresholds without a value: {', '.join(missing)}\n"
-              f"  teach them with `sw teach {args.file}` (coming with the teaching work), write "
-              f"them in the motion's .thresholds.yaml, or give them with --set STATE=QUANTITY",
+              f"  teach them with `sw teach FILE --robot {args.robot}` on each motion's file, "
+              f"write them in its .thresholds.yaml, or give them with --set STATE=QUANTITY",
               file=sys.stderr)
         return EXIT_ERRORS
     warnings = [d for d in diagnostics if d.code != "SW701"]

@@ -98,5 +98,3 @@ def test_sw_experiments_table():
     assert all(r["ok"] for r in rows)
     status, text, _ = sw("experiments")
     assert status == 0 and "E7" in text and "x 1.14 m, y -0.18 m" in text
-    status, _, err = sw("experiments", "--robot", "sim")
-    assert status == 2 and "only the mock" in err

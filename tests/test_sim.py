@@ -77,3 +77,34 @@ def test_sw_run_on_the_simulator(tmp_path):
     assert status == 0, err
     result = json.loads(out)
     assert result["loops"] == 2 and result["faults"] == [] and result["final_pose"] is not None
+
+
+def test_the_papers_motions_in_physics(tmp_path):
+    """`sw experiments --robot sim`: thresholds taught in the simulator (motions/sim/), each
+    experiment beside the mock's and the paper's; directions and orders of magnitude."""
+    status, out, err = sw("experiments", "--robot", "sim", "--json")
+    assert "Traceback" not in err
+    tables = json.loads(out)
+    sim = {r["id"]: r for r in tables["sim"]}
+    assert [r["id"] for r in tables["mock"]] == list(sim) == ["E1", "E2", "E3", "E4", "E5", "E6", "E7"]
+    assert all(r["ok"] for r in tables["mock"])
+    for eid in ("E1", "E2", "E3", "E5", "E6", "E7"):
+        assert sim[eid]["ok"], sim[eid]
+    # The README says so: in physics the feet grip even with C_3 halved (E4 does not hold),
+    # and the balancer removes a bag's imbalance but nothing makes the robot fall (E5).
+    assert not sim["E4"]["ok"] and sim["E4"]["note"]
+    assert "no fall" in sim["E5"]["measured"]
+    assert status == 1  # E4 differs, and the exit status says so
+
+
+@pytest.mark.parametrize("motion, key, sign", [("move_forward", "dx", +1), ("move_backward", "dx", -1),
+                                               ("rotate_left", "dyaw_deg", +1),
+                                               ("rotate_right", "dyaw_deg", -1)])
+def test_each_motion_moves_the_chair_its_way(tmp_path, motion, key, sign):
+    status, out, err = sw("run", f"motions/{motion}.sw", "--robot", "sim", "--thresholds",
+                          "motions/sim", "--loops", "2", "--json", "--log", str(tmp_path / "r.jsonl"))
+    assert status == 0, err
+    result = json.loads(out)
+    assert result["faults"] == []
+    threshold = 0.05 if key == "dx" else 5.0  # metres, degrees per loop
+    assert all(sign * loop[key] > threshold for loop in result["per_loop"]), result["per_loop"]

@@ -106,5 +106,5 @@ muscles:
 # ILLUSTRATIVE values of a human-sized lower body, like the muscles above.
 body:
   masses: {pelvis: 4.0, torso: 20.0, thigh: 2.5, shank: 1.5, foot: 0.5}
-  lengths: {thigh: 0.36, shank: 0.50, torso_com: 0.30, hip_spacing: 0.18}
+  lengths: {thigh: 0.36, shank: 0.50, torso_com: 0.38, hip_spacing: 0.18}
   zero: {lH-p: -90, rH-p: -90, lK-p: 90, rK-p: 90}
