@@ -1,17 +1,16 @@
 """The simulator's real-time factor under the engine (SPEC section 11: at least 20x).
 
-Prints one JSON object: simulated seconds per wall second for a motion that keeps the
-physics busy (leaning and knee bending, balancer on) on `--robot sim`, beside MuJoCo's
-raw stepping speed for the same scene.
+Prints one JSON object: simulated seconds per wall second of the paper's move_forward
+(balancer on, the thresholds taught in the simulator, `motions/sim/`) on `--robot sim`,
+beside MuJoCo's raw stepping speed for the same scene.
 
-Usage: python bench/sim.py [--seconds S]
+Usage: python bench/sim.py [--loops N]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import tempfile
 import time
 from pathlib import Path
 
@@ -24,42 +23,21 @@ from seatedwalk_dsl.runtime.program import plan
 from seatedwalk_dsl.runtime.scene import scene_xml
 from seatedwalk_dsl.runtime.sim import SimBackend
 
-MOTION = """\
-motion busy
-    balance buttock p 5.0 i 0.3
-    state fwd:  T-p := u step +2 deg until F_foot >= 90 N
-    state bend: K-p := u step -3 deg until lK-p <= 70 deg
-    state back: T-p := u step -2 deg until T-p <= 0 deg
-    state up:   K-p := u step +3 deg until lK-p >= 90 deg
-end
-"""
+REPO = Path(__file__).resolve().parent.parent
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=60.0, help="simulated seconds to run")
+    parser.add_argument("--loops", type=int, default=4, help="move_forward loops (about 17 s each)")
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "busy.sw"
-        path.write_text(MOTION)
-        program, _ = Compiler().program(path)
+    program, _ = Compiler().program(REPO / "motions" / "move_forward.sw", REPO / "motions" / "sim",
+                                    missing_is_error=True)
     robot = program.robots["musashi_olegs"]
     clock = SimulatedClock()
     sim = SimBackend(robot, clock)
-    loops = 1000
-    p = plan(program, "busy", sim.sensors.names, loops)
     engine = Engine(robot, sim, clock)
     start = time.perf_counter()
-
-    original = sim.snapshot
-
-    def bounded():
-        if clock.now() >= args.seconds:
-            raise KeyboardInterrupt  # stop after the simulated seconds asked for
-        return original()
-
-    sim.snapshot = bounded
-    result = engine.run(p)
+    result = engine.run(plan(program, "move_forward", sim.sensors.names, args.loops))
     wall = time.perf_counter() - start
 
     model = mujoco.MjModel.from_xml_string(scene_xml(robot))

@@ -99,7 +99,12 @@ def scene_xml(robot, params: dict | None = None) -> str:
     return f"""<mujoco model="{robot.name}_seated">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{p['timestep_s']}" integrator="implicitfast" cone="elliptic" impratio="10"/>
-  <visual><global offwidth="800" offheight="600"/></visual>
+  <visual><global offwidth="800" offheight="600"/><headlight ambient="0.35 0.35 0.35"/></visual>
+  <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.75 0.82 0.9" rgb2="0.95 0.95 0.95" width="64" height="64"/>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.86 0.86 0.82" rgb2="0.72 0.72 0.68" width="256" height="256"/>
+    <material name="floor" texture="grid" texrepeat="20 20"/>
+  </asset>
   <default>
     <geom contype="0" conaffinity="0" density="0"/>
     <default class="vis"><geom rgba="0.7 0.7 0.8 1"/></default>
@@ -114,7 +119,7 @@ def scene_xml(robot, params: dict | None = None) -> str:
   </default>
   <worldbody>
     <light pos="0 0 3"/>
-    <geom name="floor" type="plane" size="5 5 0.1" contype="1" conaffinity="1" friction="{f['floor']} 0.005 0.0001" rgba="0.85 0.85 0.8 1"/>
+    <geom name="floor" type="plane" size="5 5 0.1" contype="1" conaffinity="1" friction="{f['floor']} 0.005 0.0001" material="floor"/>
     <body name="chair_base" pos="0 0 0.1">
       <freejoint name="chair_free"/>
       <site name="chair_ref"/>
@@ -133,6 +138,7 @@ def scene_xml(robot, params: dict | None = None) -> str:
           <body name="torso_roll" pos="0 0 0.12"><inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>{torso['T-r']}
             <body name="torso_pitch"><inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>{torso['T-p']}
               <body name="torso">{torso['T-y']}
+                <geom class="vis" type="capsule" fromto="0 0 0 0 0 {length['torso_com'] - 0.2:.3f}" size="0.04"/>
                 <geom class="vis" type="box" pos="0 0 {length['torso_com']}" size="0.1 0.16 0.2" mass="{m['torso']}"/>{_payload(p.get("payload"))}
               </body>
             </body>

@@ -26,7 +26,15 @@ class SimBackend:
     name = "sim"
 
     def __init__(self, robot, clock, params: dict | None = None, settle_s: float = 1.0):
-        import mujoco  # an optional extra: `pip install .[sim]`
+        from .frames import use_offscreen_gl
+
+        use_offscreen_gl()
+        try:
+            import mujoco  # an optional extra: `pip install .[sim]`
+        except ImportError:
+            raise ImportError("--robot sim needs MuJoCo: pip install '.[sim]'") from None
+        except RuntimeError as err:  # e.g. a MUJOCO_GL it does not know
+            raise ImportError(f"MuJoCo cannot start: {err}") from None
 
         self.mujoco = mujoco
         self.robot, self.clock = robot, clock

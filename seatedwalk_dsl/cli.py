@@ -178,6 +178,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-mcap", action="store_true", help="write the JSON Lines log only")
     run.add_argument("--json", action="store_true", help="print the result as one JSON object")
     run.add_argument("--mock-params", metavar="FILE", help="mock: model parameters file")
+    run.add_argument("--frames", metavar="DIR",
+                     help="sim: render key frames to PNGs in DIR (start, each state of the "
+                     "first loop, end); offscreen, MUJOCO_GL=egl (default) or osmesa")
     run.set_defaults(run=_lazy("run", "cmd_run"))
 
     teach = sub.add_parser("teach", help="teach a motion's thresholds",

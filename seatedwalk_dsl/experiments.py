@@ -115,6 +115,10 @@ def _mean(values):
     return sum(values) / len(values)
 
 
+def _rms(values):
+    return math.sqrt(_mean([v * v for v in values]))
+
+
 def same_order(measured: float, paper: float) -> bool:
     """The simulator's criterion: the paper's sign, and within a factor of 5 of its size."""
     return measured * paper > 0 and 0.2 <= measured / paper <= 5.0
@@ -157,12 +161,15 @@ def run_all(folder: Path, backend: str, scratch: Path) -> list[dict]:
         off, level = lab.run("move_forward", 3, balance=False, payload=BAG)
         on, steady = lab.run("move_forward", 3, payload=BAG)
         last_off, last_on = _mean(level[-len(level) // 3:]), _mean(steady[-len(steady) // 3:])
+        _, turn_off = lab.run("rotate_right", 2, balance=False)
+        _, turn_on = lab.run("rotate_right", 2)
         row("E5", "3 forward loops, balancer off / on", "falls in loop 3 / roughly constant",
             f"{'a fall' if off.faults else 'no fall'}, loop 3 d {last_off:+.2f} / {last_on:+.2f}",
             not off.faults and not on.faults and abs(last_on) < abs(last_off) / 2,
             "with a 2 kg bag on the torso's left, the balancer removes the mean imbalance "
-            "d = F_lhip - F_rhip (raw); without it nothing makes d grow, so the robot does "
-            "not fall")
+            "d = F_lhip - F_rhip (raw) of loop 3; without it nothing makes d grow, so the robot "
+            f"does not fall. rotate_right: rms d {_rms(turn_off):.2f} off / {_rms(turn_on):.2f} "
+            "on (the paper: no significant difference)")
     else:
         off, _ = lab.run("move_forward", 3, balance=False)
         on, steady = lab.run("move_forward", 3)

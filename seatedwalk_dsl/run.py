@@ -158,6 +158,8 @@ def cmd_run(args) -> int:
     robot = program.robots[robot_name]
     realtime = args.realtime if args.realtime is not None else args.robot == "hardware"
     clock = MonotonicClock() if realtime else SimulatedClock()
+    if args.frames and args.robot != "sim":
+        raise UsageError("--frames renders the physics scene: use it with --robot sim")
     try:
         backend = make_backend(args.robot, robot, clock, seed=args.seed,
                                mock_params=Path(args.mock_params) if args.mock_params else None,
@@ -172,6 +174,7 @@ def cmd_run(args) -> int:
         for motion, _ in plan.items:
             motion.rate_hz = args.rate
 
+    frames = _frames(backend, Path(args.frames)) if args.frames else None
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
     log_path = Path(args.log) if args.log else Path("runs") / f"{target}-{stamp}.jsonl"
     log = JsonlLog(log_path, {
@@ -184,7 +187,10 @@ def cmd_run(args) -> int:
         "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     })
     progress = _Progress(sys.stderr) if sys.stderr.isatty() and not args.json else None
-    engine = Engine(robot, backend, clock, telemetry=log, balance=not args.no_balance,
+    telemetry = log
+    if frames:
+        frames.forward, telemetry = log, frames
+    engine = Engine(robot, backend, clock, telemetry=telemetry, balance=not args.no_balance,
                     progress=progress)
 
     def on_sigterm(signum, frame):
@@ -198,6 +204,8 @@ def cmd_run(args) -> int:
         if progress:
             progress.done()
     report = summary(result, target, robot_name, display_name(log_path))
+    if frames:
+        report["frames"] = [display_name(p) for p in frames.close()]
     log.close(report)
     backend.close()
     if not args.no_mcap:
@@ -209,6 +217,16 @@ def cmd_run(args) -> int:
     if result.interrupted:
         return EXIT_INTERRUPTED
     return EXIT_ERRORS if result.faults else EXIT_OK
+
+
+def _frames(backend, folder: Path):
+    from .runtime.frames import FramesUnavailable, KeyFrames
+
+    try:
+        return KeyFrames(backend, folder)
+    except FramesUnavailable as err:
+        backend.close()
+        raise UsageError(str(err)) from None
 
 
 def _print_human(report: dict, result) -> None:

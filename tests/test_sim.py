@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 import math
+import time
 
 import pytest
+import yaml
 
 from conftest import sw
 from seatedwalk_dsl.robot import builtin
@@ -108,3 +110,58 @@ def test_each_motion_moves_the_chair_its_way(tmp_path, motion, key, sign):
     assert result["faults"] == []
     threshold = 0.05 if key == "dx" else 5.0  # metres, degrees per loop
     assert all(sign * loop[key] > threshold for loop in result["per_loop"]), result["per_loop"]
+
+
+def test_web_panel_teaches_on_the_simulator(tmp_path):
+    """The operator's panel drives the physics in real time: lean back until the feet are
+    off the floor, press next, and the simulated F_foot at that moment is taught."""
+    from test_panel import Panel, latest_view, receive
+
+    panel = Panel(tmp_path, "--robot", "sim")
+    try:
+        with panel.ws() as ws:
+            assert receive(ws, "hello")["motion"] == "move_forward"
+            seated = latest_view(ws)["sensors"]
+            assert seated["F_lfoot"] > 10 and seated["F_rfoot"] > 10  # the feet carry the legs
+            ws.send(json.dumps({"type": "set_u", "value": -40}))
+            deadline, view = time.monotonic() + 20, None
+            while time.monotonic() < deadline:
+                view = latest_view(ws, settle=0.1)
+                if view["phase"] == "teaching" and view["s"] is not None and view["s"] <= 0.5:
+                    break
+            assert view["s"] <= 0.5, view
+            ws.send(json.dumps({"type": "next"}))
+            time.sleep(0.5)
+            ws.send(json.dumps({"type": "stop"}))
+        status, _, err = panel.close(wait=20)
+    finally:
+        panel.close()
+    assert status == 0, err
+    partial = yaml.safe_load(panel.out.with_name(panel.out.name + ".partial").read_text())
+    taught = partial["thresholds"]["lean_back"]
+    assert taught["value"] <= 0.5 and -40 <= taught["u"] < -20  # leaned well back, feet off
+
+
+def test_key_frames_and_report_plots_of_a_sim_run(tmp_path):
+    from matplotlib.image import imread
+
+    status, out, err = sw("run", "motions/move_forward.sw", "--robot", "sim", "--thresholds",
+                          "motions/sim", "--json", "--frames", str(tmp_path / "frames"),
+                          "--log", str(tmp_path / "run.jsonl"))
+    assert status == 0, err
+    frames = json.loads(out)["frames"]
+    names = [f.rsplit("/", 1)[1] for f in frames]
+    assert names == ["00-start.png", "01-move_forward-lean_back.png", "02-move_forward-extend.png",
+                     "03-move_forward-lean_fwd.png", "04-end.png"]
+    start, extended = imread(frames[0]), imread(frames[2])
+    assert start.shape[:2] == (360, 480) and start.std() > 0.05  # a picture, not a blank
+    assert abs(start - extended).mean() > 0.005  # the robot moved between them
+    status, _, err = sw("report", str(tmp_path / "run.jsonl"), "--plots", str(tmp_path / "plots"))
+    assert status == 0, err
+    assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == \
+        ["imbalance.png", "states.png", "trajectory.png"]
+
+
+def test_frames_need_the_simulator(tmp_path):
+    status, _, err = sw("run", "motions/move_forward.sw", "--frames", str(tmp_path / "f"))
+    assert status == 2 and "--robot sim" in err and not (tmp_path / "f").exists()
