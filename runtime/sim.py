@@ -3,7 +3,8 @@
 The physics runs on the engine's clock: each snapshot first steps the simulation up to
 the clock's time, so a tick at the motion's rate sees the physics that happened since
 the last one — with the simulated clock as fast as the machine allows, with the wall
-clock in real time. Foot loadcells are touch sensors summed per foot (N); each FSR is a
+clock in real time. Each command's targets are reached by a ramp over one control
+period, as a real joint controller would, not by a jump. Foot loadcells are touch sensors summed per foot (N); each FSR is a
 touch sensor turned into the 10-bit count a real FSR406 would give and read through the
 same correction and normalisation as the hardware driver. The chair pose is the seat's
 (the base's position, the base's yaw plus the swivel's).
@@ -44,21 +45,18 @@ class SimBackend:
         self.joint_names = tuple(robot.joints)
         self.sensor_names = tuple(robot.sensors)
         self.rad = math.radians if robot.angle_unit == "deg" else float
-        self.zero = [robot.body.zero.get(n, 0.0) for n in self.joint_names]
-        self.actuator = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"a_{n}")
-                         for n in self.joint_names]
+        self.zero_rad = np.array([self.rad(robot.body.zero.get(n, 0.0)) for n in self.joint_names])
+        self.actuator = np.array([mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR,
+                                                    f"a_{n}") for n in self.joint_names])
         self.touch = {name: self.model.sensor(name).adr[0] for name in
                       [f"{s}_{k}{i}" for s in "lr" for k in ("lc", "fsr") for i in range(4)]}
         self.swivel = self.model.joint("swivel").qposadr[0]
         self.cmd = [j.default for j in robot.joints.values()]
-        self.actuator = np.array(self.actuator)
-        self.zero_rad = np.array([self.rad(z) for z in self.zero])
-        self.goal = self.start = np.array([self.rad(a) for a in self.cmd]) - self.zero_rad
+        self.goal = self.start = self._scene_angles(self.cmd)
         self.ramp_t0, self.ramp_s, self.last_command = 0.0, 0.0, None
         self.data.ctrl[self.actuator] = self.goal
-        for name, angle in zip(self.joint_names, self.cmd):  # start seated, then let it settle
-            self.data.qpos[self.model.joint(name).qposadr[0]] = self.rad(
-                angle - self.zero[self.joint_names.index(name)])
+        for name, angle in zip(self.joint_names, self.goal):  # start seated, then let it settle
+            self.data.qpos[self.model.joint(name).qposadr[0]] = angle
         mujoco.mj_forward(self.model, self.data)
         for _ in range(int(settle_s / self.model.opt.timestep)):
             mujoco.mj_step(self.model, self.data)
@@ -94,8 +92,12 @@ class SimBackend:
         period = now - self.last_command if self.last_command is not None else 0.0
         self.last_command = now
         self.start = self.data.ctrl[self.actuator].copy()
-        self.goal = np.array([self.rad(a) for a in angles]) - self.zero_rad
+        self.goal = self._scene_angles(angles)
         self.ramp_t0, self.ramp_s = now, min(max(period, self.model.opt.timestep), 0.5)
+
+    def _scene_angles(self, angles: Sequence[float]):
+        """Description angles -> the scene's joint angles (radians, from each link's straight)."""
+        return np.array([self.rad(a) for a in angles]) - self.zero_rad
 
     def _fsr(self, force: float) -> float:
         """One FSR: force -> the count an FSR406 gives -> the hardware driver's normalisation."""

@@ -232,9 +232,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     exp = sub.add_parser("experiments", help="the paper's experiments next to the paper's figures",
                          description="Run the paper's experiments E1-E7 (SPEC section 10) and "
-                         "print them next to the paper's figures, each checked against its "
-                         "tolerance. Exit 1 if any is outside.")
-    exp.add_argument("--robot", choices=("mock", "sim"), default="mock", help="backend (default: mock)")
+                         "print them next to the paper's figures. On the mock: the paper's "
+                         "thresholds, each result checked against SPEC 10's tolerance. With "
+                         "--robot sim also in the physics simulator, with the thresholds taught "
+                         "there (DIR/sim/), each checked for the paper's direction and order of "
+                         "magnitude. Exit 1 if any check fails.")
+    exp.add_argument("--robot", choices=("mock", "sim"), default="mock",
+                     help="mock (default), or sim: the mock and the simulator side by side")
     exp.add_argument("--motions", default="motions", metavar="DIR",
                      help="the paper's motions, thresholds and teaching scripts (default: motions)")
     exp.add_argument("--json", action="store_true", help="print the rows as JSON")

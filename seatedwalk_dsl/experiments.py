@@ -59,7 +59,10 @@ class _Lab:
 
     def run(self, name: str, loops: int | None = None, balance: bool = True, overrides=None,
             thresholds: Path | None = None, payload: dict | None = None):
-        """(result, buttock imbalance F_lhip - F_rhip per tick) of a run."""
+        """(result, buttock imbalance F_lhip - F_rhip per tick) of a run.
+
+        `self.ends` keeps, per state, the sensors of the last tick spent in it.
+        """
         from .runtime.clock import SimulatedClock
         from .runtime.engine import Engine
         from .runtime.program import plan
@@ -68,10 +71,11 @@ class _Lab:
         robot = next(iter(program.robots.values()))
         clock = SimulatedClock()
         backend = self._robot(robot, clock, payload)
-        imbalance = []
+        imbalance, self.ends = [], {}
 
         def record(tick):
             sensors = tick["sensors"]
+            self.ends[tick["state"]] = sensors
             if not math.isnan(sensors["F_lhip"]):
                 imbalance.append(sensors["F_lhip"] - sensors["F_rhip"])
 
@@ -152,11 +156,12 @@ def run_all(folder: Path, backend: str, scratch: Path) -> list[dict]:
     low = lab.threshold("move_forward", "lean_fwd") / 2 if sim else 38.0
     r, _ = lab.run("move_forward", 3, overrides={"lean_fwd": low})
     dx = max(abs(lp.dx) for lp in r.per_loop)
+    landed = lab.ends["lean_fwd"]["F_lfoot"] + lab.ends["lean_fwd"]["F_rfoot"]
     row("E4", "move_forward with C_3 halved", "38 N: feet slip, no progress",
         f"{low:.1f} N: |dx| <= {dx:.3f} m", not r.faults and dx < 0.02,
-        "" if dx < 0.02 or not sim else "the feet grip: they touch down with more than C_3 "
-        "in one step of the lean, and the casters resist far less than the friction of a "
-        "lightly loaded foot")
+        "" if dx < 0.02 or not sim else f"the feet grip: they land with {landed:.0f} N, far "
+        "above C_3, within one 2-degree step of the lean (the robot rocks forward off its "
+        "buttocks onto them), and that load pulls the chair")
     if sim:
         off, level = lab.run("move_forward", 3, balance=False, payload=BAG)
         on, steady = lab.run("move_forward", 3, payload=BAG)

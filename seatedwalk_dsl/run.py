@@ -71,6 +71,13 @@ def missing_thresholds(program, plan_items, overrides) -> list[str]:
             and s.condition.threshold.value is None and s.name not in overrides]
 
 
+def _teach_hint(program, missing: list[str], robot: str) -> str:
+    """`sw teach FILE --motion NAME` for each motion with a missing threshold."""
+    motions = dict.fromkeys(name.split(".")[0] for name in missing)
+    backend = "" if robot == "mock" else f" --robot {robot}"
+    return "; ".join(f"`sw teach {program.motions[m].file} --motion {m}{backend}`" for m in motions)
+
+
 def _items(program, target):
     if target in program.motions:
         return [program.motions[target]]
@@ -145,8 +152,8 @@ def cmd_run(args) -> int:
     missing = missing_thresholds(program, _items(program, target), overrides)
     if missing:
         print(f"sw run: error: taught thresholds without a value: {', '.join(missing)}\n"
-              f"  teach them with `sw teach FILE --robot {args.robot}` on each motion's file, "
-              f"write them in its .thresholds.yaml, or give them with --set STATE=QUANTITY",
+              f"  teach them ({_teach_hint(program, missing, args.robot)}), write them in "
+              f"the motion's .thresholds.yaml, or give them with --set STATE=QUANTITY",
               file=sys.stderr)
         return EXIT_ERRORS
     warnings = [d for d in diagnostics if d.code != "SW701"]

@@ -60,7 +60,7 @@ def test_human_output(tmp_path):
 def test_missing_thresholds_say_how_to_teach(tmp_path):
     (tmp_path / "m.sw").write_text(MOTION.replace("<= 51.3 deg", "<= C"))
     status, _, err = sw("run", "m.sw", cwd=tmp_path)
-    assert status == 1 and "m.extend" in err and "sw teach m.sw" in err and "--set" in err
+    assert status == 1 and "m.extend" in err and "sw teach m.sw --motion m" in err and "--set" in err
     status, out, _ = sw("run", "m.sw", "--set", "extend=51.3deg", "--json", "--log", "x.jsonl",
                         cwd=tmp_path)
     assert status == 0 and json.loads(out)["loops"] == 1

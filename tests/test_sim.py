@@ -9,7 +9,7 @@ import time
 import pytest
 import yaml
 
-from conftest import sw
+from conftest import REPO, sw
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.runtime.clock import SimulatedClock
 
@@ -165,3 +165,19 @@ def test_key_frames_and_report_plots_of_a_sim_run(tmp_path):
 def test_frames_need_the_simulator(tmp_path):
     status, _, err = sw("run", "motions/move_forward.sw", "--frames", str(tmp_path / "f"))
     assert status == 2 and "--robot sim" in err and not (tmp_path / "f").exists()
+
+
+@pytest.mark.parametrize("motion", ["move_forward", "move_backward", "rotate_left", "rotate_right"])
+def test_sim_profiles_are_what_the_scripts_teach(tmp_path, motion):
+    """motions/sim/ holds what motions/teach/sim/ teaches on today's scene: a change to the
+    scene or the robot's body that moves a taught value fails here until it is re-taught."""
+    out = tmp_path / f"{motion}.thresholds.yaml"
+    status, _, err = sw("teach", f"motions/{motion}.sw", "--robot", "sim", "--panel", "script",
+                        "--script", f"motions/teach/sim/{motion}.yaml", "--out", str(out),
+                        "--log", str(tmp_path / "t.jsonl"))
+    assert status == 0, err
+    taught = yaml.safe_load(out.read_text())["thresholds"]
+    shipped = yaml.safe_load((REPO / "motions" / "sim" / f"{motion}.thresholds.yaml").read_text())
+    assert shipped["taught"]["backend"] == "sim"
+    for state, entry in shipped["thresholds"].items():
+        assert taught[state]["value"] == pytest.approx(entry["value"], rel=1e-3, abs=1e-3), state

@@ -156,3 +156,23 @@ def test_used_motion_takes_thresholds_next_to_its_own_file(tmp_path):
     program, found = check_files(tmp_path, files, "main/carry.sw")
     assert found == []
     assert program.motions["m"].states[1].condition.threshold.source == "lib/m.thresholds.yaml"
+
+
+def test_a_profile_folder_serves_every_motion(tmp_path):
+    """`--thresholds motions/sim`: each motion, used ones too, takes <stem>.thresholds.yaml
+    from the folder instead of from beside its own file."""
+    from pathlib import Path
+
+    files = {"main/carry.sw": 'use "../lib/m.sw"\nsequence c\n    m x2\nend\n',
+             "lib/m.sw": TAUGHT, "lib/m.thresholds.yaml": GOOD,
+             "sim/m.thresholds.yaml": GOOD.replace("75.8", "12.5")}
+    program, found = check_files(tmp_path, files, "main/carry.sw", thresholds_file=Path("sim"))
+    assert found == []
+    state = program.motions["m"].states[2]
+    assert state.condition.threshold.value.value == 12.5
+    assert state.condition.threshold.source == "sim/m.thresholds.yaml"
+    (tmp_path / "sim" / "m.thresholds.yaml").unlink()
+    program, found = check_files(tmp_path, {}, "main/carry.sw", thresholds_file=Path("sim"),
+                                 missing_is_error=True)
+    assert program is None and codes(found) == ["SW701"]
+    assert "sim/m.thresholds.yaml" in found[0].message  # not silently the file beside m.sw
