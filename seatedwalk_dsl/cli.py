@@ -196,7 +196,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="operator input (default: web)")
     teach.add_argument("--script", metavar="FILE", help="teaching script (--panel script)")
     teach.add_argument("--out", metavar="FILE",
-                       help="thresholds file to write (default: <stem>.thresholds.yaml beside the motion)")
+                       help="thresholds file to write (default: <stem>.thresholds.yaml beside "
+                       "the motion; with --robot sim in the sim/ folder beside it)")
     teach.add_argument("--state", metavar="NAME", help="re-teach this state only; keep the others")
     teach.add_argument("--resume", action="store_true", help="go on from <out>.partial")
     teach.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")

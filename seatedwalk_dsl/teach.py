@@ -51,6 +51,13 @@ def _known(path: Path, motion: str) -> dict[str, thresholds.Value]:
     return dict(entry.thresholds) if entry else {}
 
 
+def default_out(motion_file: str, robot: str) -> Path:
+    """Where taught thresholds go: beside the motion, or for the simulator in the `sim/`
+    profile folder beside it, so that teaching in physics never replaces the robot's."""
+    path = thresholds.default_path(motion_file)
+    return path.parent / "sim" / path.name if robot == "sim" else path
+
+
 def cmd_teach(args) -> int:
     from .runtime.backends import BackendUnavailable, make_backend
     from .runtime.clock import MonotonicClock, SimulatedClock
@@ -70,7 +77,8 @@ def cmd_teach(args) -> int:
     if program is None:
         return EXIT_ERRORS
     name = _motion_name(program, display_name(Path(args.file)), args.motion)
-    out = Path(args.out) if args.out else thresholds.default_path(program.motions[name].file)
+    out = Path(args.out) if args.out else default_out(program.motions[name].file, args.robot)
+    out.parent.mkdir(parents=True, exist_ok=True)
     replay: dict[str, float] = {}
     if _known(out, name):
         # what --out already holds for this motion, checked against it and in its units,

@@ -181,3 +181,21 @@ def test_sim_profiles_are_what_the_scripts_teach(tmp_path, motion):
     assert shipped["taught"]["backend"] == "sim"
     for state, entry in shipped["thresholds"].items():
         assert taught[state]["value"] == pytest.approx(entry["value"], rel=1e-3, abs=1e-3), state
+
+
+def test_teaching_in_the_simulator_keeps_the_robots_profile(tmp_path):
+    """Without --out, `sw teach --robot sim` writes the sim/ profile, never the file beside
+    the motion (the real robot's thresholds)."""
+    import shutil
+
+    shutil.copy(REPO / "motions" / "move_forward.sw", tmp_path)
+    paper = (REPO / "motions" / "move_forward.thresholds.yaml").read_text()
+    (tmp_path / "move_forward.thresholds.yaml").write_text(paper)
+    status, _, err = sw("teach", "move_forward.sw", "--robot", "sim", "--panel", "script",
+                        "--script", str(REPO / "motions" / "teach" / "sim" / "move_forward.yaml"),
+                        "--log", "t.jsonl", cwd=tmp_path)
+    assert status == 0, err
+    assert (tmp_path / "move_forward.thresholds.yaml").read_text() == paper
+    taught = yaml.safe_load((tmp_path / "sim" / "move_forward.thresholds.yaml").read_text())
+    assert taught["taught"]["backend"] == "sim" and set(taught["thresholds"]) == \
+        {"lean_back", "extend", "lean_fwd", "bend_knees"}
