@@ -108,7 +108,7 @@ def scene_xml(robot, params: dict | None = None) -> str:
   <default>
     <geom contype="0" conaffinity="0" density="0"/>
     <default class="vis"><geom rgba="0.7 0.7 0.8 1"/></default>
-    <default class="pad"><geom type="sphere" size="0.01" contype="1" conaffinity="1" friction="{f['foot']} 0.005 0.0001" mass="0.01" rgba="1 0.3 0.3 1"/></default>
+    <default class="pad"><geom type="sphere" size="0.01" contype="1" conaffinity="1" priority="1" friction="{f['foot']} 0.005 0.0001" mass="0.01" rgba="1 0.3 0.3 1"/></default>
     <default class="caster"><geom type="sphere" size="0.025" contype="1" conaffinity="1" priority="1" friction="{f['caster']} 0.005 0.0001" mass="0.1" rgba="0.2 0.2 0.2 1"/></default>
     <default class="butt"><geom type="sphere" size="0.02" mass="0.01" rgba="1 0.6 0.2 1"/></default>
     <default class="lc"><site type="sphere" size="0.016" rgba="0 1 0 0.3"/></default>

@@ -2,7 +2,9 @@
 # the contacts, the actuators' servo gains, the sensors' scale. The robot's joints, limits,
 # masses and lengths come from its description.
 timestep_s: 0.002
-friction: {floor: 1.0, foot: 1.0, caster: 0.02, buttock: 0.8}   # caster 0.02-0.05 is workable
+# Sliding friction; the foot pads and casters take precedence over the floor (priority), so
+# their values are the ones that act. Casters 0.02-0.05 are workable.
+friction: {floor: 1.0, foot: 1.0, caster: 0.02, buttock: 0.8}
 chair: {base_mass: 6.0, seat_mass: 3.0, seat_height: 0.35, casters: 5, caster_radius_m: 0.3}
 gains:            # position servos: stiffness (N m/rad) and joint damping (N m s/rad)
   torso: {kp: 1500, kd: 60}

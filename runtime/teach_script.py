@@ -1,7 +1,9 @@
 """Teaching scripts (`sw teach --panel script --script FILE`): an operator written down.
 
 Per state, drive `u` at a rate until a sensor condition holds (or for a time), wait a
-moment as a person would, then press *next*:
+moment as a person would, then press *next*. A reading that falls back during the wait (a
+transient: a foot landing overshoots its load) sends the operator on driving `u`, as a
+person watching it would:
 
     motion: move_forward
     states:
@@ -110,17 +112,17 @@ class ScriptOperator:
             raise ScriptError(f"the script has no entry for state `{state['name']}`")
         rate, condition, duration, pause = self.steps[state["name"]]
         dt, self.last = view.time - self.last, view.time
+        if condition is not None:
+            sensor, le, threshold = condition
+            value = self._value(sensor, view)
+            met = value <= threshold if le else value >= threshold
+        else:
+            met = self.met_at is not None or view.time - self.started >= duration
+        if not met:
+            self.met_at = None
+            return [("u", view.target_u + rate * dt)]
         if self.met_at is None:
-            if condition is not None:
-                sensor, le, threshold = condition
-                value = self._value(sensor, view)
-                met = value <= threshold if le else value >= threshold
-            else:
-                met = view.time - self.started >= duration
-            if met:
-                self.met_at = view.time
-            else:
-                return [("u", view.target_u + rate * dt)]
+            self.met_at = view.time
         if view.time - self.met_at >= pause:
             return [("next",)]
         return []

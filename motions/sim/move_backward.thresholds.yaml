@@ -1,7 +1,7 @@
 motion: move_backward
 robot: musashi_olegs
 source_sha256: 49afa7e150c84571b1b651c85957623b497db600b403329177737bf0f4568299
-taught: {by: script motions/teach/sim/move_backward.yaml, backend: sim, at: '2026-12-13T04:48:59+00:00'}
+taught: {by: script motions/teach/sim/move_backward.yaml, backend: sim, at: '2026-12-13T05:16:47+00:00'}
 thresholds:
   lean_back:
     value: 0.0
