@@ -73,11 +73,8 @@ def throughput(path: Path, runs: int) -> dict:
     source = read(path)
     reference = syntax.reference_parser()
 
-    tree_transformer = syntax._Build()  # the same node builder, run over lark's tree
-
-    def stock_lark():
-        tree = reference.parse(source.text, start="start")
-        tree_transformer.transform(tree)
+    def stock_lark():  # lark's parse tree, then the same node builder over it
+        syntax.reference_nodes(source.text, reference)
 
     gc.set_threshold(100_000, 50, 100)  # as `sw` itself runs
     lint_s = best_of(runs, lint)

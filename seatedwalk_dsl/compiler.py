@@ -293,6 +293,8 @@ class Compiler:
         if profile:
             thresholds_file = None
         given = self._thresholds(thresholds_file, loaded_cache, out) if thresholds_file else None
+        defaults: dict[str, Path] = {}  # a defining file -> its motions' thresholds file
+        files: dict[Path, tuple] = {}  # a thresholds file -> (what it holds, its display name)
         for name, (kind, owner) in unit.scope.items():
             if kind != "motion" or name not in owner.lowered:
                 continue
@@ -307,13 +309,18 @@ class Compiler:
             # --thresholds serves the file's own motions, and every used one it has an entry for
             mentioned = given is not None and given.doc is not None and \
                 given.doc.for_motion(name)[0] is not None
-            file = thresholds_file if thresholds_file and (owner is unit or mentioned) else \
-                thresholds.default_path(owner.name)
-            if profile:
-                file = profile / file.name
-            loaded = self._thresholds(file, loaded_cache, out)
-            applied = thresholds.apply(motion, robot, loaded, display_name(file),
-                                       missing_is_error, out, owner.state_names[name])
+            if thresholds_file and (owner is unit or mentioned):
+                file = thresholds_file
+            else:
+                if owner.name not in defaults:
+                    beside = thresholds.default_path(owner.name)
+                    defaults[owner.name] = profile / beside.name if profile else beside
+                file = defaults[owner.name]
+            if file not in files:  # resolving paths is slow; a file has many motions
+                files[file] = (self._thresholds(file, loaded_cache, out), display_name(file))
+            loaded, shown = files[file]
+            applied = thresholds.apply(motion, robot, loaded, shown, missing_is_error, out,
+                                       owner.state_names[name])
             if name in owner.motions:
                 motions[name] = applied
                 robots_used[motion.robot] = robot

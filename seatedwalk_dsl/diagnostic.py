@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass
-from typing import Iterable, Literal
+from typing import Iterable, Literal, NamedTuple
 
 Severity = Literal["error", "warning"]
 
@@ -73,9 +73,12 @@ CODES: dict[str, tuple[Severity, str]] = {
 }
 
 
-@dataclass(frozen=True, slots=True)
-class Span:
-    """1-based line and column; the end is exclusive (as lark reports tokens)."""
+class Span(NamedTuple):
+    """1-based line and column; the end is exclusive (as lark reports tokens).
+
+    A named tuple: the parser makes one for every token and node, and a tuple is made
+    twice as fast as a frozen dataclass.
+    """
 
     line: int
     column: int

@@ -13,8 +13,8 @@ from functools import lru_cache
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
-from lark.lexer import Lexer, PatternStr
-from lark.utils import TextSlice
+from lark.lexer import PatternStr
+from lark.parsers.lalr_analysis import Shift
 
 from . import nodes
 from .diagnostic import Diagnostic, Span, make
@@ -35,35 +35,34 @@ _TERMINAL_WORDS = {
 }
 
 
-class _Lexer(Lexer):
-    """A lexer for lark's LALR parser that behaves like lark's contextual lexer.
+class _Driver:
+    """lark's LALR tables for the grammar, run by a loop of our own with the lexer fused in.
 
-    Words are classified by what the parser accepts next, the way the contextual
-    lexer does: `motion C` names a motion `C`, while `until F_foot <= C` is the
-    taught threshold. It scans with one regular expression instead of one per
-    parser state and skips blanks inside each match, which with the tree built
-    during the parse makes parsing about 2.5 times faster (bench/lint.py); tests
-    check that it yields the same tokens as lark's own lexer. The patterns and
-    keywords come from the grammar's terminals.
+    lark builds the tables; the reductions are the `_Build` methods (`_reduction`). lark's
+    own driver feeds its parser one token at a time through a generator and several
+    calls, and makes a Token and a tree-builder call for each: together more than half
+    of `sw lint`'s time (bench/lint.py). Words are
+    classified by what the parser accepts next, the way lark's contextual lexer does:
+    `motion C` names a motion `C`, while `until F_foot <= C` is the taught threshold.
+    One regular expression scans every terminal, blanks before a token included. Errors
+    are lark's `UnexpectedToken` and `UnexpectedCharacters`; property tests check that
+    the nodes are those `_Build` makes of lark's own parse tree.
     """
 
-    __future_interface__ = 2
-
-    def __init__(self, conf):
-        by_name = {t.name: t for t in conf.terminals}
+    def __init__(self, lark: Lark):
+        by_name = {t.name: t for t in lark.terminals}
         self.keywords: dict[str, str] = {}  # "state" -> "STATE"
         self.symbols: dict[str, str] = {}  # ":=" -> "__ANON_0"
         word = re.compile(by_name["NAME"].pattern.to_regexp())
-        for t in conf.terminals:
+        for t in lark.terminals:
             if isinstance(t.pattern, PatternStr):
                 table = self.keywords if word.fullmatch(t.pattern.value) else self.symbols
                 table[t.pattern.value] = t.name
         symbols = "|".join(re.escape(s) for s in sorted(self.symbols, key=len, reverse=True))
         self.repeat = re.compile(by_name["REPEAT"].pattern.to_regexp())
-        # Blanks before a token are part of its match: half as many matches.
         self.kinds = ["", "NL", "END", "COMMENT", "STRING", "OP", "NUMBER", "NAME", "SYMBOL"]
         self.scanner = re.compile(r"[ \t\f\r]*(?:" + "|".join([
-            r"(\n)",
+            r"(\n[ \t\f\r\n]*)",  # line ends, blank lines and the next line's indent at once
             r"(\Z)",
             f"({by_name['COMMENT'].pattern.to_regexp()})",
             f"({by_name['STRING'].pattern.to_regexp()})",
@@ -74,82 +73,197 @@ class _Lexer(Lexer):
         ]) + ")")
         assert self.scanner.groups == len(self.kinds) - 1, "a terminal's regexp has a group"
         self.blanks = re.compile(r"[ \t\f\r]*")
-        self.terminals = {t.name for t in conf.terminals} | {"$END"}
-        self.comments: list[Token] = []  # `fmt` puts them back
+        self.terminals = {t.name for t in lark.terminals} | {"$END"}
+        table = lark.parser.parser._parse_table
+        self.start_states, self.end_states = table.start_states, table.end_states
+        # Per state: symbol -> (True, next state) to shift, (False, rule) to reduce, where a
+        # rule is (length, reduction, the symbol it makes).
+        build, rules, self.states = _Build(), {}, {}
+        for state, actions in table.states.items():
+            row = {}
+            for symbol, (action, arg) in actions.items():
+                symbol = str(symbol)  # lark's may be Tokens, whose == is slow in a lookup
+                if action is Shift:
+                    row[symbol] = (True, arg)
+                else:
+                    if arg not in rules:
+                        rules[arg] = (len(arg.expansion), _reduction(arg, build),
+                                      str(arg.origin.name))
+                    row[symbol] = (False, rules[arg])
+            self.states[state] = row
 
-    def lex(self, lexer_state, parser_state):
-        sliced = lexer_state.text
-        text, pos, end = sliced.text, sliced.start, sliced.end
+    def parse(self, text: str, pos: int, end: int, start: str, comments: list):
+        """The nodes of `text[pos:end]` from the grammar's rule `start`; comments appended."""
+        states, keywords, symbols, kinds = self.states, self.keywords, self.symbols, self.kinds
+        repeat = self.repeat.fullmatch
+        match = self.scanner.scanner(text, pos, end).match  # each match starts where the last ended
+        state_stack, values = [self.start_states[start]], []
+        row = states[state_stack[-1]]  # the current state's actions
+        end_state = self.end_states[start]
         line = text.count("\n", 0, pos) + 1
         line_start = text.rfind("\n", 0, pos) + 1
-        states = parser_state.parse_conf.states
-        keywords, symbols, kinds = self.keywords, self.symbols, self.kinds
-        match = self.scanner.match
+        token = None
         while True:
-            m = match(text, pos, end)
+            m = match()
             if m is None:
                 pos = self.blanks.match(text, pos, end).end()
                 raise UnexpectedCharacters(text, pos, line, pos - line_start + 1,
-                                           allowed=self.terminals & set(states[parser_state.position]),
-                                           state=parser_state)
+                                           allowed=self.terminals & set(row))
             index = m.lastindex
-            if index == 1:  # newline
-                pos = m.end()
-                line += 1
-                line_start = pos
+            value = m.group(index)
+            stop = m.end()
+            if index == 1:  # newlines
+                pos = stop
+                line += value.count("\n")
+                line_start = text.rfind("\n", 0, stop) + 1
                 continue
             if index == 2:  # end of the text
-                return
-            start, stop = m.span(index)
-            value = m.group(index)
-            kind = kinds[index]
-            column = start - line_start + 1
+                break
+            begin = stop - len(value)
+            column = begin - line_start + 1
             if index == 3:
-                self.comments.append(Token("COMMENT", value, start, line, column, line,
-                                          column + stop - start, stop))
+                comments.append(("COMMENT", value, line, column, column + stop - begin, begin))
                 pos = stop
                 continue
+            kind = kinds[index]
             if index == 7:  # a word: keyword, repeat count or name, by what the parser accepts
-                accepts = states[parser_state.position]
                 keyword = keywords.get(value)
-                if keyword is not None and keyword in accepts:
+                if keyword is not None and keyword in row:
                     kind = keyword
-                elif "REPEAT" in accepts and self.repeat.fullmatch(value):
+                elif "REPEAT" in row and repeat(value):
                     kind = "REPEAT"
             elif index == 8:
                 kind = symbols[value]
-            yield Token(kind, value, start, line, column, line, column + stop - start, stop)
+            token = (kind, value, line, column, column + stop - begin, begin)
             pos = stop
+            while True:
+                try:
+                    shift, arg = row[kind]
+                except KeyError:
+                    expected = {s for s in row if s.isupper()}
+                    raise UnexpectedToken(_lark_token(token), expected) from None
+                if shift:
+                    state_stack.append(arg)
+                    values.append(token)
+                    row = states[arg]
+                    break
+                size, callback, origin = arg
+                if callback is None:  # `?rule: one` passes its child up as it is
+                    state_stack.pop()
+                else:
+                    if size:
+                        children = values[-size:]
+                        del state_stack[-size:]
+                        del values[-size:]
+                    else:
+                        children = []
+                    values.append(callback(children))
+                goto = states[state_stack[-1]][origin][1]
+                state_stack.append(goto)
+                row = states[goto]
+        token = Token.new_borrow_pos("$END", "", _lark_token(token)) if token else \
+            Token("$END", "", 0, 1, 1)
+        while True:
+            row = states[state_stack[-1]]
+            try:
+                shift, arg = row["$END"]
+            except KeyError:
+                raise UnexpectedToken(token, {s for s in row if s.isupper()}) from None
+            size, callback, origin = arg
+            if callback is None:
+                state_stack.pop()
+            else:
+                if size:
+                    children = values[-size:]
+                    del state_stack[-size:]
+                    del values[-size:]
+                else:
+                    children = []
+                values.append(callback(children))
+            state_stack.append(states[state_stack[-1]][origin][1])
+            if state_stack[-1] == end_state:
+                return values[-1]
+
+
+def _lark_token(t: tuple) -> Token:
+    """Our token `(type, value, line, column, end_column, offset)` as lark's, for errors."""
+    kind, value, line, column, end_column, offset = t
+    return Token(kind, value, offset, line, column, line, end_column, offset + len(value))
+
+
+class _Inline(list):
+    """The children of an inlined rule (`_item`, lark's `x*` helpers), spliced into the parent's."""
+
+
+def _reduction(rule, build: "_Build"):
+    """What reducing by `rule` makes of its children, as lark's tree builder would with
+    `keep_all_tokens`: inlined rules (`_name`) splice their children into the parent's,
+    `?rule` with one child is that child, every other rule is its `_Build` method."""
+    name = rule.origin.name
+    inline = name.startswith("_")
+    method = None if inline else getattr(build, name, None)
+    assert inline or method or rule.options.expand1, f"_Build has no method for `{name}`"
+    splice = frozenset(i for i, sym in enumerate(rule.expansion)
+                       if not sym.is_term and sym.name.startswith("_"))
+    single = rule.options.expand1
+    if single and len(rule.expansion) == 1 and not splice:
+        return None  # always its one child: the driver leaves it on the stack
+    if not splice and not inline and not single:
+        return method
+
+    def reduce(children):
+        if splice:
+            # a left-recursive list (`x*`) grows in place, as in lark: linear, not quadratic
+            out = children[0] if 0 in splice else _Inline()
+            for i in range(1 if 0 in splice else 0, len(children)):
+                if i in splice:
+                    out.extend(children[i])
+                else:
+                    out.append(children[i])
+        else:
+            out = _Inline(children) if inline else children
+        if inline:
+            return out
+        if single and len(out) == 1:
+            return out[0]
+        return method(out)
+
+    return reduce
+
+
+# A token is a tuple `(type, value, line, column, end_column, offset)` (tokens never span
+# lines): the parser makes one for every word and symbol, and a tuple is made several times
+# faster than lark's Token. A node is one of `nodes`, with a `span`.
 
 
 def _pos(node) -> Span:
-    return node.span if type(node) is not Token else \
-        Span(node.line, node.column, node.end_line, node.end_column)
+    return Span(node[2], node[3], node[2], node[4]) if type(node) is tuple else node.span
 
 
 def _span(children) -> Span:
     """From the first child's start to the last one's end (one of the hottest paths)."""
     first, last = children[0], children[-1]
-    if type(first) is Token:
-        line, column = first.line, first.column
+    if type(first) is tuple:
+        line, column = first[2], first[3]
     else:
         line, column = first.span.line, first.span.column
-    if type(last) is Token:
-        return Span(line, column, last.end_line, last.end_column)
+    if type(last) is tuple:
+        return Span(line, column, last[2], last[4])
     end = last.span
     return Span(line, column, end.end_line, end.end_column)
 
 
-def _name(token: Token) -> nodes.Name:
-    return nodes.Name(str(token), Span(token.line, token.column, token.end_line, token.end_column))
+def _name(token: tuple) -> nodes.Name:
+    return nodes.Name(token[1], Span(token[2], token[3], token[2], token[4]))
 
 
-def _number(token: Token) -> nodes.Number:
-    return nodes.Number(str(token), float(token), _pos(token))
+def _number(token: tuple) -> nodes.Number:
+    return nodes.Number(token[1], float(token[1]), _pos(token))
 
 
 class _Build(Transformer):
-    """Reductions -> `nodes`, called by the parser as it goes (no lark tree is built).
+    """Reductions -> `nodes`, called by the parser as it goes (no lark tree is built), or
+    over a lark parse tree (`reference_nodes`).
 
     The grammar keeps all tokens, so every node's span runs from its first token
     to its last, keywords included.
@@ -160,7 +274,7 @@ class _Build(Transformer):
 
     def use_decl(self, children):
         path = children[1]
-        return nodes.Use(str(path)[1:-1], _pos(path), _span(children))
+        return nodes.Use(path[1][1:-1], _pos(path), _span(children))
 
     def group_decl(self, children):
         members = [c for c in children[3:] if isinstance(c, nodes.Member)]
@@ -174,8 +288,8 @@ class _Build(Transformer):
 
     def robot_stmt(self, children):
         token = children[1]
-        is_path = token.type == "STRING"
-        name = nodes.Name(str(token)[1:-1] if is_path else str(token), _pos(token))
+        is_path = token[0] == "STRING"
+        name = nodes.Name(token[1][1:-1] if is_path else token[1], _pos(token))
         return nodes.RobotStmt(name, is_path, _span(children))
 
     def rate_stmt(self, children):
@@ -220,7 +334,7 @@ class _Build(Transformer):
         name = _name(children[0])
         if len(children) == 2:
             repeat = children[1]
-            return nodes.SeqItem(name, int(str(repeat)[1:]), _pos(repeat), _span(children))
+            return nodes.SeqItem(name, int(repeat[1][1:]), _pos(repeat), _span(children))
         return nodes.SeqItem(name, None, None, _span(children))
 
 
@@ -230,9 +344,13 @@ _OPTIONS = dict(parser="lalr", maybe_placeholders=False, keep_all_tokens=True,
 
 @lru_cache(maxsize=1)
 def parser() -> Lark:
-    """The parser `sw` uses: LALR, the fast lexer, nodes built during the parse."""
-    return Lark.open_from_package("seatedwalk_dsl.grammars", "sw.lark", lexer=_Lexer,
-                                  transformer=_Build(), **_OPTIONS)
+    """The grammar and its LALR tables (run by `_driver()`)."""
+    return Lark.open_from_package("seatedwalk_dsl.grammars", "sw.lark", **_OPTIONS)
+
+
+@lru_cache(maxsize=1)
+def _driver() -> _Driver:
+    return _Driver(parser())
 
 
 def reference_parser() -> Lark:
@@ -241,8 +359,17 @@ def reference_parser() -> Lark:
                                   propagate_positions=True, **_OPTIONS)
 
 
-def _lexer() -> _Lexer:
-    return parser().parser.lexer
+class _FromTree(_Build):
+    """`_Build` over a lark parse tree: its Tokens as our token tuples."""
+
+    def __default_token__(self, token):
+        return (token.type, str(token), token.line, token.column, token.end_column,
+                token.start_pos)
+
+
+def reference_nodes(text: str, lark: Lark | None = None) -> list:
+    """The top-level nodes of `text` by lark's own parser and `_Build` (tests, bench)."""
+    return _FromTree().transform((lark or reference_parser()).parse(text, start="start"))
 
 
 def _describe(terminal: str) -> str:
@@ -307,7 +434,7 @@ def _chunks(text: str, pattern: re.Pattern, start: int, end: int) -> list[tuple[
 
 
 def _parse(text: str, chunk: tuple[int, int], start: str = "start"):
-    return parser().parse(TextSlice(text, chunk[0], chunk[1]), start=start)
+    return _driver().parse(text, chunk[0], chunk[1], start, [])
 
 
 def _block_name(text: str) -> str | None:
@@ -354,14 +481,11 @@ def parse(source: Source) -> tuple[nodes.Module, list[Diagnostic]]:
     """
     module = nodes.Module()
     diagnostics: list[Diagnostic] = []
-    comments = _lexer().comments
-    comments.clear()
+    found: list[tuple] = []
     try:
-        module.items = parser().parse(source.text, start="start")
+        module.items = _driver().parse(source.text, 0, len(source.text), "start", found)
     except UnexpectedInput:
         _recover(source, module, diagnostics)
         return module, diagnostics
-    finally:
-        found, comments[:] = list(comments), []
-    module.comments = [nodes.Comment(str(t), t.line, t.column) for t in found]
+    module.comments = [nodes.Comment(t[1], t[2], t[3]) for t in found]
     return module, diagnostics

@@ -65,46 +65,26 @@ def test_fmt_round_trip(text):
     assert ir.comparable(before) == ir.comparable(after)
 
 
-def leaves(tree):
-    return [(t.type, str(t), t.line, t.column, t.end_line, t.end_column)
-            for t in tree.scan_values(lambda v: hasattr(v, "type"))]
-
-
-_fast_tree = None
-
-
-def fast_tree(text):
-    global _fast_tree
-    if _fast_tree is None:
-        from lark import Lark
-
-        _fast_tree = Lark.open_from_package("seatedwalk_dsl.grammars", "sw.lark",
-                                            lexer=syntax._Lexer, **syntax._OPTIONS)
-    return _fast_tree.parse(text, start="start")
-
-
 @SETTINGS
 @given(st.one_of(program(), mutated()))
-def test_fast_lexer_agrees_with_larks(text):
-    """Same tokens, same positions, same tree as lark's contextual lexer.
+def test_parser_agrees_with_larks(text):
+    """Our driver and lexer give the nodes (positions included) that `_Build` makes of
+    lark's own parse tree with its contextual lexer, and fail where it fails.
 
     One difference is by design: a keyword is a whole word for us, while lark's lexer,
     where only the keyword can come next, also takes it from the front of a longer word
     (`untilK-p` as `until K-p`). So we may reject what lark accepts, never the reverse.
     """
     try:
-        expected = _reference.parse(text, start="start")
+        expected = syntax.reference_nodes(text, _reference)
     except UnexpectedInput:
         expected = None
-    try:
-        got = fast_tree(text)
-    except UnexpectedInput:
-        got = None
-    if got is None:
+    module, errors = syntax.parse(Source("p.sw", text))
+    if errors:
         assert expected is None or _glued_keyword(text), text
     else:
         assert expected is not None, text
-        assert got == expected and leaves(got) == leaves(expected)
+        assert module.items == expected, text
 
 
 def _glued_keyword(text: str) -> bool:
