@@ -18,9 +18,17 @@ class FramesUnavailable(Exception):
 
 
 def use_offscreen_gl() -> None:
-    """Pick EGL for MuJoCo when there is no display; call before `import mujoco`."""
-    if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
-        os.environ["MUJOCO_GL"] = "egl"
+    """With no display, point MuJoCo at an offscreen GL that is installed: EGL, else OSMesa
+    (call before `import mujoco`). With neither, MuJoCo keeps its default: the physics runs,
+    and only `--frames` fails, saying what to install."""
+    if "MUJOCO_GL" in os.environ or os.environ.get("DISPLAY"):
+        return
+    from ctypes.util import find_library
+
+    for name, library in (("egl", "EGL"), ("osmesa", "OSMesa")):
+        if find_library(library):
+            os.environ["MUJOCO_GL"] = name
+            return
 
 
 class KeyFrames:

@@ -32,8 +32,8 @@ class SimBackend:
         use_offscreen_gl()
         try:
             import mujoco  # an optional extra: `pip install .[sim]`
-        except ImportError:
-            raise ImportError("--robot sim needs MuJoCo: pip install '.[sim]'") from None
+        except ImportError as err:
+            raise ImportError(f"--robot sim needs MuJoCo: pip install '.[sim]' ({err})") from None
         except RuntimeError as err:  # e.g. a MUJOCO_GL it does not know
             raise ImportError(f"MuJoCo cannot start: {err}") from None
 
@@ -71,8 +71,8 @@ class SimBackend:
         step = self.mujoco.mj_step
         data, ctrl, actuator = self.data, self.data.ctrl, self.actuator
         while data.time + dt / 2 <= target:
-            if self.ramp_s:
-                frac = (data.time - self.ramp_t0) / self.ramp_s
+            if self.ramp_s:  # the target at the end of this step
+                frac = (data.time + dt - self.ramp_t0) / self.ramp_s
                 if frac >= 1.0:
                     frac, self.ramp_s = 1.0, 0.0
                 ctrl[actuator] = self.start + frac * (self.goal - self.start)

@@ -156,12 +156,14 @@ def run_all(folder: Path, backend: str, scratch: Path) -> list[dict]:
     low = lab.threshold("move_forward", "lean_fwd") / 2 if sim else 38.0
     r, _ = lab.run("move_forward", 3, overrides={"lean_fwd": low})
     dx = max(abs(lp.dx) for lp in r.per_loop)
-    landed = lab.ends["lean_fwd"]["F_lfoot"] + lab.ends["lean_fwd"]["F_rfoot"]
+    note = ""
+    if sim and dx >= 0.02 and "lean_fwd" in lab.ends:
+        landed = lab.ends["lean_fwd"]["F_lfoot"] + lab.ends["lean_fwd"]["F_rfoot"]
+        note = (f"the feet grip: they land with {landed:.0f} N, far above C_3, within one "
+                "2-degree step of the lean (the robot rocks forward off its buttocks onto "
+                "them), and that load pulls the chair")
     row("E4", "move_forward with C_3 halved", "38 N: feet slip, no progress",
-        f"{low:.1f} N: |dx| <= {dx:.3f} m", not r.faults and dx < 0.02,
-        "" if dx < 0.02 or not sim else f"the feet grip: they land with {landed:.0f} N, far "
-        "above C_3, within one 2-degree step of the lean (the robot rocks forward off its "
-        "buttocks onto them), and that load pulls the chair")
+        f"{low:.1f} N: |dx| <= {dx:.3f} m", not r.faults and dx < 0.02, note)
     if sim:
         off, level = lab.run("move_forward", 3, balance=False, payload=BAG)
         on, steady = lab.run("move_forward", 3, payload=BAG)
@@ -171,8 +173,9 @@ def run_all(folder: Path, backend: str, scratch: Path) -> list[dict]:
         row("E5", "3 forward loops, balancer off / on", "falls in loop 3 / roughly constant",
             f"{'a fall' if off.faults else 'no fall'}, loop 3 d {last_off:+.2f} / {last_on:+.2f}",
             not off.faults and not on.faults and abs(last_on) < abs(last_off) / 2,
-            "with a 2 kg bag on the torso's left, the balancer removes the mean imbalance "
-            "d = F_lhip - F_rhip (raw) of loop 3; without it nothing makes d grow, so the robot "
+            "holds in part: with a 2 kg bag on the torso's left, the balancer removes the mean "
+            "imbalance d = F_lhip - F_rhip (raw) of loop 3; but without it nothing makes d "
+            "grow, so the robot "
             f"does not fall. rotate_right: rms d {_rms(turn_off):.2f} off / {_rms(turn_on):.2f} "
             "on (the paper: no significant difference)")
     else:
@@ -201,15 +204,24 @@ def run_all(folder: Path, backend: str, scratch: Path) -> list[dict]:
 
 
 def table(rows: list[dict], sim_rows: list[dict] | None = None) -> str:
-    """The rows as a text table; with `sim_rows`, a simulator column and its checks too."""
-    checks = sim_rows or rows
-    head = ["id", "experiment", "paper", "mock"] + (["sim", "holds"] if sim_rows else ["ok"])
-    cells = [[r["id"], r["what"], r["paper"], r["measured"]]
-             + ([sim_rows[i]["measured"]] if sim_rows else [])
-             + ["yes" if checks[i]["ok"] else "NO"] for i, r in enumerate(rows)]
+    """The rows as a text table; with `sim_rows`, the simulator's column and checks beside
+    the mock's, matched by experiment (either side may lack one, e.g. E6 without a script)."""
+    def yes(r):
+        return "-" if r is None else "yes" if r["ok"] else "NO"
+
+    mock = {r["id"]: r for r in rows}
+    sim = {r["id"]: r for r in sim_rows or []}
+    ids = list(dict.fromkeys([*mock, *sim]))
+    head = ["id", "experiment", "paper", "mock", "ok"] + (["sim", "holds"] if sim_rows else [])
+    cells = []
+    for eid in ids:
+        m, s = mock.get(eid), sim.get(eid)
+        first = m or s
+        line = [eid, first["what"], first["paper"], m["measured"] if m else "-", yes(m)]
+        cells.append(line + ([s["measured"] if s else "-", yes(s)] if sim_rows else []))
     widths = [max(len(c[k]) for c in [head] + cells) for k in range(len(head))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(line, widths)).rstrip() for line in [head] + cells]
-    notes = [f"{r['id']}: {r['note']}" for r in checks if r["note"]]
+    notes = [f"{r['id']}: {r['note']}" for r in [*rows, *(sim_rows or [])] if r["note"]]
     return "\n".join(lines + ([""] + notes if notes else []))
 
 
@@ -220,13 +232,13 @@ def cmd_experiments(args) -> int:
     with tempfile.TemporaryDirectory() as scratch:
         mock = run_all(folder, "mock", Path(scratch))
         sim = run_all(folder, "sim", Path(scratch)) if args.robot == "sim" else None
-    checked = sim or mock
+    checked = mock + (sim or [])
     if args.json:
         print(json.dumps({"mock": mock, "sim": sim} if sim else mock, indent=2))
     elif sim:
-        print("experiments: the paper, the mock (paper's thresholds) and the simulator "
-              "(thresholds taught in it);\n'holds': the simulator's result has the paper's "
-              "direction and order of magnitude (within 5x)\n")
+        print("experiments: the paper, the mock (paper's thresholds; 'ok': within SPEC 10's "
+              "tolerance) and the simulator\n(thresholds taught in it; 'holds': the paper's "
+              "direction and order of magnitude, within 5x)\n")
         print(table(mock, sim))
     else:
         print("experiments on the mock robot (SPEC section 10 tolerances)\n")

@@ -72,10 +72,16 @@ def missing_thresholds(program, plan_items, overrides) -> list[str]:
 
 
 def _teach_hint(program, missing: list[str], robot: str) -> str:
-    """`sw teach FILE --motion NAME` for each motion with a missing threshold."""
+    """`sw teach FILE --motion NAME` for each motion with a missing threshold; in the
+    simulator that writes the `sim/` profile folder, which `sw run` reads when told to."""
     motions = dict.fromkeys(name.split(".")[0] for name in missing)
-    backend = "" if robot == "mock" else f" --robot {robot}"
-    return "; ".join(f"`sw teach {program.motions[m].file} --motion {m}{backend}`" for m in motions)
+    backend = {"mock": "", "sim": " --robot sim", "hardware": " --robot hardware --config FILE"}
+    hint = "; ".join(f"`sw teach {program.motions[m].file} --motion {m}{backend[robot]}`"
+                     for m in motions)
+    if robot == "sim":
+        folders = dict.fromkeys(str(Path(program.motions[m].file).parent / "sim") for m in motions)
+        hint += f", then run with `--thresholds {next(iter(folders))}`"
+    return hint
 
 
 def _items(program, target):

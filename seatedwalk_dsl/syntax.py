@@ -270,7 +270,7 @@ class _Build(Transformer):
     """
 
     def start(self, children):
-        return children
+        return list(children)
 
     def use_decl(self, children):
         path = children[1]

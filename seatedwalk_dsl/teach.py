@@ -78,7 +78,6 @@ def cmd_teach(args) -> int:
         return EXIT_ERRORS
     name = _motion_name(program, display_name(Path(args.file)), args.motion)
     out = Path(args.out) if args.out else default_out(program.motions[name].file, args.robot)
-    out.parent.mkdir(parents=True, exist_ok=True)
     replay: dict[str, float] = {}
     if _known(out, name):
         # what --out already holds for this motion, checked against it and in its units,
@@ -125,6 +124,7 @@ def cmd_teach(args) -> int:
                                config=Path(args.config) if args.config else None)
     except BackendUnavailable as err:
         raise UsageError(str(err)) from None
+    out.parent.mkdir(parents=True, exist_ok=True)  # e.g. a new sim/ profile folder
     code = compile_motion(motion, robot, backend.sensors.names, overrides, untaught_ok=True)
     view = view_for(code, motion, {n: v.value for n, v in session.items()})
     operator, closer = _operator(args, view, robot, backend)

@@ -199,3 +199,23 @@ def test_teaching_in_the_simulator_keeps_the_robots_profile(tmp_path):
     taught = yaml.safe_load((tmp_path / "sim" / "move_forward.thresholds.yaml").read_text())
     assert taught["taught"]["backend"] == "sim" and set(taught["thresholds"]) == \
         {"lean_back", "extend", "lean_fwd", "bend_knees"}
+
+
+def test_missing_thresholds_on_the_simulator_say_how_to_teach_and_run(tmp_path):
+    """The hint names the teaching command and the profile folder it writes, and following
+    it works."""
+    import re
+    import shutil
+
+    shutil.copy(REPO / "motions" / "move_forward.sw", tmp_path)
+    status, _, err = sw("run", "move_forward.sw", "--robot", "sim", cwd=tmp_path)
+    assert status == 1 and "sw teach move_forward.sw --motion move_forward --robot sim" in err
+    run_flags = re.search(r"then run with `(--thresholds \S+)`", err).group(1).split()
+    status, _, err = sw("teach", "move_forward.sw", "--robot", "sim", "--panel", "script",
+                        "--script", str(REPO / "motions" / "teach" / "sim" / "move_forward.yaml"),
+                        "--log", "t.jsonl", cwd=tmp_path)
+    assert status == 0, err
+    status, out, err = sw("run", "move_forward.sw", "--robot", "sim", *run_flags, "--json",
+                          "--log", "r.jsonl", cwd=tmp_path)
+    assert status == 0, err
+    assert json.loads(out)["per_loop"][0]["dx"] > 0.05

@@ -5,5 +5,5 @@ motion: move_forward
 states:
   lean_back:  {rate: -2 deg/s, until: F_foot <= 0 N, pause: 2 s}
   extend:     {rate: -4 deg/s, until: lK-p <= 55 deg, pause: 2 s}
-  lean_fwd:   {rate: +2 deg/s, until: F_foot >= 60 N, pause: 2 s}
+  lean_fwd:   {rate: +2 deg/s, until: F_foot >= 80 N, pause: 2 s}
   bend_knees: {rate: +3 deg/s, until: lK-p >= 90 deg, pause: 2 s}
