@@ -49,6 +49,7 @@ class KeyFrames:
         self.camera = mujoco.MjvCamera()
         self.camera.azimuth, self.camera.elevation, self.camera.distance = 140.0, -18.0, 2.6
         self.count, self.last, self.written = 0, None, []
+        self.failed: str | None = None  # a frame that could not be written stops the frames, not the run
 
     def __call__(self, tick: dict) -> None:
         if self.forward is not None:
@@ -65,11 +66,17 @@ class KeyFrames:
     def _shot(self, label: str) -> None:
         from matplotlib.image import imsave
 
+        if self.failed:
+            return
         data = self.backend.data
         self.camera.lookat[:] = [data.qpos[0], data.qpos[1], 0.55]
         self.renderer.update_scene(data, self.camera)
         path = self.folder / f"{self.count:02d}-{label}.png"
-        imsave(path, self.renderer.render())
+        try:
+            imsave(path, self.renderer.render())
+        except OSError as err:
+            self.failed = f"{path}: {err.strerror or err}"
+            return
         self.written.append(path)
         self.count += 1
 

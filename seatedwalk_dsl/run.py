@@ -219,6 +219,8 @@ def cmd_run(args) -> int:
     report = summary(result, target, robot_name, display_name(log_path))
     if frames:
         report["frames"] = [display_name(p) for p in frames.close()]
+        if frames.failed:
+            print(f"sw run: warning: key frames stopped: {frames.failed}", file=sys.stderr)
     log.close(report)
     backend.close()
     if not args.no_mcap:

@@ -117,32 +117,34 @@ class _Driver:
                 line += value.count("\n")
                 line_start = text.rfind("\n", 0, stop) + 1
                 continue
-            if index == 2:  # end of the text
-                break
-            begin = stop - len(value)
-            column = begin - line_start + 1
-            if index == 3:
-                comments.append(("COMMENT", value, line, column, column + stop - begin, begin))
+            if index == 2:  # end of the text: `$END`, placed on the last token (as lark does)
+                kind = "$END"
+                token = ("$END", "", *token[2:]) if token else ("$END", "", 1, 1, None, 0)
+            else:
+                begin = stop - len(value)
+                column = begin - line_start + 1
+                if index == 3:
+                    comments.append(("COMMENT", value, line, column, column + stop - begin, begin))
+                    pos = stop
+                    continue
+                kind = kinds[index]
+                if index == 7:  # a word: keyword, repeat count or name, by what the parser accepts
+                    keyword = keywords.get(value)
+                    if keyword is not None and keyword in row:
+                        kind = keyword
+                    elif "REPEAT" in row and repeat(value):
+                        kind = "REPEAT"
+                elif index == 8:
+                    kind = symbols[value]
+                token = (kind, value, line, column, column + stop - begin, begin)
                 pos = stop
-                continue
-            kind = kinds[index]
-            if index == 7:  # a word: keyword, repeat count or name, by what the parser accepts
-                keyword = keywords.get(value)
-                if keyword is not None and keyword in row:
-                    kind = keyword
-                elif "REPEAT" in row and repeat(value):
-                    kind = "REPEAT"
-            elif index == 8:
-                kind = symbols[value]
-            token = (kind, value, line, column, column + stop - begin, begin)
-            pos = stop
             while True:
                 try:
                     shift, arg = row[kind]
                 except KeyError:
                     expected = {s for s in row if s.isupper()}
                     raise UnexpectedToken(_lark_token(token), expected) from None
-                if shift:
+                if shift:  # never `$END`: the grammar's start rules end before it
                     state_stack.append(arg)
                     values.append(token)
                     row = states[arg]
@@ -159,30 +161,10 @@ class _Driver:
                         children = []
                     values.append(callback(children))
                 goto = states[state_stack[-1]][origin][1]
+                if goto == end_state and kind == "$END":
+                    return values[-1]
                 state_stack.append(goto)
                 row = states[goto]
-        token = Token.new_borrow_pos("$END", "", _lark_token(token)) if token else \
-            Token("$END", "", 0, 1, 1)
-        while True:
-            row = states[state_stack[-1]]
-            try:
-                shift, arg = row["$END"]
-            except KeyError:
-                raise UnexpectedToken(token, {s for s in row if s.isupper()}) from None
-            size, callback, origin = arg
-            if callback is None:
-                state_stack.pop()
-            else:
-                if size:
-                    children = values[-size:]
-                    del state_stack[-size:]
-                    del values[-size:]
-                else:
-                    children = []
-                values.append(callback(children))
-            state_stack.append(states[state_stack[-1]][origin][1])
-            if state_stack[-1] == end_state:
-                return values[-1]
 
 
 def _lark_token(t: tuple) -> Token:

@@ -219,3 +219,18 @@ def test_missing_thresholds_on_the_simulator_say_how_to_teach_and_run(tmp_path):
                           "--log", "r.jsonl", cwd=tmp_path)
     assert status == 0, err
     assert json.loads(out)["per_loop"][0]["dx"] > 0.05
+
+
+def test_a_frame_that_cannot_be_written_does_not_stop_the_run(tmp_path, sim):
+    from pathlib import Path
+
+    from seatedwalk_dsl.runtime.frames import KeyFrames
+
+    backend, _ = sim
+    seen = []
+    frames = KeyFrames(backend, tmp_path / "frames", forward=seen.append)
+    frames.folder = Path(tmp_path / "gone" / "frames")  # removed under the run
+    frames({"item": 0, "motion": "m", "state": "p_init", "loop": 0})
+    frames({"item": 0, "motion": "m", "state": "a", "loop": 1})
+    assert len(seen) == 2  # every tick still reaches the log
+    assert frames.failed and "No such file" in frames.failed and frames.close() == []
