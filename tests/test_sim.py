@@ -12,7 +12,9 @@ import yaml
 from conftest import REPO, sw
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.runtime.clock import SimulatedClock
+from seatedwalk_dsl.runtime.frames import use_offscreen_gl
 
+use_offscreen_gl()  # as the sim backend does, before MuJoCo is imported
 mujoco = pytest.importorskip("mujoco")
 from seatedwalk_dsl.runtime.scene import scene_xml  # noqa: E402
 from seatedwalk_dsl.runtime.sim import SimBackend  # noqa: E402
