@@ -35,11 +35,15 @@ class Panel:
         assert match, line + self.proc.stderr.read()
         self.url = match.group(0)
         self.host = match.group(1)
+        self.port = int(self.host.rsplit(":", 1)[1])
+        self.token = re.search(r"\?token=(\S+)$", self.url).group(1)
 
-    def ws(self, query=""):
+    def ws(self, query=None, **kw):
+        """A raw websocket client; by default with the printed token and no Origin."""
         from websockets.sync.client import connect
 
-        return connect(f"ws://{self.host}/ws{query}", open_timeout=10)
+        query = f"?token={self.token}" if query is None else query
+        return connect(f"ws://{self.host}/ws{query}", open_timeout=10, **kw)
 
     def close(self, wait: float = 0.0):
         try:
@@ -149,10 +153,19 @@ def test_token(tmp_path):
         p.close()
 
 
-def test_other_addresses_need_a_token(tmp_path):
-    status, _, err = sw("teach", "motions/move_forward.sw", "--panel", "web", "--host", "0.0.0.0",
+def test_a_random_token_unless_one_is_given(panel):
+    from websockets.exceptions import InvalidStatus
+
+    assert len(panel.token) >= 40 and re.fullmatch(r"[A-Za-z0-9_-]+", panel.token)
+    with pytest.raises(InvalidStatus) as refused:
+        panel.ws("").recv(timeout=5)
+    assert refused.value.response.status_code == 403
+
+
+def test_an_empty_token_is_refused(tmp_path):
+    status, _, err = sw("teach", "motions/move_forward.sw", "--panel", "web", "--token", "",
                         "--out", str(tmp_path / "x.yaml"))
-    assert status == 2 and "give --token" in err
+    assert status == 2 and "--token must not be empty" in err
 
 
 def test_stop_from_the_page_keeps_the_partial_file(panel):
@@ -183,7 +196,7 @@ def test_teach_in_a_real_browser(panel, tmp_path):
             "--disable-component-update", "--disable-sync", "--no-first-run"])
         page = browser.new_page(viewport={"width": 1280, "height": 760})
         page.goto(panel.url)
-        page.wait_for_function("document.getElementById('state-name').textContent === 'lean_back'")
+        page.wait_for_function("() => document.getElementById('state-name').textContent === 'lean_back'")
         s = lambda: float(page.locator("#s").text_content())  # noqa: E731
         start = s()
 
@@ -194,19 +207,19 @@ def test_teach_in_a_real_browser(panel, tmp_path):
         page.mouse.down()
         page.mouse.move(box["x"] + box["width"] * (26 / 80), y, steps=12)
         page.mouse.up()
-        page.wait_for_function("Number(document.getElementById('s').textContent) <= 0", timeout=15000)
+        page.wait_for_function("() => Number(document.getElementById('s').textContent) <= 0", timeout=15000)
         assert s() < start  # the foot load fell as the torso leaned back
         page.screenshot(path=str(tmp_path / "panel.png"))
         page.click("#next")
 
-        for name, value, done in [("extend", 51, "Number(document.getElementById('s').textContent) <= 51.5"),
-                                  ("lean_fwd", 16, "Number(document.getElementById('s').textContent) >= 75.8"),
-                                  ("bend_knees", 90, "Number(document.getElementById('s').textContent) >= 90")]:
-            page.wait_for_function(f"document.getElementById('state-name').textContent === '{name}'")
+        for name, value, done in [("extend", 51, "() => Number(document.getElementById('s').textContent) <= 51.5"),
+                                  ("lean_fwd", 16, "() => Number(document.getElementById('s').textContent) >= 75.8"),
+                                  ("bend_knees", 90, "() => Number(document.getElementById('s').textContent) >= 90")]:
+            page.wait_for_function(f"() => document.getElementById('state-name').textContent === '{name}'")
             page.locator("#slider").fill(str(value))
             page.wait_for_function(done, timeout=20000)
             page.keyboard.press("Enter") if name == "bend_knees" else page.click("#next")
-        page.wait_for_function("document.getElementById('phase').textContent === 'done'", timeout=10000)
+        page.wait_for_function("() => document.getElementById('phase').textContent === 'done'", timeout=10000)
         browser.close()
     status, out, err = panel.close(wait=20)
     assert status == 0, err

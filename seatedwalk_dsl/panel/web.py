@@ -2,35 +2,53 @@
 
 The page is plain HTML and JavaScript (`static/index.html`, no build step). The server
 pushes the teacher's view ten times a second; the page sends what the operator does.
-Every message is validated: a malformed or out-of-range message is answered with an
-error and never moves a joint. The panel listens on 127.0.0.1 unless told otherwise,
-and any other address needs `--token`.
+
+Only the operator's page may drive the robot (docs/security.md says it for users):
+
+- every request, page or websocket, carries the session's token (random unless `--token`
+  is given, printed in the address), on loopback too;
+- its `Host` must name this server (the bound address, or localhost, 127.0.0.1, [::1])
+  on its port, so a page reached through DNS rebinding is refused;
+- an `Origin`, when a browser sends one, must be this server's own, so another page open
+  in the same browser is refused even on another loopback port;
+- every message is validated (JSON, known type, numbers that are JSON numbers, finite and
+  within the target's limits); what is wrong is answered with an error and never moves a
+  joint. Refusals are a 403 with a plain sentence, never a server error.
 """
 
 from __future__ import annotations
 
 import asyncio
+import base64
 import dataclasses
+import hashlib
 import hmac
 import ipaddress
 import json
+import math
+import numbers
 import queue
+import re
+import secrets
+import socket
 import threading
 from importlib import resources
 from typing import Annotated, Literal, Union
+from urllib.parse import quote
 
-from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, StrictFloat, TypeAdapter, ValidationError
 
 MAX_MESSAGE = 1024  # bytes: every message the page sends is tiny
+MAX_FRAME = 64 * 1024  # bytes: larger frames close the websocket (1009) before we read them
 
 
 class _Msg(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
 
 
 class SetU(_Msg):
     type: Literal["set_u"]
-    value: float = Field(allow_inf_nan=False)
+    value: StrictFloat = Field(allow_inf_nan=False)  # a JSON number: not "5", not true
 
 
 class Button(_Msg):
@@ -41,12 +59,37 @@ Message = TypeAdapter(Annotated[Union[SetU, Button], Field(discriminator="type")
 
 
 def is_loopback(host: str) -> bool:
-    if host == "localhost":
+    if host.lower() == "localhost":
         return True
     try:
-        return ipaddress.ip_address(host).is_loopback
+        return ipaddress.ip_address(host.strip("[]")).is_loopback
     except ValueError:
         return False
+
+
+def new_token() -> str:
+    """A per-session secret for the address (as Jupyter makes one)."""
+    return secrets.token_urlsafe(32)
+
+
+def plain(value):
+    """`value` as JSON data: non-finite numbers become null, strings stay as they are."""
+    if value is None or isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    return str(value)
+
+
+def dumps(data) -> str:
+    """Strict JSON for the page: `NaN` or `Infinity` never reach it (they are null)."""
+    return json.dumps(plain(data), allow_nan=False)
 
 
 class WebOperator:
@@ -56,13 +99,13 @@ class WebOperator:
         self.commands: queue.SimpleQueue = queue.SimpleQueue()
         self._lock = threading.Lock()
         self._view = self._encode(view)
-        self.description = {"motion": view.motion, "states": view.states}
+        self.description = plain({"motion": view.motion, "states": view.states})
 
     @staticmethod
     def _encode(view) -> dict:
         data = dataclasses.asdict(view)
         data["states"] = [{"name": s["name"], "taught": s["taught"]} for s in view.states]
-        return json.loads(json.dumps(data, default=str).replace("NaN", "null"))
+        return plain(data)
 
     def poll(self, view) -> list[tuple]:
         with self._lock:
@@ -85,7 +128,7 @@ class WebOperator:
     def accept(self, raw: str) -> str | None:
         """Validate one message from the page; queue it, or say what is wrong with it."""
         if len(raw.encode("utf-8", "replace")) > MAX_MESSAGE:
-            return "message too long"
+            return f"message too long (at most {MAX_MESSAGE} bytes)"
         try:
             message = Message.validate_json(raw)
         except ValidationError as err:
@@ -103,47 +146,155 @@ class WebOperator:
         return None
 
 
-def make_app(operator: WebOperator, token: str | None):
+def _split_host(value: str) -> tuple[str, int] | None:
+    """`name[:port]` or `[v6][:port]` -> (lower-case name, port; 80 if none), or None."""
+    if value.startswith("["):
+        name, bracket, rest = value[1:].partition("]")
+        if not bracket:
+            return None
+    else:
+        name, colon, port = value.partition(":")
+        rest = colon + port
+    if rest and not re.fullmatch(r":[0-9]{1,5}", rest):
+        return None
+    if not name or not re.fullmatch(r"[A-Za-z0-9.\-:%]+", name):
+        return None
+    return name.lower(), int(rest[1:]) if rest else 80
+
+
+class Guard:
+    """ASGI middleware: the Host, the Origin and the token of every request and upgrade."""
+
+    def __init__(self, app, token: str, host: str):
+        if not token:
+            raise ValueError("the web panel needs a token")
+        self.app = app
+        self.token = token.encode("utf-8")
+        bound = host.strip("[]").lower()
+        self.names = {"localhost", "127.0.0.1", "::1", bound}
+        self.wildcard = bound in ("0.0.0.0", "::", "")
+        if self.wildcard:  # reached by the machine's own names, or any address literal
+            self.names |= {socket.gethostname().lower(), socket.getfqdn().lower()}
+
+    def _name_ok(self, name: str) -> bool:
+        if name in self.names:
+            return True
+        if self.wildcard:  # an address literal cannot be rebound by a DNS answer
+            try:
+                ipaddress.ip_address(name)
+                return True
+            except ValueError:
+                return False
+        return False
+
+    def problem(self, scope) -> str | None:
+        """Why this request is refused, or None."""
+        headers: dict[bytes, list[str]] = {}
+        for key, value in scope.get("headers", []):
+            headers.setdefault(key.lower(), []).append(value.decode("latin-1"))
+        port = (scope.get("server") or (None, None))[1]
+        hosts = headers.get(b"host", [])
+        host = _split_host(hosts[0]) if len(hosts) == 1 else None
+        if host is None or host[1] != port or not self._name_ok(host[0]):
+            return "this address is not the teaching panel's (Host refused)"
+        origins = headers.get(b"origin")
+        if origins is not None:
+            scheme, sep, rest = origins[0].partition("://")
+            origin = _split_host(rest) if sep and scheme.lower() == "http" else None
+            if len(origins) != 1 or origin != host:
+                return "requests from another page are refused (Origin is not the panel's own)"
+        if not self._token_ok(scope.get("query_string", b"")):
+            return "a token is needed: open the address sw teach printed"
+        return None
+
+    def _token_ok(self, query_string: bytes) -> bool:
+        from starlette.datastructures import QueryParams
+
+        given = QueryParams(query_string).getlist("token")
+        return len(given) == 1 and hmac.compare_digest(given[0].encode("utf-8", "replace"),
+                                                       self.token)
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] not in ("http", "websocket"):
+            return await self.app(scope, receive, send)
+        problem = self.problem(scope)
+        if problem is None:
+            return await self.app(scope, receive, send)
+        body = (problem + "\n").encode("utf-8")
+        headers = [(b"content-type", b"text/plain; charset=utf-8"),
+                   (b"content-length", str(len(body)).encode())]
+        if scope["type"] == "http":
+            await send({"type": "http.response.start", "status": 403, "headers": headers})
+            await send({"type": "http.response.body", "body": body})
+            return
+        await receive()  # websocket.connect
+        if "websocket.http.response" in scope.get("extensions", {}):
+            await send({"type": "websocket.http.response.start", "status": 403, "headers": headers})
+            await send({"type": "websocket.http.response.body", "body": body})
+        else:
+            await send({"type": "websocket.close", "code": 1008})
+
+
+def _page() -> tuple[str, str]:
+    """The page, and its Content-Security-Policy (its inline script by hash, nothing else)."""
+    page = resources.files("seatedwalk_dsl.panel").joinpath("static/index.html").read_text("utf-8")
+    hashes = " ".join(
+        "'sha256-" + base64.b64encode(hashlib.sha256(s.encode("utf-8")).digest()).decode() + "'"
+        for s in re.findall(r"<script>(.*?)</script>", page, re.S))
+    policy = (f"default-src 'none'; script-src {hashes}; style-src 'unsafe-inline'; "
+              "connect-src 'self'; img-src 'self'; frame-ancestors 'none'; base-uri 'none'; "
+              "form-action 'none'")
+    return page, policy
+
+
+def make_app(operator: WebOperator, token: str, host: str = "127.0.0.1"):
     from starlette.applications import Starlette
-    from starlette.responses import HTMLResponse, PlainTextResponse
+    from starlette.responses import HTMLResponse
     from starlette.routing import Route, WebSocketRoute
     from starlette.websockets import WebSocketDisconnect
 
-    page = resources.files("seatedwalk_dsl.panel").joinpath("static/index.html").read_text("utf-8")
-
-    def allowed(params) -> bool:
-        return token is None or hmac.compare_digest(params.get("token", ""), token)
+    page, policy = _page()
+    page_headers = {"Content-Security-Policy": policy, "X-Frame-Options": "DENY",
+                    "Referrer-Policy": "no-referrer", "Cache-Control": "no-store",
+                    "X-Content-Type-Options": "nosniff"}
 
     async def index(request):
-        if not allowed(request.query_params):
-            return PlainTextResponse("a token is needed: open the address sw teach printed", 403)
-        return HTMLResponse(page)
+        return HTMLResponse(page, headers=page_headers)
 
     async def ws(websocket):
-        if not allowed(websocket.query_params):
-            await websocket.close(code=1008)
-            return
         await websocket.accept()
-        await websocket.send_text(json.dumps({"type": "hello", **operator.description}))
+
+        async def say(data: dict) -> None:
+            await websocket.send_text(dumps(data))
 
         async def push():
-            while True:
-                await websocket.send_text(json.dumps({"type": "view", **operator.view()}))
-                await asyncio.sleep(0.1)
+            try:
+                while True:
+                    await say({"type": "view", **operator.view()})
+                    await asyncio.sleep(0.1)
+            except (WebSocketDisconnect, RuntimeError, OSError):
+                pass  # the page went away; the receiving side ends the session
 
+        await say({"type": "hello", **operator.description})
         pusher = asyncio.create_task(push())
         try:
             while True:
-                raw = await websocket.receive_text()
-                problem = operator.accept(raw)
+                message = await websocket.receive()
+                if message["type"] == "websocket.disconnect":
+                    break
+                if message.get("text") is not None:
+                    problem = operator.accept(message["text"])
+                else:
+                    problem = "binary messages are not accepted: send JSON text"
                 if problem:
-                    await websocket.send_text(json.dumps({"type": "error", "message": problem}))
-        except (WebSocketDisconnect, RuntimeError):
+                    await say({"type": "error", "message": problem})
+        except (WebSocketDisconnect, RuntimeError, OSError):
             pass
         finally:
             pusher.cancel()
 
-    return Starlette(routes=[Route("/", index), WebSocketRoute("/ws", ws)])
+    app = Starlette(routes=[Route("/", index), WebSocketRoute("/ws", ws)])
+    return Guard(app, token, host)
 
 
 class PanelServer:
@@ -153,7 +304,7 @@ class PanelServer:
         import uvicorn
 
         config = uvicorn.Config(app, host=host, port=port, log_level="warning", lifespan="off",
-                                ws_max_size=MAX_MESSAGE * 4)
+                                ws_max_size=MAX_FRAME, proxy_headers=False, server_header=False)
         self.server = uvicorn.Server(config)
         self.thread = threading.Thread(target=self.server.run, daemon=True)
         self.host = host
@@ -173,7 +324,6 @@ class PanelServer:
         self.thread.join(timeout=5)
 
 
-def url(host: str, port: int, token: str | None) -> str:
+def url(host: str, port: int, token: str) -> str:
     shown = f"[{host}]" if ":" in host else host
-    return f"http://{shown}:{port}/" + (f"?token={token}" if token else "")
-
+    return f"http://{shown}:{port}/?token={quote(token, safe='')}"
