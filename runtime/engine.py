@@ -47,9 +47,9 @@ class Transition:
 class LoopResult:
     motion: str
     loop: int  # 1-based, per motion item
-    dx: float
-    dy: float
-    dyaw_deg: float
+    dx: float | None  # None without a chair pose (no odometry)
+    dy: float | None
+    dyaw_deg: float | None
     ticks: int
 
 
@@ -179,23 +179,31 @@ class Engine:
         if not self.telemetry:
             return
         pose = self._pose()
-        self.telemetry({
-            "time": round(self.clock.now(), 6), "tick": self.tick, "item": self.item,
-            "motion": motion,
-            "state": state, "loop": loop, "u": u, "s": s, "C": c,
-            "joints": dict(zip(self.joints, cmd)),
-            "sensors": dict(zip(self.sensor_names, values)),
-            "balancer": None if bal is None else {"d": bal[0], "D": self.integral, "out": bal[1]},
-            "pose": None if pose is None else {"x": pose.x, "y": pose.y, "yaw_deg": pose.yaw_deg},
-            "fault": fault,
-            **({"health": self._health} if self._health else {}),
-        })
+        try:
+            self.telemetry({
+                "time": round(self.clock.now(), 6), "tick": self.tick, "item": self.item,
+                "motion": motion,
+                "state": state, "loop": loop, "u": u, "s": s, "C": c,
+                "joints": dict(zip(self.joints, cmd)),
+                "sensors": dict(zip(self.sensor_names, values)),
+                "balancer": None if bal is None else {"d": bal[0], "D": self.integral,
+                                                      "out": bal[1]},
+                "pose": None if pose is None else {"x": pose.x, "y": pose.y,
+                                                   "yaw_deg": pose.yaw_deg},
+                "fault": fault,
+                **({"health": self._health} if self._health else {}),
+            })
+        except Exception as err:  # a full disk: stop while the posture can still be held
+            raise _SafeStop(f"log write failed: {err}") from err
 
     def _fault_record(self, motion, state, loop, u, c, cmd, reason) -> None:
         """The tick on which a fault was found is logged too, with what is known."""
         if self.telemetry:
-            self._record(motion, state, loop, u, None, c, [math.nan] * len(self.sensor_names),
-                         cmd, None, reason)
+            try:
+                self._record(motion, state, loop, u, None, c, [math.nan] * len(self.sensor_names),
+                             cmd, None, reason)
+            except _SafeStop:
+                pass  # the fault being reported is the one that matters
 
     def _ramp(self, motion: MotionCode, cmd: list[float], scheduler: Scheduler) -> None:
         """Go to p_init at the robot's safe joint speed before the first state."""
@@ -293,7 +301,7 @@ class Engine:
                 if index == len(states):
                     pose1 = self._pose()
                     moved = (pose1.x - pose0.x, pose1.y - pose0.y, pose1.yaw_deg - pose0.yaw_deg) \
-                        if pose1 is not None and pose0 is not None else (0.0, 0.0, 0.0)
+                        if pose1 is not None and pose0 is not None else (None, None, None)
                     result.per_loop.append(LoopResult(motion.name, loop, *moved,
                                                       self.tick + 1 - loop_start))
                     pose0, loop_start = pose1, self.tick + 1
@@ -350,6 +358,9 @@ class Engine:
                   f"`{state.name}` of `{motion.name}` (u = {u:g}, {state.sensor} = {s:g}, "
                   f"waiting for {'<=' if state.le else '>='} {state.threshold:g})")
         if self.telemetry:
-            self._record(motion.name, state.name, loop, u, s, state.threshold, values, cmd, None,
-                         reason)
+            try:
+                self._record(motion.name, state.name, loop, u, s, state.threshold, values, cmd,
+                             None, reason)
+            except _SafeStop:
+                pass  # the timeout is the fault to report
         raise _SafeStop(reason)

@@ -151,7 +151,11 @@ class Teacher(Engine):
                                {n: round(v, 6) for n, v in zip(self.sensor_names, values)})
                 taught[index] = value
                 view.states[index]["taught"] = s
-                self.on_taught(index, value)
+                try:
+                    self.on_taught(index, value)
+                except Exception as err:  # e.g. a full disk: the value is still in the result
+                    raise _SafeStop(f"could not save the taught state `{state.name}`: "
+                                    f"{err}") from err
                 if only is not None or index == len(states) - 1:
                     self._record(motion.name, state.name, 1, u, s, s, values, cmd, None)
                     self.tick += 1

@@ -16,6 +16,8 @@ import json
 import os
 from pathlib import Path
 
+from seatedwalk_dsl.output import open_output
+
 TICK_TOPIC = "/seatedwalk/tick"
 
 # JSON Schema of a tick message, for Foxglove's panels
@@ -43,31 +45,97 @@ def _clean(value):
     return value
 
 
-class JsonlLog:
-    """Appends records to `path`, one line each, flushed as written."""
+class LogWriteError(OSError):
+    """The log could not be written (a full disk, a vanished device); the run must stop."""
 
-    def __init__(self, path: Path, run: dict):
+
+# Freed when the disk fills, so that the fault and the summary still reach the log.
+RESERVE_BYTES = 64 * 1024
+
+
+class JsonlLog:
+    """Appends records to `path`, one line each, written to the OS as they come.
+
+    Opening checks the path (a regular file, or a new one, in a folder that can be
+    written) before anything moves. Beside the log a small reserve file is kept:
+    when a write fails (the disk is full) the log is cut back to its last whole
+    line, the reserve is freed, and `close()` can still write the fault and the
+    summary there. After a failure every further record raises `LogWriteError`.
+    """
+
+    def __init__(self, path: Path, run: dict | None = None):
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = open(self.path, "w", encoding="utf-8", buffering=1)  # line-buffered
         self.ticks = 0
+        self.failed: str | None = None
+        self._good = 0  # bytes of whole lines written
+        self._fd = open_output(self.path)
+        self._reserve = self.path.with_name(f".{self.path.name}.reserve")
+        try:
+            with open(self._reserve, "wb") as handle:
+                handle.write(b"\0" * RESERVE_BYTES)
+                handle.flush()
+                os.fsync(handle.fileno())
+        except OSError as err:
+            os.close(self._fd)
+            self._reserve.unlink(missing_ok=True)
+            raise LogWriteError(f"cannot write beside {self.path}: {err.strerror or err}") from None
+        if run is not None:
+            self.start(run)
+
+    def start(self, run: dict) -> None:
+        """The first line: what the run is."""
         self._write({"run": run})
 
     def _write(self, record: dict) -> None:
-        self._file.write(json.dumps(record, separators=(",", ":"), allow_nan=False) + "\n")
+        if self.failed:
+            raise LogWriteError(f"the log is not being written: {self.failed}")
+        data = (json.dumps(record, separators=(",", ":"), allow_nan=False) + "\n").encode()
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(self._fd, view):]
+        except OSError as err:
+            self.failed = f"{self.path}: {err.strerror or err}"
+            self._recover()
+            raise LogWriteError(self.failed) from None
+        self._good += len(data)
+
+    def _recover(self) -> None:
+        """Cut a torn line off and free the reserve for the last records."""
+        try:
+            os.ftruncate(self._fd, self._good)
+            os.lseek(self._fd, self._good, os.SEEK_SET)
+        except OSError:
+            pass
+        self._reserve.unlink(missing_ok=True)
 
     def __call__(self, record: dict) -> None:
         self._write(_clean(record))
         self.ticks += 1
 
     def close(self, summary: dict | None = None) -> None:
-        if self._file.closed:
+        """Write the summary (its faults name a failed write) and sync; never raises."""
+        if self._fd < 0:
             return
-        if summary is not None:
-            self._write({"summary": summary})
-        self._file.flush()
-        os.fsync(self._file.fileno())
-        self._file.close()
+        failed, self.failed = self.failed, None
+        try:
+            if summary is not None:
+                self._write({"summary": _clean(summary)})
+        except LogWriteError:
+            pass
+        try:
+            os.fsync(self._fd)
+        except OSError:
+            pass
+        os.close(self._fd)
+        self._fd = -1
+        self._reserve.unlink(missing_ok=True)
+        self.failed = failed or self.failed
+
+    def discard(self) -> None:
+        """Nothing ran: close and remove the log."""
+        self.close()
+        self.path.unlink(missing_ok=True)
 
 
 def read_log(path: Path) -> tuple[dict, list[dict], dict | None]:
@@ -93,20 +161,32 @@ def read_log(path: Path) -> tuple[dict, list[dict], dict | None]:
 
 
 def write_mcap(log: Path, out: Path) -> Path:
-    """The run as an MCAP file: one JSON message per tick on `/seatedwalk/tick`."""
+    """The run as an MCAP file: one JSON message per tick on `/seatedwalk/tick`.
+
+    Written beside `out` and renamed over it when complete: a full disk leaves no
+    truncated MCAP behind (the JSON Lines log stays the record of truth)."""
     from mcap.writer import Writer
 
     run, ticks, summary = read_log(log)
-    with open(out, "wb") as handle:
-        writer = Writer(handle)
-        writer.start(profile="", library="seatedwalk_dsl")
-        schema = writer.register_schema("seatedwalk.Tick", "jsonschema",
-                                        json.dumps(TICK_SCHEMA).encode())
-        channel = writer.register_channel(TICK_TOPIC, "json", schema,
-                                          metadata={"plan": str(run.get("plan", ""))})
-        for sequence, record in enumerate(ticks):
-            stamp = int(record["time"] * 1e9)
-            writer.add_message(channel, log_time=stamp, publish_time=stamp, sequence=sequence,
-                               data=json.dumps(record).encode())
-        writer.finish()
+    out = Path(out)
+    tmp = out.with_name(f".{out.name}.tmp")
+    try:
+        with open(tmp, "wb") as handle:
+            writer = Writer(handle)
+            writer.start(profile="", library="seatedwalk_dsl")
+            schema = writer.register_schema("seatedwalk.Tick", "jsonschema",
+                                            json.dumps(TICK_SCHEMA).encode())
+            channel = writer.register_channel(TICK_TOPIC, "json", schema,
+                                              metadata={"plan": str(run.get("plan", ""))})
+            for sequence, record in enumerate(ticks):
+                stamp = int(record["time"] * 1e9)
+                writer.add_message(channel, log_time=stamp, publish_time=stamp,
+                                   sequence=sequence, data=json.dumps(record).encode())
+            writer.finish()
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, out)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return out

@@ -6,3 +6,12 @@ Pipeline, one module per stage: `source` (text) -> `syntax` (lark tree -> `nodes
 """
 
 __version__ = "0.1.0"
+
+
+def main() -> int:
+    """The `sw` command. Ctrl-C while the modules load exits 130 quietly, as it does later."""
+    try:
+        from .cli import main as run
+    except KeyboardInterrupt:
+        return 130
+    return run()

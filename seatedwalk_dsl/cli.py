@@ -113,8 +113,15 @@ def cmd_compile(args) -> int:
     return EXIT_OK
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage errors in one line, like every other error of `sw` (exit status 2)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="sw", description="The .sw motion language: check, format and compile motions "
         "taught with the constrained teaching method.",
         epilog="exit status: 0 no errors, 1 errors found, 2 usage or I/O problem")
@@ -171,7 +178,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", metavar="STATE=QUANTITY",
                      help="override one threshold, e.g. --set lean_fwd=38N (repeatable; "
                      "MOTION.STATE=... in a sequence)")
-    run.add_argument("--rate", type=float, metavar="HZ", help="control rate instead of the motion's")
+    run.add_argument("--rate", type=_rate, metavar="HZ",
+                     help="control rate instead of the motion's (checked like `rate`: every "
+                     "`within` stays a duration, step x rate against the joints' speeds)")
     run.add_argument("--log", metavar="FILE",
                      help="telemetry log (default: runs/<name>-<UTC time>.jsonl; the MCAP "
                      "file goes beside it)")
@@ -201,7 +210,7 @@ def build_parser() -> argparse.ArgumentParser:
     teach.add_argument("--state", metavar="NAME", help="re-teach this state only; keep the others")
     teach.add_argument("--resume", action="store_true", help="go on from <out>.partial")
     teach.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
-    teach.add_argument("--port", type=int, default=0, help="web panel port (default: a free one)")
+    teach.add_argument("--port", type=_port, default=0, help="web panel port (default: a free one)")
     teach.add_argument("--token", help="web panel access token (default: a random one per "
                        "session; always required, printed in the address)")
     teach.add_argument("--log", metavar="FILE",
@@ -216,9 +225,9 @@ def build_parser() -> argparse.ArgumentParser:
     emu.add_argument("--config", metavar="FILE", required=True, help="hardware config to write")
     emu.add_argument("--robot-description", default="musashi_olegs", metavar="NAME|FILE",
                      help="robot description (default: musashi_olegs)")
-    emu.add_argument("--rate", type=float, default=100.0, metavar="HZ",
+    emu.add_argument("--rate", type=_rate, default=100.0, metavar="HZ",
                      help="frames per second of each board (default 100)")
-    emu.add_argument("--seed", type=int, metavar="N", help="seeded sensor noise")
+    emu.add_argument("--seed", type=_seed, metavar="N", help="seeded sensor noise")
     emu.set_defaults(run=_lazy("hardware_cli", "cmd_emulate"))
 
     sens = sub.add_parser("sensors", help="live readout of every sensor and board health",
@@ -255,7 +264,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help=".jsonl logs written by sw run or sw teach (a teaching log and a run "
                      "log together: their durations side by side)")
     rep.add_argument("--plots", metavar="DIR", help="write PNG plots into DIR")
-    rep.set_defaults(run=cmd_report)
+    rep.set_defaults(run=_lazy("report", "cmd_report"))
     return parser
 
 
@@ -304,13 +313,40 @@ def _backend_args(parser, fast: str, realtime: str) -> None:
     speed = parser.add_mutually_exclusive_group()
     speed.add_argument("--fast", dest="realtime", action="store_false", default=None, help=fast)
     speed.add_argument("--realtime", dest="realtime", action="store_true", help=realtime)
-    parser.add_argument("--seed", type=int, metavar="N", help="mock: seeded sensor noise")
+    parser.add_argument("--seed", type=_seed, metavar="N", help="mock: seeded sensor noise")
+
+
+def _integer(text: str, low: int, high: int) -> int:
+    if len(text) > 20 or not text.strip().lstrip("+-").isdigit():
+        raise argparse.ArgumentTypeError(f"not a whole number from {low} to {high}: {text!r}")
+    value = int(text)
+    if value < low:
+        raise argparse.ArgumentTypeError(f"must be at least {low}, not {value}")
+    if value > high:
+        raise argparse.ArgumentTypeError(f"must be at most {high}, not {value}")
+    return value
 
 
 def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, not {value}")
+    return _integer(text, 1, 10**9)
+
+
+def _seed(text: str) -> int:
+    return _integer(text, 0, 2**63 - 1)
+
+
+def _port(text: str) -> int:
+    return _integer(text, 0, 65535)
+
+
+def _rate(text: str) -> float:
+    """A control rate in Hz: a finite number above 0 and at most 10 kHz."""
+    try:
+        value = float(text.removesuffix("Hz").strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number of Hz: {text!r}") from None
+    if not 0 < value <= 10_000:  # also false for NaN
+        raise argparse.ArgumentTypeError(f"must be above 0 and at most 10000 Hz, not {text}")
     return value
 
 

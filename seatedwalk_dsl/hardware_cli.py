@@ -8,6 +8,8 @@ import time
 from pathlib import Path
 
 from .compiler import display_name
+from .output import check_output
+from .run import input_path
 from .usage import UsageError
 
 
@@ -25,7 +27,10 @@ def cmd_emulate(args) -> int:
     from .runtime.clock import MonotonicClock
     from .runtime.emulated import EmulatedRobot
 
-    config = Path(args.config)
+    try:
+        config = check_output(Path(args.config), "hardware config")
+    except OSError as err:
+        raise UsageError(f"--config: {err}") from None
     folder = config.with_name(config.stem + ".ports")
     emulated = EmulatedRobot(_robot(args.robot_description), folder, MonotonicClock(),
                              rate_hz=args.rate, seed=args.seed).start()
@@ -51,11 +56,14 @@ def cmd_sensors(args) -> int:
     from .runtime.backends import BackendUnavailable, make_backend
     from .runtime.clock import MonotonicClock
 
+    if args.tare and args.robot != "hardware":
+        raise UsageError(f"--tare zeroes the loadcells of the real boards; --robot {args.robot} "
+                         f"has none (use --robot hardware --config FILE)")
     robot = _robot(args.robot_description)
     clock = MonotonicClock()
     try:
         backend = make_backend(args.robot, robot, clock,
-                               config=Path(args.config) if args.config else None)
+                               config=input_path("--config", args.config))
     except BackendUnavailable as err:
         raise UsageError(str(err)) from None
     if args.tare:

@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import json
+import shutil
 import signal
 import sys
 import time
+from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
 
 from . import units
 from .compiler import Compiler, display_name
+from .output import check_folder, check_output
 from .render import render
 from .usage import UsageError
 
@@ -100,17 +103,23 @@ def _items(program, target):
 
 
 class _Progress:
-    """One live line on a terminal: state, loop, u, s; at most ten updates a second."""
+    """One live line on a terminal: state, loop, u and s with their units; at most ten
+    updates a second, cut to the terminal's width so that it never wraps."""
 
-    def __init__(self, stream):
+    def __init__(self, stream, units: dict[tuple[str, str], tuple[str, str]]):
         self.stream = stream
+        self.units = units  # (motion, state) -> (unit of u, unit of s)
         self.last = 0.0
 
     def __call__(self, motion, state, loop, u, s):
         now = time.monotonic()
         if now - self.last >= 0.1:
             self.last = now
-            self.stream.write(f"\r\x1b[K{motion} loop {loop} {state}: u={u:.2f} s={s:.2f}")
+            u_unit, s_unit = self.units.get((motion, state), ("", ""))
+            line = (f"{motion} loop {loop} {state}: u={fixed(u, 2)} {u_unit} "
+                    f"s={fixed(s, 2)} {s_unit}")
+            width = shutil.get_terminal_size((80, 24)).columns - 1
+            self.stream.write(f"\r\x1b[K{line[:max(width, 1)]}")
             self.stream.flush()
 
     def done(self):
@@ -119,8 +128,33 @@ class _Progress:
             self.stream.flush()
 
 
+def units_of(program) -> dict[tuple[str, str], tuple[str, str]]:
+    """(motion, state) -> the units the engine reports u and s in."""
+    out = {}
+    for motion in program.motions.values():
+        angle = program.robots[motion.robot].angle_unit
+        for state in motion.states:
+            sensor = state.condition.sensor
+            out[motion.name, state.name] = (
+                angle, angle if sensor.kind in ("joint", "group") else sensor.unit)
+    return out
+
+
+def fixed(value: float | None, digits: int, sign: bool = False) -> str:
+    """`value` to `digits` decimals, never `-0.000`."""
+    if value is None:
+        return "?"
+    value = round(value, digits) + 0.0  # -0.0 + 0.0 is 0.0
+    return f"{value:+.{digits}f}" if sign else f"{value:.{digits}f}"
+
+
+def _rounded(value: float | None, digits: int) -> float | None:
+    return None if value is None else round(value, digits) + 0.0
+
+
 def summary(result, target: str, robot: str, log: str) -> dict:
-    """The object `sw run --json` prints (SPEC section 9)."""
+    """The object `sw run --json` prints. Without a chair pose (no odometry) the pose
+    and every loop's displacement are null, not zeros."""
     pose = result.final_pose
     return {
         "motion": target,
@@ -129,24 +163,73 @@ def summary(result, target: str, robot: str, log: str) -> dict:
         "ticks": result.ticks,
         "duration_s": round(result.duration_s, 3),
         "final_pose": None if pose is None else {
-            "x": round(pose.x, 4), "y": round(pose.y, 4), "yaw_deg": round(pose.yaw_deg, 2)},
-        "per_loop": [{"loop": i, "dx": round(lp.dx, 4), "dy": round(lp.dy, 4),
-                      "dyaw_deg": round(lp.dyaw_deg, 2), "ticks": lp.ticks}
+            "x": _rounded(pose.x, 4), "y": _rounded(pose.y, 4),
+            "yaw_deg": _rounded(pose.yaw_deg, 2)},
+        "per_loop": [{"loop": i, "dx": _rounded(lp.dx, 4), "dy": _rounded(lp.dy, 4),
+                      "dyaw_deg": _rounded(lp.dyaw_deg, 2), "ticks": lp.ticks}
                      for i, lp in enumerate(result.per_loop, 1)],
         "faults": result.faults,
         "log": log,
     }
 
 
+@contextmanager
+def estop_on_signals():
+    """SIGTERM and SIGHUP (the terminal closed) are an e-stop, like Ctrl-C."""
+    from .runtime.engine import EStop
+
+    def handler(signum, frame):
+        raise EStop(signal.Signals(signum).name)
+
+    kinds = [signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
+    previous = {kind: signal.signal(kind, handler) for kind in kinds}
+    try:
+        yield
+    finally:
+        for kind, old in previous.items():
+            signal.signal(kind, old)
+
+
+def input_path(flag: str, text: str | None, folder_ok: bool = False) -> Path | None:
+    """A path a flag names that must exist (a regular file, or a folder if allowed)."""
+    if text is None:
+        return None
+    path = Path(text)
+    if path.is_dir():
+        if folder_ok:
+            return path
+        raise UsageError(f"{flag} {text}: is a folder, not a file")
+    if not path.exists():
+        raise UsageError(f"{flag} {text}: no such file" + (" or folder" if folder_ok else ""))
+    if not path.is_file():
+        raise UsageError(f"{flag} {text}: not a regular file")
+    return path
+
+
+def open_log(text: str | None, default: Path):
+    """The telemetry log, opened before anything moves (a bad path is a usage error)."""
+    from .runtime.telemetry import JsonlLog
+
+    try:
+        if text:
+            check_output(text, "log")  # before a Path drops a trailing slash
+        return JsonlLog(Path(text) if text else default)
+    except OSError as err:
+        raise UsageError(f"--log: {err}") from None
+
+
 def cmd_run(args) -> int:
-    from .runtime.backends import BackendUnavailable, make_backend
     from .runtime.clock import MonotonicClock, SimulatedClock
-    from .runtime.engine import Engine, EStop
+    from .runtime.engine import Engine
     from .runtime.program import ProgramError, plan as make_plan
-    from .runtime.telemetry import JsonlLog, write_mcap
 
     path = Path(args.file)
-    compiler, program, diagnostics = load_program(args.file, args.thresholds)
+    input_path("--thresholds", args.thresholds, folder_ok=True)
+    mock_params = input_path("--mock-params", args.mock_params)
+    config = input_path("--config", args.config)
+    if args.frames and args.robot != "sim":
+        raise UsageError("--frames renders the physics scene: use it with --robot sim")
+    compiler, program, diagnostics = load_program(args.file, args.thresholds, **({"rate_hz": args.rate} if args.rate else {}))  # XXX
     if program is None:
         print(render(diagnostics, "full", compiler.sources, 1), file=sys.stderr)
         return EXIT_ERRORS
@@ -171,26 +254,25 @@ def cmd_run(args) -> int:
     robot = program.robots[robot_name]
     realtime = args.realtime if args.realtime is not None else args.robot == "hardware"
     clock = MonotonicClock() if realtime else SimulatedClock()
-    if args.frames and args.robot != "sim":
-        raise UsageError("--frames renders the physics scene: use it with --robot sim")
-    try:
-        backend = make_backend(args.robot, robot, clock, seed=args.seed,
-                               mock_params=Path(args.mock_params) if args.mock_params else None,
-                               config=Path(args.config) if args.config else None)
-    except BackendUnavailable as err:
-        raise UsageError(str(err)) from None
-    try:
-        plan = make_plan(program, target, backend.sensors.names, args.loops, overrides)
-    except ProgramError as err:
-        raise UsageError(str(err)) from None
-    if args.rate:
-        for motion, _ in plan.items:
-            motion.rate_hz = args.rate
-
-    frames = _frames(backend, Path(args.frames)) if args.frames else None
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
-    log_path = Path(args.log) if args.log else Path("runs") / f"{target}-{stamp}.jsonl"
-    log = JsonlLog(log_path, {
+    log = open_log(args.log, Path("runs") / f"{target}-{stamp}.jsonl")
+    mcap_path = log.path.with_suffix(".mcap")
+    backend = None
+    try:
+        if not args.no_mcap:
+            check_output(mcap_path, "MCAP file")
+        if args.frames:
+            check_folder(Path(args.frames), "key frames")
+        backend = make_backend_for(args, robot, clock, mock_params, config)
+        plan = make_plan(program, target, backend.sensors.names, args.loops, overrides)
+        frames = _frames(backend, Path(args.frames)) if args.frames else None
+    except (ProgramError, OSError) as err:
+        abandon(log, backend)
+        raise UsageError(str(err)) from None
+    except BaseException:
+        abandon(log, backend)
+        raise
+    log.start({
         "plan": target, "file": display_name(path), "robot": robot_name, "backend": args.robot,
         "clock": "wall" if realtime else "simulated", "balance": not args.no_balance,
         "rates_hz": [m.rate_hz for m, _ in plan.items],
@@ -199,32 +281,28 @@ def cmd_run(args) -> int:
                    for m, _ in plan.items},
         "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     })
-    progress = _Progress(sys.stderr) if sys.stderr.isatty() and not args.json else None
+    progress = (_Progress(sys.stderr, units_of(program))
+                if sys.stderr.isatty() and not args.json else None)
     telemetry = log
     if frames:
         frames.forward, telemetry = log, frames
     engine = Engine(robot, backend, clock, telemetry=telemetry, balance=not args.no_balance,
                     progress=progress)
-
-    def on_sigterm(signum, frame):
-        raise EStop("SIGTERM")
-
-    previous = signal.signal(signal.SIGTERM, on_sigterm)
     try:
-        result = engine.run(plan)
+        with estop_on_signals():
+            result = engine.run(plan)
     finally:
-        signal.signal(signal.SIGTERM, previous)
         if progress:
             progress.done()
-    report = summary(result, target, robot_name, display_name(log_path))
+        backend.close()
+    report = summary(result, target, robot_name, display_name(log.path))
     if frames:
         report["frames"] = [display_name(p) for p in frames.close()]
         if frames.failed:
             print(f"sw run: warning: key frames stopped: {frames.failed}", file=sys.stderr)
     log.close(report)
-    backend.close()
     if not args.no_mcap:
-        write_mcap(log_path, log_path.with_suffix(".mcap"))
+        _mcap(log.path, mcap_path)
     if args.json:
         print(json.dumps(report, indent=2))
     else:
@@ -234,13 +312,42 @@ def cmd_run(args) -> int:
     return EXIT_ERRORS if result.faults else EXIT_OK
 
 
+def make_backend_for(args, robot, clock, mock_params=None, config=None):
+    """The backend `--robot` names; one that cannot start is an `OSError` for the caller."""
+    from .runtime.backends import BackendUnavailable, make_backend
+
+    if args.robot != "mock" and (args.seed is not None or mock_params is not None):
+        raise UsageError(f"--seed and --mock-params are for the mock, not --robot {args.robot}")
+    try:
+        return make_backend(args.robot, robot, clock, seed=args.seed, mock_params=mock_params,
+                            config=config)
+    except BackendUnavailable as err:
+        raise UsageError(str(err)) from None
+
+
+def abandon(log, backend) -> None:
+    """Nothing moved: close what was opened, leave no empty log behind."""
+    if backend is not None:
+        backend.close()
+    log.discard()
+
+
+def _mcap(log: Path, out: Path) -> None:
+    from .runtime.telemetry import write_mcap
+
+    try:
+        write_mcap(log, out)
+    except (OSError, ValueError) as err:
+        print(f"sw run: warning: {display_name(out)} not written: {err}; the JSON Lines log "
+              f"is complete", file=sys.stderr)
+
+
 def _frames(backend, folder: Path):
     from .runtime.frames import FramesUnavailable, KeyFrames
 
     try:
         return KeyFrames(backend, folder)
     except FramesUnavailable as err:
-        backend.close()
         raise UsageError(str(err)) from None
 
 
@@ -250,11 +357,15 @@ def _print_human(report: dict, result) -> None:
     print(f"{report['motion']} on {report['robot']}: {loops} loop{'s' if loops != 1 else ''}, "
           f"{report['ticks']} ticks, {report['duration_s']:.1f} s")
     for loop in report["per_loop"]:
-        print(f"  loop {loop['loop']:>2}: dx {loop['dx']:+.3f} m  dy {loop['dy']:+.3f} m  "
-              f"dyaw {loop['dyaw_deg']:+6.1f} deg  ({loop['ticks']} ticks)")
+        moved = ("pose unknown (no odometry)" if loop["dx"] is None else
+                 f"dx {fixed(loop['dx'], 3, True)} m  dy {fixed(loop['dy'], 3, True)} m  "
+                 f"dyaw {fixed(loop['dyaw_deg'], 1, True):>6} deg")
+        print(f"  loop {loop['loop']:>2}: {moved}  ({loop['ticks']} ticks)")
     if pose:
-        print(f"  final pose: x {pose['x']:+.3f} m  y {pose['y']:+.3f} m  "
-              f"yaw {pose['yaw_deg']:+.1f} deg")
+        print(f"  final pose: x {fixed(pose['x'], 3, True)} m  y {fixed(pose['y'], 3, True)} m"
+              f"  yaw {fixed(pose['yaw_deg'], 1, True)} deg")
+    else:
+        print("  final pose: unknown (no odometry)")
     for fault in report["faults"]:
         print(f"  FAULT (safe stop): {fault}")
     if result.late_ticks:

@@ -9,7 +9,6 @@ others.
 
 from __future__ import annotations
 
-import signal
 import sys
 import threading
 from datetime import datetime, timezone
@@ -18,7 +17,9 @@ from pathlib import Path
 from . import thresholds
 from .compiler import display_name
 from .render import render
-from .run import load_program
+from .output import check_output
+from .run import (abandon, estop_on_signals, input_path, load_program, make_backend_for,
+                  open_log)
 from .usage import UsageError
 
 EXIT_OK, EXIT_ERRORS, EXIT_INTERRUPTED = 0, 1, 130
@@ -59,13 +60,12 @@ def default_out(motion_file: str, robot: str) -> Path:
 
 
 def cmd_teach(args) -> int:
-    from .runtime.backends import BackendUnavailable, make_backend
     from .runtime.clock import MonotonicClock, SimulatedClock
-    from .runtime.engine import EStop
     from .runtime.program import compile_motion
     from .runtime.teach import Teacher, view_for
-    from .runtime.telemetry import JsonlLog
 
+    config = input_path("--config", args.config)
+    input_path("--script", args.script)
     def check(thresholds_file, with_thresholds=True):
         compiler, program, diagnostics = load_program(args.file, thresholds_file, with_thresholds)
         if program is None:
@@ -78,6 +78,11 @@ def cmd_teach(args) -> int:
         return EXIT_ERRORS
     name = _motion_name(program, display_name(Path(args.file)), args.motion)
     out = Path(args.out) if args.out else default_out(program.motions[name].file, args.robot)
+    try:  # a thresholds file that could not be written would lose what is taught
+        check_output(args.out or out, "thresholds file")  # the text: a trailing / counts
+        check_output(out.with_name(out.name + ".partial"), "thresholds file")
+    except OSError as err:
+        raise UsageError(f"--out: {err}") from None
     replay: dict[str, float] = {}
     if _known(out, name):
         # what --out already holds for this motion, checked against it and in its units,
@@ -119,23 +124,23 @@ def cmd_teach(args) -> int:
     overrides = replay
     realtime = args.realtime if args.realtime is not None else args.panel != "script"
     clock = MonotonicClock() if realtime else SimulatedClock()
-    try:
-        backend = make_backend(args.robot, robot, clock, seed=args.seed,
-                               config=Path(args.config) if args.config else None)
-    except BackendUnavailable as err:
-        raise UsageError(str(err)) from None
-    out.parent.mkdir(parents=True, exist_ok=True)  # e.g. a new sim/ profile folder
-    code = compile_motion(motion, robot, backend.sensors.names, overrides, untaught_ok=True)
-    view = view_for(code, motion, {n: v.value for n, v in session.items()})
-    operator, closer = _operator(args, view, robot, backend)
-
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
-    log_path = Path(args.log) if args.log else Path("runs") / f"teach-{name}-{stamp}.jsonl"
-    log = JsonlLog(log_path, {"teach": name, "plan": name, "file": motion.file,
-                              "robot": motion.robot, "backend": args.robot, "panel": args.panel,
-                              "clock": "wall" if realtime else "simulated",
-                              "balance": not args.no_balance, "rates_hz": [code.rate_hz],
-                              "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
+    log = open_log(args.log, Path("runs") / f"teach-{name}-{stamp}.jsonl")
+    log_path = log.path
+    backend = None
+    try:
+        backend = make_backend_for(args, robot, clock, config=config)
+        code = compile_motion(motion, robot, backend.sensors.names, overrides, untaught_ok=True)
+        view = view_for(code, motion, {n: v.value for n, v in session.items()})
+        operator, closer = _operator(args, view, robot, backend)
+    except BaseException:
+        abandon(log, backend)
+        raise
+    log.start({"teach": name, "plan": name, "file": motion.file, "robot": motion.robot,
+               "backend": args.robot, "panel": args.panel,
+               "clock": "wall" if realtime else "simulated", "balance": not args.no_balance,
+               "rates_hz": [code.rate_hz],
+               "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
     values = dict(session)
     by = {"script": f"script {args.script}", "web": "operator (web panel)",
           "keys": "operator (keyboard)"}[args.panel]
@@ -150,22 +155,22 @@ def cmd_teach(args) -> int:
     teacher = Teacher(robot, backend, clock, code, operator, view, on_taught=on_taught,
                       telemetry=log, balance=not args.no_balance)
 
-    def on_sigterm(signum, frame):
-        raise EStop("SIGTERM")
-
-    previous = signal.signal(signal.SIGTERM, on_sigterm)
     try:
-        result = teacher.teach(first, only)
+        with estop_on_signals():
+            result = teacher.teach(first, only)
     finally:
-        signal.signal(signal.SIGTERM, previous)
         closer()
+        backend.close()
     log.close({"teaching": {"status": result.status, "duration_s": round(result.duration_s, 3),
                             "ticks": result.ticks, "faults": result.faults,
                             "taught": {motion.states[i].name: t.value
                                        for i, t in result.taught.items()}}})
-    backend.close()
     if result.status == "complete":
-        thresholds.write(out, name, _entry(values, motion, args.robot, by))
+        try:
+            thresholds.write(out, name, _entry(values, motion, args.robot, by))
+        except OSError as err:
+            _unsaved(values, units, f"cannot write {display_name(out)}: {err}")
+            return EXIT_ERRORS
         partial.unlink(missing_ok=True)
         print(f"taught {len(result.taught)} state{'s' if len(result.taught) != 1 else ''} of "
               f"{name} in {result.duration_s:.1f} s -> {display_name(out)}")
@@ -180,7 +185,17 @@ def cmd_teach(args) -> int:
     print(f"teaching {result.status}: {display_name(out)} is unchanged{kept}", file=sys.stderr)
     for fault in result.faults:
         print(f"  {fault}", file=sys.stderr)
+    if any(fault.startswith("could not save") for fault in result.faults):
+        _unsaved(values, units, "the states taught in this session were not all saved")
     return {"stopped": EXIT_OK, "e-stop": EXIT_INTERRUPTED}.get(result.status, EXIT_ERRORS)
+
+
+def _unsaved(values: dict, units: dict, why: str) -> None:
+    """When a file cannot be written, what was taught is printed, never lost."""
+    print(f"sw teach: error: {why}; the values taught, to keep:", file=sys.stderr)
+    for name, value in values.items():
+        print(f"  {name}: {{value: {value.value}, unit: {units.get(name, value.unit)}}}",
+              file=sys.stderr)
 
 
 def _operator(args, view, robot, backend):

@@ -136,7 +136,11 @@ def test_sw_emulate_then_run(tmp_path):
         status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
                               str(config), "--rate", "25", "--json", "--log", str(tmp_path / "r.jsonl"))
         assert status == 0, err
-        assert json.loads(out)["loops"] == 1
+        result = json.loads(out)
+        assert result["loops"] == 1
+        # no odometry on hardware: the pose is unknown, never a made-up zero
+        assert result["final_pose"] is None
+        assert [loop["dx"] for loop in result["per_loop"]] == [None]
     finally:
         emulate.terminate()
         emulate.wait(timeout=10)

@@ -1,0 +1,79 @@
+"""Where a command writes: checked before anything moves, so that a bad path is a usage
+error, never a fault halfway through a run.
+
+An output is a regular file, or a new one, in a folder that can be written: a folder, a
+FIFO or a device where a file should be is refused, and writability is proved by making
+(and removing) a file there, so that a read-only disk is found even by root.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+import tempfile
+from pathlib import Path
+
+
+class OutputError(OSError):
+    """An output path that cannot be written; the message names it and says why."""
+
+
+def _refuse(path: Path, why: str) -> OutputError:
+    return OutputError(f"{path}: {why}")
+
+
+def check_output(path: str | Path, what: str = "file") -> Path:
+    """Raise `OutputError` unless `path` can be written as a regular file (a new one
+    included, in folders still to be made). Nothing is written."""
+    text = str(path)
+    path = Path(path)
+    if text.endswith(("/", os.sep)) or path.is_dir():
+        raise _refuse(path, f"is a folder; give the {what} a file name")
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        mode = None
+    except OSError as err:
+        raise _refuse(path, err.strerror or str(err)) from None
+    if mode is not None and not stat.S_ISREG(mode):
+        raise _refuse(path, f"is not a regular file (a device, FIFO or socket); give the "
+                      f"{what} a file name")
+    check_folder(path.parent, what)
+    return path
+
+
+def check_folder(folder: Path, what: str = "file") -> Path:
+    """Prove that a file can be made in `folder`, or, if it does not exist yet, in the
+    nearest folder above it that does (where it would be made). Makes nothing."""
+    folder = Path(folder)
+    existing = folder
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise _refuse(folder, f"cannot write the {what} there: {existing} is not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(dir=existing, prefix=".sw-write-check.")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        raise _refuse(folder, f"cannot write the {what} there: {err.strerror or err}") from None
+    return folder
+
+
+def open_output(path: Path, what: str = "file") -> int:
+    """`check_output`, then open `path` for writing (truncated; the user's umask for a new
+    file). Returns the descriptor."""
+    path = check_output(path, what)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise _refuse(path.parent, err.strerror or str(err)) from None
+    flags = os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0)
+    try:
+        fd = os.open(path, flags, 0o666)
+    except OSError as err:
+        raise _refuse(path, err.strerror or str(err)) from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):  # swapped for something else since the check
+        os.close(fd)
+        raise _refuse(path, "is not a regular file")
+    return fd

@@ -1,0 +1,152 @@
+"""I/O problems of `sw run` and `sw teach`: a clear line and exit 2 before anything moves,
+or, mid-run, a safe stop with the fault in what remains of the log and in --json.
+
+The disks are real: small and read-only tmpfs mounts (tests/disks.py)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from mcap.reader import make_reader
+
+from conftest import REPO, sw
+from disks import fill, tmpfs
+from seatedwalk_dsl.runtime.telemetry import read_log
+
+RUN = ("run", "motions/move_forward.sw")
+
+
+def one_line_error(err: str, command: str) -> str:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"sw {command}: error: "), err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+@pytest.mark.parametrize("kind", ["folder/", "existing folder", "device", "fifo"])
+def test_log_that_is_not_a_file(tmp_path, kind):
+    log = {"folder/": f"{tmp_path}/logs/", "existing folder": str(tmp_path),
+           "device": "/dev/full", "fifo": str(tmp_path / "fifo")}[kind]
+    if kind == "fifo":
+        os.mkfifo(log)
+    status, out, err = sw(*RUN, "--log", log)
+    assert status == 2 and out == ""
+    assert "--log" in one_line_error(err, "run")
+    assert not list(tmp_path.rglob("*.jsonl")) and not (tmp_path / "logs").exists()
+
+
+def test_read_only_log_folder(tmp_path):
+    with tmpfs(tmp_path / "ro", read_only=True) as folder:
+        status, out, err = sw(*RUN, "--log", str(folder / "run.jsonl"))
+    assert status == 2 and out == ""
+    assert "Read-only file system" in one_line_error(err, "run")
+
+
+@pytest.mark.parametrize("flag", ["--mock-params", "--thresholds"])
+def test_missing_input_file(tmp_path, flag):
+    status, out, err = sw(*RUN, flag, str(tmp_path / "nothing.yaml"), "--log",
+                          str(tmp_path / "r.jsonl"))
+    assert status == 2 and out == ""
+    assert f"{flag} " in one_line_error(err, "run") and "no such file" in err
+    assert not (tmp_path / "r.jsonl").exists()
+
+
+def test_disk_full_mid_run_is_a_safe_stop(tmp_path):
+    """The disk fills while the robot moves: it stops, holding its posture; the log keeps
+    every whole line, ends with the summary naming the fault; no truncated MCAP."""
+    with tmpfs(tmp_path / "small", size="256k") as folder:
+        log = folder / "run.jsonl"
+        status, out, err = sw(*RUN, "--loops", "40", "--json", "--log", str(log))
+        assert status == 1, err
+        result = json.loads(out)
+        (fault,) = result["faults"]
+        assert fault.startswith("log write failed") and "No space left" in fault
+        _, ticks, summary = read_log(log)
+        assert summary == result
+        assert [t["tick"] for t in ticks] == list(range(len(ticks))) and len(ticks) > 20
+        assert "Traceback" not in err
+        left = sorted(p.name for p in folder.iterdir())  # no temp or reserve file stays
+        if "run.mcap" in left:  # it fitted in what the reserve freed: then it is whole
+            with open(folder / "run.mcap", "rb") as handle:
+                assert sum(1 for _ in make_reader(handle).iter_messages()) == len(ticks)
+        else:
+            assert "run.mcap not written" in err
+        assert set(left) <= {"run.jsonl", "run.mcap"}, left
+
+
+def test_teach_out_that_cannot_be_written(tmp_path):
+    teach = ("teach", "motions/move_forward.sw", "--panel", "script", "--script",
+             "motions/teach/move_forward.yaml")
+    status, out, err = sw(*teach, "--out", f"{tmp_path}/profile/", "--log", str(tmp_path / "t.jsonl"))
+    assert status == 2 and out == "" and "--out" in one_line_error(err, "teach")
+    with tmpfs(tmp_path / "ro", read_only=True) as folder:
+        status, out, err = sw(*teach, "--out", str(folder / "p.thresholds.yaml"), "--log",
+                              str(tmp_path / "t.jsonl"))
+    assert status == 2 and out == "" and "Read-only" in one_line_error(err, "teach")
+    assert not (tmp_path / "t.jsonl").exists()  # nothing moved, nothing logged
+
+
+def test_teach_disk_full_at_next_keeps_what_was_taught(tmp_path):
+    with tmpfs(tmp_path / "full", size="64k") as folder:
+        fill(folder)
+        status, out, err = sw("teach", "motions/move_forward.sw", "--panel", "script",
+                              "--script", "motions/teach/move_forward.yaml", "--out",
+                              str(folder / "p.thresholds.yaml"), "--log", str(tmp_path / "t.jsonl"))
+    assert status == 1, err
+    assert "could not save the taught state `lean_back`" in err and "Traceback" not in err
+    assert "lean_back: {value: " in err  # printed, to keep
+    _, _, summary = read_log(tmp_path / "t.jsonl")
+    assert summary["teaching"]["taught"]["lean_back"] is not None
+
+
+def _live_run(tmp_path):
+    log = tmp_path / "live.jsonl"
+    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", *RUN, "--loops", "50",
+                             "--realtime", "--rate", "50", "--json", "--log", str(log)],
+                            cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (log.exists() and log.read_bytes().count(b"\n") > 5):
+        time.sleep(0.02)
+    return proc, log
+
+
+def test_sighup_is_an_estop(tmp_path):
+    proc, log = _live_run(tmp_path)
+    proc.send_signal(signal.SIGHUP)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    result = json.loads(out)
+    assert result["faults"] == ["e-stop: SIGHUP"]
+    assert read_log(log)[2] == result
+
+
+def test_ctrl_c_while_loading_exits_quietly(tmp_path):
+    """Ctrl-C at any moment of start-up: exit 130 (or killed before Python could catch
+    it), never a traceback."""
+    # the interpreter itself starts first (a Ctrl-C inside Python's own start-up is
+    # Python's to report); then `sw` as its entry point runs it, and the signal comes
+    # while its modules load
+    start = ("import sys, seatedwalk_dsl; sys.argv = ['sw', *sys.argv[1:]]; "
+             "print('ready', flush=True); sys.exit(seatedwalk_dsl.main())")
+    for delay in (0.005, 0.01, 0.03, 0.06, 0.1, 0.15, 0.2, 0.3):
+        proc = subprocess.Popen([sys.executable, "-c", start, *RUN, "--realtime",
+                                 "--log", str(tmp_path / "c.jsonl")],
+                                cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        assert proc.stdout.readline() == b"ready\n"
+        time.sleep(delay)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+        assert proc.returncode == 130, (delay, err)
+        assert b"Traceback" not in err, (delay, err.decode())
+
+
+def test_tare_needs_the_hardware():
+    for robot in ("mock", "sim"):
+        status, out, err = sw("sensors", "--robot", robot, "--tare")
+        assert status == 2 and "--tare" in one_line_error(err, "sensors")
