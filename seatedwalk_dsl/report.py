@@ -1,226 +1,697 @@
 """`sw report LOG`: what a run did, from its telemetry log; `--plots DIR` draws it.
 
-Works from the ticks alone, so the log of a run that was killed reports too.
+Works from the ticks alone, so the log of a run that was killed reports too. Loops are
+counted the way the engine counts them: a loop is complete on the tick where its last
+state's condition holds; a loop cut short (a fault, an e-stop, a kill) is not a loop.
+
+A log is read as a regular file only, line by line, each line checked; what is not a
+log written by `sw run` or `sw teach` is one error line naming the file and the line.
 """
 
 from __future__ import annotations
 
+import json
 import math
-from dataclasses import dataclass
+import os
+import stat
+import sys
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from .runtime.telemetry import read_log
+from .usage import UsageError
 
+EXIT_OK, EXIT_ERRORS = 0, 1
+MAX_BYTES = 1 << 30  # a day of ticks at 5 Hz with every board's health is well under this
+MAX_LINE = 16 << 20
+NOT_A_LOG = "not a log written by sw run or sw teach"
+
+
+class LogError(Exception):
+    """A file that is not a telemetry log: `FILE:LINE: what` (exit status 1)."""
+
+
+def num(value: float, spec: str) -> str:
+    """`format(value, spec)`, never `-0.000`: a value that rounds to zero has no sign."""
+    text = format(value, spec)
+    if text.lstrip().startswith("-") and float(text) == 0:
+        text = format(0.0, spec)
+    return text
+
+
+# -- reading -----------------------------------------------------------------------------
+
+@dataclass
+class Log:
+    name: str  # as the user gave it
+    run: dict
+    ticks: list[dict]
+    summary: dict | None
+    torn: int | None = None  # the number of a last line cut off mid-write
+    units: dict[tuple[str, str], str] = field(default_factory=dict)  # (motion, state) -> s unit
+
+    @property
+    def teaching(self) -> bool:
+        return "teach" in self.run
+
+    @property
+    def pose_known(self) -> bool:
+        return any(t["pose"] is not None for t in self.ticks)
+
+    def text(self, key: str) -> str:
+        value = self.run.get(key)
+        return value if isinstance(value, str) else "?"
+
+    def rate(self, item: int) -> float:
+        rates = self.run.get("rates_hz") or [5.0]
+        return rates[min(item, len(rates) - 1)]
+
+
+def _open(name: str):
+    """The file `name` as a binary stream, if it is a regular file of a sane size."""
+    try:
+        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError:
+        raise UsageError(f"{name}: no such file") from None
+    except OSError as err:
+        raise UsageError(f"{name}: cannot read: {err.strerror or err}") from None
+    info = os.fstat(fd)
+    mode, size = info.st_mode, info.st_size
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file (a FIFO, socket or device)"
+        raise UsageError(f"{name}: {kind}; give a .jsonl log written by sw run or sw teach")
+    if size > MAX_BYTES:
+        os.close(fd)
+        raise UsageError(f"{name}: {size / 2**30:.1f} GiB, larger than the "
+                         f"{MAX_BYTES >> 30} GiB sw report reads")
+    return os.fdopen(fd, "rb")
+
+
+def _finite(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"{text} is not a finite number")
+    return value
+
+
+def _nonfinite(text: str):
+    raise ValueError(f"{text} is not a number JSON allows")
+
+
+def _decode(raw: bytes):
+    return json.loads(raw.decode("utf-8"), parse_float=_finite, parse_constant=_nonfinite)
+
+
+def read(name: str) -> Log:
+    """The log `name`; `LogError` if it is not one, `UsageError` if it cannot be read."""
+    run, ticks, summary, torn = None, [], None, None
+    with _open(name) as handle:
+        number = 0
+        while True:
+            try:
+                raw = handle.readline(MAX_LINE + 1)
+            except OSError as err:
+                raise UsageError(f"{name}:{number + 1}: cannot read: {err.strerror or err}") \
+                    from None
+            if not raw:
+                break
+            number += 1
+            if len(raw) > MAX_LINE:
+                raise LogError(f"{name}:{number}: {NOT_A_LOG}: a line longer than "
+                               f"{MAX_LINE >> 20} MiB")
+            if not raw.strip():
+                continue
+            try:
+                record = _decode(raw)
+            except (ValueError, RecursionError) as err:
+                if not raw.endswith(b"\n") and run is not None:
+                    torn = number  # the last line, cut by a kill: nothing before it is lost
+                    break
+                what = "UTF-8 text" if isinstance(err, UnicodeDecodeError) else "JSON"
+                raise LogError(f"{name}:{number}: {NOT_A_LOG}: the line is not {what}") from None
+            if run is None:
+                run = _header(record, name, number)
+            elif summary is not None:
+                raise LogError(f"{name}:{number}: {NOT_A_LOG}: a record after the summary")
+            else:
+                kind = _kind(record, name, number)
+                if kind == "summary":
+                    summary = record["summary"]
+                else:
+                    ticks.append(_tick(record, name, number))
+    if run is None:
+        raise LogError(f"{name}:1: {NOT_A_LOG}: the file is empty"
+                       f"{'' if number == 0 else ' (blank lines only)'}")
+    return Log(name, run, ticks, summary, torn)
+
+
+def _type(value) -> str:
+    return {list: "a JSON array", dict: "a JSON object", str: "a JSON string",
+            bool: "a JSON boolean", type(None): "JSON null"}.get(type(value), "a JSON number")
+
+
+def _header(record, name: str, number: int) -> dict:
+    run = record.get("run") if isinstance(record, dict) else None
+    if not isinstance(run, dict):
+        what = "the first record is not a run header" if isinstance(record, dict) else \
+            f"the line is {_type(record)}, not an object"
+        raise LogError(f"{name}:{number}: {NOT_A_LOG}: {what}")
+    rates = run.get("rates_hz", [5.0])
+    if not (isinstance(rates, list) and all(_number(r) and r > 0 for r in rates)):
+        raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's rates_hz is not a list "
+                       "of rates above 0")
+    return run
+
+
+def _kind(record, name: str, number: int) -> str:
+    if not isinstance(record, dict):
+        raise LogError(f"{name}:{number}: {NOT_A_LOG}: the line is {_type(record)}, "
+                       "not an object")
+    if "run" in record:
+        raise LogError(f"{name}:{number}: a second run header (two logs in one file?)")
+    if "summary" in record:
+        if not isinstance(record["summary"], dict):
+            raise LogError(f"{name}:{number}: {NOT_A_LOG}: the summary is not an object")
+        return "summary"
+    return "tick"
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+TICK_FIELDS = {"time": _number, "item": lambda v: isinstance(v, int) and v >= 0,
+               "motion": lambda v: isinstance(v, str), "state": lambda v: isinstance(v, str),
+               "loop": lambda v: isinstance(v, int) and not isinstance(v, bool),
+               "u": lambda v: v is None or _number(v), "s": lambda v: v is None or _number(v),
+               "C": lambda v: v is None or _number(v),
+               "joints": lambda v: isinstance(v, dict) and all(map(_number, v.values())),
+               "sensors": lambda v: isinstance(v, dict) and all(
+                   x is None or _number(x) for x in v.values()),
+               "pose": lambda v: v is None or (isinstance(v, dict) and all(
+                   _number(v.get(k)) for k in ("x", "y", "yaw_deg"))),
+               "fault": lambda v: v is None or isinstance(v, str)}
+
+
+def _tick(record: dict, name: str, number: int) -> dict:
+    """The fields a report reads, checked (a board's health is left out: it is large)."""
+    for key, ok in TICK_FIELDS.items():
+        if key not in record:
+            raise LogError(f"{name}:{number}: {NOT_A_LOG}: a tick without `{key}`")
+        if not ok(record[key]):
+            raise LogError(f"{name}:{number}: {NOT_A_LOG}: a tick whose `{key}` is not what "
+                           f"the telemetry writes ({_type(record[key])})")
+    return {key: record[key] for key in TICK_FIELDS}
+
+
+def load(name: str) -> Log:
+    log = read(name)
+    log.units = _units(log)
+    return log
+
+
+def _units(log: Log) -> dict[tuple[str, str], str]:
+    """Each state's sensor unit: from the header if it names them, else from the motion
+    file the header names (when it can still be read); unknown otherwise."""
+    units = {}
+    for motion, states in (log.run.get("states") or {}).items():
+        for entry in states if isinstance(states, list) else []:
+            if isinstance(entry, dict) and isinstance(entry.get("unit"), str):
+                units[(motion, entry.get("name"))] = entry["unit"]
+    seen = {(t["motion"], t["state"]) for t in log.ticks if t["state"] != "p_init"}
+    file = log.run.get("file")
+    if seen - set(units) and isinstance(file, str) and Path(file).is_file():
+        from .compiler import Compiler
+
+        try:
+            program, _ = Compiler().program(Path(file), with_thresholds=False)
+        except Exception:  # the units are a courtesy: a motion that changed or broke since
+            program = None
+        for motion in (program.motions.values() if program else []):
+            for state in motion.states:
+                units.setdefault((motion.name, state.name), state.condition.sensor.unit)
+    return units
+
+
+# -- loops -------------------------------------------------------------------------------
 
 @dataclass
 class Loop:
     item: int
     motion: str
     loop: int
-    dx: float
-    dy: float
-    dyaw_deg: float
+    dx: float | None  # None without a chair pose
+    dy: float | None
+    dyaw_deg: float | None
     ticks: int
     start: float
     end: float
+    complete: bool = True
+    state: str = ""  # where an incomplete loop stopped
+    pose: dict | None = None  # the pose at its last tick
 
 
-def loops(ticks: list[dict]) -> list[Loop]:
-    """Per-loop displacement in the run's frame, from the poses of the ticks."""
-    out: list[Loop] = []
-    before = {"x": 0.0, "y": 0.0, "yaw_deg": 0.0}
-    current: list[dict] = []
-    start_pose = before
-
-    def close():
-        if current and current[0]["pose"] is not None:
-            last = current[-1]["pose"]
-            out.append(Loop(current[0]["item"], current[0]["motion"], current[0]["loop"],
-                            last["x"] - start_pose["x"], last["y"] - start_pose["y"],
-                            last["yaw_deg"] - start_pose["yaw_deg"], len(current),
-                            current[0]["time"], current[-1]["time"]))
-
-    for tick in ticks:
-        key = (tick["item"], tick["loop"])
+def _groups(ticks: list[dict]) -> list[tuple[int, list[dict]]]:
+    """(index of the tick before, ticks) of every run of state ticks of one (item, loop)."""
+    out, current = [], None
+    for i, tick in enumerate(ticks):
         if tick["state"] == "p_init":
-            close()
-            current = []
-        elif not current or (current[0]["item"], current[0]["loop"]) != key:
-            close()
-            current, start_pose = [tick], before
+            current = None
+            continue
+        key = (tick["item"], tick["loop"])
+        if current is None or (current[0]["item"], current[0]["loop"]) != key:
+            current = [tick]
+            out.append((i - 1, current))
         else:
             current.append(tick)
-        if tick["pose"] is not None:
-            before = tick["pose"]
-    close()
     return out
 
 
-def teaching(log: Path) -> str:
+def _holds(log: Log, group: list[dict]) -> bool:
+    """Whether the last tick of the log's last loop is the one that completed it: its
+    state is the motion's last and its condition holds (the direction from the header,
+    else from the ticks of that state on which it did not hold)."""
+    last = group[-1]
+    if last["fault"] or last["s"] is None or last["C"] is None:
+        return False
+    states = [e.get("name") for e in (log.run.get("states") or {}).get(last["motion"], [])
+              if isinstance(e, dict)]
+    if states and last["state"] != states[-1]:
+        return False
+    entry = next((e for e in (log.run.get("states") or {}).get(last["motion"], [])
+                  if isinstance(e, dict) and e.get("name") == last["state"]), {})
+    op = entry.get("op")
+    if op not in ("<=", ">="):
+        same = [t for t in log.ticks if (t["motion"], t["state"]) == (last["motion"], last["state"])]
+        waiting = [a for a, b in zip(same, same[1:]) if a["loop"] == b["loop"]
+                   and a["item"] == b["item"] and a["s"] is not None and a["C"] is not None
+                   and a["s"] != a["C"]]
+        if not waiting:
+            return False
+        op = "<=" if waiting[-1]["s"] > waiting[-1]["C"] else ">="
+    return last["s"] <= last["C"] if op == "<=" else last["s"] >= last["C"]
+
+
+def loops(log: Log) -> list[Loop]:
+    """Every loop of the run, complete or not, with its displacement in the run's frame."""
+    ticks = log.ticks
+    groups = _groups(ticks)
+    out = []
+    for n, (before, group) in enumerate(groups):
+        first, last = group[0], group[-1]
+        start = ticks[before]["pose"] if before >= 0 else first["pose"]
+        end = last["pose"]
+        moved = (end["x"] - start["x"], end["y"] - start["y"], end["yaw_deg"] - start["yaw_deg"]) \
+            if start is not None and end is not None else (None, None, None)
+        # The loop count grows only when a loop completes, and the plan's next item
+        # starts only after the last loop of this one: anything after this loop proves it.
+        later = next((t for t in ticks[before + len(group) + 1:]), None)
+        complete = later is not None and (later["item"], later["loop"]) > (first["item"], first["loop"])
+        out.append(Loop(first["item"], first["motion"], first["loop"], *moved, len(group),
+                        first["time"], last["time"], complete, last["state"], end))
+    if out and not out[-1].complete:
+        done = sum(r.complete for r in out)
+        counted = log.summary.get("loops") if log.summary else None
+        if isinstance(counted, int) and not isinstance(counted, bool):
+            out[-1].complete = counted > done
+        else:
+            out[-1].complete = _holds(log, groups[-1][1])
+    return out
+
+
+# -- text --------------------------------------------------------------------------------
+
+def _unit(log: Log, motion: str, state: str) -> str:
+    return log.units.get((motion, state), "(unit unknown)")
+
+
+def _why_no_pose(log: Log) -> str:
+    return "the hardware has no odometry" if log.run.get("backend") == "hardware" else \
+        "the log has no chair pose"
+
+
+def _no_pose(log: Log) -> str:
+    return f"pose unknown ({_why_no_pose(log)})"
+
+
+def teaching(log: Log) -> str:
     """A teaching session: how long it took, state by state, and what it taught."""
-    run, ticks, summary = read_log(log)
-    lines = [f"teaching {run.get('teach')} on {run.get('robot', '?')} ({run.get('backend', '?')}, "
-             f"{run.get('panel', '?')} panel, {run.get('clock', '?')} clock)", ""]
-    spans: dict[str, list[float]] = {}
-    for tick in ticks:
+    lines = [f"teaching {log.text('teach')} on {log.text('robot')} ({log.text('backend')}, "
+             f"{log.text('panel')} panel, {log.text('clock')} clock)", ""]
+    spans: dict[str, int] = {}
+    motion = log.run.get("teach")
+    for tick in log.ticks:
         if tick["state"] != "p_init":
-            spans.setdefault(tick["state"], []).append(tick["time"])
-    rate = (run.get("rates_hz") or [5.0])[0]
-    taught = (summary or {}).get("teaching", {}).get("taught", {})
-    for state, times in spans.items():
+            spans[tick["state"]] = spans.get(tick["state"], 0) + 1
+    t = _teaching_summary(log)
+    taught = t.get("taught") if isinstance(t.get("taught"), dict) else {}
+    for state, count in spans.items():
         value = taught.get(state)
-        shown = f"C = {value:.4g}" if value is not None else "not taught"
-        lines.append(f" {state:<16} {len(times) / rate:6.1f} s  {shown}")
-    if summary:
-        t = summary["teaching"]
-        lines += ["", f" {t['status']} in {t['duration_s']:.1f} s ({t['ticks']} ticks)"]
-        lines += [f" FAULT: {fault}" for fault in t["faults"]]
+        shown = f"C = {num(value, '.4g')} {_unit(log, motion, state)}" if _number(value) \
+            else "not taught"
+        lines.append(f" {state:<16} {num(count / log.rate(0), '6.1f')} s  {shown}")
+    if t:
+        lines += ["", f" {t.get('status', '?')} in {num(t.get('duration_s', math.nan), '.1f')} s "
+                  f"({t.get('ticks', '?')} ticks)"]
+        lines += [f" FAULT: {fault}" for fault in t.get("faults") or []]
     else:
         lines += ["", " (the session did not end by itself: no summary in the log)"]
-    return "\n".join(lines)
+    return "\n".join(lines + _torn(log))
 
 
-def is_teaching(log: Path) -> bool:
-    return "teach" in read_log(log)[0]
+def _teaching_summary(log: Log) -> dict:
+    t = (log.summary or {}).get("teaching")
+    return t if isinstance(t, dict) else {}
 
 
-def compare(teach_log: Path, run_log: Path) -> str:
+def _torn(log: Log) -> list[str]:
+    return [f" (line {log.torn} is cut off, as a kill mid-write leaves it: the ticks "
+            "before it are reported)"] if log.torn else []
+
+
+def _seconds(log: Log, r: Loop) -> float:
+    return r.ticks / log.rate(r.item)
+
+
+def compare(teach_log: Log, run_log: Log) -> str:
     """Teaching time next to reproduction time (the paper's E6: 47 s -> 17 s)."""
-    _, _, summary = read_log(teach_log)
-    taught_s = summary["teaching"]["duration_s"] if summary else float("nan")
-    run, ticks, _ = read_log(run_log)
-    rows = loops(ticks)
-    rates = run.get("rates_hz") or [5.0]
-    per_loop = [r.ticks / rates[min(r.item, len(rates) - 1)] for r in rows]
+    taught_s = _teaching_summary(teach_log).get("duration_s")
+    per_loop = [_seconds(run_log, r) for r in loops(run_log) if r.complete]
     if not per_loop:
         return " reproduction: no complete loop"
     loop_s = sum(per_loop) / len(per_loop)
-    return (f" teaching {taught_s:.1f} s -> reproduction {loop_s:.1f} s per loop "
-            f"({loop_s / taught_s:.2f} of the teaching time)")
+    if not _number(taught_s) or taught_s <= 0:
+        return (f" reproduction {num(loop_s, '.1f')} s per loop (the teaching time is unknown: "
+                "the session has no summary)")
+    return (f" teaching {num(taught_s, '.1f')} s -> reproduction {num(loop_s, '.1f')} s per loop "
+            f"({num(loop_s / taught_s, '.2f')} of the teaching time)")
 
 
-def table(log: Path) -> str:
-    run, ticks, summary = read_log(log)
-    rows = loops(ticks)
-    lines = [f"{run.get('plan', '?')} on {run.get('robot', '?')} ({run.get('backend', '?')}, "
-             f"{run.get('clock', '?')} clock, balancer {'on' if run.get('balance') else 'off'})",
-             "",
-             " loop  motion            dx [m]   dy [m]  dyaw [deg]  ticks  time [s]",
-             " ----  ----------------  -------  -------  ----------  -----  --------"]
-    rates = run.get("rates_hz") or [5.0]
-
-    def seconds(r: Loop) -> float:
-        return r.ticks / rates[min(r.item, len(rates) - 1)]
-
+def table(log: Log) -> str:
+    """The per-loop table of a run: displacement (when the pose is known), ticks, time."""
+    everything = loops(log)
+    rows = [r for r in everything if r.complete]
+    pose = log.pose_known
+    width = max([16] + [len(r.motion) for r in rows])
+    lines = [f"{log.text('plan')} on {log.text('robot')} ({log.text('backend')}, "
+             f"{log.text('clock')} clock, balancer {'on' if log.run.get('balance') else 'off'})"]
+    if not pose and log.ticks:
+        lines.append(f"{_no_pose(log)}: loops and times only, no displacement")
+    lines.append("")
+    head = ["loop", "motion".ljust(width)] + \
+        (["dx [m]".rjust(7), "dy [m]".rjust(7), "dyaw [deg]"] if pose else []) + \
+        ["ticks", "time [s]"]
+    lines += [" " + "  ".join(head), " " + "  ".join("-" * len(h) for h in head)]
     for i, r in enumerate(rows, 1):
-        lines.append(f" {i:>4}  {r.motion:<16}  {r.dx:+7.3f}  {r.dy:+7.3f}  {r.dyaw_deg:+10.1f}  "
-                     f"{r.ticks:>5}  {seconds(r):8.1f}")
+        cells = [str(i).rjust(4), r.motion.ljust(width)]
+        if pose:
+            cells += [_cell(r.dx, "+7.3f", 7), _cell(r.dy, "+7.3f", 7), _cell(r.dyaw_deg, "+10.1f", 10)]
+        lines.append(" " + "  ".join(cells + [str(r.ticks).rjust(5), num(_seconds(log, r), "8.1f")]))
+    if not rows:
+        lines.append(" (no complete loop)")
+    lines += _per_motion(log, rows)
+    cut = everything[-1] if everything and not everything[-1].complete else None
+    if cut:
+        lines.append(f" not a loop: {cut.motion} loop {cut.loop} stopped in `{cut.state}` after "
+                     f"{cut.ticks} ticks ({num(_seconds(log, cut), '.1f')} s)")
+    if log.ticks:
+        last = log.ticks[-1]
+        lines += ["", f" {len(log.ticks)} ticks, {num(last['time'] - log.ticks[0]['time'], '.1f')} s"]
+        p = last["pose"]
+        lines.append(f" final pose: x {num(p['x'], '+.3f')} m, y {num(p['y'], '+.3f')} m, "
+                     f"yaw {num(p['yaw_deg'], '+.1f')} deg" if p else
+                     f" final pose: unknown ({_why_no_pose(log)})")
+    else:
+        lines += ["", " no ticks: the run stopped before its first tick"]
+    counted = (log.summary or {}).get("loops")
+    if isinstance(counted, int) and counted != len(rows):
+        lines.append(f" (the run's summary counts {counted} loops)")
+    faults = (log.summary or {}).get("faults")
+    if not isinstance(faults, list):
+        faults = [t["fault"] for t in log.ticks if t["fault"]]
+    lines += [f" FAULT: {fault}" for fault in faults]
+    if log.summary is None:
+        lines.append(" (the run did not end by itself: no summary in the log)")
+    return "\n".join(lines + _torn(log))
+
+
+def _cell(value: float | None, spec: str, width: int) -> str:
+    return "unknown".rjust(width) if value is None else num(value, spec)
+
+
+def _per_motion(log: Log, rows: list[Loop]) -> list[str]:
     by_motion: dict[str, list[Loop]] = {}
     for r in rows:
         by_motion.setdefault(r.motion, []).append(r)
-    if by_motion:
-        lines.append("")
-        for motion, rs in by_motion.items():
-            n = len(rs)
+    lines = [""] if by_motion else []
+    for motion, rs in by_motion.items():
+        n = len(rs)
+        text = f" {motion}: {n} loop{'s' if n != 1 else ''}, per loop "
+        moved = [r for r in rs if r.dx is not None]
+        if len(moved) == n:
             travel = sum(math.copysign(math.hypot(r.dx, r.dy), r.dx) for r in rs) / n
-            lines.append(f" {motion}: {n} loop{'s' if n != 1 else ''}, per loop "
-                         f"{travel:+.3f} m of travel, {sum(r.dyaw_deg for r in rs) / n:+.1f} deg "
-                         f"of yaw, {sum(seconds(r) for r in rs) / n:.1f} s")
-    if ticks:
-        last = ticks[-1]
-        pose = last["pose"]
-        lines.append("")
-        lines.append(f" {len(ticks)} ticks, {last['time'] - ticks[0]['time']:.1f} s")
-        if pose:
-            lines.append(f" final pose: x {pose['x']:+.3f} m, y {pose['y']:+.3f} m, "
-                         f"yaw {pose['yaw_deg']:+.1f} deg")
-    faults = summary["faults"] if summary else [t["fault"] for t in ticks if t.get("fault")]
-    for fault in faults:
-        lines.append(f" FAULT: {fault}")
-    if summary is None:
-        lines.append(" (the run did not end by itself: no summary in the log)")
-    return "\n".join(lines)
+            text += (f"{num(travel, '+.3f')} m of travel, "
+                     f"{num(sum(r.dyaw_deg for r in rs) / n, '+.1f')} deg of yaw, ")
+        lines.append(text + f"{num(sum(_seconds(log, r) for r in rs) / n, '.1f')} s")
+    return lines
 
 
-def plots(log: Path, folder: Path) -> list[Path]:
-    """PNGs: buttock imbalance, chair trajectory, u and s per state."""
+# -- plots -------------------------------------------------------------------------------
+
+def plots(log: Log, folder: Path) -> list[str]:
+    """The PNGs that make sense for `log` in `folder`; a line for each plot, written or not."""
+    if not log.ticks:
+        return [f"no plots for {log.name}: it has no ticks"]
+    _make(folder)
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    run, ticks, _ = read_log(log)
-    folder.mkdir(parents=True, exist_ok=True)
-    rows = loops(ticks)
-    name = run.get("plan", log.stem)
-    t = [tick["time"] for tick in ticks]
-    written = []
+    from .compiler import display_name
 
+    lines = []
+    where = display_name(folder)
+    if log.teaching:  # the dotted lines: each *next*
+        marks = [a["time"] for a, b in zip(log.ticks, log.ticks[1:]) if a["state"] != b["state"]
+                 and a["state"] != "p_init"]
+    else:
+        marks = [r.end for r in loops(log) if r.complete]
+    figure = _imbalance(plt, log, marks)
+    lines.append(_save(plt, figure, folder / "imbalance.png") if figure else
+                 f"no imbalance.png in {where}: the log has neither F_lhip and F_rhip nor T-r")
+    if log.teaching:
+        lines.append(f"no trajectory.png in {where}: a teaching session (run the motion to "
+                     "see where the chair goes)")
+    elif not log.pose_known:
+        lines.append(f"no trajectory.png in {where}: {_no_pose(log)}")
+    else:
+        lines.append(_save(plt, _trajectory(plt, log), folder / "trajectory.png"))
+    figure = _states(plt, log, marks)
+    lines.append(_save(plt, figure, folder / "states.png") if figure else
+                 f"no states.png in {where}: the log has no state ticks")
+    return lines
+
+
+def _make(folder: Path) -> None:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise UsageError(f"--plots {folder}: not a directory") from None
+    except OSError as err:
+        raise UsageError(f"--plots {folder}: cannot make it: {err.strerror or err}") from None
+
+
+def _save(plt, fig, path: Path) -> str:
+    try:
+        fig.savefig(path, dpi=110)
+    except OSError as err:
+        raise UsageError(f"cannot write {path}: {err.strerror or err}") from None
+    finally:
+        plt.close(fig)
+    from .compiler import display_name
+
+    return f"wrote {display_name(path)}"
+
+
+def _title(log: Log) -> str:
+    return f"teaching {log.text('teach')}" if log.teaching else log.text("plan")
+
+
+def _imbalance(plt, log: Log, marks: list[float]):
+    nan = math.nan
+    t = [tick["time"] for tick in log.ticks]
+    diff = [tick["sensors"]["F_lhip"] - tick["sensors"]["F_rhip"]
+            if _number(tick["sensors"].get("F_lhip")) and _number(tick["sensors"].get("F_rhip"))
+            else nan for tick in log.ticks]
+    roll = [tick["joints"].get("T-r", nan) for tick in log.ticks]
+    if all(math.isnan(v) for v in diff + roll):
+        return None
     fig, ax = plt.subplots(figsize=(10, 4.5))
-    diff = [(tick["sensors"]["F_lhip"] - tick["sensors"]["F_rhip"])
-            if tick["sensors"].get("F_lhip") is not None else float("nan") for tick in ticks]
-    ax.plot(t, diff, color="tab:blue", label="F_lhip - F_rhip")
+    ax.plot(t, diff, color="tab:blue", linewidth=1.2, label="F_lhip − F_rhip [raw]")
     ax.axhline(0, color="grey", linewidth=0.8)
-    for r in rows:
-        ax.axvline(r.end, color="grey", linestyle=":", linewidth=0.8)
+    for m in marks:
+        ax.axvline(m, color="grey", linestyle=":", linewidth=0.8)
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("buttock imbalance [raw]", color="tab:blue")
-    roll = ax.twinx()
-    roll.plot(t, [tick["joints"]["T-r"] for tick in ticks], color="tab:orange", linewidth=1,
-              label="T-r (balancer output)")
-    roll.set_ylabel("T-r [deg]", color="tab:orange")
-    ax.set_title(f"{name}: buttock imbalance and torso roll (dotted: loop ends)")
-    fig.legend(loc="upper left", bbox_to_anchor=(0.08, 0.88))
+    ax.set_ylabel("buttock imbalance F_lhip − F_rhip [raw]", color="tab:blue")
+    twin = ax.twinx()
+    role = "the balancer's output" if log.run.get("balance") else "commanded; balancer off"
+    twin.plot(t, roll, color="tab:orange", linewidth=1, label=f"T-r ({role}) [deg]")
+    twin.set_ylabel("T-r [deg]", color="tab:orange")
+    handles = ax.get_legend_handles_labels()[0] + twin.get_legend_handles_labels()[0]
+    ax.legend(handles=handles, loc="upper left", fontsize=8)
+    dotted = "each next" if log.teaching else "loop ends"
+    ax.set_title(f"{_title(log)}: buttock imbalance and torso roll (dotted: {dotted})")
     fig.tight_layout()
-    written.append(_save(fig, folder / "imbalance.png"))
+    return fig
 
+
+def _trajectory(plt, log: Log):
     fig, ax = plt.subplots(figsize=(7, 7))
-    poses = [tick["pose"] for tick in ticks if tick["pose"] is not None]
-    if poses:
-        ax.plot([p["y"] for p in poses], [p["x"] for p in poses], color="tab:green")
-        for r in rows:
-            p = next(tick["pose"] for tick in ticks if tick["time"] >= r.end and tick["pose"])
-            yaw = math.radians(p["yaw_deg"])
-            ax.annotate("", xy=(p["y"] + 0.06 * math.sin(yaw), p["x"] + 0.06 * math.cos(yaw)),
-                        xytext=(p["y"], p["x"]), arrowprops={"arrowstyle": "->", "color": "black"})
-        ax.plot([0], [0], "o", color="black", label="start")
-        ax.plot([poses[-1]["y"]], [poses[-1]["x"]], "s", color="tab:red", label="end")
+    poses = [tick["pose"] for tick in log.ticks if tick["pose"] is not None]
+    ax.plot([p["y"] for p in poses], [p["x"] for p in poses], color="tab:green", label="chair")
+    span = max([0.3] + [abs(p[k]) for p in poses for k in ("x", "y")])
+    for r in loops(log):
+        if r.complete and r.pose:
+            yaw = math.radians(r.pose["yaw_deg"])
+            ax.annotate("", xy=(r.pose["y"] + 0.06 * span * math.sin(yaw),
+                                r.pose["x"] + 0.06 * span * math.cos(yaw)),
+                        xytext=(r.pose["y"], r.pose["x"]),
+                        arrowprops={"arrowstyle": "->", "color": "black"})
+    ax.plot([poses[0]["y"]], [poses[0]["x"]], "o", color="black", label="start")
+    ax.plot([poses[-1]["y"]], [poses[-1]["x"]], "s", color="tab:red", label="end")
     ax.set_xlabel("y [m] (left is positive)")
     ax.set_ylabel("x [m] (forward)")
     ax.invert_xaxis()  # seen from above, with forward up: left is on the left
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, linewidth=0.5)
     ax.legend()
-    ax.set_title(f"{name}: chair trajectory (arrows: heading at each loop's end)")
+    ax.set_title(f"{_title(log)}: chair trajectory\n(arrows: heading at each loop's end)")
     fig.tight_layout()
-    written.append(_save(fig, folder / "trajectory.png"))
+    return fig
 
-    states = [tick for tick in ticks if tick["state"] != "p_init"]
-    names = list(dict.fromkeys((tick["motion"], tick["state"]) for tick in states))
-    fig, (au, asens) = plt.subplots(2, 1, figsize=(12, 6.5), sharex=True)
-    colors = plt.get_cmap("tab10")
-    for k, key in enumerate(names):
-        pts = [tick for tick in states if (tick["motion"], tick["state"]) == key]
-        label = f"{key[0]}.{key[1]}" if len({m for m, _ in names}) > 1 else key[1]
-        au.plot([p["time"] for p in pts], [p["u"] for p in pts], ".", markersize=2.5,
-                color=colors(k % 10), label=label)
-        asens.plot([p["time"] for p in pts], [p["s"] for p in pts], ".", markersize=2.5,
-                   color=colors(k % 10))
-        asens.plot([p["time"] for p in pts], [p["C"] for p in pts], "_", markersize=4,
-                   color=colors(k % 10), alpha=0.5)
+
+def _spans(ticks: list[dict], key: tuple[str, str]) -> list[list[dict]]:
+    """The runs of consecutive ticks spent in one state."""
+    out, previous = [], None
+    for tick in ticks:
+        if (tick["motion"], tick["state"]) == key:
+            if previous is None:
+                out.append([])
+            out[-1].append(tick)
+            previous = tick
+        else:
+            previous = None
+    return out
+
+
+def _threshold(log: Log, key: tuple[str, str], ticks: list[dict]) -> float | None:
+    if log.teaching:
+        taught = _teaching_summary(log).get("taught")
+        value = taught.get(key[1]) if isinstance(taught, dict) else None
+        return value if _number(value) else None
+    return next((t["C"] for t in ticks if (t["motion"], t["state"]) == key
+                 and t["C"] is not None), None)
+
+
+def _crowded(labels: list[tuple[float, float]], x: float, y: float, log: Log, panel) -> bool:
+    """Whether a C label at (x, y) would overlap one already drawn (the legend has them all)."""
+    span_x = max(log.ticks[-1]["time"] - log.ticks[0]["time"], 1e-9)
+    low, high = panel.dataLim.y0, panel.dataLim.y1
+    span_y = max(high - low, abs(y), 1e-9)
+    if any(abs(x - a) < 0.07 * span_x and abs(y - b) < 0.08 * span_y for a, b in labels):
+        return True
+    labels.append((x, y))
+    return False
+
+
+def _states(plt, log: Log, marks: list[float]):
+    """u (top) and s with its threshold C, one panel per unit of s, one colour per state."""
+    ticks = [t for t in log.ticks if t["state"] != "p_init"]
+    keys = list(dict.fromkeys((t["motion"], t["state"]) for t in ticks))
+    if not keys:
+        return None
+    units = list(dict.fromkeys(_unit(log, *key) for key in keys))
+    fig, axes = plt.subplots(1 + len(units), 1, figsize=(12, 1.6 + 2.4 * (1 + len(units))),
+                             sharex=True, squeeze=False)
+    au, panels = axes[0][0], [row[0] for row in axes[1:]]
+    cmap = plt.get_cmap("tab10" if len(keys) <= 10 else "tab20")
+    several = len({m for m, _ in keys}) > 1
+    labelled: dict[int, list[tuple[float, float]]] = {}  # the C labels drawn, per panel
+    for k, key in enumerate(keys):
+        colour, unit = cmap(k % cmap.N), _unit(log, *key)
+        spans = _spans(log.ticks, key)
+        c = _threshold(log, key, ticks)
+        name = f"{key[0]}.{key[1]}" if several else key[1]
+        label = f"{name}: C = {num(c, '.4g')} {unit}" if c is not None else f"{name}: no C"
+        times, us, ss = [], [], []
+        for span in spans:
+            times += [t["time"] for t in span] + [math.nan]
+            us += [math.nan if t["u"] is None else t["u"] for t in span] + [math.nan]
+            ss += [math.nan if t["s"] is None else t["s"] for t in span] + [math.nan]
+        au.plot(times, us, color=colour, linewidth=1.4, label=label)
+        panel = panels[units.index(unit)]
+        panel.plot(times, ss, color=colour, linewidth=1.4)
+        if c is not None:
+            for i, span in enumerate(spans):
+                panel.hlines(c, span[0]["time"], span[-1]["time"], colors=[colour],
+                             linestyles="--", linewidth=1.6, zorder=3)
+            first = spans[0]
+            if _crowded(labelled.setdefault(id(panel), []), first[0]["time"], c, log, panel):
+                continue
+            panel.annotate(f"C = {num(c, '.4g')} {unit}", xy=(first[0]["time"], c),
+                           xytext=(0, 4), textcoords="offset points", fontsize=7.5,
+                           color=colour, fontweight="bold")
+    for ax in [au, *panels]:
+        for m in marks:
+            ax.axvline(m, color="grey", linestyle=":", linewidth=0.8)
+        ax.grid(True, axis="y", linewidth=0.4, alpha=0.6)
     au.set_ylabel("u [deg]")
-    asens.set_ylabel("s (dots) and C (dashes)")
-    asens.set_xlabel("time [s]")
+    for unit, panel in zip(units, panels):
+        panel.set_ylabel(f"s [{unit}]" if not unit.startswith("(") else f"s {unit}")
+    panels[-1].set_xlabel("time [s]")
     au.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="state")
-    au.set_title(f"{name}: u and s of each state")
+    dotted = "each next" if log.teaching else "loop ends"
+    au.set_title(f"{_title(log)}: u and s of each state (dashed: its threshold C; dotted: "
+                 f"{dotted})")
     fig.tight_layout()
-    written.append(_save(fig, folder / "states.png"))
-    return written
+    return fig
 
 
-def _save(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=110)
-    import matplotlib.pyplot as plt
+# -- the command -------------------------------------------------------------------------
 
-    plt.close(fig)
-    return path
+def cmd_report(args) -> int:
+    try:
+        logs = [load(name) for name in args.logs]
+    except LogError as err:
+        print(f"sw report: error: {err}", file=sys.stderr)
+        return EXIT_ERRORS
+    for log in logs:
+        print(teaching(log) if log.teaching else table(log))
+        print()
+    kinds = [log.teaching for log in logs]
+    if True in kinds and False in kinds:
+        print(compare(logs[kinds.index(True)], logs[kinds.index(False)]))
+        print()
+    if args.plots:
+        folders = _folders(Path(args.plots), logs)
+        for log, folder in zip(logs, folders):
+            for line in plots(log, folder):
+                print(line)
+    return EXIT_OK
+
+
+def _folders(root: Path, logs: list[Log]) -> list[Path]:
+    """DIR for one log; DIR/<stem> for each of several (numbered if stems repeat)."""
+    if len(logs) == 1:
+        return [root]
+    out, used = [], set()
+    for log in logs:
+        stem, k = Path(log.name).stem, 1
+        name = stem
+        while name in used:
+            k += 1
+            name = f"{stem}-{k}"
+        used.add(name)
+        out.append(root / name)
+    return out

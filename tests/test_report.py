@@ -42,6 +42,6 @@ def test_report_of_a_killed_run(tmp_path):
 def test_not_a_log(tmp_path):
     (tmp_path / "x.jsonl").write_text("hello\nworld\n")
     status, _, err = sw("report", str(tmp_path / "x.jsonl"))
-    assert status == 2 and "not a" in err
+    assert status == 1 and "not a log written by sw run or sw teach" in err
     status, _, err = sw("report", str(tmp_path / "missing.jsonl"))
     assert status == 2
