@@ -24,10 +24,10 @@ CHROMIUM = Path("/usr/bin/chromium")
 class Panel:
     """`sw teach --panel web` in a subprocess, and the address it printed."""
 
-    def __init__(self, tmp_path, *args):
+    def __init__(self, tmp_path, *args, file="motions/move_forward.sw"):
         self.out = tmp_path / "taught.thresholds.yaml"
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "seatedwalk_dsl", "teach", "motions/move_forward.sw",
+            [sys.executable, "-m", "seatedwalk_dsl", "teach", str(file),
              "--panel", "web", "--out", str(self.out), "--log", str(tmp_path / "t.jsonl"), *args],
             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         line = self.proc.stdout.readline()
@@ -46,6 +46,8 @@ class Panel:
         return connect(f"ws://{self.host}/ws{query}", open_timeout=10, **kw)
 
     def close(self, wait: float = 0.0):
+        if self.proc.returncode is not None and self.proc.stdout.closed:
+            return self.closed  # closed before: the same answer
         try:
             self.proc.wait(timeout=wait) if wait else None
         except subprocess.TimeoutExpired:
@@ -53,7 +55,8 @@ class Panel:
         if self.proc.poll() is None:
             self.proc.terminate()
         out, err = self.proc.communicate(timeout=20)
-        return self.proc.returncode, out, err
+        self.closed = self.proc.returncode, out, err
+        return self.closed
 
 
 def latest_view(ws, settle=0.35):

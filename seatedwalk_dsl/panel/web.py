@@ -25,6 +25,7 @@ import hashlib
 import hmac
 import ipaddress
 import json
+import logging
 import math
 import numbers
 import queue
@@ -40,6 +41,8 @@ from pydantic import BaseModel, ConfigDict, Field, StrictFloat, TypeAdapter, Val
 
 MAX_MESSAGE = 1024  # bytes: every message the page sends is tiny
 MAX_FRAME = 64 * 1024  # bytes: larger frames close the websocket (1009) before we read them
+
+_log = logging.getLogger("uvicorn.error")  # uvicorn's: its lines and ours in one place
 
 
 class _Msg(BaseModel):
@@ -146,6 +149,11 @@ class WebOperator:
         return None
 
 
+def _shown(values: list[str]) -> str:
+    """Header values from a client, safe to print in a terminal (escaped, cut short)."""
+    return ", ".join(repr(v[:80]) for v in values) or "missing"
+
+
 def _split_host(value: str) -> tuple[str, int] | None:
     """`name[:port]` or `[v6][:port]` -> (lower-case name, port; 80 if none), or None."""
     if value.startswith("["):
@@ -170,6 +178,7 @@ class Guard:
             raise ValueError("the web panel needs a token")
         self.app = app
         self.token = token.encode("utf-8")
+        self._noted: set[str] = set()
         bound = host.strip("[]").lower()
         self.names = {"localhost", "127.0.0.1", "::1", bound}
         self.wildcard = bound in ("0.0.0.0", "::", "")
@@ -187,8 +196,8 @@ class Guard:
                 return False
         return False
 
-    def problem(self, scope) -> str | None:
-        """Why this request is refused, or None."""
+    def problem(self, scope) -> tuple[str, str] | None:
+        """Why this request is refused (for the client, for the operator's log), or None."""
         headers: dict[bytes, list[str]] = {}
         for key, value in scope.get("headers", []):
             headers.setdefault(key.lower(), []).append(value.decode("latin-1"))
@@ -196,15 +205,17 @@ class Guard:
         hosts = headers.get(b"host", [])
         host = _split_host(hosts[0]) if len(hosts) == 1 else None
         if host is None or host[1] != port or not self._name_ok(host[0]):
-            return "this address is not the teaching panel's (Host refused)"
+            return ("this address is not the teaching panel's (Host refused)",
+                    f"Host {_shown(hosts)}")
         origins = headers.get(b"origin")
         if origins is not None:
             scheme, sep, rest = origins[0].partition("://")
             origin = _split_host(rest) if sep and scheme.lower() == "http" else None
             if len(origins) != 1 or origin != host:
-                return "requests from another page are refused (Origin is not the panel's own)"
+                return ("requests from another page are refused (Origin is not the panel's own)",
+                        f"Origin {_shown(origins)}")
         if not self._token_ok(scope.get("query_string", b"")):
-            return "a token is needed: open the address sw teach printed"
+            return "a token is needed: open the address sw teach printed", "no valid token"
         return None
 
     def _token_ok(self, query_string: bytes) -> bool:
@@ -214,12 +225,22 @@ class Guard:
         return len(given) == 1 and hmac.compare_digest(given[0].encode("utf-8", "replace"),
                                                        self.token)
 
+    def _note(self, scope, detail: str) -> None:
+        """A refusal, once per kind, in the operator's terminal: someone tried."""
+        if detail in self._noted or len(self._noted) >= 20:
+            return
+        self._noted.add(detail)
+        what = "a websocket" if scope["type"] == "websocket" else "a request"
+        _log.warning("teaching panel: refused %s (%s)", what, detail)
+
     async def __call__(self, scope, receive, send):
         if scope["type"] not in ("http", "websocket"):
             return await self.app(scope, receive, send)
-        problem = self.problem(scope)
-        if problem is None:
+        refused = self.problem(scope)
+        if refused is None:
             return await self.app(scope, receive, send)
+        problem, detail = refused
+        self._note(scope, detail)
         body = (problem + "\n").encode("utf-8")
         headers = [(b"content-type", b"text/plain; charset=utf-8"),
                    (b"content-length", str(len(body)).encode())]
@@ -297,6 +318,18 @@ def make_app(operator: WebOperator, token: str, host: str = "127.0.0.1"):
     return Guard(app, token, host)
 
 
+class _ClientFault(logging.Filter):
+    """A text frame that is not UTF-8 is the client's fault, not a bug of the panel: one line
+    in the operator's terminal, not a traceback (the server closes it with 1007)."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.exc_info and isinstance(record.exc_info[1], UnicodeDecodeError):
+            record.exc_info, record.exc_text = None, None
+            record.levelno, record.levelname = logging.WARNING, "WARNING"
+            record.msg, record.args = "a websocket text message that was not UTF-8 was refused", ()
+        return True
+
+
 class PanelServer:
     """uvicorn in a background thread; the teacher keeps the main thread."""
 
@@ -305,6 +338,8 @@ class PanelServer:
 
         config = uvicorn.Config(app, host=host, port=port, log_level="warning", lifespan="off",
                                 ws_max_size=MAX_FRAME, proxy_headers=False, server_header=False)
+        if not any(isinstance(f, _ClientFault) for f in _log.filters):
+            _log.addFilter(_ClientFault())
         self.server = uvicorn.Server(config)
         self.thread = threading.Thread(target=self.server.run, daemon=True)
         self.host = host
