@@ -242,12 +242,15 @@ def build_parser() -> argparse.ArgumentParser:
     sens.set_defaults(run=_lazy("hardware_cli", "cmd_sensors"))
 
     exp = sub.add_parser("experiments", help="the paper's experiments next to the paper's figures",
-                         description="Run the paper's experiments E1-E7 (SPEC section 10) and "
-                         "print them next to the paper's figures. On the mock: the paper's "
-                         "thresholds, each result checked against SPEC 10's tolerance. With "
-                         "--robot sim also in the physics simulator, with the thresholds taught "
-                         "there (DIR/sim/), each checked for the paper's direction and order of "
-                         "magnitude. Exit 1 if any check fails.")
+                         description="Run the paper's experiments E1-E7 and print them next "
+                         "to the paper's figures. On the mock: the paper's thresholds, each "
+                         "result checked against its tolerance (E1-E3 within 20% of the "
+                         "paper's figure, E7 within 0.15 m, E4-E6 as the paper describes them). "
+                         "With --robot sim also in the physics simulator, with the thresholds "
+                         "taught there (DIR/sim/), each checked for the paper's direction and "
+                         "order of magnitude; that takes a while, so each experiment prints a "
+                         "plain line on stderr as it starts and as it ends (stdout keeps only "
+                         "the table, or the JSON). Exit 1 if any check fails.")
     exp.add_argument("--robot", choices=("mock", "sim"), default="mock",
                      help="mock (default), or sim: the mock and the simulator side by side")
     exp.add_argument("--motions", default="motions", metavar="DIR",

@@ -1,23 +1,28 @@
-"""`sw experiments`: the paper's experiments (SPEC section 10) next to the paper's figures.
+"""`sw experiments`: the paper's experiments next to the paper's figures.
 
 Runs each experiment in this process, with the motions and teaching scripts of a motions
 folder (default `motions/`). On the mock: the paper's thresholds, each result checked
-against SPEC section 10's tolerance. In the simulator (`--robot sim`): the thresholds
+against its tolerance (TOLERANCES). In the simulator (`--robot sim`): the thresholds
 taught in the simulator (the profile `motions/sim/`, teaching scripts in
 `motions/teach/sim/`), each result checked for direction and order of magnitude, printed
-beside the mock's and the paper's.
+beside the mock's and the paper's. With `--robot sim` (seconds, not a blink) each
+experiment says on stderr when it starts and what it gave, as plain lines.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import sys
+import time
 from pathlib import Path
 
 from .compiler import Compiler
 from .usage import UsageError
 
 BAG = {"mass_kg": 2.0, "pos_m": [0.0, 0.2, 0.25]}  # E5 in physics: a bag on the torso's left
+TOLERANCES = ("E1-E3 within 20% of the paper's figure, E7 within 0.15 m; E4-E6 as the paper "
+              "describes them")
 
 
 class _Lab:
@@ -128,24 +133,54 @@ def same_order(measured: float, paper: float) -> bool:
     return measured * paper > 0 and 0.2 <= measured / paper <= 5.0
 
 
-def run_all(folder: Path, backend: str, scratch: Path) -> list[dict]:
+class Progress:
+    """One plain line on `stream` as each experiment starts and as it ends."""
+
+    def __init__(self, stream=None, clock=time.monotonic):
+        self.stream, self.clock, self.started = stream or sys.stderr, clock, 0.0
+
+    def start(self, backend: str, eid: str, what: str) -> None:
+        self.started = self.clock()
+        self._say(f"{backend} {eid} {what} ...")
+
+    def done(self, backend: str, row: dict) -> None:
+        verdict = ("holds" if row["ok"] else "does NOT hold") if backend == "sim" else \
+            ("ok" if row["ok"] else "NOT ok")
+        self._say(f"{backend} {row['id']} {row['measured']}: {verdict} "
+                  f"({self.clock() - self.started:.1f} s)")
+
+    def _say(self, text: str) -> None:
+        print(f"sw experiments: {text}", file=self.stream, flush=True)
+
+
+def run_all(folder: Path, backend: str, scratch: Path, progress: Progress | None = None
+            ) -> list[dict]:
     lab = _Lab(folder, backend)
     sim = backend == "sim"
     rows = []
 
+    def start(eid, what):
+        if progress:
+            progress.start(backend, eid, what)
+
     def row(eid, what, paper, measured, ok, note=""):
         rows.append({"id": eid, "what": what, "paper": paper, "measured": measured,
                      "ok": bool(ok), "note": note})
+        if progress:
+            progress.done(backend, rows[-1])
 
     def within(value, paper, tolerance):
         return same_order(value, paper) if sim else abs(value - paper) <= abs(paper) * tolerance
 
+    start("E1", "move_forward, per loop")
     r, _ = lab.run("move_forward", 3)
     dx = _mean([lp.dx for lp in r.per_loop])
     row("E1", "move_forward, per loop", "+0.20 m", f"{dx:+.3f} m", not r.faults and within(dx, 0.20, 0.2))
+    start("E2", "move_backward, per loop")
     r, _ = lab.run("move_backward", 3)
     dx = _mean([lp.dx for lp in r.per_loop])
     row("E2", "move_backward, per loop", "-0.15 m", f"{dx:+.3f} m", not r.faults and within(dx, -0.15, 0.2))
+    start("E3", "rotate_left / rotate_right, per loop")
     left, _ = lab.run("rotate_left", 3)
     right, _ = lab.run("rotate_right", 3)
     yl, yr = _mean([lp.dyaw_deg for lp in left.per_loop]), _mean([lp.dyaw_deg for lp in right.per_loop])
@@ -153,6 +188,7 @@ def run_all(folder: Path, backend: str, scratch: Path) -> list[dict]:
         f"{yl:+.1f} / {yr:+.1f} deg", not left.faults and not right.faults
         and within(yl, 23, 0.2) and within(yr, -23, 0.2))
     # The paper halves the taught C_3 (75.8 N -> 38 N); the simulator halves its own.
+    start("E4", "move_forward with C_3 halved")
     low = lab.threshold("move_forward", "lean_fwd") / 2 if sim else 38.0
     r, _ = lab.run("move_forward", 3, overrides={"lean_fwd": low})
     dx = max(abs(lp.dx) for lp in r.per_loop)
@@ -164,6 +200,7 @@ def run_all(folder: Path, backend: str, scratch: Path) -> list[dict]:
                 "them), and that load pulls the chair")
     row("E4", "move_forward with C_3 halved", "38 N: feet slip, no progress",
         f"{low:.1f} N: |dx| <= {dx:.3f} m", not r.faults and dx < 0.02, note)
+    start("E5", "3 forward loops, balancer off / on")
     if sim:
         off, level = lab.run("move_forward", 3, balance=False, payload=BAG)
         on, steady = lab.run("move_forward", 3, payload=BAG)
@@ -187,6 +224,7 @@ def run_all(folder: Path, backend: str, scratch: Path) -> list[dict]:
             f"{'falls in loop 3' if fell else 'no fall in loop 3'} / |d| <= {bounded:.2f} raw",
             fell and not on.faults and bounded < 0.5)
     if (lab.scripts / "move_forward.yaml").is_file():
+        start("E6", "teaching vs reproduction (move_forward)")
         profile = scratch / f"e6-{backend}.thresholds.yaml"
         taught = lab.teach("move_forward", profile)
         replay, _ = lab.run("move_forward", 2, thresholds=profile)
@@ -194,6 +232,7 @@ def run_all(folder: Path, backend: str, scratch: Path) -> list[dict]:
         row("E6", "teaching vs reproduction (move_forward)", "47 s -> 17 s",
             f"{taught.duration_s:.1f} s -> {loop_s:.1f} s",
             taught.status == "complete" and taught.duration_s >= 40 and loop_s < taught.duration_s / 2)
+    start("E7", "carry_bag: forward x4, rotate_right x1, forward x2")
     r, _ = lab.run("carry_bag")
     pose = r.final_pose
     close = (same_order(pose.x, 1.14) and same_order(pose.y, -0.18)) if sim else \
@@ -229,18 +268,20 @@ def cmd_experiments(args) -> int:
     import tempfile
 
     folder = Path(args.motions)
+    progress = Progress() if args.robot == "sim" else None  # the mock alone takes a second
     with tempfile.TemporaryDirectory() as scratch:
-        mock = run_all(folder, "mock", Path(scratch))
-        sim = run_all(folder, "sim", Path(scratch)) if args.robot == "sim" else None
+        mock = run_all(folder, "mock", Path(scratch), progress)
+        sim = run_all(folder, "sim", Path(scratch), progress) if args.robot == "sim" else None
     checked = mock + (sim or [])
     if args.json:
         print(json.dumps({"mock": mock, "sim": sim} if sim else mock, indent=2))
     elif sim:
-        print("experiments: the paper, the mock (paper's thresholds; 'ok': within SPEC 10's "
-              "tolerance) and the simulator\n(thresholds taught in it; 'holds': the paper's "
-              "direction and order of magnitude, within 5x)\n")
+        print(f"experiments: the paper, the mock (the paper's thresholds; 'ok': {TOLERANCES})\n"
+              "and the simulator (thresholds taught in it; 'holds': the paper's direction and "
+              "order of magnitude, within 5x)\n")
         print(table(mock, sim))
     else:
-        print("experiments on the mock robot (SPEC section 10 tolerances)\n")
+        print(f"experiments on the mock robot, with the paper's thresholds\n('ok': "
+              f"{TOLERANCES})\n")
         print(table(mock))
     return 0 if all(r["ok"] for r in checked) else 1

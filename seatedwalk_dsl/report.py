@@ -494,12 +494,15 @@ def plots(log: Log, folder: Path) -> list[str]:
 
 
 def _make(folder: Path) -> None:
+    """The plots' folder, made if need be, and writable."""
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except FileExistsError:
         raise UsageError(f"--plots {folder}: not a directory") from None
     except OSError as err:
         raise UsageError(f"--plots {folder}: cannot make it: {err.strerror or err}") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise UsageError(f"--plots {folder}: cannot write there")
 
 
 def _save(plt, fig, path: Path) -> str:
@@ -666,6 +669,9 @@ def cmd_report(args) -> int:
     except LogError as err:
         print(f"sw report: error: {err}", file=sys.stderr)
         return EXIT_ERRORS
+    folders = _folders(Path(args.plots), logs) if args.plots else []
+    for folder in folders:  # before anything is printed: a bad DIR is a usage error
+        _make(folder)
     for log in logs:
         print(teaching(log) if log.teaching else table(log))
         print()
@@ -674,7 +680,6 @@ def cmd_report(args) -> int:
         print(compare(logs[kinds.index(True)], logs[kinds.index(False)]))
         print()
     if args.plots:
-        folders = _folders(Path(args.plots), logs)
         for log, folder in zip(logs, folders):
             for line in plots(log, folder):
                 print(line)

@@ -98,3 +98,41 @@ def test_sw_experiments_table():
     assert all(r["ok"] for r in rows)
     status, text, _ = sw("experiments")
     assert status == 0 and "E7" in text and "x 1.14 m, y -0.18 m" in text
+
+
+def test_no_internal_references_in_what_it_prints():
+    status, text, _ = sw("experiments")
+    assert status == 0 and "SPEC" not in text
+    assert "'ok': E1-E3 within 20% of the paper's figure, E7 within 0.15 m" in text
+    _, helptext, _ = sw("experiments", "--help")
+    assert "SPEC" not in helptext and "stderr" in helptext
+
+
+def test_progress_one_line_as_each_experiment_starts_and_ends(tmp_path):
+    import io
+
+    from conftest import MOTIONS
+    from seatedwalk_dsl.experiments import Progress, run_all
+
+    stream, ticks = io.StringIO(), iter(range(100))
+    rows = run_all(MOTIONS, "mock", tmp_path, Progress(stream, clock=lambda: next(ticks) * 0.5))
+    lines = stream.getvalue().splitlines()
+    assert len(lines) == 2 * len(rows) == 14
+    for row, begun, ended in zip(rows, lines[::2], lines[1::2]):
+        assert begun == f"sw experiments: mock {row['id']} {row['what']} ..."
+        assert ended == f"sw experiments: mock {row['id']} {row['measured']}: ok (0.5 s)"
+
+
+def test_sw_experiments_robot_sim_shows_progress_on_stderr_only():
+    """About 15-25 s: the simulator's experiments, with a line on stderr for each."""
+    pytest.importorskip("mujoco")
+    status, out, err = sw("experiments", "--robot", "sim", "--json")
+    tables = json.loads(out)  # stdout is the JSON alone
+    assert "Traceback" not in err
+    lines = err.splitlines()
+    for backend in ("mock", "sim"):
+        ids = [r["id"] for r in tables[backend]]
+        assert [line.split()[3] for line in lines if line.split()[2] == backend] == \
+            [eid for eid in ids for _ in (0, 1)]
+    assert all(line.startswith("sw experiments: ") for line in lines)
+    assert sum(line.endswith("...") for line in lines) == len(lines) // 2 == 14

@@ -1,10 +1,34 @@
-"""`sw report`: the per-loop table and the plots, from a run's log."""
+"""`sw report`: the per-loop table and the plots, from a run's log, as a user sees them."""
 
 from __future__ import annotations
 
 import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
 
-from conftest import sw
+import pytest
+
+from conftest import REPO, sw
+
+PNG = b"\x89PNG\r\n\x1a\n"
+ERROR = re.compile(r"^sw report: error: \S+:\d+: not a log written by sw run or sw teach: .+$")
+
+
+def rows_of(text: str) -> list[list[str]]:
+    """The table's rows: lines that start with a loop number."""
+    return [line.split() for line in text.splitlines() if line[:6].strip().isdigit()]
+
+
+def mock_run(tmp_path, name="run", *flags):
+    log = tmp_path / f"{name}.jsonl"
+    status, out, err = sw("run", "motions/move_forward.sw", "--no-mcap", "--json", "--log",
+                          str(log), *flags)
+    assert "Traceback" not in err
+    return log, json.loads(out)
 
 
 def test_table_and_plots(tmp_path):
@@ -13,35 +37,294 @@ def test_table_and_plots(tmp_path):
     result = json.loads(out)
     status, text, err = sw("report", str(log), "--plots", str(tmp_path / "plots"))
     assert status == 0, err
-    rows = [line.split() for line in text.splitlines() if line[:6].strip().isdigit()]
+    rows = rows_of(text)
     assert [r[1] for r in rows] == ["move_forward"] * 4 + ["rotate_right"] + ["move_forward"] * 2
     assert [float(r[2]) for r in rows] == [round(loop["dx"], 3) for loop in result["per_loop"]]
     assert [float(r[4]) for r in rows] == [round(loop["dyaw_deg"], 1) for loop in result["per_loop"]]
     assert f"final pose: x {result['final_pose']['x']:+.3f} m" in text
     for name in ("imbalance.png", "trajectory.png", "states.png"):
         png = (tmp_path / "plots" / name).read_bytes()
-        assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
+        assert png[:8] == PNG and len(png) > 20_000
+        assert f"wrote {tmp_path / 'plots' / name}" in text
 
 
 def test_report_of_a_faulted_run(tmp_path):
-    log = tmp_path / "fall.jsonl"
-    sw("run", "motions/move_forward.sw", "--loops", "3", "--no-balance", "--log", str(log))
+    log, result = mock_run(tmp_path, "fall", "--loops", "3", "--no-balance")
     status, text, _ = sw("report", str(log))
-    assert status == 0 and "FAULT: fall" in text and text.count("move_forward ") >= 2
+    assert status == 0 and "FAULT: fall" in text
+    assert len(rows_of(text)) == result["loops"] == 2  # the fall comes in the third loop
+    assert "not a loop: move_forward loop 3 stopped in" in text
 
 
-def test_report_of_a_killed_run(tmp_path):
+# -- loops counted as sw run counts them ---------------------------------------------------
+
+def _ticks(log) -> list[dict]:
+    return [r for r in map(json.loads, log.read_text().splitlines()) if "state" in r]
+
+
+def test_ctrl_c_loops_agree_with_sw_run(tmp_path):
+    """Ctrl-C in the middle of loop 2: sw run says 1 loop; so does sw report."""
     log = tmp_path / "cut.jsonl"
-    sw("run", "motions/move_forward.sw", "--loops", "2", "--log", str(log))
+    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run", "motions/move_forward.sw",
+                             "--loops", "3", "--realtime", "--rate", "25", "--no-mcap", "--json",
+                             "--log", str(log)], cwd=REPO, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:  # into loop 2, past its first few ticks
+            if log.exists() and sum(t["loop"] == 2 for t in _ticks_so_far(log)) > 5:
+                break
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    result = json.loads(out)
+    assert result["loops"] == 1 and result["faults"] == ["e-stop"]
+    status, text, err = sw("report", str(log))
+    assert status == 0, err
+    assert len(rows_of(text)) == result["loops"]
+    assert int(rows_of(text)[0][5]) == result["per_loop"][0]["ticks"]
+    assert "not a loop: move_forward loop 2 stopped in" in text and "FAULT: e-stop" in text
+
+
+def _ticks_so_far(log) -> list[dict]:
+    ticks = []
+    for line in log.read_text().splitlines():
+        try:
+            record = json.loads(line)
+        except ValueError:
+            break  # being written
+        if "state" in record:
+            ticks.append(record)
+    return ticks
+
+
+def _cut(log, out, keep: int) -> None:
+    """The log as a kill -9 leaves it: the header and the first `keep` ticks, no summary."""
+    lines = log.read_text().splitlines()
+    out.write_text("\n".join(lines[:1 + keep]) + "\n")
+
+
+@pytest.mark.parametrize("where, loops", [("at the tick that completes loop 1", 1),
+                                          ("one tick before it", 0),
+                                          ("in the middle of loop 2", 1)])
+def test_killed_run_counts_complete_loops_only(tmp_path, where, loops):
+    log, result = mock_run(tmp_path, "whole", "--loops", "2")
+    ticks = _ticks(log)
+    done = next(i for i, (a, b) in enumerate(zip(ticks, ticks[1:])) if a["loop"] == 1 and b["loop"] == 2)
+    keep = {"at the tick that completes loop 1": done + 1, "one tick before it": done,
+            "in the middle of loop 2": done + 40}[where]
+    cut = tmp_path / "killed.jsonl"
+    _cut(log, cut, keep)
+    status, text, err = sw("report", str(cut))
+    assert status == 0, err
+    rows = rows_of(text)
+    assert len(rows) == loops
+    if loops:
+        assert int(rows[0][5]) == result["per_loop"][0]["ticks"]
+    assert ("not a loop:" in text) == (where != "at the tick that completes loop 1")
+    assert "did not end by itself" in text
+
+
+def test_report_of_a_killed_run_with_a_torn_last_line(tmp_path):
+    log, _ = mock_run(tmp_path, "whole", "--loops", "2")
     lines = log.read_text().splitlines()
     log.write_text("\n".join(lines[:100]) + "\n" + lines[100][:20])  # no summary, a torn line
-    status, text, _ = sw("report", str(log))
-    assert status == 0 and "did not end by itself" in text
+    status, text, err = sw("report", str(log))
+    assert status == 0 and err == ""
+    assert "did not end by itself" in text and "line 101 is cut off" in text
 
 
-def test_not_a_log(tmp_path):
-    (tmp_path / "x.jsonl").write_text("hello\nworld\n")
-    status, _, err = sw("report", str(tmp_path / "x.jsonl"))
-    assert status == 1 and "not a log written by sw run or sw teach" in err
-    status, _, err = sw("report", str(tmp_path / "missing.jsonl"))
-    assert status == 2
+# -- no odometry: the hardware ---------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def hardware_log(tmp_path_factory):
+    """A real run on the emulated boards (`sw emulate`, then `sw run --robot hardware`)."""
+    folder = tmp_path_factory.mktemp("hardware")
+    config, log = folder / "emulated.yaml", folder / "hw.jsonl"
+    emulate = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "emulate", "--config",
+                                str(config)], cwd=REPO, stdout=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not config.exists():
+            time.sleep(0.05)
+        status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
+                              str(config), "--rate", "25", "--no-mcap", "--json", "--log", str(log))
+        assert status == 0, err
+    finally:
+        emulate.terminate()
+        emulate.wait(timeout=10)
+    return log, json.loads(out)
+
+
+def test_without_odometry_the_pose_is_unknown(hardware_log, tmp_path):
+    log, result = hardware_log
+    assert result["final_pose"] is None
+    status, text, err = sw("report", str(log), "--plots", str(tmp_path / "plots"))
+    assert status == 0, err
+    assert "pose unknown (the hardware has no odometry)" in text
+    assert "final pose: unknown" in text
+    assert "dx [m]" not in text and "+0.000" not in text  # no made-up displacement
+    rows = rows_of(text)
+    assert len(rows) == result["loops"] == 1
+    assert int(rows[0][2]) == result["per_loop"][0]["ticks"]
+    assert not (tmp_path / "plots" / "trajectory.png").exists()
+    assert "no trajectory.png in" in text and "pose unknown" in text.split("no trajectory.png")[1]
+    for name in ("imbalance.png", "states.png"):
+        assert (tmp_path / "plots" / name).read_bytes()[:8] == PNG
+
+
+# -- teaching logs ---------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def teaching_log(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("teach")
+    log = folder / "teach.jsonl"
+    status, _, err = sw("teach", "motions/move_forward.sw", "--panel", "script", "--script",
+                        "motions/teach/move_forward.yaml", "--out", str(folder / "t.yaml"),
+                        "--log", str(log))
+    assert status == 0, err
+    return log
+
+
+def test_teaching_log_with_plots(teaching_log, tmp_path):
+    status, text, err = sw("report", str(teaching_log), "--plots", str(tmp_path / "plots"))
+    assert status == 0, err
+    taught = re.findall(r"^ (\w+) +[\d.]+ s  C = (\S+) (\S+)$", text, re.M)
+    assert [(state, unit) for state, _, unit in taught] == [
+        ("lean_back", "N"), ("extend", "deg"), ("lean_fwd", "N"), ("bend_knees", "deg")]
+    for name in ("states.png", "imbalance.png"):
+        assert (tmp_path / "plots" / name).read_bytes()[:8] == PNG
+        assert f"wrote {tmp_path / 'plots' / name}" in text
+    assert not (tmp_path / "plots" / "trajectory.png").exists()
+    assert "no trajectory.png in" in text
+
+
+def test_teaching_and_run_logs_together(teaching_log, tmp_path):
+    log, _ = mock_run(tmp_path, "run", "--loops", "2")
+    status, text, err = sw("report", str(teaching_log), str(log), "--plots", str(tmp_path / "p"))
+    assert status == 0, err
+    assert re.search(r"teaching 57\.\d s -> reproduction 1\d\.\d s per loop", text)
+    assert (tmp_path / "p" / "teach" / "states.png").exists()
+    assert (tmp_path / "p" / "run" / "trajectory.png").exists()
+
+
+# -- what is printed ---------------------------------------------------------------------------
+
+def test_no_negative_zero():
+    from seatedwalk_dsl.report import num
+
+    assert num(-0.0001, "+7.3f") == " +0.000" and num(-0.04, "+.1f") == "+0.0"
+    assert num(-0.0, ".4g") == "0" and num(-0.002, "+.3f") == "-0.002"
+
+
+def test_no_negative_zero_in_a_simulator_run(tmp_path):
+    """In physics the chair drifts by nanometres: y = -1.6e-08 m is printed +0.000."""
+    pytest.importorskip("mujoco")
+    log = tmp_path / "sim.jsonl"
+    status, _, err = sw("run", "motions/move_forward.sw", "--robot", "sim", "--thresholds",
+                        "motions/sim", "--no-mcap", "--log", str(log))
+    assert status == 0, err
+    status, text, err = sw("report", str(log))
+    assert status == 0, err
+    assert rows_of(text) and not re.search(r"-0\.0+(?!\d)", text)
+
+
+def test_states_plot_shows_units_and_thresholds(tmp_path):
+    """One colour per state, a unit on every axis, each C dashed in its state's colour."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from seatedwalk_dsl import report
+
+    log, _ = mock_run(tmp_path, "run", "--loops", "2")
+    cwd = os.getcwd()
+    os.chdir(REPO)  # the header names the motion file relative to where sw run ran
+    try:
+        fig = report._states(plt, report.load(str(log)), [])
+    finally:
+        os.chdir(cwd)
+    axes = fig.axes
+    assert [ax.get_ylabel() for ax in axes] == ["u [deg]", "s [N]", "s [deg]"]
+    assert axes[-1].get_xlabel() == "time [s]"
+    legend = [t.get_text() for t in axes[0].get_legend().get_texts()]
+    assert legend == ["lean_back: C = 0 N", "extend: C = 51.3 deg", "lean_fwd: C = 75.8 N",
+                      "bend_knees: C = 90 deg"]
+    colours = [tuple(line.get_color()) for line in axes[0].get_lines()]
+    assert len(set(colours)) == 4
+    dashed = [c for ax in axes[1:] for c in ax.collections if c.get_linestyle()[0][1]]
+    assert {tuple(c.get_colors()[0]) for c in dashed} == set(colours)
+    labels = [t.get_text() for ax in axes[1:] for t in ax.texts]
+    assert "C = 75.8 N" in labels and "C = 51.3 deg" in labels
+    plt.close(fig)
+
+
+# -- what is not a log -------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def good_log(tmp_path_factory):
+    log, _ = mock_run(tmp_path_factory.mktemp("good"), "good")
+    return log
+
+
+def _bad(tmp_path, kind: str, good) -> str:
+    lines = good.read_text().splitlines()
+    path = tmp_path / (re.sub(r"\W+", "-", kind) + ".jsonl")
+    content = {
+        "empty": b"",
+        "blank": b"\n  \n\n",
+        "garbage": b"hello\nworld\n",
+        "binary": bytes(range(256)) * 16,
+        "not an object": ("\n".join(lines[:10] + ["[1, 2, 3]"] + lines[10:20]) + "\n").encode(),
+        "a number": b"42\n",
+        "another program's": b'{"level": "info", "msg": "started"}\n{"level": "info"}\n',
+        "two logs in one": ("\n".join(lines[:20] + lines) + "\n").encode(),
+        "a torn header": lines[0][:30].encode(),
+        "NaN": ("\n".join(lines[:3]) + '\n{"time": NaN}\n').encode(),
+        "a tick without fields": ("\n".join(lines[:3]) + '\n{"time": 1.0}\n').encode(),
+        "garbage in the middle": ("\n".join(lines[:10] + ["}{"] + lines[10:]) + "\n").encode(),
+    }[kind]
+    path.write_bytes(content)
+    return str(path)
+
+
+@pytest.mark.parametrize("kind", ["empty", "blank", "garbage", "binary", "not an object", "a number",
+                                  "another program's", "two logs in one", "a torn header", "NaN",
+                                  "a tick without fields", "garbage in the middle"])
+def test_not_a_log_is_one_error_line(tmp_path, good_log, kind):
+    path = _bad(tmp_path, kind, good_log)
+    status, out, err = sw("report", path, "--plots", str(tmp_path / "plots"))
+    assert status == 1 and out == ""
+    assert "Traceback" not in err and len(err.splitlines()) == 1
+    assert err.startswith(f"sw report: error: {path}:")
+    if kind != "two logs in one":
+        assert ERROR.match(err.strip()), err
+
+
+def test_error_names_the_line(tmp_path, good_log):
+    _, _, err = sw("report", _bad(tmp_path, "not an object", good_log))
+    assert ":11: " in err and "a JSON array, not an object" in err
+
+
+@pytest.mark.parametrize("kind", ["missing", "directory", "fifo", "/dev/null", "/dev/zero"])
+def test_not_a_file_is_a_usage_error(tmp_path, kind):
+    path = {"missing": str(tmp_path / "missing.jsonl"), "directory": str(tmp_path)}.get(kind, kind)
+    if kind == "fifo":
+        path = str(tmp_path / "fifo")
+        os.mkfifo(path)
+    started = time.monotonic()
+    status, out, err = sw("report", path)
+    assert status == 2 and out == "" and "Traceback" not in err
+    assert len(err.splitlines()) == 1 and err.startswith(f"sw report: error: {path}: ")
+    assert time.monotonic() - started < 20  # a FIFO or a device is never read
+
+
+def test_plots_into_something_that_is_not_a_folder(tmp_path, good_log):
+    (tmp_path / "file").write_text("x")
+    status, out, err = sw("report", str(good_log), "--plots", str(tmp_path / "file"))
+    assert status == 2 and out == "" and "not a directory" in err and "Traceback" not in err
