@@ -19,12 +19,10 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from urllib.parse import quote
 
 import pytest
-
 from conftest import REPO
 from test_panel import CHROMIUM, Panel, latest_view, receive
 
-from seatedwalk_dsl.panel.web import WebOperator, _split_host, dumps
-
+from seatedwalk_dsl.panel.web import Guard, WebOperator, _split_host, dumps, url
 
 # -- helpers --------------------------------------------------------------------------------
 
@@ -120,7 +118,7 @@ def test_a_websocket_without_the_token_is_refused(panel, query):
 def test_the_page_needs_the_token_too(panel):
     assert http(panel, b"/")[0] == 403
     assert http(panel, b"/?token=nope")[0] == 403
-    status, body = http(panel, "/?token=é".encode("utf-8").replace(b"\xc3\xa9", b"%C3%A9"))
+    status, body = http(panel, "/?token=é".encode().replace(b"\xc3\xa9", b"%C3%A9"))
     assert status == 403 and b"token is needed" in body
     assert http(panel, b"/?token=" + panel.token.encode())[0] == 200
     assert http(panel, b"/nothing-here?token=" + panel.token.encode())[0] == 404
@@ -221,7 +219,7 @@ def test_the_page_cannot_be_framed_and_says_so(panel):
 def test_only_json_numbers_move_u(panel, value):
     with connect(panel) as ws:
         receive(ws, "hello")
-        ws.send('{"type": "set_u", "value": %s}' % value)
+        ws.send('{"type": "set_u", "value": ' + value + "}")
         assert "invalid message" in receive(ws, "error")["message"]
     still(panel)
 
@@ -327,6 +325,34 @@ def test_host_values_are_parsed_strictly(value, parsed):
     assert _split_host(value) == parsed
 
 
+def _scope(host: str, port: int = 8000, token: str = "t", origin: str | None = None):
+    headers = [(b"host", host.encode())] + ([(b"origin", origin.encode())] if origin else [])
+    return {"type": "http", "headers": headers, "server": ("0.0.0.0", port),
+            "query_string": f"token={token}".encode()}
+
+
+def test_a_panel_on_every_interface_takes_address_literals_and_its_own_names():
+    """No DNS answer can make a browser send an address literal as Host: those are safe."""
+    everywhere, loopback = Guard(None, "t", "0.0.0.0"), Guard(None, "t", "127.0.0.1")
+    for host in ("192.0.2.7:8000", "[2001:db8::1]:8000", f"{socket.gethostname()}:8000",
+                 "localhost:8000"):
+        assert everywhere.problem(_scope(host)) is None, host
+    assert everywhere.problem(_scope("evil.example:8000"))[1] == "Host 'evil.example:8000'"
+    assert everywhere.problem(_scope("192.0.2.7:8001")) is not None  # another port
+    assert loopback.problem(_scope("192.0.2.7:8000")) is not None
+    assert Guard(None, "t", "robot.local").problem(_scope("Robot.Local:8000")) is None
+    assert everywhere.problem(_scope("192.0.2.7:8000", origin="http://192.0.2.8:8000"))
+    assert everywhere.problem(_scope("192.0.2.7:8000", token="T"))[1] == "no valid token"
+    with pytest.raises(ValueError):
+        Guard(None, "", "127.0.0.1")
+
+
+def test_the_printed_address():
+    assert url("127.0.0.1", 5, "a b/é") == "http://127.0.0.1:5/?token=a%20b%2F%C3%A9"
+    assert url("::1", 5, "t") == "http://[::1]:5/?token=t"
+    assert url("0.0.0.0", 5, "t") == f"http://{socket.gethostname()}:5/?token=t"
+
+
 # -- in a real browser ----------------------------------------------------------------------
 
 needs_chromium = pytest.mark.skipif(not CHROMIUM.exists(),
@@ -348,7 +374,10 @@ function attempt(name, url) {
   });
 }
 async function tryFetch(name, url, init) {
-  try { const r = await fetch(url, init); results[name] = r.type === "opaque" ? "opaque" : r.status; }
+  try {
+    const r = await fetch(url, init);
+    results[name] = r.type === "opaque" ? "opaque" : r.status;
+  }
   catch (e) { results[name] = "blocked"; }
 }
 (async () => {
@@ -457,9 +486,9 @@ def test_the_printed_address_works_and_a_rebound_name_does_not(own_panel):
         page.locator("#slider").fill("-6")
         page.wait_for_function("() => document.getElementById('target-u').textContent === '-6.00'")
         page.keyboard.press("Escape")  # the e-stop key still works
-        page.wait_for_function(
-            "() => ['stopped', 'fault', 'disconnected'].includes(document.getElementById('phase').textContent)",
-            timeout=20000)
+        page.wait_for_function("() => ['stopped', 'fault', 'disconnected']"
+                               ".includes(document.getElementById('phase').textContent)",
+                               timeout=20000)
         assert not [line for line in console if "Content Security Policy" in line], console
         browser.close()
     status, _, err = own_panel.close(wait=20)
@@ -483,7 +512,8 @@ def test_names_arrive_verbatim_in_the_browser(tmp_path):
             page.wait_for_function(
                 "() => document.getElementById('state-name').textContent === 'Infinity'")
             assert page.locator("#motion").text_content() == "NaNny"
-            assert page.locator("#states tr").first.locator("td").nth(1).text_content() == "Infinity"
+            first = page.locator("#states tr").first.locator("td")
+            assert first.nth(1).text_content() == "Infinity"
             browser.close()
     finally:
         _, _, err = panel.close()

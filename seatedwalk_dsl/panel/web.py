@@ -34,7 +34,7 @@ import secrets
 import socket
 import threading
 from importlib import resources
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal
 from urllib.parse import quote
 
 from pydantic import BaseModel, ConfigDict, Field, StrictFloat, TypeAdapter, ValidationError
@@ -58,7 +58,7 @@ class Button(_Msg):
     type: Literal["next", "back", "stop", "estop"]
 
 
-Message = TypeAdapter(Annotated[Union[SetU, Button], Field(discriminator="type")])
+Message = TypeAdapter(Annotated[SetU | Button, Field(discriminator="type")])
 
 
 def is_loopback(host: str) -> bool:
@@ -136,7 +136,8 @@ class WebOperator:
             message = Message.validate_json(raw)
         except ValidationError as err:
             problem = err.errors()[0]
-            return f"invalid message: {problem['msg']} at {'.'.join(map(str, problem['loc'])) or '-'}"
+            where = ".".join(map(str, problem["loc"])) or "-"
+            return f"invalid message: {problem['msg']} at {where}"
         if isinstance(message, SetU):
             view = self.view()
             state = self.description["states"][view["index"]]
@@ -248,7 +249,8 @@ class Guard:
             await send({"type": "http.response.start", "status": 403, "headers": headers})
             await send({"type": "http.response.body", "body": body})
             return
-        await receive()  # websocket.connect
+        if (await receive())["type"] != "websocket.connect":
+            return  # gone already
         if "websocket.http.response" in scope.get("extensions", {}):
             await send({"type": "websocket.http.response.start", "status": 403, "headers": headers})
             await send({"type": "websocket.http.response.body", "body": body})
@@ -261,7 +263,7 @@ def _page() -> tuple[str, str]:
     page = resources.files("seatedwalk_dsl.panel").joinpath("static/index.html").read_text("utf-8")
     hashes = " ".join(
         "'sha256-" + base64.b64encode(hashlib.sha256(s.encode("utf-8")).digest()).decode() + "'"
-        for s in re.findall(r"<script>(.*?)</script>", page, re.S))
+        for s in re.findall(r"<script>(.*?)</script>", page, re.DOTALL))
     policy = (f"default-src 'none'; script-src {hashes}; style-src 'unsafe-inline'; "
               "connect-src 'self'; img-src 'self'; frame-ancestors 'none'; base-uri 'none'; "
               "form-action 'none'")
@@ -360,5 +362,8 @@ class PanelServer:
 
 
 def url(host: str, port: int, token: str) -> str:
+    """The address to open; for a panel on every interface, by the machine's name."""
+    if host.strip("[]") in ("0.0.0.0", "::", ""):
+        host = socket.gethostname()
     shown = f"[{host}]" if ":" in host else host
     return f"http://{shown}:{port}/?token={quote(token, safe='')}"
