@@ -1,6 +1,6 @@
 """Checks on resolved motions: limits, speeds, reachability, the balancer.
 
-Each check appends coded diagnostics and carries on (SPEC section 4). Name and
+Each check appends coded diagnostics and carries on. Name and
 unit errors were reported while lowering; sequence structure is checked in
 `compiler`, where all files are known.
 """
@@ -18,7 +18,10 @@ def _range_text(lower: float, upper: float, unit: str) -> str:
     return f"[{format_value(lower)}, {format_value(upper)}] {unit}"
 
 
-def check_motion(motion: ir.Motion, robot: RobotDescription, out: list[Diagnostic]) -> None:
+def check_motion(motion: ir.Motion, robot: RobotDescription, out: list[Diagnostic],
+                 rate_flag: bool = False) -> None:
+    """Append the motion's problems to `out`. `rate_flag`: its rate is `--rate`'s, and
+    the messages the rate causes say so."""
     def report(code: str, message: str, where: ir.Loc, help: str | None = None) -> None:
         out.append(make(code, message, motion.file, ir.span_of(where), help))
 
@@ -31,10 +34,11 @@ def check_motion(motion: ir.Motion, robot: RobotDescription, out: list[Diagnosti
                    setting.span)
 
     for state in motion.states:
-        _check_state(state, motion, robot, report)
+        _check_state(state, motion, robot, report, rate_flag)
 
 
-def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, report) -> None:
+def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, report,
+                 rate_flag: bool) -> None:
     target, step, cond = state.target, state.step.value, state.condition
     unit = target.unit
     if target.lower > target.upper:
@@ -47,10 +51,11 @@ def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, re
     for member in target.members:
         joint = robot.joints[member.joint]
         if speed > joint.max_speed:
-            report("SW303", f"step {format_value(step)} {unit} at {format_value(motion.rate_hz)} Hz "
-                   f"is {format_value(speed)} {unit}/s, above `{member.joint}`'s maximum speed "
+            at = "--rate " if rate_flag else ""
+            report("SW303", f"step {format_value(step)} {unit} at {at}{format_value(motion.rate_hz)} "
+                   f"Hz is {format_value(speed)} {unit}/s, above `{member.joint}`'s maximum speed "
                    f"{format_value(joint.max_speed)} {unit}/s", state.step_span,
-                   "use a smaller step or a lower rate")
+                   f"use a smaller step or a lower {at.strip() or 'rate'}")
             break
 
     balancer = motion.balancer

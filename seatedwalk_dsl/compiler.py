@@ -3,6 +3,12 @@
 `Compiler` keeps every file it has read (so a file used by several others is
 parsed once and its diagnostics reported once) and the sources of everything it
 read (so diagnostics can show excerpts from `.sw` and thresholds files alike).
+A file that is not ours by name (`source.shows_content`: `use "/etc/shadow"`, a
+thresholds file symlinked to a secret) is still read and checked, but its
+diagnostics say only what they are about and where, never what it holds.
+
+`Compiler(rate_hz=...)` is `--rate`: every motion's rate, set before the checks, so
+that SW204 and SW303 see it and every duration in the IR stays a duration.
 """
 
 from __future__ import annotations
@@ -13,15 +19,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import check, ir, nodes, robot as robots, thresholds
-from .diagnostic import Diagnostic, Span, did_you_mean, has_errors, make
+from .diagnostic import Diagnostic, Span, did_you_mean, has_errors, hide_content, make
 from .lower import Lowering
 from .robot import RobotDescription
-from .source import Source, SourceError, read
+from .source import MAX_PATH, NotARegularFile, Source, SourceError, read
 from .syntax import parse
 
 MAX_USE_DEPTH = 32
 _REPEAT = re.compile(r"x[0-9]+")
 MAX_SEQUENCE_DEPTH = 64
+# A motion runs for seconds a loop: ten thousand loops are many hours.
+MAX_REPEAT = 10_000
 
 
 @dataclass
@@ -55,9 +63,12 @@ def display_name(path: Path) -> str:
 
 
 class Compiler:
-    def __init__(self) -> None:
+    def __init__(self, rate_hz: float | None = None) -> None:
+        """`rate_hz`: `--rate`, every motion's rate instead of its own (None: their own)."""
+        self.rate_hz = rate_hz
         self.units: dict[Path, FileUnit] = {}
-        self.sources: dict[str, Source] = {}
+        self.sources: dict[str, Source] = {}  # those whose content diagnostics may show
+        self.hidden: set[str] = set()  # display names of files whose content is not shown
         self._loading: list[Path] = []
 
     # -- files -------------------------------------------------------------------
@@ -71,11 +82,16 @@ class Compiler:
         try:
             unit.source = read(path, unit.name)
         except SourceError as err:
+            if not err.shown:
+                self.hidden.add(unit.name)
             unit.diagnostics.append(make(err.code, err.message, unit.name,
                                          Span.point(err.line, err.column), err.help))
             self.units[key] = unit
             return unit
-        self.sources[unit.name] = unit.source
+        if unit.source.shown:
+            self.sources[unit.name] = unit.source
+        else:
+            self.hidden.add(unit.name)
         self.units[key] = unit
         self._loading.append(key)
         try:
@@ -109,7 +125,7 @@ class Compiler:
                     groups[item.name.text] = item
 
         resolve = self._robot_resolver(unit)
-        lowering = Lowering(unit.name, sha, groups, out)
+        lowering = Lowering(unit.name, sha, groups, out, self.rate_hz)
         for item in module.items:
             if isinstance(item, (nodes.Motion, nodes.Sequence)):
                 if not self._define(unit, item):
@@ -122,7 +138,8 @@ class Compiler:
                     unit.state_names[motion.name] = {
                         s.name.text for s in item.body if isinstance(s, nodes.StateStmt)}
                     before = len(out)
-                    check.check_motion(motion, robot, out)
+                    check.check_motion(motion, robot, out, self.rate_hz is not None and
+                                       motion.rate_hz == self.rate_hz)
                     if ok and not has_errors(out[before:]):
                         unit.motions[motion.name] = motion
         self._scope(unit)
@@ -138,6 +155,11 @@ class Compiler:
         self._check_cycles(unit)
 
     def _use(self, unit: FileUnit, use: nodes.Use) -> None:
+        if len(use.path.encode("utf-8", "surrogateescape")) > MAX_PATH:
+            # before resolving it: that costs its length times its number of parts
+            unit.diagnostics.append(make("SW006", f"`use` path is longer than {MAX_PATH:,} bytes",
+                                         unit.name, use.path_span, "no file has such a path"))
+            return
         target = (unit.path.parent / use.path)
         shown = os.path.normpath(os.path.join(os.path.dirname(unit.name), use.path))
         if target.resolve() in self._loading:
@@ -154,6 +176,8 @@ class Compiler:
         except OSError as err:
             unit.diagnostics.append(make("SW006", f"cannot read `{shown}`: "
                                          f"{err.strerror or err}", unit.name, use.path_span,
+                                         "`use` names a motion file (a regular `.sw` file)"
+                                         if isinstance(err, NotARegularFile) else
                                          "paths in `use` are relative to this file"))
             return
         unit.uses.append(used)
@@ -164,6 +188,8 @@ class Compiler:
                 if name not in robots.BUILTIN:
                     raise LookupError(robots.BUILTIN)
                 return name, robots.builtin(name)
+            if len(name.encode("utf-8", "surrogateescape")) > MAX_PATH:
+                raise OSError(f"the path is longer than {MAX_PATH:,} bytes")
             path = unit.path.parent / name
             return display_name(path), robots.load(path)
         return resolve
@@ -213,6 +239,14 @@ class Compiler:
                 out.append(make("SW502", f"`{name}` repeats {item.repeat} times", unit.name,
                                 item.repeat_span, "a repeat count is at least x1; remove the item "
                                 "to skip it"))
+                ok = False
+            elif item.repeat is not None and item.repeat > MAX_REPEAT:
+                written = item.repeat_text or f"x{item.repeat}"
+                if len(written) > 16:
+                    written = f"{written[:8]}… ({len(written) - 1:,} digits)"
+                out.append(make("SW502", f"`{name}` repeats {written} times: more than "
+                                f"x{MAX_REPEAT}", unit.name, item.repeat_span,
+                                f"a repeat count is at most x{MAX_REPEAT}"))
                 ok = False
             if name not in unit.scope:
                 out.append(make("SW103", f"unknown motion or sequence `{name}`", unit.name,
@@ -277,7 +311,8 @@ class Compiler:
 
         With `with_thresholds=False` no thresholds file is read: taught thresholds stay
         without a value (`sw teach`, which is about to teach them). OSError if `path`
-        itself cannot be read. The program is None if there are errors.
+        itself cannot be read (a directory, a pipe or a device included). The program is
+        None if there are errors. Every motion has the compiler's `rate_hz` if one was given.
         """
         unit = self.unit(path)
         out: list[Diagnostic] = []
@@ -324,7 +359,8 @@ class Compiler:
             if name in owner.motions:
                 motions[name] = applied
                 robots_used[motion.robot] = robot
-        diagnostics = _dedupe(out)
+        hidden = self.hidden
+        diagnostics = _dedupe([hide_content(d) if d.filename in hidden else d for d in out])
         if has_errors(diagnostics):
             return None, diagnostics
         program = ir.Program(file=unit.name, motions=motions,
@@ -337,14 +373,13 @@ class Compiler:
             cache[key] = None
             if file.exists():
                 name = display_name(file)
-                cache[key] = thresholds.load(file, name, out)
-                if cache[key] is not None:
-                    self.sources[name] = cache[key].source
-                elif name not in self.sources:
-                    try:
-                        self.sources[name] = Source(name, file.read_text("utf-8", "replace"))
-                    except OSError:
-                        pass
+                source = thresholds.read_source(file, name, out)
+                if source is not None:
+                    if source.shown:
+                        self.sources[name] = source
+                    else:
+                        self.hidden.add(name)
+                    cache[key] = thresholds.parse(source, out)
         return cache[key]
 
 

@@ -45,6 +45,7 @@ CODES: dict[str, tuple[Severity, str]] = {
     "SW205": ("error", "invalid state time bound"),
     "SW206": ("error", "init unit does not match the joint"),
     "SW207": ("error", "invalid balancer gains"),
+    "SW208": ("error", "number too large"),
     # joint limits and speeds
     "SW301": ("error", "initial posture outside joint limits"),
     "SW302": ("error", "threshold outside joint limits"),
@@ -55,7 +56,7 @@ CODES: dict[str, tuple[Severity, str]] = {
     "SW403": ("error", "condition on a joint the state does not move"),
     # sequences
     "SW501": ("error", "sequence cycle"),
-    "SW502": ("error", "repeat count below 1"),
+    "SW502": ("error", "repeat count out of range"),
     "SW503": ("error", "empty sequence"),
     "SW504": ("error", "sequences nested too deeply"),
     # balancer
@@ -110,6 +111,20 @@ class Diagnostic:
 def make(code: str, message: str, filename: str, span: Span, help: str | None = None,
          severity: Severity | None = None) -> Diagnostic:
     return Diagnostic(code, severity or CODES[code][0], message, filename, span, help)
+
+
+HIDDEN_HELP = ("diagnostics quote only `.sw` and `.yaml` files (named so after following "
+               "symlinks); is this the right file?")
+
+
+def hide_content(d: Diagnostic) -> Diagnostic:
+    """`d` without a word of the file's content: for files that are not ours by name.
+
+    The message becomes what the code is about; the position is kept, shortened to a
+    point (the length of a token would tell something too).
+    """
+    return Diagnostic(d.code, d.severity, f"{CODES[d.code][1]} (the file's content is not shown)",
+                      d.filename, Span.point(d.span.line, d.span.column), HIDDEN_HELP)
 
 
 def has_errors(diagnostics: Iterable[Diagnostic]) -> bool:

@@ -72,7 +72,7 @@ def _item_lines(item: nodes.Item) -> list[_Line]:
                                INDENT))
     else:
         for seq_item in item.items:
-            repeat = f" x{seq_item.repeat}" if seq_item.repeat is not None else ""
+            repeat = f" {seq_item.repeat_text}" if seq_item.repeat is not None else ""
             lines.append(_Line(f"{INDENT}{seq_item.name.text}{repeat}", seq_item.span.line,
                                seq_item.span.end_line, INDENT))
     lines.append(_Line("end", span.end_line, span.end_line, INDENT, closes=True))

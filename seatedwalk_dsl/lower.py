@@ -8,14 +8,21 @@ you mean". Checks that need resolved motions (limits, reachability) are in
 
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 from . import ir, nodes, units
 from .diagnostic import Diagnostic, Span, did_you_mean, make
 from .robot import RobotDescription, RobotError
+from .units import format_value
 
 DEFAULT_ROBOT = "musashi_olegs"
 DEFAULT_RATE_HZ = 5.0
+# The rates the engine keeps (its lateness is measured up to 1 kHz); below 0.01 Hz a
+# tick is more than a minute and a half apart.
+MIN_RATE_HZ, MAX_RATE_HZ = 0.01, 1000.0
+# `within` bounds a state; a bound beyond a day is no bound.
+MAX_WITHIN_S = 86400.0
 _UNTAUGHT = ir.TaughtThreshold()  # immutable: one serves every `C` until thresholds are applied
 
 # (name, is_path) -> (key in Program.robots, description); raises LookupError
@@ -27,8 +34,10 @@ class Lowering:
     """Lowers the motions of one file; resolved names are shared between its motions."""
 
     def __init__(self, filename: str, sha256: str, groups: dict[str, nodes.GroupDecl],
-                 diagnostics: list[Diagnostic]):
+                 diagnostics: list[Diagnostic], rate_hz: float | None = None):
+        """`rate_hz` (`--rate`) replaces every motion's rate, checked as a `rate` line is."""
         self.filename = filename
+        self.rate_override = rate_hz
         self.sha256 = sha256
         self.file_groups = groups
         self.diagnostics = diagnostics
@@ -51,8 +60,13 @@ class Lowering:
             found = self._quantities[key] = ir.Quantity(value=value, unit=unit)
         return found
 
-    def quantity(self, q: nodes.Quantity, to_unit: str, code: str, what: str) -> float | None:
-        """The value of `q` in `to_unit`, or None after a diagnostic."""
+    def quantity(self, q: nodes.Quantity, to_unit: str, code: str, what: str,
+                 finite_code: str = "SW208") -> float | None:
+        """The value of `q` in `to_unit`, or None after a diagnostic.
+
+        A number too large for a float (`1e309`, or `1e308 rad` in deg) is reported
+        with `finite_code`.
+        """
         if q.unit is None:
             self.error("SW201", f"{what} has no unit: `{q.number.text}`", q.span,
                        f"write `{q.number.text} {to_unit}`")
@@ -67,7 +81,13 @@ class Lowering:
                        + ("" if units.dimension(to_unit) != "angle" else " or another angle unit"),
                        q.span)
             return None
-        return units.convert(q.number.value, unit, to_unit)
+        value = units.convert(q.number.value, unit, to_unit)
+        if not math.isfinite(value):
+            self.error(finite_code, f"{what} `{_short(q.number.text)} {unit}` is too large to be "
+                       "a number", q.span, "the largest number is about 1.8e308; is a digit "
+                       "too many?")
+            return None
+        return value
 
     # -- names -----------------------------------------------------------------
 
@@ -175,11 +195,22 @@ class Lowering:
 
         rate = DEFAULT_RATE_HZ
         if (rate_stmt := once.get(nodes.RateStmt)) is not None:
-            value = self.quantity(rate_stmt.rate, "Hz", "SW204", "rate")
-            if value is not None and value <= 0:
-                self.error("SW204", "rate must be positive", rate_stmt.rate.span)
+            value = self.quantity(rate_stmt.rate, "Hz", "SW204", "rate", "SW204")
+            problem = None if value is None else rate_problem(value)
+            if problem is not None:
+                self.error("SW204", f"rate `{_short(rate_stmt.rate.number.text)} Hz` {problem}"
+                           if value > 0 else "rate must be positive", rate_stmt.rate.span,
+                           _RATE_HELP)
             elif value is not None:
                 rate = value
+        if self.rate_override is not None:
+            problem = rate_problem(self.rate_override)
+            if problem is None:
+                rate = self.rate_override
+            else:
+                where = rate_stmt.rate.span if rate_stmt is not None else node.name.span
+                self.error("SW204", f"--rate {format_value(self.rate_override)} Hz {problem} "
+                           f"(for motion `{node.name.text}`)", where, _RATE_HELP)
 
         balancer = None
         if (balance := once.get(nodes.BalanceStmt)) is not None:
@@ -231,6 +262,9 @@ class Lowering:
                            "the gains are `p` and `i`: balance buttock p 5.0 i 0.3")
             elif gain.name.text in gains:
                 self.error("SW207", f"gain `{gain.name.text}` given twice", gain.name.span)
+            elif not math.isfinite(gain.value.value):
+                self.error("SW207", f"gain `{gain.name.text}` `{_short(gain.value.text)}` is too "
+                           "large to be a number", gain.value.span)
             elif gain.value.value < 0:
                 self.error("SW207", f"gain `{gain.name.text}` is negative", gain.value.span,
                            "a negative gain pushes the torso further towards the loaded side")
@@ -306,9 +340,16 @@ class Lowering:
                     threshold = ir.FixedThreshold(value=self.q(value, sensor.unit))
         timeout, timeout_from = robot.safety.state_timeout_s, "robot"
         if stmt.within is not None:
-            value = self.quantity(stmt.within, "s", "SW205", "`within`")
+            value = self.quantity(stmt.within, "s", "SW205", "`within`", "SW205")
             if value is not None and value <= 0:
                 self.error("SW205", "`within` must be a positive duration", stmt.within.span)
+                value = None
+            elif value is not None and value > MAX_WITHIN_S:
+                self.error("SW205", f"`within {_short(stmt.within.number.text)} "
+                           f"{stmt.within.unit.text}` is longer than a day "
+                           f"({format_value(MAX_WITHIN_S)} s)", stmt.within.span,
+                           "a state that needs longer is better split, or bounded by the "
+                           "robot's default timeout (omit `within`)")
                 value = None
             if value is None:
                 return None
@@ -322,6 +363,28 @@ class Lowering:
                                    span=ir.loc(stmt.sensor.span.to(stmt.threshold_span))),
             timeout_s=timeout, timeout_from=timeout_from, span=ir.loc(stmt.span),
             target_span=ir.loc(stmt.target.span), step_span=ir.loc(stmt.step.span))
+
+
+_RATE_HELP = (f"a rate is a positive number of Hz from {format_value(MIN_RATE_HZ)} to "
+              f"{format_value(MAX_RATE_HZ)}")
+
+
+def rate_problem(hz: float) -> str | None:
+    """What is wrong with a control rate in Hz (a `rate` line or `--rate`), or None."""
+    if not math.isfinite(hz):
+        return "is not a finite number"
+    if hz <= 0:
+        return "is not positive"
+    if hz < MIN_RATE_HZ:
+        return f"is below the lowest rate, {format_value(MIN_RATE_HZ)} Hz"
+    if hz > MAX_RATE_HZ:
+        return f"is above the highest rate, {format_value(MAX_RATE_HZ)} Hz"
+    return None
+
+
+def _short(text: str) -> str:
+    """A number as written, shortened if it is absurdly long."""
+    return text if len(text) <= 24 else f"{text[:12]}…({len(text):,} characters)"
 
 
 def _keyword(stmt: nodes.MotionStmt) -> str:

@@ -122,6 +122,9 @@ class SeqItem:
     repeat: int | None  # None: written without `xN`, runs once
     repeat_span: Span | None
     span: Span
+    # as written (`x2`, `x02`); `repeat` is capped at `syntax.HUGE_REPEAT` for counts of
+    # more digits than that: they are out of range whatever they are
+    repeat_text: str | None = None
 
 
 @dataclass(slots=True)

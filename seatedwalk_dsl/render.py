@@ -1,6 +1,6 @@
 """Diagnostics as text for people (`full`, `concise`) and as JSON for tools.
 
-The formats are those of SPEC section 4 (modelled on ruff's): `full` shows the
+The formats are modelled on ruff's: `full` shows the
 code, the message, ` --> file:line:col`, the source line with a caret underline
 and `help:`; `concise` is one `file:line:col: CODE message` line; `json` is an
 array of objects with `code`, `severity`, `message`, `filename`, `location`,

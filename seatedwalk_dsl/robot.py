@@ -2,7 +2,9 @@
 
 One source of truth. The built-in `musashi_olegs` ships as package data
 (`seatedwalk_dsl/robots/musashi_olegs.yaml`); `robot "path.yaml"` in a motion
-points at a user's own file with the same schema (`RobotDescription`).
+points at a user's own file with the same schema (`RobotDescription`). It is read
+as data (a regular file, at most `source.MAX_BYTES`, YAML without aliases, finite
+numbers); if its real name is not `.yaml`, errors never quote it.
 """
 
 from __future__ import annotations
@@ -13,17 +15,15 @@ from importlib import resources
 from pathlib import Path
 from typing import Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-
-_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+from .source import SourceError, YAMLProblem, decode, load_yaml, read_bytes, shows_content
 
 BUILTIN = ("musashi_olegs",)
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 
 class Joint(_Model):
@@ -169,11 +169,9 @@ class RobotError(Exception):
 
 def parse_robot(text: str, filename: str) -> RobotDescription:
     try:
-        data = yaml.load(text, Loader=_Loader)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        raise RobotError(f"not valid YAML: {getattr(err, 'problem', err)}", filename,
-                         mark.line + 1 if mark else 1, mark.column + 1 if mark else 1) from None
+        data, _ = load_yaml(text)
+    except YAMLProblem as err:
+        raise RobotError(err.message, filename, err.line, err.column) from None
     if not isinstance(data, dict):
         raise RobotError("a robot description is a YAML mapping", filename)
     try:
@@ -193,13 +191,21 @@ def builtin(name: str) -> RobotDescription:
 
 
 @lru_cache(maxsize=32)
-def _load_file(path: str, mtime_ns: int) -> RobotDescription:
-    return parse_robot(Path(path).read_text("utf-8"), path)
+def _load_file(path: str, mtime_ns: int, size: int) -> RobotDescription:
+    try:
+        return parse_robot(decode(path, read_bytes(path)).text, path)
+    except SourceError as err:
+        raise RobotError(err.message, path, err.line, err.column) from None
 
 
 def load(path: Path) -> RobotDescription:
-    """A user's robot description file. Raises RobotError or OSError."""
+    """A user's robot description file. Raises RobotError or OSError (also for a path
+    that is not a regular file)."""
+    info = path.stat()
     try:
-        return _load_file(str(path), path.stat().st_mtime_ns)
-    except UnicodeDecodeError:
-        raise RobotError("not valid UTF-8", str(path)) from None
+        return _load_file(str(path), info.st_mtime_ns, info.st_size)
+    except RobotError as err:
+        if shows_content(path):
+            raise
+        raise RobotError("invalid robot description (the file's content is not shown: "
+                         "its name is not `.yaml`)", err.filename, err.line, err.column) from None

@@ -23,6 +23,9 @@ from .source import Source
 _BLOCK_START = re.compile(r"^[ \t]*(motion|sequence|group|use)(?![A-Za-z0-9_-])", re.M)
 _STMT_START = re.compile(r"^[ \t]*(robot|rate|balance|init|state|end)(?![A-Za-z0-9_-])", re.M)
 
+# A repeat count of more than 18 digits is taken as this: larger than any limit.
+HUGE_REPEAT = 10 ** 18
+
 # How the grammar's named terminals read in "expected ..." messages.
 _TERMINAL_WORDS = {
     "NAME": "a name",
@@ -316,7 +319,10 @@ class _Build(Transformer):
         name = _name(children[0])
         if len(children) == 2:
             repeat = children[1]
-            return nodes.SeqItem(name, int(repeat[1][1:]), _pos(repeat), _span(children))
+            digits = repeat[1][1:]
+            # int() refuses more than 4,300 digits, and takes quadratic time to get there
+            count = int(digits) if len(digits) <= 18 else HUGE_REPEAT
+            return nodes.SeqItem(name, count, _pos(repeat), _span(children), repeat[1])
         return nodes.SeqItem(name, None, None, _span(children))
 
 

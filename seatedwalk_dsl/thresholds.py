@@ -1,8 +1,16 @@
-"""Thresholds files (SPEC section 5): taught `C` values, kept apart from the motion.
+"""Thresholds files: taught `C` values, kept apart from the motion.
 
 `<stem>.thresholds.yaml` next to the `.sw` file that defines a motion, or any
-file given with `--thresholds`. Reading is strict (pydantic, `extra="forbid"`)
-and every problem is a diagnostic located in the YAML file.
+file given with `--thresholds`. Reading is strict (pydantic, `extra="forbid"`,
+finite numbers only, YAML without aliases) and every problem is a diagnostic
+located in the YAML file.
+
+Writing (`write`, for `sw teach`) replaces the file atomically and keeps every
+other motion's entry. Nothing taught is lost: when a write would change or remove
+a taught value that the file holds (a state's entry under `thresholds:`, of any
+motion), the file as it was is kept first as a numbered backup beside it,
+`NAME.~1~`, `NAME.~2~`, ... (the highest number is the latest, as with
+`cp --backup=numbered`); a write that only adds states makes none.
 """
 
 from __future__ import annotations
@@ -14,18 +22,18 @@ import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
 
 from . import ir, units
-from .diagnostic import Diagnostic, Span, make
+from .diagnostic import Diagnostic, Span, hide_content, make
 from .robot import RobotDescription
-from .source import Source, SourceError, decode
+from .source import Source, SourceError, YAMLProblem, decode, load_yaml, read_bytes, shows_content
 from .units import format_value
 
-_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-
 SUFFIX = ".thresholds.yaml"
+_FORMAT_HELP = ("a thresholds file holds `motion: NAME` and `thresholds: {STATE: {value: ..., "
+                "unit: ...}}`, or `motions: {NAME: {thresholds: ...}}` for several motions")
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 
 class Taught(_Model):
@@ -129,27 +137,40 @@ class Loaded:
 
 def load(path: Path, name: str, out: list[Diagnostic]) -> Loaded | None:
     """Read and validate a thresholds file; None (after diagnostics) if unusable."""
+    source = read_source(path, name, out)
+    return parse(source, out) if source is not None else None
+
+
+def read_source(path: Path, name: str, out: list[Diagnostic]) -> Source | None:
+    """The text of a thresholds file (a regular file, at most `source.MAX_BYTES`), or None
+    after a diagnostic. The source's `shown` says whether later diagnostics may quote it."""
+    shown = shows_content(path)
     try:
-        source = decode(name, path.read_bytes(), path)
+        return decode(name, read_bytes(path), path, shown)
     except SourceError as err:
-        out.append(make("SW705", err.message, name, Span.point(err.line, err.column), err.help))
-        return None
+        found = make("SW705", err.message, name, Span.point(err.line, err.column), err.help)
+        out.append(found if shown else hide_content(found))
+    except OSError as err:
+        out.append(make("SW705", f"cannot read the thresholds file: {err.strerror or err}", name,
+                        Span(1, 1, 1, 1)))
+    return None
+
+
+def parse(source: Source, out: list[Diagnostic]) -> Loaded | None:
+    """Validate the text of a thresholds file; None (after diagnostics) if unusable."""
+    name = source.name
     try:
-        root = yaml.compose(source.text, Loader=_Loader)
-        data = yaml.load(source.text, Loader=_Loader)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        span = Span.point(mark.line + 1, mark.column + 1) if mark else Span(1, 1, 1, 1)
-        span = _clip(span, source)
-        out.append(make("SW705", f"not valid YAML: {getattr(err, 'problem', None) or err}",
-                        name, span))
+        data, root = load_yaml(source.text)
+    except YAMLProblem as err:
+        out.append(make("SW705", err.message, name,
+                        _clip(Span.point(err.line, err.column), source)))
         return None
     marks = _marks(root) if root is not None else {}
     loaded = Loaded(source, None, marks)
     if not isinstance(data, dict):
         kind = "empty" if data is None else f"a {type(data).__name__}"
         out.append(make("SW705", f"a thresholds file is a YAML mapping, this one is {kind}",
-                        name, Span(1, 1, 1, 1), "see SPEC section 5 for the format"))
+                        name, Span(1, 1, 1, 1), _FORMAT_HELP))
         return None
     try:
         loaded.doc = ThresholdsFile.model_validate(data)
@@ -158,7 +179,7 @@ def load(path: Path, name: str, out: list[Diagnostic]) -> Loaded | None:
             loc = tuple(problem["loc"])
             where = ".".join(str(p) for p in loc) or "file"
             out.append(make("SW705", f"`{where}`: {problem['msg']}", name,
-                            loaded.span(*loc), "see SPEC section 5 for the format"))
+                            loaded.span(*loc), _FORMAT_HELP))
         return None
     return loaded
 
@@ -198,7 +219,8 @@ def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, fil
             names = ", ".join(f"`{s.name}`" for s in taught)
             out.append(make("SW701", f"motion `{motion.name}` has taught thresholds ({names}) "
                             f"but no thresholds file `{filename}`", motion.file,
-                            ir.span_of(motion.span), f"write `{filename}` (SPEC section 5)",
+                            ir.span_of(motion.span), f"teach the motion (`sw teach "
+                            f"{motion.file}`), or write `{filename}`",
                             severity=severity))
         return motion
 
@@ -280,6 +302,8 @@ def read_file(path: Path) -> ThresholdsFile | None:
     found: list[Diagnostic] = []
     loaded = load(path, str(path), found)
     if loaded is None or loaded.doc is None:
+        if not shows_content(path):
+            found = [hide_content(d) for d in found]
         raise ValueError("; ".join(f"{d.filename}:{d.span.line}: {d.message}" for d in found))
     return loaded.doc
 
@@ -292,6 +316,13 @@ def entries(doc: ThresholdsFile | None) -> dict[str, MotionThresholds]:
         return dict(doc.motions)
     entry, _ = doc.for_motion(doc.motion)
     return {doc.motion: entry}
+
+
+class _Dumper(yaml.SafeDumper):
+    """Never `&anchor` / `*alias`: the reader refuses them."""
+
+    def ignore_aliases(self, data) -> bool:
+        return True
 
 
 def dump(motions: dict[str, MotionThresholds]) -> str:
@@ -311,13 +342,28 @@ def dump(motions: dict[str, MotionThresholds]) -> str:
         data["motions"] = {name: {k: v for k, v in entry(m).items()
                                   if not (k == "robot" and "robot" in data)}
                            for name, m in motions.items()}
-    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
+    return yaml.dump(data, Dumper=_Dumper, sort_keys=False, default_flow_style=None, width=100)
 
 
-def write(path: Path, motion: str, taught: MotionThresholds) -> None:
-    """Replace `motion`'s entry in the file at `path` (others are kept), atomically."""
+def loses_values(before: dict[str, MotionThresholds], after: dict[str, MotionThresholds]) -> bool:
+    """Whether `after` changes or drops a state's taught entry that `before` holds."""
+    for name, old in before.items():
+        new = after.get(name)
+        for state, value in old.thresholds.items():
+            if new is None or new.thresholds.get(state) != value:
+                return True
+    return False
+
+
+def write(path: Path, motion: str, taught: MotionThresholds) -> Path | None:
+    """Replace `motion`'s entry in the file at `path` (others are kept), atomically.
+
+    Returns the numbered backup the file was kept as (`NAME.~N~`) when the write changes
+    or removes a taught value, else None. ValueError if the file there is unusable.
+    """
     from .atomic import write_atomic
 
-    motions = entries(read_file(path))
+    before = entries(read_file(path))
+    motions = dict(before)
     motions[motion] = taught
-    write_atomic(path, dump(motions))
+    return write_atomic(path, dump(motions), backup=loses_values(before, motions))

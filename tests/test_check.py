@@ -1,4 +1,4 @@
-"""Every check of SPEC section 4: a failing example and a passing one, per code.
+"""Every check: a failing example and a passing one, per code.
 
 The passing example differs from the failing one only in the mistake, so each
 pair shows exactly what the check is about.
@@ -6,9 +6,13 @@ pair shows exactly what the check is about.
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import pytest
 
 from conftest import MOTION, check_files, codes
+from seatedwalk_dsl.compiler import Compiler
 from seatedwalk_dsl.diagnostic import CODES
 
 
@@ -83,6 +87,7 @@ CASES = {
     "SW205": ({"m.sw": edit("within 60 s", "within 60 Hz")}, {"m.sw": edit("within 60 s", "within 2 s")}),
     "SW206": ({"m.sw": edit("T-p = 0 deg", "T-p = 0 N")}, {"m.sw": edit("T-p = 0 deg", "T-p = 0 rad")}),
     "SW207": ({"m.sw": edit("p 5.0 i 0.3", "p 5.0")}, {"m.sw": edit("p 5.0 i 0.3", "i 0.3 p 5.0")}),
+    "SW208": ({"m.sw": edit("step -3 deg", "step -3e309 deg")}, {"m.sw": edit("step -3 deg", "step -3e0 deg")}),
     "SW301": ({"m.sw": edit("K-p = 90 deg", "K-p = 200 deg")}, {"m.sw": edit("K-p = 90 deg", "K-p = 100 deg")}),
     "SW302": ({"m.sw": edit("lK-p <= 51.3 deg", "lK-p <= -10 deg")}, {"m.sw": MOTION}),
     "SW303": ({"m.sw": edit("step -3 deg", "step -20 deg")}, {"m.sw": edit("step -3 deg", "step -8 deg")}),
@@ -203,3 +208,70 @@ def test_units_are_converted_to_the_targets(check):
     state = program.motions["m"].states[1]
     assert state.step.unit == "deg" and state.step.value == pytest.approx(-2.8648, abs=1e-4)
     assert state.condition.threshold.value.value == pytest.approx(51.566, abs=1e-3)
+
+
+# -- numbers: finite and in range ------------------------------------------------------------
+
+@pytest.mark.parametrize("old, new, code, words", [
+    ("rate 5 Hz", "rate 1e309 Hz", "SW204", "rate `1e309 Hz` is too large to be a number"),
+    ("rate 5 Hz", "rate 1e-320 Hz", "SW204", "below the lowest rate, 0.01 Hz"),
+    ("rate 5 Hz", "rate 5000 Hz", "SW204", "above the highest rate, 1000 Hz"),
+    ("rate 5 Hz", "rate -5 Hz", "SW204", "rate must be positive"),
+    ("rate 5 Hz", "rate " + "9" * 400 + " Hz", "SW204", "characters)"),
+    ("within 60 s", "within 1e309 s", "SW205", "too large to be a number"),
+    ("within 60 s", "within 1e6 s", "SW205", "longer than a day"),
+    ("p 5.0 i 0.3", "p 1e309 i 0.3", "SW207", "gain `p` `1e309` is too large"),
+    ("p 5.0 i 0.3", "p 5.0 i -1e309", "SW207", "too large"),
+    ("step -3 deg", "step -1e309 deg", "SW208", "step `-1e309 deg` is too large"),
+    ("step -3 deg", "step -1e308 rad", "SW208", "too large"),  # finite in rad, not in deg
+    ("F_foot <= 0 N", "F_foot <= 1e309 N", "SW208", "too large"),
+    ("T-p = 0 deg", "T-p = 1e309 deg", "SW208", "too large"),
+])
+def test_numbers_out_of_range_are_errors(check, old, new, code, words):
+    program, found = check(edit(old, new))
+    hits = [d for d in found if d.code == code]
+    assert program is None and hits, [f"{d.code} {d.message}" for d in found]
+    assert words in hits[0].message
+
+
+# -- --rate: a compile input ------------------------------------------------------------------
+
+def at_rate(tmp_path, text: str, rate_hz: float):
+    """(program, diagnostics) of `m.sw` holding `text`, compiled with `--rate`."""
+    (tmp_path / "m.sw").write_text(text)
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        return Compiler(rate_hz=rate_hz).program(Path("m.sw"))
+    finally:
+        os.chdir(cwd)
+
+
+def test_rate_override_is_every_motions_rate(check, tmp_path):
+    program, found = at_rate(tmp_path, MOTION, 2.0)
+    assert not found and program.motions["m"].rate_hz == 2.0
+    program, found = at_rate(tmp_path, MOTION.replace("    rate 5 Hz\n", ""), 2.0)
+    assert not found and program.motions["m"].rate_hz == 2.0
+
+
+def test_rate_override_is_checked_for_speed_and_says_so(check, tmp_path):
+    """-3 deg a tick at 50 Hz is 150 deg/s, above the knees' 40 deg/s (SW303)."""
+    _, found = at_rate(tmp_path, MOTION, 50.0)
+    hits = [d for d in found if d.code == "SW303"]
+    assert hits and all("at --rate 50 Hz" in d.message for d in hits)
+    assert "lower --rate" in hits[0].help
+    _, found = check(MOTION)  # the file's own 5 Hz: fine
+    assert "SW303" not in codes(found)
+
+
+@pytest.mark.parametrize("rate", [0.0, -5.0, float("inf"), float("nan"), 1e-320, 5000.0])
+def test_invalid_rate_override_is_sw204(check, tmp_path, rate):
+    program, found = at_rate(tmp_path, MOTION, rate)
+    (d,) = [d for d in found if d.code == "SW204"]
+    assert program is None and d.message.startswith("--rate ") and "motion `m`" in d.message
+    assert (d.span.line, d.filename) == (3, "m.sw")  # the motion's own `rate` line
+
+
+def test_rate_override_keeps_the_files_rate_checked(check, tmp_path):
+    _, found = at_rate(tmp_path, edit("rate 5 Hz", "rate 1e309 Hz"), 5.0)
+    assert "SW204" in codes(found)

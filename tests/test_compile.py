@@ -54,3 +54,46 @@ def test_ir_is_frozen_and_strict():
         ir.Quantity(value=1.0, unit="deg", comment="x")
     with pytest.raises(pydantic.ValidationError):
         ir.Quantity(value=1.0, unit="furlong")
+
+
+# -- --rate is a compile input: durations stay durations ------------------------------------
+
+@pytest.mark.parametrize("rate, within, ticks", [(10.0, 4, 40), (0.5, 60, 30), (5.0, 60, 300)])
+def test_rate_override_keeps_within_a_duration(tmp_path, monkeypatch, rate, within, ticks):
+    """`within 4 s` at --rate 10 is 40 ticks (4 s), not 20 (2 s, as when the compiled
+    tables' rate was changed); at --rate 0.5, `within 60 s` is 30 ticks, not 78 s."""
+    from seatedwalk_dsl.run import load_program
+    from seatedwalk_dsl.runtime.program import compile_motion
+
+    text = MOTION.replace("within 60 s", f"within {within} s")
+    (tmp_path / "m.sw").write_text(text)
+    monkeypatch.chdir(tmp_path)
+    _, program, found = load_program("m.sw", None, rate_hz=rate)
+    assert not [d for d in found if d.severity == "error"]
+    motion = program.motions["m"]
+    robot = program.robots[motion.robot]
+    code = compile_motion(motion, robot, tuple(robot.sensors))
+    assert code.rate_hz == rate
+    last = code.states[-1]
+    assert last.timeout_ticks == ticks and last.timeout_ticks / code.rate_hz == within
+    # the robot's default timeout (60 s) too
+    assert code.states[0].timeout_ticks / code.rate_hz == pytest.approx(60, abs=1 / rate)
+
+
+def test_rate_override_reaches_used_files(tmp_path, monkeypatch):
+    from seatedwalk_dsl.run import load_program
+
+    (tmp_path / "a.sw").write_text(MOTION.replace("motion m", "motion a"))
+    (tmp_path / "m.sw").write_text('use "a.sw"\n' + MOTION)
+    monkeypatch.chdir(tmp_path)
+    _, program, _ = load_program("m.sw", None, rate_hz=2.0)
+    assert {m.rate_hz for m in program.motions.values()} == {2.0}
+
+
+def test_compile_without_rate_keeps_the_files(tmp_path, monkeypatch):
+    from seatedwalk_dsl.run import load_program
+
+    (tmp_path / "m.sw").write_text(MOTION)
+    monkeypatch.chdir(tmp_path)
+    _, program, _ = load_program("m.sw", None)
+    assert program.motions["m"].rate_hz == 5.0

@@ -1,4 +1,4 @@
-"""Thresholds files (SPEC section 5) validated against their motion."""
+"""Thresholds files validated against their motion; writing them without losing a value."""
 
 from __future__ import annotations
 
@@ -176,3 +176,96 @@ def test_a_profile_folder_serves_every_motion(tmp_path):
                                  missing_is_error=True)
     assert program is None and codes(found) == ["SW701"]
     assert "sim/m.thresholds.yaml" in found[0].message  # not silently the file beside m.sw
+
+
+@pytest.mark.parametrize("value", [".nan", ".inf", "-.inf", "1e309", "1.0e+309", "-1e400"])
+@pytest.mark.parametrize("field", ["value", "u", "time_s"])
+def test_values_are_finite(tmp_path, value, field):
+    text = GOOD.replace("lean_fwd:   {value: 75.8, unit: N}",
+                        f"lean_fwd:   {{value: 75.8, unit: N, {field}: {value}}}" if field != "value"
+                        else f"lean_fwd:   {{value: {value}, unit: N}}")
+    program, found = run(tmp_path, text)
+    assert program is None and "SW705" in codes(found)
+    (d,) = [d for d in found if d.code == "SW705"]
+    assert "finite" in d.message and d.span.line == 7
+
+
+def test_no_message_cites_a_document_users_do_not_have(tmp_path):
+    for text in (None, "- a list\n", "motion: m\nthresholds: {}\nextra: 1\n"):
+        _, found = run(tmp_path, text)
+        for d in found:
+            assert "SPEC" not in d.message and "SPEC" not in (d.help or ""), d
+
+
+# -- writing: nothing taught is lost ---------------------------------------------------------
+
+def entry(**values):
+    from seatedwalk_dsl import thresholds
+
+    return thresholds.MotionThresholds(
+        robot="musashi_olegs", taught=thresholds.Taught(by="test"),
+        thresholds={name: thresholds.Value(value=v, unit="N") for name, v in values.items()})
+
+
+def test_replacing_an_entry_keeps_the_old_file_as_a_numbered_backup(tmp_path):
+    from seatedwalk_dsl import thresholds
+
+    path = tmp_path / "m.thresholds.yaml"
+    path.write_text(GOOD)  # the paper's values
+    kept = thresholds.write(path, "m", entry(lean_back=1.0, extend=50.0, lean_fwd=70.0,
+                                             bend_knees=88.0))
+    assert kept == tmp_path / "m.thresholds.yaml.~1~" and kept.read_text() == GOOD
+    second = path.read_text()
+    kept = thresholds.write(path, "m", entry(lean_back=2.0))
+    assert kept == tmp_path / "m.thresholds.yaml.~2~" and kept.read_text() == second
+    assert (tmp_path / "m.thresholds.yaml.~1~").read_text() == GOOD
+    assert thresholds.entries(thresholds.read_file(path))["m"].thresholds["lean_back"].value == 2.0
+
+
+def test_adding_states_or_motions_makes_no_backup(tmp_path):
+    """A teaching session's partial file grows state by state: nothing is lost."""
+    from seatedwalk_dsl import thresholds
+
+    path = tmp_path / "m.thresholds.yaml.partial"
+    assert thresholds.write(path, "m", entry(lean_back=1.0)) is None
+    assert thresholds.write(path, "m", entry(lean_back=1.0, extend=50.0)) is None
+    assert thresholds.write(path, "n", entry(a=1.0)) is None  # another motion: kept
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.thresholds.yaml.partial"]
+    assert set(thresholds.entries(thresholds.read_file(path))) == {"m", "n"}
+    # re-teaching a state (panel: *back*) replaces a value: kept
+    kept = thresholds.write(path, "m", entry(lean_back=3.0, extend=50.0))
+    assert kept is not None and "lean_back: {value: 1.0" in kept.read_text()
+
+
+def test_backup_numbers_follow_the_highest(tmp_path):
+    from seatedwalk_dsl import thresholds
+
+    path = tmp_path / "m.thresholds.yaml"
+    path.write_text(GOOD)
+    (tmp_path / "m.thresholds.yaml.~7~").write_text("old\n")
+    kept = thresholds.write(path, "m", entry(lean_back=1.0))
+    assert kept.name == "m.thresholds.yaml.~8~" and kept.read_text() == GOOD
+
+
+def test_written_files_have_no_yaml_aliases(tmp_path):
+    """Shared values are written out: the reader refuses aliases."""
+    from seatedwalk_dsl import thresholds
+
+    sensors = {"F_lhip": 1.0}
+    value = thresholds.Value(value=1.0, unit="N", sensors=sensors)
+    taught = thresholds.MotionThresholds(thresholds={"a": value, "b": value})
+    path = tmp_path / "x.thresholds.yaml"
+    thresholds.write(path, "m", taught)
+    thresholds.write(path, "n", taught)
+    assert "*" not in path.read_text() and "&" not in path.read_text()
+    assert set(thresholds.entries(thresholds.read_file(path))) == {"m", "n"}
+
+
+def test_reading_a_secret_for_writing_does_not_quote_it(tmp_path):
+    from seatedwalk_dsl import thresholds
+
+    (tmp_path / "secret").write_text("password: hunter2\n")
+    (tmp_path / "m.thresholds.yaml").symlink_to(tmp_path / "secret")
+    with pytest.raises(ValueError) as err:
+        thresholds.write(tmp_path / "m.thresholds.yaml", "m", entry(a=1.0))
+    assert "hunter2" not in str(err.value) and "password" not in str(err.value)

@@ -1,0 +1,287 @@
+"""Files are read as data, within limits, and never disclosed.
+
+Whatever a path names (a secret, a named pipe, a device, an alias bomb, a number of
+thousands of digits), `sw` answers with a coded diagnostic in bounded time and quotes
+nothing from a file that is not ours by name (`.sw`, `.yaml`, after symlinks). Times
+are bounded by the subprocess timeout, not by timed assertions.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import MOTION, REPO
+
+SECRET_WORDS = ("hunter2", "s3cr3t_key", "api_token")
+# a secret that reads as a YAML mapping of ten keys: ten validation errors, each of
+# which used to quote its line
+SECRET = "".join(f"api_token_{i}: hunter2-s3cr3t_key-{i}\n" for i in range(10))
+TAUGHT = MOTION.replace("until F_foot >= 75.8 N", "until F_foot >= C")
+BILLION_LAUGHS = "a: &a [lol, lol, lol, lol, lol, lol, lol, lol, lol]\n" + "".join(
+    f"{chr(98 + i)}: &{chr(98 + i)} [{', '.join(['*' + chr(97 + i)] * 9)}]\n" for i in range(8))
+RECURSIVE = "motion: &m [*m]\n"
+
+
+def sw(*args: str, cwd: Path, stdin=None, timeout: float = 60):
+    """`sw` in a subprocess, killed after `timeout` s: (status, stdout, stderr)."""
+    proc = subprocess.run([sys.executable, "-m", "seatedwalk_dsl", *args], cwd=cwd,
+                          capture_output=stdin is None, stdin=stdin, timeout=timeout,
+                          **({} if stdin is None else {"stdout": subprocess.PIPE,
+                                                       "stderr": subprocess.PIPE}))
+    out, err = proc.stdout.decode("utf-8"), proc.stderr.decode("utf-8")
+    assert "Traceback" not in err, err
+    return proc.returncode, out, err
+
+
+def lint_json(folder: Path, *args: str, **kw) -> tuple[int, list[dict], str]:
+    status, out, err = sw("lint", "--format", "json", *args, cwd=folder, **kw)
+    return status, json.loads(out), out + err
+
+
+def undisclosed(text: str) -> None:
+    for word in SECRET_WORDS:
+        assert word not in text, text
+
+
+@pytest.fixture
+def secret(tmp_path) -> Path:
+    path = tmp_path / "shadow"
+    path.write_text(SECRET)
+    return path
+
+
+# -- never disclosed ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("fmt", ["full", "concise", "json"])
+def test_a_used_secret_is_not_quoted(tmp_path, secret, fmt):
+    (tmp_path / "m.sw").write_text(f'use "{secret}"\n' + MOTION)
+    status, out, err = sw("lint", "--format", fmt, "m.sw", cwd=tmp_path)
+    assert status == 1 and "SW001" in out
+    undisclosed(out + err)
+    assert "content is not shown" in out
+
+
+def test_a_used_symlink_to_a_secret_is_judged_by_its_target(tmp_path, secret):
+    (tmp_path / "common.sw").symlink_to(secret)
+    (tmp_path / "m.sw").write_text('use "common.sw"\n' + MOTION)
+    status, found, text = lint_json(tmp_path, "m.sw")
+    assert status == 1 and [d["code"] for d in found] == ["SW001"]
+    undisclosed(text)
+
+
+@pytest.mark.parametrize("fmt", ["full", "json"])
+def test_a_thresholds_file_symlinked_to_a_secret_is_not_quoted(tmp_path, secret, fmt):
+    (tmp_path / "m.sw").write_text(TAUGHT)
+    (tmp_path / "m.thresholds.yaml").symlink_to(secret)
+    status, out, err = sw("lint", "--format", fmt, "m.sw", cwd=tmp_path)
+    assert status == 1 and "SW705" in out
+    undisclosed(out + err)
+
+
+def test_thresholds_option_naming_a_secret(tmp_path, secret):
+    (tmp_path / "m.sw").write_text(TAUGHT)
+    status, found, text = lint_json(tmp_path, "m.sw", "--thresholds", str(secret))
+    assert status == 1 and "SW705" in [d["code"] for d in found]
+    undisclosed(text)
+
+
+def test_a_robot_symlinked_to_a_secret_is_not_quoted(tmp_path, secret):
+    (tmp_path / "r.yaml").symlink_to(secret)
+    (tmp_path / "m.sw").write_text(MOTION.replace("robot musashi_olegs", 'robot "r.yaml"'))
+    status, found, text = lint_json(tmp_path, "m.sw")
+    assert status == 1 and [d["code"] for d in found] == ["SW104"]
+    undisclosed(text)
+
+
+def test_fmt_does_not_quote_a_secret(tmp_path, secret):
+    link = tmp_path / "x.sw"
+    link.symlink_to(secret)
+    status, out, err = sw("fmt", "x.sw", cwd=tmp_path)
+    assert status == 1 and "SW001" in err
+    undisclosed(out + err)
+
+
+def test_a_bad_byte_of_a_secret_is_not_quoted(tmp_path):
+    (tmp_path / "blob").write_bytes(b"motion m\n\xfe")
+    (tmp_path / "m.sw").write_text('use "blob"\n' + MOTION)
+    status, found, text = lint_json(tmp_path, "m.sw")
+    assert status == 1 and [d["code"] for d in found] == ["SW002"]
+    assert "0xfe" not in text
+
+
+def test_our_own_files_are_still_quoted(tmp_path):
+    """The other side: `.sw` and `.yaml` files keep their excerpts and messages."""
+    (tmp_path / "m.sw").write_text(TAUGHT)
+    (tmp_path / "m.thresholds.yaml").write_text("motion: m\nthresholds: {}\nhunter2: 1\n")
+    status, out, _ = sw("lint", "m.sw", cwd=tmp_path)
+    assert status == 1 and "hunter2" in out and "3 | hunter2: 1" in out
+
+
+# -- only regular files, never more than the limit ---------------------------------------------
+
+SPECIAL = ["fifo", "/dev/zero", "/dev/urandom", "/dev/stdin", "dir"]
+
+
+def special(tmp_path: Path, kind: str) -> str:
+    if kind == "fifo":
+        os.mkfifo(tmp_path / "p.sw")
+        return "p.sw"
+    if kind == "dir":
+        (tmp_path / "d.sw").mkdir()
+        return "d.sw"
+    if not os.path.exists(kind):
+        pytest.skip(f"no {kind}")
+    return kind
+
+
+def run_with_open_stdin(tmp_path: Path, *args: str):
+    """With stdin a pipe that never ends: reading /dev/stdin would wait forever."""
+    read_end, write_end = os.pipe()
+    try:
+        with os.fdopen(read_end, "rb") as stdin:
+            return lint_json(tmp_path, *args, stdin=stdin, timeout=60)
+    finally:
+        os.close(write_end)
+
+
+@pytest.mark.parametrize("kind", SPECIAL)
+def test_special_file_as_use(tmp_path, kind):
+    path = special(tmp_path, kind)
+    (tmp_path / "m.sw").write_text(f'use "{path}"\n' + MOTION)
+    status, found, _ = run_with_open_stdin(tmp_path, "m.sw")
+    assert status == 1 and [d["code"] for d in found] == ["SW006"]
+    assert "not a regular file" in found[0]["message"]
+
+
+@pytest.mark.parametrize("kind", SPECIAL)
+def test_special_file_as_robot(tmp_path, kind):
+    path = special(tmp_path, kind)
+    (tmp_path / "m.sw").write_text(MOTION.replace("robot musashi_olegs", f'robot "{path}"'))
+    status, found, _ = run_with_open_stdin(tmp_path, "m.sw")
+    assert status == 1 and [d["code"] for d in found] == ["SW104"]
+    assert "not a regular file" in found[0]["message"]
+
+
+@pytest.mark.parametrize("kind", [k for k in SPECIAL if k != "dir"])  # a folder is a profile
+def test_special_file_as_thresholds(tmp_path, kind):
+    path = special(tmp_path, kind)
+    (tmp_path / "m.sw").write_text(TAUGHT)
+    status, found, _ = run_with_open_stdin(tmp_path, "m.sw", "--thresholds", path)
+    assert status == 1 and "SW705" in [d["code"] for d in found]
+    assert any("not a regular file" in d["message"] for d in found)
+
+
+def test_thresholds_file_that_is_a_folder(tmp_path):
+    (tmp_path / "m.sw").write_text(TAUGHT)
+    (tmp_path / "m.thresholds.yaml").mkdir()
+    status, found, _ = lint_json(tmp_path, "m.sw")
+    assert status == 1 and "SW705" in [d["code"] for d in found]
+
+
+@pytest.mark.parametrize("kind", ["fifo", "/dev/zero", "/dev/stdin"])
+def test_special_file_as_the_file_to_check_is_an_io_error(tmp_path, kind):
+    path = special(tmp_path, kind)
+    read_end, write_end = os.pipe()
+    try:
+        with os.fdopen(read_end, "rb") as stdin:
+            status, out, err = sw("lint", path, cwd=tmp_path, stdin=stdin)
+    finally:
+        os.close(write_end)
+    assert status == 2 and "not a regular file" in err
+
+
+def test_huge_thresholds_file_is_refused(tmp_path):
+    (tmp_path / "m.sw").write_text(TAUGHT)
+    with open(tmp_path / "m.thresholds.yaml", "w") as handle:
+        handle.write("# " + "x" * 1_000_000 + "\n")
+        handle.truncate(1 << 40)  # a terabyte, sparse: reading it all would never end
+    status, found, _ = lint_json(tmp_path, "m.sw")
+    assert status == 1 and "SW705" in [d["code"] for d in found]
+    assert any("too large" in d["message"] for d in found)
+
+
+# -- YAML is data ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("text", [BILLION_LAUGHS, RECURSIVE, "motion: m\nthresholds: *x\n"])
+def test_yaml_aliases_in_a_thresholds_file(tmp_path, text):
+    (tmp_path / "m.sw").write_text(TAUGHT)
+    (tmp_path / "m.thresholds.yaml").write_text(text)
+    status, found, _ = lint_json(tmp_path, "m.sw", timeout=30)
+    (d,) = [d for d in found if d["code"] == "SW705"]
+    assert status == 1 and ("alias" in d["message"] or "not valid YAML" in d["message"])
+
+
+@pytest.mark.parametrize("text", [BILLION_LAUGHS, RECURSIVE])
+def test_yaml_aliases_in_a_robot_description(tmp_path, text):
+    (tmp_path / "r.yaml").write_text(text)
+    (tmp_path / "m.sw").write_text(MOTION.replace("robot musashi_olegs", 'robot "r.yaml"'))
+    status, found, _ = lint_json(tmp_path, "m.sw", timeout=30)
+    assert status == 1 and [d["code"] for d in found] == ["SW104"]
+    assert "alias" in found[0]["message"]
+
+
+@pytest.mark.parametrize("text", [
+    "motion: m\nthresholds:\n  lean_fwd: {value: 1, unit: N, tick: " + "7" * 5000 + "}\n",
+    "motion: m\nthresholds: " + "[" * 5000 + "]" * 5000 + "\n",
+    "motion: m\nthresholds:\n" + "".join("  " * i + f"k{i}:\n" for i in range(1, 60)),
+])
+def test_yaml_numbers_and_nesting_beyond_reason(tmp_path, text):
+    (tmp_path / "m.sw").write_text(TAUGHT)
+    (tmp_path / "m.thresholds.yaml").write_text(text)
+    status, found, _ = lint_json(tmp_path, "m.sw", timeout=30)
+    assert status == 1 and "SW705" in [d["code"] for d in found]
+
+
+# -- .sw numbers and paths --------------------------------------------------------------------
+
+def test_a_4301_digit_repeat_count(tmp_path):
+    (tmp_path / "m.sw").write_text(MOTION + "sequence s\n    m x" + "9" * 4301 + "\nend\n")
+    status, found, text = lint_json(tmp_path, "m.sw")
+    assert status == 1 and [d["code"] for d in found] == ["SW502"]
+    assert "4,301 digits" in found[0]["message"] and "9" * 50 not in text
+
+
+def test_a_repeat_count_above_the_limit(tmp_path):
+    (tmp_path / "m.sw").write_text(MOTION + "sequence s\n    m x10001\nend\n")
+    status, found, _ = lint_json(tmp_path, "m.sw")
+    assert status == 1 and [d["code"] for d in found] == ["SW502"]
+    assert "x10001" in found[0]["message"]
+
+
+@pytest.mark.parametrize("path", ["a/" * 2_000_000 + "x.sw", "a" * 4_000_000 + ".sw"])
+def test_a_long_use_path(tmp_path, path):
+    """4 MB of path: refused at once (resolving it cost its length times its parts)."""
+    (tmp_path / "m.sw").write_text(f'use "{path}"\n' + MOTION)
+    status, found, text = lint_json(tmp_path, "m.sw", timeout=30)
+    assert status == 1 and [d["code"] for d in found] == ["SW006"]
+    assert len(text) < 10_000
+
+
+def test_a_long_robot_path(tmp_path):
+    (tmp_path / "m.sw").write_text(MOTION.replace("robot musashi_olegs",
+                                                  'robot "' + "a/" * 2_000_000 + 'r.yaml"'))
+    status, found, text = lint_json(tmp_path, "m.sw", timeout=30)
+    assert status == 1 and [d["code"] for d in found] == ["SW104"]
+
+
+def test_fmt_never_writes_a_file_lint_refuses(tmp_path):
+    """A file just under the limit that the canonical form's spaces push over it."""
+    from seatedwalk_dsl.source import MAX_BYTES
+
+    line = "state s{:06d}:T-p:=u step -1deg until F_foot<=0N\n"
+    count = (MAX_BYTES - 20) // len(line.format(0))
+    text = "motion m\n" + "".join(line.format(i) for i in range(count)) + "end\n"
+    assert len(text) <= MAX_BYTES
+    path = tmp_path / "big.sw"
+    path.write_text(text)
+    status, out, err = sw("fmt", "-w", "big.sw", cwd=tmp_path, timeout=120)
+    assert status == 1 and "SW004" in err and "too large" in err
+    assert path.read_text() == text
+    status, _, err = sw("fmt", "--check", "big.sw", cwd=tmp_path, timeout=120)
+    assert status == 1 and "SW004" in err
