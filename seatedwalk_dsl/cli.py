@@ -58,8 +58,9 @@ def cmd_lint(args) -> int:
 
 
 def cmd_fmt(args) -> int:
+    from .diagnostic import hide_content
     from .fmt import format_module
-    from .source import SourceError, read
+    from .source import MAX_BYTES, SourceError, read
     from .syntax import parse
 
     status = EXIT_OK
@@ -71,16 +72,29 @@ def cmd_fmt(args) -> int:
             raise UsageError(f"cannot read {file}: {err.strerror or err}") from None
         except SourceError as err:
             d = make(err.code, err.message, name, Span.point(err.line, err.column), err.help)
-            print(full(d, None), file=sys.stderr)
+            print(full(d if err.shown else hide_content(d), None), file=sys.stderr)
             status = EXIT_ERRORS
             continue
         module, errors = parse(source)
         if errors:
-            print(render(errors, "full", {name: source}, 1), file=sys.stderr)
+            if not source.shown:  # not ours by name: say where, never what
+                errors = [hide_content(d) for d in errors]
+            print(render(errors, "full", {name: source} if source.shown else {}, 1),
+                  file=sys.stderr)
             print(f"sw fmt: {name}: not formatted (syntax errors)", file=sys.stderr)
             status = EXIT_ERRORS
             continue
         text = format_module(module, source)
+        size = len(text.encode("utf-8"))
+        if size > MAX_BYTES and text != source.text:
+            # `sw lint` would refuse the file (SW004): keep it as it is
+            d = make("SW004", f"formatted, the file would be too large ({size:,} bytes; the "
+                     f"limit is {MAX_BYTES:,})", name, Span(1, 1, 1, 1),
+                     "split it into files joined with `use`")
+            print(full(d, None), file=sys.stderr)
+            print(f"sw fmt: {name}: not formatted", file=sys.stderr)
+            status = EXIT_ERRORS
+            continue
         if args.check:
             if text != source.text:
                 print(f"would reformat {name}")

@@ -20,12 +20,17 @@ from .usage import UsageError
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
-def load_program(file: str, thresholds: str | None, with_thresholds: bool = True):
-    """Check `file` as `sw compile` and `sw run` do: (compiler, program or None, diagnostics)."""
+def load_program(file: str, thresholds: str | None, with_thresholds: bool = True,
+                 rate_hz: float | None = None):
+    """Check `file` as `sw compile` and `sw run` do: (compiler, program or None, diagnostics).
+
+    `rate_hz` (`--rate`) is every motion's rate instead of its own, checked as a `rate`
+    line is (SW204, SW303) and compiled in: durations stay durations.
+    """
     path = Path(file)
     if not path.is_file():
         raise UsageError(f"no such file: {file}")
-    compiler = Compiler()
+    compiler = Compiler(rate_hz=rate_hz)
     try:
         program, diagnostics = compiler.program(path, Path(thresholds) if thresholds else None,
                                                 with_thresholds=with_thresholds)
