@@ -1,4 +1,4 @@
-"""The FSR driver's speed (SPEC section 11, issue: hardware): parsing and latency.
+"""The FSR driver's speed : parsing and latency.
 
 Prints one JSON object:
 - `parse_frames_per_s`: SAMPLES frames of the 8-channel FSR board parsed, checked and

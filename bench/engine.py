@@ -1,4 +1,4 @@
-"""Engine cost per tick, side by side with peers, and loop timing (SPEC section 11).
+"""Engine cost per tick, side by side with peers, and loop timing (targets: the README, "Engine performance").
 
 Prints one JSON object. The workload is the paper's move_forward (four states,
 buttock balancer, safety checks) with its sensor snapshots recorded from the mock

@@ -1,4 +1,4 @@
-"""Lint speed (SPEC section 11): throughput on a large generated file, cold-process time.
+"""Lint speed (targets: the README, "Lint performance"): throughput on a large generated file, cold-process time.
 
 Prints one JSON object. Everything is measured in this run, side by side:
 

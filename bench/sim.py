@@ -1,4 +1,4 @@
-"""The simulator's real-time factor under the engine (SPEC section 11: at least 20x).
+"""The simulator's real-time factor under the engine (target: at least 20x).
 
 Prints one JSON object: simulated seconds per wall second of the paper's move_forward
 (balancer on, the thresholds taught in the simulator, `motions/sim/`) on `--robot sim`,

@@ -1,6 +1,6 @@
 # motions/rotate_left.thresholds.yaml — the paper's thresholds, taught on the real robot
-# The paper prints C_4 as "0.0 deg": a unit slip for the force F_rfoot (SPEC
-# section 4). It is 0.0 N here; `sw lint` reports the slip as SW702.
+# The paper prints C_4 as "0.0 deg": a unit slip for the force F_rfoot. It is
+# 0.0 N here; `sw lint` reports the slip as SW702.
 motion: rotate_left
 robot: musashi_olegs
 source_sha256: 38a748b1c20a5fb43e0342352f651d078d31a89de74f1364a57735ea4f49bf44

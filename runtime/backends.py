@@ -16,8 +16,12 @@ def make_backend(kind: str, robot, clock, seed: int | None = None,
                  sim_params: dict | None = None):
     if kind == "mock":
         from .mock import MockRobot, load_params
+        from .params import DataFileError
 
-        return MockRobot(robot, clock, load_params(mock_params), seed=seed)
+        try:
+            return MockRobot(robot, clock, load_params(mock_params), seed=seed)
+        except DataFileError as err:
+            raise BackendUnavailable(str(err)) from None
     if kind == "sim":
         try:
             from .sim import SimBackend

@@ -14,7 +14,7 @@ from typing import Protocol, Sequence
 
 @dataclass(slots=True)
 class Snapshot:
-    """All sensor values read at one instant (SPEC section 6, point 1).
+    """All sensor values read at one instant (docs/language.md, "A tick", point 1).
 
     `values` follow the source's `names`. `time` is when they were measured, on
     the engine's clock; the engine calls data older than the robot's

@@ -1,4 +1,4 @@
-"""The reproduction engine: ticks a plan against a backend (SPEC section 6).
+"""The reproduction engine: ticks a plan against a backend (docs/language.md, "A tick").
 
 Everything it depends on is passed in: the robot description, the backend
 (sensors, actuators, chair pose), the clock, the telemetry sink. One tick:
@@ -141,7 +141,7 @@ class Engine:
             result.faults.append(f"could not write the hold posture: {err}")
 
     def _read(self, now: float):
-        """A snapshot that passed the safety checks (SPEC section 6, point 2)."""
+        """A snapshot that passed the safety checks (docs/language.md, "A tick", point 2)."""
         try:
             snap = self.backend.sensors.read()
         except Exception as err:  # a driver that fails is a fault, never a crash

@@ -19,7 +19,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from .board import SerialBoard
@@ -27,6 +26,7 @@ from .drivers import Actuators, Sensors, Snapshot
 from .fsr import FsrBoard
 from .loadcell import LoadcellBoard
 from .muscles import MomentArmModel, MuscleBoard
+from .params import read_yaml, validation_message
 
 
 class _Model(BaseModel):
@@ -65,15 +65,13 @@ class HardwareConfig(_Model):
 
 
 def load_config(path: Path) -> HardwareConfig:
+    """The config file, checked; `ValueError` naming the file and the field, never its
+    content."""
+    data = read_yaml(path, "hardware config")
     try:
-        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
         return HardwareConfig.model_validate(data)
-    except (OSError, yaml.YAMLError) as err:
-        raise ValueError(f"{path}: {err}") from None
     except ValidationError as err:
-        first = err.errors()[0]
-        where = ".".join(str(p) for p in first["loc"]) or "(top level)"
-        raise ValueError(f"{path}: `{where}`: {first['msg']}") from None
+        raise ValueError(f"{path}: {validation_message(err)}") from None
 
 
 

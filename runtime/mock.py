@@ -1,6 +1,6 @@
 """The mock robot: a deterministic quasi-static model of the seated robot on a caster chair.
 
-Built from mechanisms (SPEC section 8), never from motion or state names: a motion a
+Built from mechanisms (the README, "The mock robot"), never from motion or state names: a motion a
 user writes behaves as the model says it should.
 
 - Foot load: the feet carry `load_n` upright; leaning forward adds to it, extending a

@@ -1,4 +1,4 @@
-"""The teaching engine: the constrained teaching method's *teaching* phase (SPEC section 7).
+"""The teaching engine: the constrained teaching method's *teaching* phase (the README, "Teaching").
 
 On the same backends, clock and telemetry as reproduction: go to p_init; then, state by
 state, the operator moves `u` (absolute, clamped to the target's limits and
@@ -134,6 +134,7 @@ class Teacher(Engine):
             values = snap.values
             s = self._sensor_value(state, values, cmd)
             self._show(index, u, target, s, values, now)
+            ran, ran_u = index, u  # the state (and u) this tick's reading belongs to
             command = None
             for item in self.operator.poll(view):
                 if item[0] == "u":
@@ -178,8 +179,8 @@ class Teacher(Engine):
             except Exception as err:
                 raise _SafeStop(f"actuator write failed: {err}") from err
             if self.telemetry:
-                self._record(motion.name, state.name, 1, u, s, view.states[index]["taught"],
-                             values, cmd, bal)
+                self._record(motion.name, states[ran].name, 1, u if ran == index else ran_u, s,
+                             view.states[ran]["taught"], values, cmd, bal)
             self.tick += 1
 
     def _show(self, index, u, target, s, values, now) -> None:

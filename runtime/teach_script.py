@@ -20,8 +20,9 @@ import math
 import re
 from pathlib import Path
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from .params import DataFileError, read_yaml, validation_message
 
 _QUANTITY = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
 _RATE = re.compile(rf"\s*({_QUANTITY})\s*(deg|rad)\s*/\s*s\s*")
@@ -61,10 +62,11 @@ class ScriptOperator:
 
     def __init__(self, path: Path, view, robot, units_of: dict[str, str]):
         try:
-            data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-            script = _Script.model_validate(data)
-        except (OSError, yaml.YAMLError, ValidationError) as err:
-            raise ScriptError(f"{path}: {err}") from None
+            script = _Script.model_validate(read_yaml(path, "teaching script"))
+        except DataFileError as err:
+            raise ScriptError(str(err)) from None
+        except ValidationError as err:
+            raise ScriptError(f"teaching script {path}: {validation_message(err)}") from None
         names = [s["name"] for s in view.states]
         if script.motion not in (None, view.motion):
             raise ScriptError(f"{path}: the script is for `{script.motion}`, not `{view.motion}`")

@@ -16,7 +16,7 @@ import json
 import os
 from pathlib import Path
 
-from seatedwalk_dsl.output import open_output
+from seatedwalk_dsl.paths import open_output
 
 TICK_TOPIC = "/seatedwalk/tick"
 
@@ -42,6 +42,8 @@ def _clean(value):
         return None
     if isinstance(value, dict):
         return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_clean(v) for v in value]
     return value
 
 
@@ -84,7 +86,7 @@ class JsonlLog:
 
     def start(self, run: dict) -> None:
         """The first line: what the run is."""
-        self._write({"run": run})
+        self._write({"run": _clean(run)})
 
     def _write(self, record: dict) -> None:
         if self.failed:

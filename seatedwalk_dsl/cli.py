@@ -41,7 +41,10 @@ def _motion_files(paths: list[str]) -> list[Path]:
 
 
 def cmd_lint(args) -> int:
+    from .paths import input_path
+
     files = _motion_files(args.paths)
+    input_path("--thresholds", args.thresholds, folder_ok=True)
     if args.thresholds and len(files) != 1:
         raise UsageError("--thresholds applies to one motion file; name exactly one")
     compiler = Compiler()
@@ -116,8 +119,10 @@ def cmd_compile(args) -> int:
         return EXIT_OK
     if not args.file:
         raise UsageError("compile needs a FILE (or --emit schema)")
+    from .paths import input_path
     from .run import load_program
 
+    input_path("--thresholds", args.thresholds, folder_ok=True)
     compiler, program, diagnostics = load_program(args.file, args.thresholds)
     if diagnostics:
         print(render(diagnostics, "full", compiler.sources, 1), file=sys.stderr)
@@ -285,35 +290,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-
-
-
-
-def cmd_report(args) -> int:
-    from . import report
-
-    logs = [Path(log) for log in args.logs]
-    for log in logs:
-        if not log.is_file():
-            raise UsageError(f"no such log: {log}")
-    try:
-        kinds = [report.is_teaching(log) for log in logs]
-        for log, teaching in zip(logs, kinds):
-            print(report.teaching(log) if teaching else report.table(log))
-            print()
-        if True in kinds and False in kinds:
-            print(report.compare(logs[kinds.index(True)], logs[kinds.index(False)]))
-        if args.plots:
-            runs = [log for log, teaching in zip(logs, kinds) if not teaching]
-            for log in runs:
-                folder = Path(args.plots) if len(runs) == 1 else Path(args.plots) / log.stem
-                for path in report.plots(log, folder):
-                    print(f"wrote {display_name(path)}")
-    except (ValueError, KeyError, TypeError) as err:
-        raise UsageError(f"not a log written by sw run or sw teach: {err}") from None
-    return EXIT_OK
-
-
 def _lazy(module: str, function: str):
     """A command that imports its module only when it runs (the lint path stays light)."""
     def run(args) -> int:
@@ -365,7 +341,6 @@ def _rate(text: str) -> float:
     if not 0 < value <= 10_000:  # also false for NaN
         raise argparse.ArgumentTypeError(f"must be above 0 and at most 10000 Hz, not {text}")
     return value
-
 
 
 def main(argv: list[str] | None = None) -> int:

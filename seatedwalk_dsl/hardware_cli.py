@@ -8,8 +8,7 @@ import time
 from pathlib import Path
 
 from .compiler import display_name
-from .output import check_output
-from .run import input_path
+from .paths import check_output, input_path
 from .usage import UsageError
 
 

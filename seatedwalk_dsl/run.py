@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import json
-import shutil
+import math
+import os
 import signal
 import sys
 import time
@@ -13,7 +14,7 @@ from pathlib import Path
 
 from . import units
 from .compiler import Compiler, display_name
-from .output import check_folder, check_output
+from .paths import check_folder, check_output, input_path
 from .render import render
 from .usage import UsageError
 
@@ -60,6 +61,8 @@ def overrides_for(program, target: str, sets: list[str]) -> dict[str, float]:
             value, unit = units.parse_quantity(quantity)
         except ValueError as err:
             raise UsageError(f"--set {text}: {err}") from None
+        if not math.isfinite(value):
+            raise UsageError(f"--set {text}: not a finite quantity")
         states = [s for m in program.motions.values() if motion_name in ("", m.name)
                   for s in m.states if s.name == state_name]
         if not states:
@@ -123,8 +126,11 @@ class _Progress:
             u_unit, s_unit = self.units.get((motion, state), ("", ""))
             line = (f"{motion} loop {loop} {state}: u={fixed(u, 2)} {u_unit} "
                     f"s={fixed(s, 2)} {s_unit}")
-            width = shutil.get_terminal_size((80, 24)).columns - 1
-            self.stream.write(f"\r\x1b[K{line[:max(width, 1)]}")
+            try:  # 0: a terminal that does not say
+                width = os.get_terminal_size(self.stream.fileno()).columns or 80
+            except (OSError, ValueError):
+                width = 80
+            self.stream.write(f"\r\x1b[K{line[:width - 1]}")
             self.stream.flush()
 
     def done(self):
@@ -143,6 +149,13 @@ def units_of(program) -> dict[tuple[str, str], tuple[str, str]]:
             out[motion.name, state.name] = (
                 angle, angle if sensor.kind in ("joint", "group") else sensor.unit)
     return out
+
+
+def states_of(items, units) -> dict[str, list[dict]]:
+    """What the log's first line says of each motion's states: the condition, in units."""
+    return {m.name: [{"name": s.name, "sensor": s.sensor, "op": "<=" if s.le else ">=",
+                      "threshold": s.threshold, "unit": units[m.name, s.name][1]}
+                     for s in m.states] for m, _ in items}
 
 
 def fixed(value: float | None, digits: int, sign: bool = False) -> str:
@@ -195,22 +208,6 @@ def estop_on_signals():
             signal.signal(kind, old)
 
 
-def input_path(flag: str, text: str | None, folder_ok: bool = False) -> Path | None:
-    """A path a flag names that must exist (a regular file, or a folder if allowed)."""
-    if text is None:
-        return None
-    path = Path(text)
-    if path.is_dir():
-        if folder_ok:
-            return path
-        raise UsageError(f"{flag} {text}: is a folder, not a file")
-    if not path.exists():
-        raise UsageError(f"{flag} {text}: no such file" + (" or folder" if folder_ok else ""))
-    if not path.is_file():
-        raise UsageError(f"{flag} {text}: not a regular file")
-    return path
-
-
 def open_log(text: str | None, default: Path):
     """The telemetry log, opened before anything moves (a bad path is a usage error)."""
     from .runtime.telemetry import JsonlLog
@@ -234,7 +231,7 @@ def cmd_run(args) -> int:
     config = input_path("--config", args.config)
     if args.frames and args.robot != "sim":
         raise UsageError("--frames renders the physics scene: use it with --robot sim")
-    compiler, program, diagnostics = load_program(args.file, args.thresholds, **({"rate_hz": args.rate} if args.rate else {}))  # XXX
+    compiler, program, diagnostics = load_program(args.file, args.thresholds, rate_hz=args.rate)
     if program is None:
         print(render(diagnostics, "full", compiler.sources, 1), file=sys.stderr)
         return EXIT_ERRORS
@@ -282,8 +279,7 @@ def cmd_run(args) -> int:
         "clock": "wall" if realtime else "simulated", "balance": not args.no_balance,
         "rates_hz": [m.rate_hz for m, _ in plan.items],
         "items": [{"motion": m.name, "loops": n} for m, n in plan.items],
-        "states": {m.name: [{"name": s.name, "threshold": s.threshold} for s in m.states]
-                   for m, _ in plan.items},
+        "states": states_of(plan.items, units_of(program)),
         "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     })
     progress = (_Progress(sys.stderr, units_of(program))

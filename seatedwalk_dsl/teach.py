@@ -17,9 +17,9 @@ from pathlib import Path
 from . import thresholds
 from .compiler import display_name
 from .render import render
-from .output import check_output
-from .run import (abandon, estop_on_signals, input_path, load_program, make_backend_for,
-                  open_log)
+from .paths import check_output, input_path
+from .run import (abandon, estop_on_signals, load_program, make_backend_for, open_log,
+                  states_of, units_of)
 from .usage import UsageError
 
 EXIT_OK, EXIT_ERRORS, EXIT_INTERRUPTED = 0, 1, 130
@@ -139,7 +139,7 @@ def cmd_teach(args) -> int:
     log.start({"teach": name, "plan": name, "file": motion.file, "robot": motion.robot,
                "backend": args.robot, "panel": args.panel,
                "clock": "wall" if realtime else "simulated", "balance": not args.no_balance,
-               "rates_hz": [code.rate_hz],
+               "rates_hz": [code.rate_hz], "states": states_of([(code, 1)], units_of(program)),
                "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
     values = dict(session)
     by = {"script": f"script {args.script}", "web": "operator (web panel)",

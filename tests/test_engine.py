@@ -1,4 +1,4 @@
-"""The engine's semantics (SPEC section 6) against a scripted backend."""
+"""The engine's semantics (docs/language.md, a tick) against a scripted backend."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """The shipped motions: the paper's four motions and the bag-carrying sequence.
 
 Every file in motions/ lints clean and is in canonical form, and the motions are
-exactly the table of SPEC section 2 (states, controls, conditions, steps,
+exactly the table of the paper (docs/conventions.md) (states, controls, conditions, steps,
 thresholds), rotate_right being rotate_left mirrored.
 """
 
@@ -17,7 +17,7 @@ from seatedwalk_dsl.compiler import Compiler
 
 FILES = sorted(MOTIONS.glob("*.sw"))
 
-# motion -> [(target, sensor, op, step in deg, paper threshold, unit)], SPEC section 2
+# motion -> [(target, sensor, op, step in deg, paper threshold, unit)], the paper's table
 TABLE = {
     "move_forward": [("T-p", "F_foot", "<=", -2, 0, "N"), ("K-p", "lK-p", "<=", -3, 51.3, "deg"),
                      ("T-p", "F_foot", ">=", +2, 75.8, "N"), ("K-p", "lK-p", ">=", +1, 90, "deg")],
@@ -93,7 +93,7 @@ def test_carry_bag_sequence(programs):
                        "rotate_right": "motions/rotate_right.thresholds.yaml"}
 
 
-SPEC_EXAMPLE = """\
+README_EXAMPLE = """\
 # motions/move_forward.sw — Move-Forward of seated walk (paper, section IV-C)
 motion move_forward
     robot musashi_olegs              # built-in robot description, or a path: robot "robots/x.yaml"
@@ -110,8 +110,8 @@ end
 
 
 def test_the_specs_example_checks_as_written(tmp_path):
-    """SPEC section 3: every example must parse and check as written."""
-    (tmp_path / "move_forward.sw").write_text(SPEC_EXAMPLE)
+    """The language reference's example must parse and check as written."""
+    (tmp_path / "move_forward.sw").write_text(README_EXAMPLE)
     taught = (MOTIONS / "move_forward.thresholds.yaml").read_text().splitlines()
     (tmp_path / "move_forward.thresholds.yaml").write_text(  # taught from another text
         "\n".join(line for line in taught if not line.startswith("source_sha256")) + "\n")

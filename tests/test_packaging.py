@@ -1,6 +1,6 @@
 """`pip install .` (not editable) into a fresh venv gives a working `sw`.
 
-Also: the lint path imports neither the runtime nor numpy (SPEC section 11).
+Also: the lint path imports neither the runtime nor numpy.
 """
 
 from __future__ import annotations

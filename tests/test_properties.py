@@ -1,4 +1,4 @@
-"""Property tests (SPEC section 12) for the parser, the checker and the formatter."""
+"""Property tests for the parser, the checker and the formatter."""
 
 from __future__ import annotations
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -151,8 +152,53 @@ def test_progress_line_on_a_terminal(tmp_path):
     os.close(leader)
     assert proc.returncode == 0 and b"loop  1: dx" in out
     assert b"\r" in seen and b"move_forward loop 1 lean_back: u=" in seen and b" s=" in seen
+    assert re.search(rb"lean_back: u=-?[0-9.]+ deg s=[0-9.]+ N", seen)  # units on u and s
 
 
 def test_no_progress_line_when_not_a_terminal(tmp_path):
     status, _, err = sw("run", "motions/move_forward.sw", "--log", str(tmp_path / "p.jsonl"))
     assert status == 0 and err == ""
+
+
+def test_progress_line_fits_a_narrow_terminal(tmp_path):
+    """The live line is cut to the terminal's width (here 40 columns) and carries units."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 40, 0, 0))
+    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run", "motions/move_forward.sw",
+                             "--realtime", "--rate", "100", "--log", str(tmp_path / "p.jsonl")],
+                            cwd=REPO, stdout=subprocess.PIPE, stderr=follower)
+    os.close(follower)
+    proc.communicate(timeout=60)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(leader, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        seen += chunk
+    os.close(leader)
+    lines = [part.replace(b"\x1b[K", b"") for part in seen.split(b"\r")]
+    lines = [line for line in lines if line.startswith(b"move_forward loop")]
+    assert lines and all(len(line) <= 39 for line in lines), lines[:3]
+
+
+def test_rate_flag_keeps_durations_durations(tmp_path):
+    """`within 4 s` is 4 s at any --rate: the state's bound is compiled at the flag's rate."""
+    (tmp_path / "m.sw").write_text(MOTION.replace(
+        "until lK-p >= 90 deg within 60 s", "until F_lhip >= 100 raw within 4 s"))
+    for rate in ("10", "0.5"):
+        status, out, err = sw("run", "m.sw", "--rate", rate, "--json", "--log", f"r{rate}.jsonl",
+                              cwd=tmp_path)
+        assert status == 1, err
+        (fault,) = json.loads(out)["faults"]
+        assert "bend_knees" in fault and ("timeout" in fault or "limit" in fault), fault
+        _, ticks, _ = read_log(tmp_path / f"r{rate}.jsonl")
+        state = [t["time"] for t in ticks if t["state"] == "bend_knees"]
+        assert 4.0 - 2 / float(rate) <= state[-1] - state[0] <= 4.0 + 2 / float(rate), (rate, state)

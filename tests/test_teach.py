@@ -1,4 +1,4 @@
-"""Teaching (SPEC section 7): capture, back, stop, e-stop, resume, re-teach one state."""
+"""Teaching: capture, back, stop, e-stop, resume, re-teach one state."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ from seatedwalk_dsl.runtime.clock import SimulatedClock
 from seatedwalk_dsl.runtime.mock import MockRobot
 from seatedwalk_dsl.runtime.program import compile_motion
 from seatedwalk_dsl.runtime.teach import Teacher, view_for
+from seatedwalk_dsl.runtime.telemetry import read_log
 from seatedwalk_dsl.thresholds import sha256
 
 SCRIPT = MOTIONS / "teach" / "move_forward.yaml"
@@ -145,6 +146,17 @@ def test_e6_teaching_takes_longer_than_reproduction(tmp_path):
     assert teaching_s >= 40 and loop_s < teaching_s / 2
     status, report, _ = sw("report", str(tmp_path / "t.jsonl"), str(tmp_path / "r.jsonl"))
     assert status == 0 and f"teaching {teaching_s:.1f} s -> reproduction" in report
+
+
+def test_teaching_log_ticks_carry_their_own_states_reading(tmp_path):
+    """On a *next* the tick is logged under the state that was taught, with its reading:
+    never the next state's name over the previous state's sensor value."""
+    status, _, _, _ = run_teach(tmp_path)
+    assert status == 0
+    _, ticks, _ = read_log(tmp_path / "t.jsonl")
+    force = [t for t in ticks if t["state"] in ("lean_back", "lean_fwd")]
+    assert force and all(abs(t["s"] - t["sensors"]["F_lfoot"] - t["sensors"]["F_rfoot"]) < 1e-6
+                         for t in force)
 
 
 def test_reteach_one_state_keeps_the_others(tmp_path):

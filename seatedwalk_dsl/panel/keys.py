@@ -82,12 +82,16 @@ class KeysOperator:
             else:
                 out.append(command)
         taught = state["taught"]
-        self.out.write(
-            f"\r\x1b[K[{view.index + 1}/{len(view.states)}] {state['name']}: "
-            f"{state['target']} u={view.u:.2f} (-> {target:.2f}) {state['target_unit']}  "
-            f"{state['sensor']}={view.s:.3f} {state['unit']} waiting for {state['op']} C"
-            + (f"  (C was {taught:.3f})" if taught is not None else "")
-            + "   <-/-> u  Enter next  Bksp back  q stop  Esc E-STOP")
+        line = (f"[{view.index + 1}/{len(view.states)}] {state['name']}: "
+                f"{state['target']} u={view.u:.2f} (-> {target:.2f}) {state['target_unit']}  "
+                f"{state['sensor']}={view.s:.3f} {state['unit']} waiting for {state['op']} C"
+                + (f"  (C was {taught:.3f} {state['unit']})" if taught is not None else "")
+                + "   <-/-> u  Enter next  Bksp back  q stop  Esc E-STOP")
+        try:  # one line, never wrapped: cut to the terminal's width (0: not known)
+            width = os.get_terminal_size(self.fd).columns or 80
+        except OSError:
+            width = 80
+        self.out.write(f"\r\x1b[K{line[:width - 1]}")
         self.out.flush()
         return out
 

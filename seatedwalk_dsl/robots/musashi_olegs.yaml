@@ -3,7 +3,7 @@
 # sensors, units and muscles: the checker, the runtime, the mock, the simulator
 # and the teaching panel all read it.
 #
-# Frame and signs (SPEC section 2): x forward, y left, z up.
+# Frame and signs (docs/conventions.md): x forward, y left, z up.
 #   T-p < 0 leans the torso back;  K-p is knee flexion (90 deg seated, smaller is
 #   more extended);  H-p < 0 raises the thigh (seated: -90 deg);  lH-r > 0 opens the
 #   left leg outward and rH-r = -u opens the right one symmetrically;  T-r > 0

@@ -1,9 +1,10 @@
-"""Where a command writes: checked before anything moves, so that a bad path is a usage
-error, never a fault halfway through a run.
+"""The paths a command reads and writes, checked before anything moves, so that a bad
+path is a usage error, never a fault halfway through a run.
 
-An output is a regular file, or a new one, in a folder that can be written: a folder, a
-FIFO or a device where a file should be is refused, and writability is proved by making
-(and removing) a file there, so that a read-only disk is found even by root.
+An input a flag names must exist and be a regular file (or a folder, where one is
+meant). An output is a regular file, or a new one, in a folder that can be written: a
+folder, a FIFO or a device where a file should be is refused, and writability is proved
+by making (and removing) a file there, so that a read-only disk is found even by root.
 """
 
 from __future__ import annotations
@@ -12,6 +13,24 @@ import os
 import stat
 import tempfile
 from pathlib import Path
+
+from .usage import UsageError
+
+
+def input_path(flag: str, text: str | None, folder_ok: bool = False) -> Path | None:
+    """A path a flag names that must exist (a regular file, or a folder if allowed)."""
+    if text is None:
+        return None
+    path = Path(text)
+    if path.is_dir():
+        if folder_ok:
+            return path
+        raise UsageError(f"{flag} {text}: is a folder, not a file")
+    if not path.exists():
+        raise UsageError(f"{flag} {text}: no such file" + (" or folder" if folder_ok else ""))
+    if not path.is_file():
+        raise UsageError(f"{flag} {text}: not a regular file")
+    return path
 
 
 class OutputError(OSError):

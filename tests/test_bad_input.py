@@ -1,0 +1,137 @@
+"""The bad-input matrix: every subcommand given bad paths, devices, FIFOs, non-finite and
+out-of-range values. Each must exit 1 (the input is wrong) or 2 (usage or I/O), say so
+clearly, never with a traceback, within a time bound (a FIFO or /dev/zero must not hang
+it); nothing moves (no run or teaching log is written) and nothing is lost (the motions
+and thresholds files are unchanged)."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import REPO
+
+SECRET = "TOP-SECRET-LINE-7f3a"
+CLEAR = re.compile(r"^(sw( \w+)?: error: |error\[SW\d{3}\]: |[^:\s]+:\d+:\d+: SW\d{3} )", re.M)
+
+# names a bad path can take; each is made in the test's folder by `_make`
+BAD_PATHS = ["missing", "folder", "fifo", "/dev/zero", "/dev/urandom", "/dev/null", "empty",
+             "binary", "secret-link"]
+BAD_NUMBERS = ["nan", "inf", "-inf", "1e309", "-5", "0", "9" * 4301]
+
+
+def _make(folder: Path, kind: str) -> str:
+    if kind.startswith("/dev/"):
+        return kind
+    path = folder / f"bad-{kind}"
+    if kind == "folder":
+        path.mkdir()
+    elif kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "empty":
+        path.write_bytes(b"")
+    elif kind == "binary":
+        path.write_bytes(bytes(range(256)) * 64)
+    elif kind == "secret-link":
+        (folder / "secret.txt").write_text(f"{SECRET}\n" * 10)
+        path.symlink_to(folder / "secret.txt")
+    return str(path)
+
+
+def _cases():
+    """(command, argv with {} where the bad value goes, the kinds of value)."""
+    paths, numbers = BAD_PATHS, BAD_NUMBERS
+    return [
+        ("lint", ["lint", "{}"], [k for k in paths if k != "folder"]),  # a folder is linted
+        # (a folder is a profile folder: without the motion's file in it, C has no value)
+        ("lint --thresholds", ["lint", "motions/move_forward.sw", "--thresholds", "{}"],
+         [k for k in paths if k != "folder"]),
+        # (an empty file formats to an empty file)
+        ("fmt", ["fmt", "{}"], [k for k in paths if k not in ("folder", "empty")]),
+        ("fmt --check", ["fmt", "--check", "{}"], [k for k in paths if k not in ("folder", "empty")]),
+        ("compile", ["compile", "{}"], paths),
+        ("compile --thresholds", ["compile", "motions/move_forward.sw", "--thresholds", "{}"],
+         [k for k in paths if k != "folder"]),
+        ("run", ["run", "{}"], paths),
+        ("run --thresholds", ["run", "motions/move_forward.sw", "--thresholds", "{}"], paths),
+        ("run --mock-params", ["run", "motions/move_forward.sw", "--mock-params", "{}"], paths),
+        ("run --log", ["run", "motions/move_forward.sw", "--log", "{}"],
+         ["folder", "fifo", "/dev/zero", "/dev/null"]),
+        ("run --config", ["run", "motions/move_forward.sw", "--robot", "hardware", "--config", "{}"],
+         paths),
+        ("run --rate", ["run", "motions/move_forward.sw", "--rate", "{}"], numbers),
+        ("run --seed", ["run", "motions/move_forward.sw", "--seed", "{}"], numbers[:4] + ["-5"]),
+        ("run --loops", ["run", "motions/move_forward.sw", "--loops", "{}"], numbers),
+        ("run --set", ["run", "motions/move_forward.sw", "--set", "lean_fwd={} N"], numbers[:4]),
+        ("teach", ["teach", "{}", "--panel", "script", "--script", "motions/teach/move_forward.yaml"],
+         paths),
+        ("teach --script", ["teach", "motions/move_forward.sw", "--panel", "script", "--script", "{}"],
+         paths),
+        ("teach --out", ["teach", "motions/move_forward.sw", "--panel", "script", "--script",
+                         "motions/teach/move_forward.yaml", "--out", "{}"],
+         ["folder", "fifo", "/dev/zero", "/dev/null"]),
+        ("teach --port", ["teach", "motions/move_forward.sw", "--port", "{}"],
+         ["nan", "-5", "70000", "1e309"]),
+        ("report", ["report", "{}"], paths),
+        ("report --plots", ["report", "runs-ok.jsonl", "--plots", "{}"], ["fifo", "/dev/null"]),
+        ("emulate --config", ["emulate", "--config", "{}"], ["folder", "fifo", "/dev/zero"]),
+        ("emulate --rate", ["emulate", "--config", "e.yaml", "--rate", "{}"], numbers),
+        ("sensors --config", ["sensors", "--once", "--config", "{}"], paths),
+        ("experiments --motions", ["experiments", "--motions", "{}"], paths),
+    ]
+
+
+CASES = [(name, argv, kind) for name, argv, kinds in _cases() for kind in kinds]
+
+
+@pytest.fixture(scope="module")
+def good_log(tmp_path_factory):
+    log = tmp_path_factory.mktemp("bad-input") / "runs-ok.jsonl"
+    done = subprocess.run([sys.executable, "-m", "seatedwalk_dsl", "run", "motions/move_forward.sw",
+                           "--no-mcap", "--log", str(log)], cwd=REPO, capture_output=True)
+    assert done.returncode == 0, done.stderr
+    return log
+
+
+@pytest.fixture
+def workdir(tmp_path, good_log):
+    """A copy of motions/ and a good run log, so that nothing of the repository is at risk."""
+    folder = tmp_path / "work"
+    shutil.copytree(REPO / "motions", folder / "motions")
+    shutil.copy(good_log, folder / good_log.name)
+    return folder
+
+
+def _digest(folder: Path) -> dict[str, str]:
+    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.parametrize("name,argv,kind", CASES, ids=[f"{n}:{k[:12]}" for n, _, k in CASES])
+def test_bad_input(workdir, tmp_path, name, argv, kind):
+    value = _make(tmp_path, kind) if kind in BAD_PATHS else kind
+    args = [a.replace("{}", value) for a in argv]
+    before = _digest(workdir / "motions")
+    try:
+        done = subprocess.run([sys.executable, "-m", "seatedwalk_dsl", *args], cwd=workdir,
+                              capture_output=True, timeout=60, stdin=subprocess.DEVNULL)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"sw {' '.join(args)} hung")
+    out, err = done.stdout.decode(errors="replace"), done.stderr.decode(errors="replace")
+    said = err + out
+    assert done.returncode in (1, 2), f"exit {done.returncode}: {said}"
+    assert "Traceback" not in said, said
+    assert CLEAR.search(said), f"no clear error line: {said!r}"
+    if done.returncode == 2:  # a usage or I/O error is one line
+        assert len(err.strip().splitlines()) == 1 and not out.strip(), said
+    assert SECRET not in said  # never disclosed
+    assert len(said) < 20_000  # no content dumped
+    assert _digest(workdir / "motions") == before  # nothing lost
+    assert not list(workdir.glob("runs/*"))  # nothing moved: no run or teaching log
