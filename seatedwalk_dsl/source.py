@@ -120,8 +120,9 @@ def shows_content(path: Path | str) -> bool:
 def _too_large(size: int) -> SourceError:
     return SourceError(
         "SW004",
-        f"file is too large for a motion file ({size:,} bytes; the limit is {MAX_BYTES:,})",
-        help="motion files are short texts; is this the right file?",
+        f"file is too large ({size:,} bytes; the limit is {MAX_BYTES:,})",
+        help="motion files, thresholds files and robot descriptions are short texts; "
+        "is this the right file?",
     )
 
 

@@ -91,7 +91,10 @@ def test_thresholds_option_naming_a_secret(tmp_path, secret):
     undisclosed(text)
 
 
-def test_a_robot_symlinked_to_a_secret_is_not_quoted(tmp_path, secret):
+def test_a_robot_symlinked_to_a_secret_is_not_quoted(tmp_path):
+    """Validation messages name the keys they are about."""
+    secret = tmp_path / "vault"
+    secret.write_text("name: vault\njoints: {api_token: hunter2}\n")
     (tmp_path / "r.yaml").symlink_to(secret)
     (tmp_path / "m.sw").write_text(MOTION.replace("robot musashi_olegs", 'robot "r.yaml"'))
     status, found, text = lint_json(tmp_path, "m.sw")
@@ -214,7 +217,7 @@ def test_yaml_aliases_in_a_thresholds_file(tmp_path, text):
     (tmp_path / "m.thresholds.yaml").write_text(text)
     status, found, _ = lint_json(tmp_path, "m.sw", timeout=30)
     (d,) = [d for d in found if d["code"] == "SW705"]
-    assert status == 1 and ("alias" in d["message"] or "not valid YAML" in d["message"])
+    assert status == 1 and "YAML aliases (`*" in d["message"]
 
 
 @pytest.mark.parametrize("text", [BILLION_LAUGHS, RECURSIVE])
@@ -223,7 +226,7 @@ def test_yaml_aliases_in_a_robot_description(tmp_path, text):
     (tmp_path / "m.sw").write_text(MOTION.replace("robot musashi_olegs", 'robot "r.yaml"'))
     status, found, _ = lint_json(tmp_path, "m.sw", timeout=30)
     assert status == 1 and [d["code"] for d in found] == ["SW104"]
-    assert "alias" in found[0]["message"]
+    assert "YAML aliases (`*" in found[0]["message"]
 
 
 @pytest.mark.parametrize("text", [
