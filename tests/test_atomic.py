@@ -109,11 +109,9 @@ def test_concurrent_writers_never_mix(tmp_path):
             "sys.argv[2] * 20000)\n")
     writers = [subprocess.Popen([sys.executable, "-c", code, str(path), letter])
                for letter in "ab"]
-    seen = set()
     while any(w.poll() is None for w in writers):
         if path.exists():
             text = path.read_text()
-            seen.add(text[:1])
             assert text in ("a" * 20000, "b" * 20000)
     assert all(w.wait(timeout=60) == 0 for w in writers)
     assert [p.name for p in tmp_path.iterdir()] == ["m.thresholds.yaml"]
