@@ -171,13 +171,32 @@ def test_special_file_as_robot(tmp_path, kind):
     assert "not a regular file" in found[0]["message"]
 
 
-@pytest.mark.parametrize("kind", [k for k in SPECIAL if k != "dir"])  # a folder is a profile
+@pytest.mark.parametrize("kind", [k for k in SPECIAL if k != "dir"])
 def test_special_file_as_thresholds(tmp_path, kind):
+    """The thresholds file beside the motion is a pipe, or a symlink to a device."""
     path = special(tmp_path, kind)
+    beside = tmp_path / "m.thresholds.yaml"
+    if kind == "fifo":
+        os.rename(tmp_path / path, beside)
+    else:
+        beside.symlink_to(path)
     (tmp_path / "m.sw").write_text(TAUGHT)
-    status, found, _ = run_with_open_stdin(tmp_path, "m.sw", "--thresholds", path)
+    status, found, _ = run_with_open_stdin(tmp_path, "m.sw")
     assert status == 1 and "SW705" in [d["code"] for d in found]
     assert any("not a regular file" in d["message"] for d in found)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "/dev/zero", "/dev/stdin"])
+def test_special_file_given_with_thresholds_option(tmp_path, kind):
+    path = special(tmp_path, kind)
+    (tmp_path / "m.sw").write_text(TAUGHT)
+    read_end, write_end = os.pipe()
+    try:
+        with os.fdopen(read_end, "rb") as stdin:
+            status, out, err = sw("lint", "m.sw", "--thresholds", path, cwd=tmp_path, stdin=stdin)
+    finally:
+        os.close(write_end)
+    assert status in (1, 2) and "not a regular file" in out + err
 
 
 def test_thresholds_file_that_is_a_folder(tmp_path):
