@@ -44,9 +44,9 @@ def cmd_lint(args) -> int:
     from .paths import input_path
 
     files = _motion_files(args.paths)
-    input_path("--thresholds", args.thresholds, folder_ok=True)
     if args.thresholds and len(files) != 1:
         raise UsageError("--thresholds applies to one motion file; name exactly one")
+    input_path("--thresholds", args.thresholds, folder_ok=True)
     compiler = Compiler()
     diagnostics: set[Diagnostic] = set()
     for file in files:
