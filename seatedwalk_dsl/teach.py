@@ -167,13 +167,15 @@ def cmd_teach(args) -> int:
                                        for i, t in result.taught.items()}}})
     if result.status == "complete":
         try:
-            thresholds.write(out, name, _entry(values, motion, args.robot, by))
+            kept = thresholds.write(out, name, _entry(values, motion, args.robot, by))
         except OSError as err:
             _unsaved(values, units, f"cannot write {display_name(out)}: {err}")
             return EXIT_ERRORS
         partial.unlink(missing_ok=True)
         print(f"taught {len(result.taught)} state{'s' if len(result.taught) != 1 else ''} of "
               f"{name} in {result.duration_s:.1f} s -> {display_name(out)}")
+        if kept:
+            print(f"  the values it replaced are kept in {display_name(kept)}")
         for i, t in sorted(result.taught.items()):
             state = motion.states[i]
             print(f"  {state.name}: {state.condition.sensor.name} {state.condition.op} "

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import MOTION, REPO
+from conftest import MOTION
 
 SECRET_WORDS = ("hunter2", "s3cr3t_key", "api_token")
 # a secret that reads as a YAML mapping of ten keys: ten validation errors, each of

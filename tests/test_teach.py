@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -243,3 +244,16 @@ def test_one_profile_for_a_sequence(tmp_path):
                           "--log", str(tmp_path / "carry.jsonl"))
     assert status == 0, err
     assert json.loads(out)["loops"] == 7
+
+
+def test_teaching_over_a_profile_keeps_the_values_it_replaces(tmp_path):
+    """Re-teaching a motion whose thresholds file holds other values: the file as it was
+    stays beside it, numbered, and the command says where."""
+    shutil.copytree(MOTIONS, tmp_path / "motions")
+    paper = (tmp_path / "motions/move_forward.thresholds.yaml").read_text()
+    status, out, err = sw("teach", "motions/move_forward.sw", "--panel", "script", "--script",
+                          "motions/teach/move_forward.yaml", "--log", "t.jsonl", cwd=tmp_path)
+    assert status == 0, err
+    assert "the values it replaced are kept in motions/move_forward.thresholds.yaml.~1~" in out
+    assert (tmp_path / "motions/move_forward.thresholds.yaml.~1~").read_text() == paper
+    assert (tmp_path / "motions/move_forward.thresholds.yaml").read_text() != paper
