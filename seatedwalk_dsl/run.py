@@ -268,20 +268,20 @@ def cmd_run(args) -> int:
         backend = make_backend_for(args, robot, clock, mock_params, config)
         plan = make_plan(program, target, backend.sensors.names, args.loops, overrides)
         frames = _frames(backend, Path(args.frames)) if args.frames else None
+        log.start({
+            "plan": target, "file": display_name(path), "robot": robot_name,
+            "backend": args.robot, "clock": "wall" if realtime else "simulated",
+            "balance": not args.no_balance, "rates_hz": [m.rate_hz for m, _ in plan.items],
+            "items": [{"motion": m.name, "loops": n} for m, n in plan.items],
+            "states": states_of(plan.items, units_of(program)),
+            "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        })
     except (ProgramError, OSError) as err:
         abandon(log, backend)
         raise UsageError(str(err)) from None
     except BaseException:
         abandon(log, backend)
         raise
-    log.start({
-        "plan": target, "file": display_name(path), "robot": robot_name, "backend": args.robot,
-        "clock": "wall" if realtime else "simulated", "balance": not args.no_balance,
-        "rates_hz": [m.rate_hz for m, _ in plan.items],
-        "items": [{"motion": m.name, "loops": n} for m, n in plan.items],
-        "states": states_of(plan.items, units_of(program)),
-        "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-    })
     progress = (_Progress(sys.stderr, units_of(program))
                 if sys.stderr.isatty() and not args.json else None)
     telemetry = log
@@ -292,13 +292,14 @@ def cmd_run(args) -> int:
     try:
         with estop_on_signals():
             result = engine.run(plan)
+        shots = frames.close() if frames else []
     finally:
         if progress:
             progress.done()
         backend.close()
     report = summary(result, target, robot_name, display_name(log.path))
     if frames:
-        report["frames"] = [display_name(p) for p in frames.close()]
+        report["frames"] = [display_name(p) for p in shots]
         if frames.failed:
             print(f"sw run: warning: key frames stopped: {frames.failed}", file=sys.stderr)
     log.close(report)

@@ -136,11 +136,17 @@ def cmd_teach(args) -> int:
     except BaseException:
         abandon(log, backend)
         raise
-    log.start({"teach": name, "plan": name, "file": motion.file, "robot": motion.robot,
-               "backend": args.robot, "panel": args.panel,
-               "clock": "wall" if realtime else "simulated", "balance": not args.no_balance,
-               "rates_hz": [code.rate_hz], "states": states_of([(code, 1)], units_of(program)),
-               "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
+    try:
+        log.start({"teach": name, "plan": name, "file": motion.file, "robot": motion.robot,
+                   "backend": args.robot, "panel": args.panel,
+                   "clock": "wall" if realtime else "simulated", "balance": not args.no_balance,
+                   "rates_hz": [code.rate_hz],
+                   "states": states_of([(code, 1)], units_of(program)),
+                   "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
+    except OSError as err:
+        closer()
+        abandon(log, backend)
+        raise UsageError(f"--log: {err}") from None
     values = dict(session)
     by = {"script": f"script {args.script}", "web": "operator (web panel)",
           "keys": "operator (keyboard)"}[args.panel]
