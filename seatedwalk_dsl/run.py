@@ -354,18 +354,20 @@ def _frames(backend, folder: Path):
 
 
 def _print_human(report: dict, result) -> None:
-    pose = report["final_pose"]
+    """The run for a person; numbers from the result itself, rounded once (as `sw report`
+    rounds them)."""
     loops = report["loops"]
     print(f"{report['motion']} on {report['robot']}: {loops} loop{'s' if loops != 1 else ''}, "
           f"{report['ticks']} ticks, {report['duration_s']:.1f} s")
-    for loop in report["per_loop"]:
-        moved = ("pose unknown (no odometry)" if loop["dx"] is None else
-                 f"dx {fixed(loop['dx'], 3, True)} m  dy {fixed(loop['dy'], 3, True)} m  "
-                 f"dyaw {fixed(loop['dyaw_deg'], 1, True):>6} deg")
-        print(f"  loop {loop['loop']:>2}: {moved}  ({loop['ticks']} ticks)")
+    for number, loop in enumerate(result.per_loop, 1):
+        moved = ("pose unknown (no odometry)" if loop.dx is None else
+                 f"dx {fixed(loop.dx, 3, True)} m  dy {fixed(loop.dy, 3, True)} m  "
+                 f"dyaw {fixed(loop.dyaw_deg, 1, True):>6} deg")
+        print(f"  loop {number:>2}: {moved}  ({loop.ticks} ticks)")
+    pose = result.final_pose
     if pose:
-        print(f"  final pose: x {fixed(pose['x'], 3, True)} m  y {fixed(pose['y'], 3, True)} m"
-              f"  yaw {fixed(pose['yaw_deg'], 1, True)} deg")
+        print(f"  final pose: x {fixed(pose.x, 3, True)} m  y {fixed(pose.y, 3, True)} m"
+              f"  yaw {fixed(pose.yaw_deg, 1, True)} deg")
     else:
         print("  final pose: unknown (no odometry)")
     for fault in report["faults"]:

@@ -202,3 +202,14 @@ def test_rate_flag_keeps_durations_durations(tmp_path):
         _, ticks, _ = read_log(tmp_path / f"r{rate}.jsonl")
         state = [t["time"] for t in ticks if t["state"] == "bend_knees"]
         assert 4.0 - 2 / float(rate) <= state[-1] - state[0] <= 4.0 + 2 / float(rate), (rate, state)
+
+
+def test_run_and_report_print_the_same_numbers(tmp_path):
+    """What `sw run` prints for each loop is what `sw report` prints of its log."""
+    log = tmp_path / "c.jsonl"
+    status, out, _ = sw("run", "motions/carry_bag.sw", "--no-mcap", "--log", str(log))
+    assert status == 0
+    ran = re.findall(r"loop +\d+: dx ([-+][0-9.]+) m  dy ([-+][0-9.]+) m  dyaw +([-+][0-9.]+)", out)
+    status, table, _ = sw("report", str(log))
+    reported = re.findall(r"^ +\d+  \S+ +([-+][0-9.]+) +([-+][0-9.]+) +([-+][0-9.]+) ", table, re.M)
+    assert len(ran) == 7 and ran == reported
