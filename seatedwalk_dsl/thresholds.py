@@ -217,8 +217,11 @@ def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, fil
     if entry is None:
         if taught:
             names = ", ".join(f"`{s.name}`" for s in taught)
+            why = (f"but `{filename}` cannot be used (see its error)"
+                   if loaded is not None or Path(filename).is_symlink() or Path(filename).exists()
+                   else f"but no thresholds file `{filename}`")
             out.append(make("SW701", f"motion `{motion.name}` has taught thresholds ({names}) "
-                            f"but no thresholds file `{filename}`", motion.file,
+                            f"{why}", motion.file,
                             ir.span_of(motion.span), f"teach the motion (`sw teach "
                             f"{motion.file}`), or write `{filename}`",
                             severity=severity))

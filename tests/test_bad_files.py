@@ -307,3 +307,12 @@ def test_fmt_never_writes_a_file_lint_refuses(tmp_path):
     assert path.read_text() == text
     status, _, err = sw("fmt", "--check", "big.sw", cwd=tmp_path, timeout=120)
     assert status == 1 and "SW004" in err
+
+
+def test_a_thresholds_file_that_cannot_be_used_is_not_called_missing(tmp_path):
+    (tmp_path / "m.sw").write_text(TAUGHT)
+    (tmp_path / "m.thresholds.yaml").write_text("a: &a [1]\nb: *a\n")
+    status, found, _ = lint_json(tmp_path, "m.sw")
+    assert status == 1 and sorted(d["code"] for d in found) == ["SW701", "SW705"]
+    (warning,) = [d for d in found if d["code"] == "SW701"]
+    assert "cannot be used" in warning["message"] and "no thresholds file" not in warning["message"]
