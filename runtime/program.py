@@ -14,6 +14,9 @@ from dataclasses import dataclass
 from seatedwalk_dsl import ir
 
 SENSOR, SUM, JOINT = 0, 1, 2  # how a condition reads its value
+# Nested repeats multiply (x10000 at each of 64 levels is legal): a plan is unrolled, so
+# bound it where days of running end, long before memory does.
+MAX_PLAN_ITEMS = 100_000
 
 
 class ProgramError(Exception):
@@ -147,6 +150,9 @@ def plan(program: ir.Program, name: str, sensor_names: tuple[str, ...], loops: i
         stack.append((sequence, i + 1, runs))
         item = sequence.items[i]
         if item.kind == "motion":
+            if len(items) == MAX_PLAN_ITEMS:
+                raise ProgramError(f"sequence `{name}` runs more than {MAX_PLAN_ITEMS:,} motions "
+                                   f"in a row (nested repeats multiply): run fewer")
             items.append((motion_code(item.name), item.repeat))
         else:
             stack.append((program.sequences[item.name], 0, item.repeat))

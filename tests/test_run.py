@@ -213,3 +213,11 @@ def test_run_and_report_print_the_same_numbers(tmp_path):
     status, table, _ = sw("report", str(log))
     reported = re.findall(r"^ +\d+  \S+ +([-+][0-9.]+) +([-+][0-9.]+) +([-+][0-9.]+) ", table, re.M)
     assert len(ran) == 7 and ran == reported
+
+
+def test_nested_repeats_that_multiply_past_any_run_are_refused(tmp_path):
+    (tmp_path / "m.sw").write_text(MOTION + "sequence a\n    m x10000\nend\nsequence b\n    a x10000\n"
+                                   "end\nsequence c\n    b x10000\nend\n")
+    status, out, err = sw("run", "m.sw", "--motion", "c", "--log", "c.jsonl", cwd=tmp_path)
+    assert status == 2 and "more than 100,000 motions" in err and out == ""
+    assert not (tmp_path / "c.jsonl").exists()
