@@ -266,37 +266,42 @@ class Compiler:
                            span=ir.loc(node.name.span))
 
     def _check_cycles(self, unit: FileUnit) -> None:
-        """Cycles and depth of the file's own sequences, without recursion."""
+        """Cycles and depth of the file's own sequences, in time linear in the nesting graph.
+
+        Strongly connected components (Tarjan's, without recursion) find every sequence
+        on a cycle (SW501); the others have a depth, computed once per sequence from its
+        children's (SW504 above `MAX_SEQUENCE_DEPTH`). A cycle is reported where its
+        sequences are defined; a sequence above one counts the cycle's members once.
+        """
         graph = {name: owner.nesting[name][0] for name, (kind, owner) in unit.scope.items()
                  if kind == "sequence" and name in owner.nesting}
+        component = _components(graph, list(unit.nesting))
+        members: dict[int, list[str]] = {}
+        for name, c in component.items():
+            members.setdefault(c, []).append(name)
+        cyclic = {c for c, names in members.items()
+                  if len(names) > 1 or names[0] in graph.get(names[0], ())}
+        # Tarjan numbers components sinks first: children are done before their parents
+        depth: dict[str, int] = {}
+        for c in sorted(members):
+            for name in members[c]:
+                depth[name] = 1 + max((depth.get(child, 1) for child in graph.get(name, ())
+                                       if component.get(child) != c or c not in cyclic),
+                                      default=0)
+        walks: dict[int, tuple] = {}
         for start, (_, span) in unit.nesting.items():
-            # iterative depth-first search; path holds (sequence, index of its next child)
-            path: list[tuple[str, int]] = [(start, 0)]
-            on_path = {start}
-            while path:
-                name, i = path[-1]
-                children = graph.get(name, [])
-                if i == len(children):
-                    path.pop()
-                    on_path.discard(name)
-                    continue
-                path[-1] = (name, i + 1)
-                child = children[i]
-                if child in on_path:
-                    if child == start:
-                        chain = " -> ".join([n for n, _ in path] + [child])
-                        unit.diagnostics.append(make(
-                            "SW501", f"sequence `{start}` contains itself: {chain}",
-                            unit.name, span, "break the cycle"))
-                        break
-                    continue  # a cycle through another sequence: reported there
-                if len(path) >= MAX_SEQUENCE_DEPTH:
-                    unit.diagnostics.append(make(
-                        "SW504", f"sequence `{start}` nests more than {MAX_SEQUENCE_DEPTH} "
-                        "sequences deep", unit.name, span, "flatten the sequence"))
-                    break
-                path.append((child, 0))
-                on_path.add(child)
+            c = component[start]
+            if c in cyclic:
+                if c not in walks:
+                    walks[c] = _cycle_trees(graph, component, c, members[c])
+                chain = _cycle_chain(start, *walks[c])
+                unit.diagnostics.append(make(
+                    "SW501", f"sequence `{start}` contains itself: {chain}",
+                    unit.name, span, "break the cycle"))
+            elif depth[start] > MAX_SEQUENCE_DEPTH:
+                unit.diagnostics.append(make(
+                    "SW504", f"sequence `{start}` nests more than {MAX_SEQUENCE_DEPTH} "
+                    "sequences deep", unit.name, span, "flatten the sequence"))
 
     def sequences_in_scope(self, unit: FileUnit) -> dict[str, ir.Sequence]:
         return {name: owner.sequences[name] for name, (kind, owner) in unit.scope.items()
@@ -393,6 +398,113 @@ def _closure(unit: FileUnit) -> list[FileUnit]:
         order.append(u)
         stack.extend(reversed(u.uses))
     return order
+
+
+def _components(graph: dict[str, list[str]], roots: list[str]) -> dict[str, int]:
+    """Tarjan's strongly connected components of what `roots` reach, without recursion.
+
+    name -> component number; components are numbered sinks first (reverse topological
+    order), so every child's component has a number no higher than its parent's.
+    """
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    component: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    count = 0
+    for root in roots:
+        if root in index:
+            continue
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        work = [(root, 0)]
+        while work:
+            name, i = work[-1]
+            children = graph.get(name, ())
+            if i < len(children):
+                work[-1] = (name, i + 1)
+                child = children[i]
+                if child not in index:
+                    index[child] = low[child] = len(index)
+                    stack.append(child)
+                    on_stack.add(child)
+                    work.append((child, 0))
+                elif child in on_stack:
+                    low[name] = min(low[name], index[child])
+                continue
+            work.pop()
+            if work:
+                parent = work[-1][0]
+                low[parent] = min(low[parent], low[name])
+            if low[name] == index[name]:
+                while True:
+                    member = stack.pop()
+                    on_stack.discard(member)
+                    component[member] = count
+                    if member == name:
+                        break
+                count += 1
+    return component
+
+
+def _cycle_trees(graph: dict[str, list[str]], component: dict[str, int], c: int,
+                 members: list[str]):
+    """Shortest paths inside component `c`: from `root` to each member (parent pointers) and
+    from each member to `root` (next pointers), with their lengths; breadth-first, linear."""
+    root = members[0]
+    parent, forward = {root: None}, {root: 0}
+    queue = [root]
+    for name in queue:
+        for child in graph.get(name, ()):
+            if component.get(child) == c and child not in forward:
+                parent[child], forward[child] = name, forward[name] + 1
+                queue.append(child)
+    callers: dict[str, list[str]] = {}
+    for name in members:
+        for child in graph.get(name, ()):
+            if component.get(child) == c:
+                callers.setdefault(child, []).append(name)
+    after, back = {root: None}, {root: 0}
+    queue = [root]
+    for name in queue:
+        for caller in callers.get(name, ()):
+            if caller not in back:
+                after[caller], back[caller] = name, back[name] + 1
+                queue.append(caller)
+    first = next(k for k in graph[root] if component.get(k) == c)
+    return root, first, parent, forward, after, back
+
+
+# A cycle longer than this is shown by its ends and its length.
+_CHAIN_SHOWN = 16
+
+
+def _cycle_chain(start: str, root: str, first: str, parent: dict, forward: dict,
+                 after: dict, back: dict) -> str:
+    """`start -> ... -> start`: shortest paths to `root` and back, any loop in the walk cut
+    out; a walk longer than `_CHAIN_SHOWN` is shown by its ends and its length."""
+    if start == root:  # root, its first child in the cycle, and on back to root
+        names, length = [root, first], 1 + back[first]
+    else:  # to root, then root's tree path to start
+        names, length = [start], back[start] + forward[start]
+    limit = 5 if length > _CHAIN_SHOWN else length + 1
+    while len(names) < limit and not (names[-1] == root and len(names) > 1):
+        names.append(after[names[-1]])
+    end = [start]
+    while len(end) < (4 if length > _CHAIN_SHOWN else length + 1) and end[-1] != root:
+        end.append(parent[end[-1]])
+    end.reverse()
+    if length > _CHAIN_SHOWN:
+        return f"{' -> '.join(names)} -> ... -> {' -> '.join(end)} (a cycle of {length})"
+    walk = names + end[1:] if start != root else names
+    simple: list[str] = []
+    for name in walk[:-1]:
+        if name in simple:
+            del simple[simple.index(name) + 1:]
+        else:
+            simple.append(name)
+    return " -> ".join(simple + [start])
 
 
 def _use_span(unit: FileUnit, used: FileUnit) -> Span:

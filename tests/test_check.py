@@ -275,3 +275,54 @@ def test_invalid_rate_override_is_sw204(check, tmp_path, rate):
 def test_rate_override_keeps_the_files_rate_checked(check, tmp_path):
     _, found = at_rate(tmp_path, edit("rate 5 Hz", "rate 1e309 Hz"), 5.0)
     assert "SW204" in codes(found)
+
+
+SEQ_MOTION = "motion m\n    state s: T-p := u step -2 deg until F_foot <= 0 N\nend\n"
+
+
+def doubling(levels: int) -> str:
+    """`s_i` holds `s_{i-1}` twice: 2**levels paths through a graph of `levels` sequences."""
+    return SEQ_MOTION + "sequence s0\n    m m\nend\n" + "".join(
+        f"sequence s{i}\n    s{i - 1} s{i - 1}\nend\n" for i in range(1, levels))
+
+
+def test_shared_sequences_are_checked_once(tmp_path):
+    """Cycle and depth checks are linear: a sequence reached along 2**39 paths is seen once."""
+    import time
+    started = time.monotonic()
+    program, found = check_files(tmp_path / "a", {"m.sw": doubling(40)}, "m.sw")
+    assert time.monotonic() - started < 5
+    assert program is not None and [d for d in found if d.severity == "error"] == []
+    _, found = check_files(tmp_path / "b", {"m.sw": doubling(80)}, "m.sw")
+    deep = sorted(d.message for d in found if d.code == "SW504")
+    # s_i nests i + 1 sequences: s64 .. s79 are deeper than 64
+    assert len(deep) == 16 and {d.code for d in found} == {"SW504"}
+    assert "sequence `s64` nests more than 64 sequences deep" in deep
+
+
+def test_cycles_are_named_with_their_chain(tmp_path):
+    cases = {
+        "sequence a\n    b\nend\nsequence b\n    a\nend\n":
+            {"sequence `a` contains itself: a -> b -> a",
+             "sequence `b` contains itself: b -> a -> b"},
+        "sequence a\n    a m\nend\n": {"sequence `a` contains itself: a -> a"},
+        # `a` is above the cycle, not on it: only b and c are reported
+        "sequence a\n    b c\nend\nsequence b\n    c\nend\nsequence c\n    m b\nend\n":
+            {"sequence `b` contains itself: b -> c -> b",
+             "sequence `c` contains itself: c -> b -> c"},
+    }
+    for i, (text, expected) in enumerate(cases.items()):
+        _, found = check_files(tmp_path / str(i), {"m.sw": SEQ_MOTION + text}, "m.sw")
+        assert {d.message for d in found if d.code == "SW501"} == expected
+        assert {d.code for d in found} == {"SW501"}
+
+
+def test_a_long_cycle_is_one_diagnostic_per_sequence_with_a_short_chain(tmp_path):
+    n = 3000
+    ring = "".join(f"sequence r{i}\n    r{(i + 1) % n}\nend\n" for i in range(n))
+    _, found = check_files(tmp_path, {"m.sw": SEQ_MOTION + ring}, "m.sw")
+    assert [d.code for d in found] == ["SW501"] * n
+    first = next(d.message for d in found if d.message.startswith("sequence `r0` "))
+    assert first == (f"sequence `r0` contains itself: r0 -> r1 -> r2 -> r3 -> r4 -> ... -> "
+                     f"r{n - 1} -> r0 (a cycle of {n})")
+    assert max(len(d.message) for d in found) < 200
