@@ -136,7 +136,11 @@ class Teacher(Engine):
             self._show(index, u, target, s, values, now)
             ran, ran_u = index, u  # the state (and u) this tick's reading belongs to
             command = None
-            for item in self.operator.poll(view):
+            try:
+                polled = self.operator.poll(view)
+            except Exception as err:  # an operator that fails is a fault, never a crash
+                raise _SafeStop(f"operator: {err}") from err
+            for item in polled:
                 if item[0] == "u":
                     target = min(state.upper, max(state.lower, float(item[1])))
                 elif command is None:

@@ -50,10 +50,18 @@ class _Script(BaseModel):
     states: dict[str, _Step]
 
 
+# A script's durations (`for`, `pause`) are a person's: an hour is already absurd.
+MAX_SECONDS = 3600.0
+# A state whose condition is not met this long after `u` could have swept the target's
+# whole range is a mistake in the script (a sign, a threshold out of reach): a fault.
+SLACK_S = 10.0
+
+
 def _seconds(text: str, where: str) -> float:
     match = _SECONDS.fullmatch(text)
-    if not match or float(match.group(1)) < 0:
-        raise ScriptError(f"{where}: `{text}` is not a duration like `2 s`")
+    if not match or not 0 <= float(match.group(1)) <= MAX_SECONDS:
+        raise ScriptError(f"{where}: `{text}` is not a duration like `2 s` (at most "
+                          f"{MAX_SECONDS:g} s)")
     return float(match.group(1))
 
 
@@ -75,12 +83,16 @@ class ScriptOperator:
             raise ScriptError(f"{path}: no state {', '.join(unknown)} in `{view.motion}`")
         self.derived = {name: d.sum for name, d in robot.derived.items()}
         self.steps = {}
+        self.untils = {name: " ".join((step.until or "").split())
+                       for name, step in script.states.items()}
         for name, step in script.states.items():
             where = f"{path}: state `{name}`"
             rate = _RATE.fullmatch(step.rate)
             if not rate:
                 raise ScriptError(f"{where}: rate `{step.rate}` is not like `-3 deg/s`")
             value = float(rate.group(1)) * (1.0 if rate.group(2) == "deg" else 180 / math.pi)
+            if not math.isfinite(value) or value == 0:
+                raise ScriptError(f"{where}: rate `{step.rate}` must be a finite speed, not zero")
             state = view.states[names.index(name)]
             if (step.until is None) == (step.for_ is None):
                 raise ScriptError(f"{where}: give `until: SENSOR OP QUANTITY` or `for: DURATION`")
@@ -92,6 +104,8 @@ class ScriptOperator:
                 sensor, op, number, unit = match.groups()
                 if sensor != state["sensor"] and sensor not in units_of and sensor not in self.derived:
                     raise ScriptError(f"{where}: unknown sensor `{sensor}`")
+                if not math.isfinite(float(number)):
+                    raise ScriptError(f"{where}: `{step.until}`: the quantity is not finite")
                 condition = (sensor, op == "<=", float(number))
             duration = _seconds(step.for_, where) if step.for_ is not None else None
             self.steps[name] = (value, condition, duration, _seconds(step.pause, where))
@@ -122,6 +136,13 @@ class ScriptOperator:
             met = self.met_at is not None or view.time - self.started >= duration
         if not met:
             self.met_at = None
+            sweep = (state["upper"] - state["lower"]) / abs(rate) + pause + SLACK_S
+            if condition is not None and view.time - self.started > sweep:
+                raise ScriptError(f"script: state `{state['name']}`: "
+                                  f"`{self.untils[state['name']]}` not met after "
+                                  f"{view.time - self.started:.0f} s, time enough for `u` to "
+                                  f"cross the target's whole range at {rate:g} "
+                                  f"{state['target_unit']}/s")
             return [("u", view.target_u + rate * dt)]
         if self.met_at is None:
             self.met_at = view.time

@@ -51,18 +51,21 @@ class LogWriteError(OSError):
     """The log could not be written (a full disk, a vanished device); the run must stop."""
 
 
-# Freed when the disk fills, so that the fault and the summary still reach the log.
-RESERVE_BYTES = 64 * 1024
+# Freed when the disk fills, so that the fault and the summary still reach the log (a
+# summary holds about 70 bytes a loop: this is room for thousands of loops).
+RESERVE_BYTES = 256 * 1024
 
 
 class JsonlLog:
     """Appends records to `path`, one line each, written to the OS as they come.
 
     Opening checks the path (a regular file, or a new one, in a folder that can be
-    written) before anything moves. Beside the log a small reserve file is kept:
-    when a write fails (the disk is full) the log is cut back to its last whole
-    line, the reserve is freed, and `close()` can still write the fault and the
-    summary there. After a failure every further record raises `LogWriteError`.
+    written) before anything moves; an existing file is only truncated by `start()`,
+    so a run that stops before it starts leaves the file as it was (`discard()`
+    removes only a file it made). Beside the log a small reserve file is kept: when a
+    write fails (the disk is full) the log is cut back to its last whole line, the
+    reserve is freed, and `close()` can still write the summary, which names the fault,
+    there. After a failure every further record raises `LogWriteError`.
     """
 
     def __init__(self, path: Path, run: dict | None = None):
@@ -70,22 +73,26 @@ class JsonlLog:
         self.ticks = 0
         self.failed: str | None = None
         self._good = 0  # bytes of whole lines written
-        self._fd = open_output(self.path)
+        self._fd, self._created = open_output(self.path, "log")
         self._reserve = self.path.with_name(f".{self.path.name}.reserve")
         try:
-            with open(self._reserve, "wb") as handle:
+            flags = os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_NOFOLLOW", 0)
+            with os.fdopen(os.open(self._reserve, flags, 0o600), "wb") as handle:
                 handle.write(b"\0" * RESERVE_BYTES)
                 handle.flush()
                 os.fsync(handle.fileno())
         except OSError as err:
-            os.close(self._fd)
-            self._reserve.unlink(missing_ok=True)
+            self._fd = self._drop(self._fd)
             raise LogWriteError(f"cannot write beside {self.path}: {err.strerror or err}") from None
         if run is not None:
             self.start(run)
 
     def start(self, run: dict) -> None:
-        """The first line: what the run is."""
+        """The first line: what the run is. An existing file is emptied first."""
+        try:
+            os.ftruncate(self._fd, 0)
+        except OSError as err:
+            raise LogWriteError(f"{self.path}: {err.strerror or err}") from None
         self._write({"run": _clean(run)})
 
     def _write(self, record: dict) -> None:
@@ -107,9 +114,9 @@ class JsonlLog:
         try:
             os.ftruncate(self._fd, self._good)
             os.lseek(self._fd, self._good, os.SEEK_SET)
+            self._reserve.unlink(missing_ok=True)
         except OSError:
             pass
-        self._reserve.unlink(missing_ok=True)
 
     def __call__(self, record: dict) -> None:
         self._write(_clean(record))
@@ -120,24 +127,37 @@ class JsonlLog:
         if self._fd < 0:
             return
         failed, self.failed = self.failed, None
-        try:
-            if summary is not None:
+        if summary is not None:
+            try:
                 self._write({"summary": _clean(summary)})
-        except LogWriteError:
-            pass
+            except LogWriteError:
+                # no room even in the reserve: the summary without its per-loop table
+                self.failed = None
+                try:
+                    self._write({"summary": _clean({**summary, "per_loop": []})})
+                except LogWriteError:
+                    pass
         try:
             os.fsync(self._fd)
         except OSError:
             pass
-        os.close(self._fd)
-        self._fd = -1
-        self._reserve.unlink(missing_ok=True)
+        self._fd = self._drop(self._fd, keep=True)
         self.failed = failed or self.failed
 
     def discard(self) -> None:
-        """Nothing ran: close and remove the log."""
-        self.close()
-        self.path.unlink(missing_ok=True)
+        """Nothing ran: close, and remove the log if this run made it."""
+        if self._fd >= 0:
+            self._fd = self._drop(self._fd)
+
+    def _drop(self, fd: int, keep: bool = False) -> int:
+        """Close `fd` and the reserve; remove the log too unless `keep` or it was there."""
+        os.close(fd)
+        for path in [self._reserve] + ([] if keep or not self._created else [self.path]):
+            try:
+                path.unlink(missing_ok=True)
+            except OSError:
+                pass
+        return -1
 
 
 def read_log(path: Path) -> tuple[dict, list[dict], dict | None]:

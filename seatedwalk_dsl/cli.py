@@ -10,6 +10,7 @@ import argparse
 import gc
 import importlib
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -197,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", metavar="STATE=QUANTITY",
                      help="override one threshold, e.g. --set lean_fwd=38N (repeatable; "
                      "MOTION.STATE=... in a sequence)")
-    run.add_argument("--rate", type=_rate, metavar="HZ",
+    run.add_argument("--rate", type=_control_rate, metavar="HZ",
                      help="control rate instead of the motion's (checked like `rate`: every "
                      "`within` stays a duration, step x rate against the joints' speeds)")
     run.add_argument("--log", metavar="FILE",
@@ -230,7 +231,7 @@ def build_parser() -> argparse.ArgumentParser:
     teach.add_argument("--resume", action="store_true", help="go on from <out>.partial")
     teach.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
     teach.add_argument("--port", type=_port, default=0, help="web panel port (default: a free one)")
-    teach.add_argument("--token", help="web panel access token (default: a random one per "
+    teach.add_argument("--token", type=_token, help="web panel access token (default: a random one per "
                        "session; always required, printed in the address)")
     teach.add_argument("--log", metavar="FILE",
                        help="teaching log (default: runs/teach-<motion>-<UTC time>.jsonl)")
@@ -310,7 +311,7 @@ def _backend_args(parser, fast: str, realtime: str) -> None:
 
 
 def _integer(text: str, low: int, high: int) -> int:
-    if len(text) > 20 or not text.strip().lstrip("+-").isdigit():
+    if not re.fullmatch(r"[+-]?[0-9]{1,20}", text.strip()):
         raise argparse.ArgumentTypeError(f"not a whole number from {low} to {high}: {text!r}")
     value = int(text)
     if value < low:
@@ -332,8 +333,27 @@ def _port(text: str) -> int:
     return _integer(text, 0, 65535)
 
 
+def _control_rate(text: str) -> float:
+    """`--rate`: a control rate in Hz, within the bounds of a `rate` line."""
+    from .lower import rate_problem
+
+    value = _rate(text)
+    problem = rate_problem(value)
+    if problem:
+        raise argparse.ArgumentTypeError(f"{text} Hz {problem}")
+    return value
+
+
+def _token(text: str) -> str:
+    """A web panel token: 1 to 256 printable ASCII characters, no spaces."""
+    if not re.fullmatch(r"[!-~]{1,256}", text):
+        raise argparse.ArgumentTypeError("a token is 1 to 256 printable ASCII characters, "
+                                         "without spaces")
+    return text
+
+
 def _rate(text: str) -> float:
-    """A control rate in Hz: a finite number above 0 and at most 10 kHz."""
+    """A rate in Hz: a finite number above 0 and at most 10 kHz."""
     try:
         value = float(text.removesuffix("Hz").strip())
     except ValueError:

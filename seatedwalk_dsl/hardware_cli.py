@@ -27,9 +27,10 @@ def cmd_emulate(args) -> int:
     from .runtime.emulated import EmulatedRobot
 
     try:
-        config = check_output(Path(args.config), "hardware config")
+        config = check_output(args.config, "hardware config")
     except OSError as err:
         raise UsageError(f"--config: {err}") from None
+    _replaceable(config)
     folder = config.with_name(config.stem + ".ports")
     emulated = EmulatedRobot(_robot(args.robot_description), folder, MonotonicClock(),
                              rate_hz=args.rate, seed=args.seed).start()
@@ -48,6 +49,21 @@ def cmd_emulate(args) -> int:
         pass
     emulated.stop()
     return 0
+
+
+def _replaceable(config: Path) -> None:
+    """`sw emulate` rewrites its config: never over a file that is something else (a
+    motion, taught thresholds), only a new one or an earlier config."""
+    from .runtime.hardware import load_config
+
+    if config.suffix.lower() not in (".yaml", ".yml"):
+        raise UsageError(f"--config {config}: a hardware config is a .yaml file")
+    if config.exists():
+        try:
+            load_config(config)
+        except ValueError:
+            raise UsageError(f"--config {config}: exists and is not a hardware config; "
+                             f"give a new file") from None
 
 
 def cmd_sensors(args) -> int:

@@ -79,20 +79,24 @@ def check_folder(folder: Path, what: str = "file") -> Path:
     return folder
 
 
-def open_output(path: Path, what: str = "file") -> int:
-    """`check_output`, then open `path` for writing (truncated; the user's umask for a new
-    file). Returns the descriptor."""
+def open_output(path: Path, what: str = "file") -> tuple[int, bool]:
+    """`check_output`, then open `path` for writing, without truncating it: (descriptor,
+    whether the file was made here, with the user's umask). The caller truncates when it
+    starts writing, so that a usage error found before then leaves a user's file as it was."""
     path = check_output(path, what)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise _refuse(path.parent, err.strerror or str(err)) from None
-    flags = os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0)
+    flags = os.O_WRONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0)
     try:
-        fd = os.open(path, flags, 0o666)
+        try:
+            fd, created = os.open(path, flags | os.O_CREAT | os.O_EXCL, 0o666), True
+        except FileExistsError:
+            fd, created = os.open(path, flags), False
     except OSError as err:
         raise _refuse(path, err.strerror or str(err)) from None
     if not stat.S_ISREG(os.fstat(fd).st_mode):  # swapped for something else since the check
         os.close(fd)
         raise _refuse(path, "is not a regular file")
-    return fd
+    return fd, created

@@ -28,9 +28,7 @@ def load_program(file: str, thresholds: str | None, with_thresholds: bool = True
     `rate_hz` (`--rate`) is every motion's rate instead of its own, checked as a `rate`
     line is (SW204, SW303) and compiled in: durations stay durations.
     """
-    path = Path(file)
-    if not path.is_file():
-        raise UsageError(f"no such file: {file}")
+    path = input_path("the motion file", file)
     compiler = Compiler(rate_hz=rate_hz)
     try:
         program, diagnostics = compiler.program(path, Path(thresholds) if thresholds else None,
@@ -71,8 +69,26 @@ def overrides_for(program, target: str, sets: list[str]) -> dict[str, float]:
         if not units.compatible(unit, sensor_unit):
             raise UsageError(f"--set {text}: `{states[0].condition.sensor.name}` is in "
                              f"{sensor_unit}, not {unit}")
-        found[state_name] = units.convert(value, unit, sensor_unit)
+        converted = units.convert(value, unit, sensor_unit)
+        if not math.isfinite(converted):
+            raise UsageError(f"--set {text}: not a finite quantity in {sensor_unit}")
+        _within_limits(program, states[0], converted, text)
+        found[state_name] = converted
     return found
+
+
+def _within_limits(program, state, value: float, text: str) -> None:
+    """A threshold on a joint (or a group) must be an angle the joint can reach (SW302)."""
+    sensor = state.condition.sensor
+    if sensor.kind not in ("joint", "group") or not sensor.members:
+        return
+    member = sensor.members[0]
+    robot = next(r for r in program.robots.values() if member.joint in r.joints)
+    joint = robot.joints[member.joint]
+    lo, hi = sorted((member.sign * joint.lower, member.sign * joint.upper))
+    if not lo <= value <= hi:
+        raise UsageError(f"--set {text}: `{sensor.name}` reaches {lo:g} to {hi:g} "
+                         f"{sensor.unit} (SW302): the condition could never hold")
 
 
 def missing_thresholds(program, plan_items, overrides) -> list[str]:
@@ -191,18 +207,38 @@ def summary(result, target: str, robot: str, log: str) -> dict:
     }
 
 
+class _Signals:
+    """What `estop_on_signals` saw: the signals, and whether one still stops the robot."""
+
+    def __init__(self):
+        self.fired: list[int] = []
+        self.armed = True
+
+    def disarm(self) -> None:
+        """The motion is over: a signal from now on is noted, never raised."""
+        self.armed = False
+
+
 @contextmanager
 def estop_on_signals():
-    """SIGTERM and SIGHUP (the terminal closed) are an e-stop, like Ctrl-C."""
+    """Ctrl-C, SIGTERM and SIGHUP (the terminal closed) are an e-stop. Only the first one,
+    while armed, stops: later ones are ignored, so that they cannot cut short the safe
+    stop it began, nor the log being closed."""
     from .runtime.engine import EStop
 
-    def handler(signum, frame):
-        raise EStop(signal.Signals(signum).name)
+    signals = _Signals()
 
-    kinds = [signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
+    def handler(signum, frame):
+        signals.fired.append(signum)
+        if signals.armed and len(signals.fired) == 1:
+            if signum == signal.SIGINT:
+                raise KeyboardInterrupt
+            raise EStop(signal.Signals(signum).name)
+
+    kinds = [signal.SIGINT, signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
     previous = {kind: signal.signal(kind, handler) for kind in kinds}
     try:
-        yield
+        yield signals
     finally:
         for kind, old in previous.items():
             signal.signal(kind, old)
@@ -212,6 +248,9 @@ def open_log(text: str | None, default: Path):
     """The telemetry log, opened before anything moves (a bad path is a usage error)."""
     from .runtime.telemetry import JsonlLog
 
+    if text and Path(text).suffix.lower() in (".sw", ".yaml", ".yml", ".mcap"):
+        raise UsageError(f"--log {text}: a log is a JSON Lines file (name it .jsonl); this "
+                         f"name is for a motion, a thresholds file or the MCAP beside the log")
     try:
         if text:
             check_output(text, "log")  # before a Path drops a trailing slash
@@ -229,6 +268,7 @@ def cmd_run(args) -> int:
     input_path("--thresholds", args.thresholds, folder_ok=True)
     mock_params = input_path("--mock-params", args.mock_params)
     config = input_path("--config", args.config)
+    check_backend_args(args)
     if args.frames and args.robot != "sim":
         raise UsageError("--frames renders the physics scene: use it with --robot sim")
     compiler, program, diagnostics = load_program(args.file, args.thresholds, rate_hz=args.rate)
@@ -246,6 +286,12 @@ def cmd_run(args) -> int:
               f"  teach them ({_teach_hint(program, missing, args.robot)}), write them in "
               f"the motion's .thresholds.yaml, or give them with --set STATE=QUANTITY",
               file=sys.stderr)
+        return EXIT_ERRORS
+    too_fast = [d for d in diagnostics if d.code == "SW303"]
+    if too_fast and args.robot == "hardware":  # a warning for a model, never for real joints
+        print(render(too_fast, "concise", compiler.sources, 1), file=sys.stderr)
+        print("sw run: error: on the hardware no step may be faster than its joint's maximum "
+              "speed (SW303): use a smaller step or a lower rate", file=sys.stderr)
         return EXIT_ERRORS
     warnings = [d for d in diagnostics if d.code != "SW701"]
     if warnings and not args.json:
@@ -289,37 +335,42 @@ def cmd_run(args) -> int:
         frames.forward, telemetry = log, frames
     engine = Engine(robot, backend, clock, telemetry=telemetry, balance=not args.no_balance,
                     progress=progress)
-    try:
-        with estop_on_signals():
+    with estop_on_signals() as signals:
+        try:
             result = engine.run(plan)
-        shots = frames.close() if frames else []
-    finally:
-        if progress:
-            progress.done()
-        backend.close()
-    report = summary(result, target, robot_name, display_name(log.path))
-    if frames:
-        report["frames"] = [display_name(p) for p in shots]
-        if frames.failed:
-            print(f"sw run: warning: key frames stopped: {frames.failed}", file=sys.stderr)
-    log.close(report)
-    if not args.no_mcap:
-        _mcap(log.path, mcap_path)
-    if args.json:
-        print(json.dumps(report, indent=2))
-    else:
-        _print_human(report, result)
-    if result.interrupted:
-        return EXIT_INTERRUPTED
-    return EXIT_ERRORS if result.faults else EXIT_OK
+            signals.disarm()
+            shots = frames.close() if frames else []
+        finally:
+            if progress:
+                progress.done()
+            backend.close()
+        report = summary(result, target, robot_name, display_name(log.path))
+        if frames:
+            report["frames"] = [display_name(p) for p in shots]
+            if frames.failed:
+                print(f"sw run: warning: key frames stopped: {frames.failed}", file=sys.stderr)
+        log.close(report)
+        if not args.no_mcap:
+            _mcap(log.path, mcap_path)
+        if args.json:
+            print(json.dumps(report, indent=2))
+        else:
+            _print_human(report, result)
+        if result.interrupted:
+            return EXIT_INTERRUPTED
+        return EXIT_ERRORS if result.faults else EXIT_OK
+
+
+def check_backend_args(args) -> None:
+    """What the backend flags must agree on, found before anything is opened."""
+    if args.robot != "mock" and (args.seed is not None or getattr(args, "mock_params", None)):
+        raise UsageError(f"--seed and --mock-params are for the mock, not --robot {args.robot}")
 
 
 def make_backend_for(args, robot, clock, mock_params=None, config=None):
-    """The backend `--robot` names; one that cannot start is an `OSError` for the caller."""
+    """The backend `--robot` names; one that cannot start is a usage error."""
     from .runtime.backends import BackendUnavailable, make_backend
 
-    if args.robot != "mock" and (args.seed is not None or mock_params is not None):
-        raise UsageError(f"--seed and --mock-params are for the mock, not --robot {args.robot}")
     try:
         return make_backend(args.robot, robot, clock, seed=args.seed, mock_params=mock_params,
                             config=config)

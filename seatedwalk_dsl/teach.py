@@ -15,11 +15,12 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from . import thresholds
+from .atomic import write_atomic
 from .compiler import display_name
 from .render import render
 from .paths import check_output, input_path
-from .run import (abandon, estop_on_signals, load_program, make_backend_for, open_log,
-                  states_of, units_of)
+from .run import (abandon, check_backend_args, estop_on_signals, load_program, make_backend_for,
+                  open_log, states_of, units_of)
 from .usage import UsageError
 
 EXIT_OK, EXIT_ERRORS, EXIT_INTERRUPTED = 0, 1, 130
@@ -66,6 +67,9 @@ def cmd_teach(args) -> int:
 
     config = input_path("--config", args.config)
     input_path("--script", args.script)
+    check_backend_args(args)
+    if args.panel == "script" and not args.script:
+        raise UsageError("--panel script needs --script FILE")
     def check(thresholds_file, with_thresholds=True):
         compiler, program, diagnostics = load_program(args.file, thresholds_file, with_thresholds)
         if program is None:
@@ -99,6 +103,11 @@ def cmd_teach(args) -> int:
     names = [s.name for s in motion.states]
 
     kept = _known(out, name)
+    earlier = _known(partial, name) if partial.exists() else {}  # unreadable: refused now
+    if earlier and not args.resume:
+        print(f"note: {display_name(partial)} holds states of an earlier session of {name}; "
+              f"starting over (--resume goes on from them), they are kept in a numbered "
+              f"backup beside it when this session saves its first state", file=sys.stderr)
     if args.resume:
         if not partial.exists():
             raise UsageError(f"nothing to resume: no {display_name(partial)}")
@@ -161,41 +170,56 @@ def cmd_teach(args) -> int:
     teacher = Teacher(robot, backend, clock, code, operator, view, on_taught=on_taught,
                       telemetry=log, balance=not args.no_balance)
 
-    try:
-        with estop_on_signals():
-            result = teacher.teach(first, only)
-    finally:
-        closer()
-        backend.close()
-    log.close({"teaching": {"status": result.status, "duration_s": round(result.duration_s, 3),
-                            "ticks": result.ticks, "faults": result.faults,
-                            "taught": {motion.states[i].name: t.value
-                                       for i, t in result.taught.items()}}})
-    if result.status == "complete":
+    with estop_on_signals() as signals:
         try:
-            kept = thresholds.write(out, name, _entry(values, motion, args.robot, by))
-        except OSError as err:
-            _unsaved(values, units, f"cannot write {display_name(out)}: {err}")
-            return EXIT_ERRORS
+            result = teacher.teach(first, only)
+            signals.disarm()
+        finally:
+            closer()
+            backend.close()
+        log.close({"teaching": {"status": result.status, "duration_s": round(result.duration_s, 3),
+                                "ticks": result.ticks, "faults": result.faults,
+                                "taught": {motion.states[i].name: t.value
+                                           for i, t in result.taught.items()}}})
+        if result.status == "complete":
+            try:
+                kept = thresholds.write(out, name, _entry(values, motion, args.robot, by))
+            except (OSError, ValueError) as err:  # ValueError: the file was changed meanwhile
+                _unsaved(values, units, f"cannot write {display_name(out)}: {err}")
+                return EXIT_ERRORS
+            _forget(partial, name)
+            print(f"taught {len(result.taught)} state{'s' if len(result.taught) != 1 else ''} of "
+                  f"{name} in {result.duration_s:.1f} s -> {display_name(out)}")
+            if kept:
+                print(f"  the values it replaced are kept in {display_name(kept)}")
+            for i, t in sorted(result.taught.items()):
+                state = motion.states[i]
+                print(f"  {state.name}: {state.condition.sensor.name} {state.condition.op} "
+                      f"{t.value:.4g} {units[state.name]}")
+            print(f"  log: {display_name(log_path)}")
+            return EXIT_OK
+        kept = f"; the states taught so far are in {display_name(partial)} " \
+               f"(continue with --resume)" if partial.exists() else ""
+        print(f"teaching {result.status}: {display_name(out)} is unchanged{kept}", file=sys.stderr)
+        for fault in result.faults:
+            print(f"  {fault}", file=sys.stderr)
+        if any(fault.startswith("could not save") for fault in result.faults):
+            _unsaved(values, units, "the states taught in this session were not all saved")
+        return {"stopped": EXIT_OK, "e-stop": EXIT_INTERRUPTED}.get(result.status, EXIT_ERRORS)
+
+
+def _forget(partial: Path, motion: str) -> None:
+    """The session is complete: its states leave the `.partial` file; another motion's,
+    taught into the same profile and not finished, stay."""
+    try:
+        others = {n: e for n, e in thresholds.entries(thresholds.read_file(partial)).items()
+                  if n != motion}
+    except (OSError, ValueError):
+        return  # not ours to judge: leave it
+    if others:
+        write_atomic(partial, thresholds.dump(others))
+    else:
         partial.unlink(missing_ok=True)
-        print(f"taught {len(result.taught)} state{'s' if len(result.taught) != 1 else ''} of "
-              f"{name} in {result.duration_s:.1f} s -> {display_name(out)}")
-        if kept:
-            print(f"  the values it replaced are kept in {display_name(kept)}")
-        for i, t in sorted(result.taught.items()):
-            state = motion.states[i]
-            print(f"  {state.name}: {state.condition.sensor.name} {state.condition.op} "
-                  f"{t.value:.4g} {units[state.name]}")
-        print(f"  log: {display_name(log_path)}")
-        return EXIT_OK
-    kept = f"; the states taught so far are in {display_name(partial)} " \
-           f"(continue with --resume)" if partial.exists() else ""
-    print(f"teaching {result.status}: {display_name(out)} is unchanged{kept}", file=sys.stderr)
-    for fault in result.faults:
-        print(f"  {fault}", file=sys.stderr)
-    if any(fault.startswith("could not save") for fault in result.faults):
-        _unsaved(values, units, "the states taught in this session were not all saved")
-    return {"stopped": EXIT_OK, "e-stop": EXIT_INTERRUPTED}.get(result.status, EXIT_ERRORS)
 
 
 def _unsaved(values: dict, units: dict, why: str) -> None:
@@ -211,8 +235,6 @@ def _operator(args, view, robot, backend):
     if args.panel == "script":
         from .runtime.teach_script import ScriptError, ScriptOperator
 
-        if not args.script:
-            raise UsageError("--panel script needs --script FILE")
         try:
             return ScriptOperator(Path(args.script), view, robot,
                                   {n: s.unit for n, s in robot.sensors.items()}), lambda: None
@@ -221,8 +243,6 @@ def _operator(args, view, robot, backend):
     if args.panel == "web":
         from .panel.web import PanelServer, WebOperator, is_loopback, make_app, new_token, url
 
-        if args.token is not None and not args.token.strip():
-            raise UsageError("--token must not be empty")
         token = args.token if args.token is not None else new_token()
         operator = WebOperator(view)
         server = PanelServer(make_app(operator, token, args.host), args.host, args.port)

@@ -46,7 +46,7 @@ def test_moment_arm_model_round_trip():
 def test_a_motion_runs_end_to_end_on_emulated_hardware(emulated, tmp_path):
     robot, config = emulated
     status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
-                          str(config), "--rate", "25", "--json", "--log", str(tmp_path / "r.jsonl"))
+                          str(config), "--rate", "12", "--json", "--log", str(tmp_path / "r.jsonl"))
     assert status == 0, err
     result = json.loads(out)
     assert result["loops"] == 1 and result["faults"] == [] and result["final_pose"] is None
@@ -118,7 +118,7 @@ def test_tare_and_muscle_status_logged(emulated, tmp_path):
     offsets = [float(x) for x in out.split("[")[1].split("]")[0].split(",")]
     assert offsets == [8000 + 500] * 8
     status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
-                          str(config), "--rate", "25", "--log", str(tmp_path / "r.jsonl"))
+                          str(config), "--rate", "12", "--log", str(tmp_path / "r.jsonl"))
     _, ticks, _ = read_log(tmp_path / "r.jsonl")
     health = ticks[-1]["health"]
     assert {"l_vastus.c", "l_vastus.f", "l_vastus.l"} <= set(health)
@@ -134,7 +134,7 @@ def test_sw_emulate_then_run(tmp_path):
         while time.monotonic() < deadline and not config.exists():
             time.sleep(0.05)
         status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
-                              str(config), "--rate", "25", "--json", "--log", str(tmp_path / "r.jsonl"))
+                              str(config), "--rate", "12", "--json", "--log", str(tmp_path / "r.jsonl"))
         assert status == 0, err
         result = json.loads(out)
         assert result["loops"] == 1

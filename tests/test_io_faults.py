@@ -60,7 +60,7 @@ def test_missing_input_file(tmp_path, flag):
 def test_disk_full_mid_run_is_a_safe_stop(tmp_path):
     """The disk fills while the robot moves: it stops, holding its posture; the log keeps
     every whole line, ends with the summary naming the fault; no truncated MCAP."""
-    with tmpfs(tmp_path / "small", size="256k") as folder:
+    with tmpfs(tmp_path / "small", size="512k") as folder:
         log = folder / "run.jsonl"
         status, out, err = sw(*RUN, "--loops", "40", "--json", "--log", str(log))
         assert status == 1, err
@@ -111,7 +111,8 @@ def _live_run(tmp_path):
                              "--realtime", "--rate", "50", "--json", "--log", str(log)],
                             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and not (log.exists() and log.read_bytes().count(b"\n") > 5):
+    while not (log.exists() and log.read_bytes().count(b"\n") > 5):  # ticking
+        assert time.monotonic() < deadline and proc.poll() is None, "the run never started"
         time.sleep(0.02)
     return proc, log
 
@@ -150,3 +151,63 @@ def test_tare_needs_the_hardware():
     for robot in ("mock", "sim"):
         status, out, err = sw("sensors", "--robot", robot, "--tare")
         assert status == 2 and "--tare" in one_line_error(err, "sensors")
+
+
+def test_a_usage_error_leaves_an_existing_log_file_as_it_was(tmp_path):
+    """A log is only emptied when the run starts: a usage error found after the log was
+    opened (the backend's flags, the panel's) leaves the user's file as it was."""
+    old = tmp_path / "old.jsonl"
+    old.write_text('{"precious": 1}\n')
+    status, _, err = sw(*RUN, "--log", str(old), "--robot", "sim", "--seed", "1")
+    assert status == 2 and "--seed" in one_line_error(err, "run")
+    status, _, err = sw("teach", "motions/move_forward.sw", "--panel", "script", "--log", str(old))
+    assert status == 2 and "--script" in one_line_error(err, "teach")
+    status, _, err = sw(*RUN, "--log", str(old), "--robot", "hardware", "--config", str(old))
+    assert status == 2 and one_line_error(err, "run")
+    assert old.read_text() == '{"precious": 1}\n'
+
+
+@pytest.mark.parametrize("name", ["run.mcap", "m.sw", "m.thresholds.yaml"])
+def test_a_log_named_like_another_kind_of_file_is_refused(tmp_path, name):
+    status, _, err = sw(*RUN, "--log", str(tmp_path / name))
+    assert status == 2 and ".jsonl" in one_line_error(err, "run")
+    assert not (tmp_path / name).exists()
+
+
+def test_a_disk_too_full_to_start_a_log_leaves_nothing(tmp_path):
+    with tmpfs(tmp_path / "full", size="64k") as folder:
+        fill(folder, leave=8192)
+        status, out, err = sw(*RUN, "--log", str(folder / "x.jsonl"))
+        assert status == 2 and out == "" and "--log" in one_line_error(err, "run")
+        assert sorted(p.name for p in folder.iterdir()) == ["filler"]
+
+
+def test_signals_during_the_safe_stop_do_not_cut_it_short(tmp_path):
+    """A second and third signal while the first one's safe stop runs are ignored: the
+    run still ends with its summary, exit 130, no traceback."""
+    proc, log = _live_run(tmp_path)
+    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+        proc.send_signal(sig)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130 and b"Traceback" not in err, err
+    result = json.loads(out)
+    (fault,) = result["faults"]  # the first signal to arrive stops; the others are ignored
+    assert fault.startswith("e-stop") and read_log(log)[2] == result
+
+
+def test_steps_faster_than_the_joints_are_refused_on_the_hardware(tmp_path):
+    config = tmp_path / "hw.yaml"
+    config.write_text("not read: the motion is refused first\n")
+    status, out, err = sw(*RUN, "--robot", "hardware", "--config", str(config), "--rate", "50",
+                          "--log", str(tmp_path / "r.jsonl"))
+    assert status == 1 and "SW303" in err and "on the hardware" in err and out == ""
+    assert not (tmp_path / "r.jsonl").exists()
+
+
+@pytest.mark.parametrize("name", ["m.thresholds.yaml", "m.sw"])
+def test_emulate_never_writes_its_config_over_another_kind_of_file(tmp_path, name):
+    target = tmp_path / name
+    target.write_text("motion: move_forward\nthresholds: {}\n")
+    status, out, err = sw("emulate", "--config", str(target))
+    assert status == 2 and "--config" in one_line_error(err, "emulate") and out == ""
+    assert target.read_text() == "motion: move_forward\nthresholds: {}\n"

@@ -165,10 +165,11 @@ def test_a_random_token_unless_one_is_given(panel):
     assert refused.value.response.status_code == 403
 
 
-def test_an_empty_token_is_refused(tmp_path):
-    status, _, err = sw("teach", "motions/move_forward.sw", "--panel", "web", "--token", "",
+@pytest.mark.parametrize("token", ["", "two words", "\xff", "x" * 257])
+def test_a_token_that_is_not_printable_ascii_is_refused(tmp_path, token):
+    status, _, err = sw("teach", "motions/move_forward.sw", "--panel", "web", "--token", token,
                         "--out", str(tmp_path / "x.yaml"))
-    assert status == 2 and "--token must not be empty" in err
+    assert status == 2 and "printable ASCII" in err and "Traceback" not in err
 
 
 def test_stop_from_the_page_keeps_the_partial_file(panel):

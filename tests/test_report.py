@@ -152,7 +152,7 @@ def hardware_log(tmp_path_factory):
         while time.monotonic() < deadline and not config.exists():
             time.sleep(0.05)
         status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
-                              str(config), "--rate", "25", "--no-mcap", "--json", "--log", str(log))
+                              str(config), "--rate", "12", "--no-mcap", "--json", "--log", str(log))
         assert status == 0, err
     finally:
         emulate.terminate()
@@ -328,3 +328,205 @@ def test_plots_into_something_that_is_not_a_folder(tmp_path, good_log):
     (tmp_path / "file").write_text("x")
     status, out, err = sw("report", str(good_log), "--plots", str(tmp_path / "file"))
     assert status == 2 and out == "" and "not a directory" in err and "Traceback" not in err
+
+
+# -- what a log holds is checked, all of it, before anything is printed or drawn ------------
+
+def _edited(tmp_path, good, edit, name="edited") -> str:
+    """A copy of `good` with `edit(records)` applied to its parsed records."""
+    records = [json.loads(line) for line in good.read_text().splitlines()]
+    edit(records)
+    path = tmp_path / f"{name}.jsonl"
+    path.write_text("".join(json.dumps(r) + "\n" for r in records))
+    return str(path)
+
+
+def _state0(records):
+    return records[0]["run"]["states"]["move_forward"][0]
+
+
+HEADERS = {
+    "a list as a state's name": lambda r: _state0(r).update(name=[]),
+    "a number as a unit": lambda r: _state0(r).update(unit=5),
+    "an op that is not <= or >=": lambda r: _state0(r).update(op="<"),
+    "a string as a threshold": lambda r: _state0(r).update(threshold="0"),
+    "a boolean as a threshold": lambda r: _state0(r).update(threshold=True),
+    "states not an object": lambda r: r[0]["run"].update(states=[1]),
+    "a motion's states not a list": lambda r: r[0]["run"]["states"].update(move_forward={}),
+    "a state not an object": lambda r: r[0]["run"]["states"].update(move_forward=[3]),
+    "teach not a name": lambda r: r[0]["run"].update(teach=["m"]),
+}
+
+
+@pytest.mark.parametrize("kind", list(HEADERS))
+def test_a_bad_header_is_one_error_line(tmp_path, good_log, kind):
+    path = _edited(tmp_path, good_log, HEADERS[kind])
+    status, out, err = sw("report", path, "--plots", str(tmp_path / "plots"))
+    assert status == 1 and out == "" and "Traceback" not in err, err
+    assert ERROR.match(err.strip()) and err.startswith(f"sw report: error: {path}:1: "), err
+    assert not (tmp_path / "plots").exists()
+
+
+def test_the_attackers_header(tmp_path):
+    path = tmp_path / "a.jsonl"
+    path.write_text('{"run":{"states":{"m":[{"name":[],"unit":"N"}]}}}\n')
+    status, out, err = sw("report", str(path))
+    assert status == 1 and "Traceback" not in err and ERROR.match(err.strip()), err
+
+
+HUGE = "9" * 400
+
+
+def _set(line: int, key: str, value):
+    def edit(records):
+        target = records[line - 1]
+        if key == "pose.x":
+            target["pose"]["x"] = value
+        else:
+            target[key] = value
+    return edit
+
+
+NUMBERS = {
+    "a 400-digit s": (3, "s", "HUGE"), "a 400-digit time": (3, "time", "HUGE"),
+    "a 400-digit pose.x": (3, "pose.x", "HUGE"), "1e400 as s": (3, "s", "1e400"),
+    "a boolean s": (3, "s", True), "a boolean time": (3, "time", False),
+    "-1e308 as pose.x": (3, "pose.x", -1e308), "a string duration": (-1, "summary", "x"),
+}
+
+
+@pytest.mark.parametrize("kind", list(NUMBERS))
+def test_numbers_are_finite_floats_and_nothing_is_drawn_otherwise(tmp_path, good_log, kind):
+    """An int too large for a float (or a boolean, or 1e400) is FILE:LINE, exit 1, before any
+    plot is written: it was an OverflowError with imbalance.png and trajectory.png left."""
+    line, key, value = NUMBERS[kind]
+    if key == "summary":
+        path = _edited(tmp_path, good_log, lambda r: r[-1]["summary"].update(loops=value))
+        line = len(good_log.read_text().splitlines())
+    else:
+        path = _edited(tmp_path, good_log, _set(line, key, value if not isinstance(value, str)
+                                                else f"@{value}@"))
+        text = open(path).read().replace('"@HUGE@"', HUGE).replace('"@1e400@"', "1e400")
+        open(path, "w").write(text)
+    plots = tmp_path / "plots"
+    for flags in ([], ["--plots", str(plots)]):
+        status, out, err = sw("report", path, *flags)
+        assert status == 1 and out == "" and "Traceback" not in err, err
+        assert ERROR.match(err.strip()) and f"{path}:{line}: " in err, err
+        assert len(err) < 300  # the number is not echoed whole
+    assert not plots.exists()
+
+
+def test_a_bad_teaching_summary_is_an_error(tmp_path, teaching_log):
+    for edit in ({"duration_s": "soon"}, {"status": 3}, {"faults": [{"x": 1}]},
+                 {"taught": {"lean_back": "x"}}, {"duration_s": None}):
+        path = _edited(tmp_path, teaching_log,
+                       lambda r: r[-1]["summary"]["teaching"].update(edit))
+        status, out, err = sw("report", path)
+        assert status == 1 and out == "" and "Traceback" not in err, (edit, err)
+        assert ERROR.match(err.strip()), err
+
+
+ATTACK = "\u001b]0;PWN\u0007"
+
+
+def test_control_characters_are_shown_escaped(tmp_path, good_log):
+    """A motion, a state, a plan or a fault that holds a terminal escape is printed as
+    `\\x1b...`, never sent raw; so are the bidi overrides and C1 controls."""
+    def edit(records):
+        records[0]["run"]["plan"] = f"plan{ATTACK}"
+        records[0]["run"]["robot"] = "robot\u202e"
+        for record in records[1:-1]:
+            record["motion"] = f"m{ATTACK}\u009b"
+            if record["state"] == "extend":
+                record["state"] = f"ext{ATTACK}"
+        records[-2]["fault"] = f"fall{ATTACK}"
+        records[-1]["summary"]["faults"] = [f"fall{ATTACK}\n FAKE LINE"]
+    path = _edited(tmp_path, good_log, edit)
+    status, out, err = sw("report", path, "--plots", str(tmp_path / "plots"))
+    assert status == 0, err
+    said = out + err
+    for raw in ("\u001b", "\u0007", "\u202e", "\u009b"):
+        assert raw not in said
+    assert "plan\\x1b]0;PWN\\x07 on robot\\u202e" in out
+    assert "m\\x1b]0;PWN\\x07\\x9b" in out
+    assert " FAULT: fall\\x1b]0;PWN\\x07\\x0a FAKE LINE" in out
+    # the cut loop's state, when the log ends in it
+    lines = good_log.read_text().splitlines()
+    cut = tmp_path / f"cut{ATTACK}.jsonl"
+    records = [json.loads(line) for line in lines[:-1]]
+    edit(records + [{"summary": {}}])
+    last = max(i for i, r in enumerate(records) if r.get("state") == f"ext{ATTACK}")
+    cut.write_text("".join(json.dumps(r) + "\n" for r in records[:last + 1]))
+    status, out, err = sw("report", str(cut))
+    assert status == 0 and "stopped in `ext\\x1b]0;PWN\\x07`" in out and "\u001b" not in out
+
+
+def test_control_characters_in_a_file_name_are_shown_escaped(tmp_path, good_log):
+    path = tmp_path / f"x{ATTACK}.jsonl"
+    path.write_text("hello\n")
+    status, out, err = sw("report", str(path))
+    assert status == 1 and "\u001b" not in err and "x\\x1b]0;PWN\\x07.jsonl:1: " in err
+    status, out, err = sw("report", str(tmp_path / f"missing{ATTACK}.jsonl"))
+    assert status == 2 and "\u001b" not in err and "missing\\x1b]0;PWN\\x07.jsonl" in err
+    plots = tmp_path / f"plots{ATTACK}"
+    status, out, err = sw("report", str(good_log), "--plots", str(plots))
+    assert status == 0 and "\u001b" not in out and "plots\\x1b]0;PWN\\x07" in out
+
+
+def test_a_log_is_looked_at_before_it_is_opened(tmp_path, monkeypatch):
+    """A FIFO or a device is refused on its stat: opening one can block, or act."""
+    from seatedwalk_dsl import report
+    from seatedwalk_dsl.usage import UsageError
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    opened = []
+    real = os.open
+    monkeypatch.setattr(os, "open", lambda *a, **k: opened.append(a[0]) or real(*a, **k))
+    for path in (str(fifo), "/dev/null", str(tmp_path)):
+        with pytest.raises(UsageError, match="not a regular file|a directory"):
+            report._open(path)
+    assert opened == []
+
+
+def test_plots_folder_writability_is_proved_not_asked(tmp_path, monkeypatch):
+    """os.access says yes to root, even where nothing can be written: a probe file says."""
+    import errno
+    import tempfile
+
+    from seatedwalk_dsl import report
+    from seatedwalk_dsl.usage import UsageError
+
+    def refuse(*args, **kwargs):
+        raise OSError(errno.EROFS, "Read-only file system")
+    monkeypatch.setattr(os, "access", lambda *a, **k: True)
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    with pytest.raises(UsageError, match=r"--plots .*plots: cannot write the plots there: "
+                                         "Read-only file system"):
+        report._make(tmp_path / "plots")
+
+
+def test_a_fifo_where_a_plot_goes_is_refused_and_nothing_written(tmp_path, good_log):
+    """Before, savefig opened the FIFO for writing and hung; now every plot's path is checked
+    before any plot is written."""
+    plots = tmp_path / "plots"
+    plots.mkdir()
+    os.mkfifo(plots / "states.png")
+    status, out, err = sw("report", str(good_log), "--plots", str(plots))
+    assert status == 2 and "Traceback" not in err and "states.png" in err, err
+    assert len(err.splitlines()) == 1 and "not a regular file" in err
+    assert sorted(p.name for p in plots.iterdir()) == ["states.png"]
+
+
+def test_a_dollar_in_a_name_is_not_a_formula(tmp_path, good_log):
+    """matplotlib would parse `$\\frac$` as mathtext, and fail drawing it."""
+    def edit(records):
+        records[0]["run"]["plan"] = "p$\\frac$"
+        for record in records[1:-1]:
+            if record["state"] == "extend":
+                record["state"] = "e$\\frac{$"
+    path = _edited(tmp_path, good_log, edit)
+    status, out, err = sw("report", path, "--plots", str(tmp_path / "plots"))
+    assert status == 0 and "Traceback" not in err, err
+    assert (tmp_path / "plots" / "states.png").read_bytes()[:8] == PNG

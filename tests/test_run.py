@@ -75,6 +75,9 @@ def test_usage_errors(tmp_path):
         (("--set", "nothing=1N"), "no state `nothing`"),
         (("--robot", "hardware"), "needs --config FILE"),
         (("--loops", "0"), "must be at least 1"),
+        (("--set", "extend=150deg"), "could never hold"),  # lK-p reaches 0 to 140 deg
+        (("--set", "extend=-1000deg"), "could never hold"),
+        (("--set", "extend=1e308rad"), "not a finite quantity"),
     ]:
         status, _, err = sw("run", "motions/move_forward.sw", *args, "--log", str(tmp_path / "x.jsonl"))
         assert status == 2 and message in err, (args, err)

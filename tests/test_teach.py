@@ -182,11 +182,26 @@ def test_bad_scripts_are_usage_errors(tmp_path):
     for text, message in [("motion: move_forward\nstates:\n  nope: {rate: 1 deg/s, for: 1 s}\n", "no state nope"),
                           ("states:\n  lean_back: {rate: fast, for: 1 s}\n", "not like `-3 deg/s`"),
                           ("states:\n  lean_back: {rate: 1 deg/s, until: F_foot = 0 N}\n", "not like"),
-                          ("[1, 2", "")]:
+                          ("[1, 2", ""),
+                          ("states:\n  lean_back: {rate: 0 deg/s, for: 1 s}\n", "not zero"),
+                          ("states:\n  lean_back: {rate: 1e309 deg/s, for: 1 s}\n", "finite"),
+                          ("states:\n  lean_back: {rate: 1 deg/s, for: 1 s, pause: 1e9 s}\n",
+                           "at most 3600 s")]:
         script = tmp_path / "s.yaml"
         script.write_text(text)
         status, _, err, _ = run_teach(tmp_path, script=script)
         assert status == 2 and message in err and "Traceback" not in err
+
+
+def test_a_script_that_cannot_meet_its_condition_is_a_fault_not_an_endless_run(tmp_path):
+    """A sign typo drives `u` away from the threshold: once `u` could have crossed the
+    target's whole range, the session stops safely instead of logging forever."""
+    script = tmp_path / "s.yaml"
+    script.write_text((MOTIONS / "teach/move_forward.yaml").read_text().replace(
+        "lean_back:  {rate: -2 deg/s", "lean_back:  {rate: +2 deg/s"))
+    status, _, err, _ = run_teach(tmp_path, script=script)
+    assert status == 1 and "`lean_back`: `F_foot <= 0 N` not met after" in err
+    assert (tmp_path / "t.jsonl").stat().st_size < 1_000_000
 
 
 def test_kill_9_loses_nothing_and_resume_finishes(tmp_path):
@@ -257,3 +272,23 @@ def test_teaching_over_a_profile_keeps_the_values_it_replaces(tmp_path):
     assert "the values it replaced are kept in motions/move_forward.thresholds.yaml.~1~" in out
     assert (tmp_path / "motions/move_forward.thresholds.yaml.~1~").read_text() == paper
     assert (tmp_path / "motions/move_forward.thresholds.yaml").read_text() != paper
+
+
+def test_finishing_one_motion_keeps_anothers_unfinished_states(tmp_path):
+    """Two motions taught into one profile: completing one leaves the other's `.partial`
+    states where they are."""
+    out = tmp_path / "mf.thresholds.yaml"
+    partial = tmp_path / "mf.thresholds.yaml.partial"
+    partial.write_text("motion: rotate_right\nrobot: musashi_olegs\n"
+                       "thresholds:\n  lift_right: {value: 20.0, unit: N}\n")
+    status, _, err, _ = run_teach(tmp_path)
+    assert status == 0, err
+    assert out.exists() and partial.exists()
+    assert "lift_right: {value: 20.0" in partial.read_text() and "lean_back" not in partial.read_text()
+
+
+def test_an_unreadable_partial_file_is_refused_before_anything_moves(tmp_path):
+    (tmp_path / "mf.thresholds.yaml.partial").write_text("garbage: [\n")
+    status, out, err, _ = run_teach(tmp_path)
+    assert status == 2 and "partial" in err and "Traceback" not in err
+    assert not (tmp_path / "t.jsonl").exists()
