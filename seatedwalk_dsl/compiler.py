@@ -3,9 +3,12 @@
 `Compiler` keeps every file it has read (so a file used by several others is
 parsed once and its diagnostics reported once) and the sources of everything it
 read (so diagnostics can show excerpts from `.sw` and thresholds files alike).
-A file that is not ours by name (`source.shows_content`: `use "/etc/shadow"`, a
-thresholds file symlinked to a secret) is still read and checked, but its
-diagnostics say only what they are about and where, never what it holds.
+A `use`d file must be a `.sw` file by its real name (after symlinks), and a robot
+description `.yaml`/`.yml` (`robot.load`): anything else is refused unread (SW006,
+SW104), so not even the names it defines reach a hint, a list or the IR. The file
+named on the command line, or a thresholds file, that is not ours by name
+(`source.shows_content`: a thresholds file symlinked to a secret) is still read and
+checked, but its diagnostics say only what they are about and where, never what it holds.
 
 `Compiler(rate_hz=...)` is `--rate`: every motion's rate, set before the checks, so
 that SW204 and SW303 see it and every duration in the IR stays a duration.
@@ -170,6 +173,13 @@ class Compiler:
         if len(self._loading) >= MAX_USE_DEPTH:
             unit.diagnostics.append(make("SW106", f"`use` chain deeper than {MAX_USE_DEPTH} files",
                                          unit.name, use.path_span))
+            return
+        if os.path.isfile(target) and not _is_motion_file(target):
+            # refused unread: the names a file not ours defines must not reach a hint
+            unit.diagnostics.append(make("SW006", f"`{shown}` is not a motion file: a used "
+                                         "file must be a `.sw` motion file", unit.name,
+                                         use.path_span, "`use` names a `.sw` file (judged "
+                                         "after following symlinks)"))
             return
         try:
             used = self.unit(target, shown)
@@ -386,6 +396,14 @@ class Compiler:
                         self.hidden.add(name)
                     cache[key] = thresholds.parse(source, out)
         return cache[key]
+
+
+def _is_motion_file(path: Path) -> bool:
+    """Whether `path`'s real name, after symlinks, is a `.sw` file's."""
+    try:
+        return os.path.realpath(path).endswith(".sw")
+    except (OSError, ValueError):
+        return False
 
 
 def _closure(unit: FileUnit) -> list[FileUnit]:

@@ -9,7 +9,10 @@ numbers); if its real name is not `.yaml`, errors never quote it.
 
 from __future__ import annotations
 
+import errno
 import math
+import os
+import stat
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -198,10 +201,25 @@ def _load_file(path: str, mtime_ns: int, size: int) -> RobotDescription:
         raise RobotError(err.message, path, err.line, err.column) from None
 
 
+class NotARobotFile(OSError):
+    """A regular file whose real name is not a robot description's: refused unread."""
+
+    def __init__(self, path):
+        super().__init__(errno.EINVAL, "a robot description must be a `.yaml` or `.yml` file "
+                         "(judged after following symlinks)", str(path))
+
+
+# The names a robot description may have, judged after symlinks (`source.shows_content`).
+SUFFIXES = (".yaml", ".yml")
+
+
 def load(path: Path) -> RobotDescription:
     """A user's robot description file. Raises RobotError or OSError (also for a path
-    that is not a regular file)."""
+    that is not a regular file). A file whose real name (after symlinks) is not `.yaml` or
+    `.yml` is refused unread: nothing of it (not a joint's name) can reach a diagnostic."""
     info = path.stat()
+    if stat.S_ISREG(info.st_mode) and not os.path.realpath(path).endswith(SUFFIXES):
+        raise NotARobotFile(path)
     try:
         return _load_file(str(path), info.st_mtime_ns, info.st_size)
     except RobotError as err:

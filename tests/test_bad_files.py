@@ -18,6 +18,8 @@ import pytest
 
 from conftest import MOTION
 
+REPO_ROBOT = Path(__file__).resolve().parents[1] / "seatedwalk_dsl" / "robots" / "musashi_olegs.yaml"
+
 SECRET_WORDS = ("hunter2", "s3cr3t_key", "api_token")
 # a secret that reads as a YAML mapping of ten keys: ten validation errors, each of
 # which used to quote its line
@@ -58,21 +60,54 @@ def secret(tmp_path) -> Path:
 
 # -- never disclosed ------------------------------------------------------------------------
 
+SECRET_MOTION = "motion hunter2_m\n    state api_token: T-p := u step -2 deg until F_foot <= 0 N\nend\n"
+
+
 @pytest.mark.parametrize("fmt", ["full", "concise", "json"])
-def test_a_used_secret_is_not_quoted(tmp_path, secret, fmt):
+def test_a_used_secret_is_not_read(tmp_path, secret, fmt):
     (tmp_path / "m.sw").write_text(f'use "{secret}"\n' + MOTION)
     status, out, err = sw("lint", "--format", fmt, "m.sw", cwd=tmp_path)
-    assert status == 1 and "SW001" in out
+    assert status == 1 and "SW006" in out and "SW001" not in out
+    assert "a used file must be a `.sw` motion file" in out
     undisclosed(out + err)
-    assert "content is not shown" in out
 
 
 def test_a_used_symlink_to_a_secret_is_judged_by_its_target(tmp_path, secret):
     (tmp_path / "common.sw").symlink_to(secret)
     (tmp_path / "m.sw").write_text('use "common.sw"\n' + MOTION)
     status, found, text = lint_json(tmp_path, "m.sw")
-    assert status == 1 and [d["code"] for d in found] == ["SW001"]
+    assert status == 1 and [d["code"] for d in found] == ["SW006"]
     undisclosed(text)
+
+
+@pytest.mark.parametrize("link", [False, True])
+def test_names_in_a_used_file_not_ours_never_come_back(tmp_path, link):
+    """Not in a "did you mean", nor in `sw compile`'s IR: the file is not read at all."""
+    (tmp_path / "sec.txt").write_text(SECRET_MOTION)
+    used = "sec.txt"
+    if link:
+        (tmp_path / "sec.sw").symlink_to("sec.txt")
+        used = "sec.sw"
+    (tmp_path / "m.sw").write_text(f'use "{used}"\nsequence q\n    huntr2_m\nend\n')
+    status, found, text = lint_json(tmp_path, "m.sw")
+    assert status == 1 and sorted(d["code"] for d in found) == ["SW006", "SW103"]
+    undisclosed(text)
+    status, out, err = sw("compile", "m.sw", cwd=tmp_path)
+    assert status == 1
+    undisclosed(out + err)
+
+
+def test_a_robot_symlinked_to_a_text_file_is_not_read(tmp_path):
+    """Its joint names would otherwise be offered as "did you mean" hints."""
+    robot = (REPO_ROBOT.read_text().replace("T-p:", "api_token_joint:"))
+    (tmp_path / "rob.txt").write_text(robot)
+    (tmp_path / "link.yaml").symlink_to("rob.txt")
+    (tmp_path / "m.sw").write_text(MOTION.replace("robot musashi_olegs", 'robot "link.yaml"')
+                                   .replace("T-p := u", "api_token_joint_ := u"))
+    status, found, text = lint_json(tmp_path, "m.sw")
+    assert status == 1 and [d["code"] for d in found] == ["SW104"]
+    assert "must be a `.yaml` or `.yml` file" in found[0]["message"]
+    assert "api_token_joint`" not in text
 
 
 @pytest.mark.parametrize("fmt", ["full", "json"])
@@ -112,8 +147,8 @@ def test_fmt_does_not_quote_a_secret(tmp_path, secret):
 
 def test_a_bad_byte_of_a_secret_is_not_quoted(tmp_path):
     (tmp_path / "blob").write_bytes(b"motion m\n\xfe")
-    (tmp_path / "m.sw").write_text('use "blob"\n' + MOTION)
-    status, found, text = lint_json(tmp_path, "m.sw")
+    (tmp_path / "blob.sw").symlink_to("blob")
+    status, found, text = lint_json(tmp_path, "blob.sw")
     assert status == 1 and [d["code"] for d in found] == ["SW002"]
     assert "0xfe" not in text
 
