@@ -194,7 +194,8 @@ class Engine:
                 **({"health": self._health} if self._health else {}),
             })
         except Exception as err:  # a full disk: stop while the posture can still be held
-            raise _SafeStop(f"log write failed: {err}") from err
+            what = "log write failed" if isinstance(err, OSError) else "telemetry failed"
+            raise _SafeStop(f"{what}: {err}") from err
 
     def _fault_record(self, motion, state, loop, u, c, cmd, reason) -> None:
         """The tick on which a fault was found is logged too, with what is known."""

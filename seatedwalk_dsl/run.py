@@ -305,7 +305,7 @@ def cmd_run(args) -> int:
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
     log = open_log(args.log, Path("runs") / f"{target}-{stamp}.jsonl")
     mcap_path = log.path.with_suffix(".mcap")
-    backend = None
+    backend, opened = None, []
     try:
         if not args.no_mcap:
             check_output(mcap_path, "MCAP file")
@@ -314,6 +314,7 @@ def cmd_run(args) -> int:
         backend = make_backend_for(args, robot, clock, mock_params, config)
         plan = make_plan(program, target, backend.sensors.names, args.loops, overrides)
         frames = _frames(backend, Path(args.frames)) if args.frames else None
+        opened.append(frames)
         log.start({
             "plan": target, "file": display_name(path), "robot": robot_name,
             "backend": args.robot, "clock": "wall" if realtime else "simulated",
@@ -323,10 +324,10 @@ def cmd_run(args) -> int:
             "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         })
     except (ProgramError, OSError) as err:
-        abandon(log, backend)
+        abandon(log, backend, *opened)
         raise UsageError(str(err)) from None
     except BaseException:
-        abandon(log, backend)
+        abandon(log, backend, *opened)
         raise
     progress = (_Progress(sys.stderr, units_of(program))
                 if sys.stderr.isatty() and not args.json else None)
@@ -378,8 +379,12 @@ def make_backend_for(args, robot, clock, mock_params=None, config=None):
         raise UsageError(str(err)) from None
 
 
-def abandon(log, backend) -> None:
-    """Nothing moved: close what was opened, leave no empty log behind."""
+def abandon(log, backend, *others) -> None:
+    """Nothing moved: close what was opened (key frames first, the backend they render),
+    leave no log behind that the run made."""
+    for other in others:
+        if other is not None:
+            other.close()
     if backend is not None:
         backend.close()
     log.discard()
