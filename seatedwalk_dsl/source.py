@@ -20,6 +20,7 @@ from __future__ import annotations
 import bisect
 import errno
 import os
+import re
 import stat
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,7 +38,25 @@ SHOWN_SUFFIXES = (".sw", ".yaml", ".yml")
 # Thresholds files nest five levels, robot descriptions four.
 MAX_YAML_DEPTH = 32
 
-_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _Loader(_BaseLoader):
+    """Numbers only as decimals: YAML 1.1's `0x33` (51), `0o17`, `010` (8) and `1:00`
+    (sexagesimal 60) stay strings, which a number field then refuses."""
+
+
+_Loader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers
+            if tag not in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")]
+    for first, resolvers in _BaseLoader.yaml_implicit_resolvers.items()}
+_Loader.add_implicit_resolver("tag:yaml.org,2002:int", re.compile(r"^[-+]?(?:0|[1-9][0-9]*)$"),
+                              list("-+0123456789"))
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^(?:[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?"
+               r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"),
+    list("-+0123456789."))
 _KINDS = {stat.S_IFDIR: "a directory", stat.S_IFIFO: "a named pipe",
           stat.S_IFCHR: "a character device", stat.S_IFBLK: "a block device",
           stat.S_IFSOCK: "a socket"}
@@ -228,6 +247,7 @@ def load_yaml(text: str):
         loader = _Loader(text)
         try:
             root = loader.get_single_node()
+            _refuse_duplicate_keys(root)
             data = loader.construct_document(root) if root is not None else None
         finally:
             loader.dispose()
@@ -240,3 +260,30 @@ def load_yaml(text: str):
         why = "a number has too many digits" if "digits" in str(err) else str(err)
         raise YAMLProblem(f"a value cannot be read: {why}") from None
     return data, root
+
+
+def _refuse_duplicate_keys(root) -> None:
+    """`YAMLProblem` at the first key that repeats one before it in its mapping: YAML would
+    silently let the last win (`lean_back:` taught twice, `motion:` given twice)."""
+    stack = [root] if root is not None else []
+    found = None
+    while stack:
+        node = stack.pop()
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key, value in node.value:
+                if isinstance(key, yaml.ScalarNode):
+                    ident = (key.tag, key.value)
+                    if ident in seen:
+                        mark = key.start_mark
+                        if found is None or (mark.line, mark.column) < found[0]:
+                            found = ((mark.line, mark.column), key.value, seen[ident], mark)
+                    else:
+                        seen[ident] = key.start_mark.line + 1
+                stack.append(value)
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend(node.value)
+    if found is not None:
+        _, key, first, mark = found
+        raise YAMLProblem(f"duplicate key `{key}` (the first is on line {first}): give each "
+                          "key once", *_mark(mark))

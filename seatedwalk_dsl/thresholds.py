@@ -19,7 +19,11 @@ import hashlib
 from pathlib import Path
 
 import yaml
-from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
+import re
+from typing import Annotated
+
+from pydantic import (AfterValidator, BaseModel, ConfigDict, StrictFloat, StrictInt,
+                      ValidationError, model_validator)
 
 from . import ir, units
 from .diagnostic import Diagnostic, Span, hide_content, make
@@ -30,6 +34,19 @@ from .units import format_value
 SUFFIX = ".thresholds.yaml"
 _FORMAT_HELP = ("a thresholds file holds `motion: NAME` and `thresholds: {STATE: {value: ..., "
                 "unit: ...}}`, or `motions: {NAME: {thresholds: ...}}` for several motions")
+
+
+# A number as YAML writes one (an int or a float): never `true` (1), never the string "51.3".
+Number = StrictFloat
+
+
+def _sha256(text: str) -> str:
+    if not re.fullmatch(r"[0-9a-fA-F]{64}", text):
+        raise ValueError("a sha256 is 64 hexadecimal digits")
+    return text
+
+
+Sha256 = Annotated[str, AfterValidator(_sha256)]
 
 
 class _Model(BaseModel):
@@ -47,17 +64,17 @@ class Taught(_Model):
 class Value(_Model):
     """One state's threshold; teaching adds where it came from."""
 
-    value: float | None
+    value: Number | None
     unit: str
-    u: float | None = None
-    tick: int | None = None
-    time_s: float | None = None
-    sensors: dict[str, float] | None = None
+    u: Number | None = None
+    tick: StrictInt | None = None
+    time_s: Number | None = None
+    sensors: dict[str, Number] | None = None
 
 
 class MotionThresholds(_Model):
     robot: str | None = None
-    source_sha256: str | None = None
+    source_sha256: Sha256 | None = None
     taught: Taught | None = None
     thresholds: dict[str, Value]
 
@@ -67,7 +84,7 @@ class ThresholdsFile(_Model):
 
     motion: str | None = None
     robot: str | None = None
-    source_sha256: str | None = None
+    source_sha256: Sha256 | None = None
     taught: Taught | None = None
     thresholds: dict[str, Value] | None = None
     motions: dict[str, MotionThresholds] | None = None

@@ -91,7 +91,7 @@ def test_state_that_no_longer_exists(tmp_path):
 
 
 def test_stale_hash_is_a_warning_and_matching_hash_is_clean(tmp_path):
-    _, found = run(tmp_path, GOOD.replace("robot:", "source_sha256: 3f0c\nrobot:"))
+    _, found = run(tmp_path, GOOD.replace("robot:", f"source_sha256: {'3f0c' * 16}\nrobot:"))
     assert codes(found) == ["SW704"] and found[0].severity == "warning"
     _, found = run(tmp_path, GOOD.replace("robot:", f"source_sha256: {sha256(TAUGHT)}\nrobot:"))
     assert found == []
@@ -269,3 +269,48 @@ def test_reading_a_secret_for_writing_does_not_quote_it(tmp_path):
     with pytest.raises(ValueError) as err:
         thresholds.write(tmp_path / "m.thresholds.yaml", "m", entry(a=1.0))
     assert "hunter2" not in str(err.value) and "password" not in str(err.value)
+
+
+def _parse_problems(text: str) -> list[tuple[int, str]]:
+    from seatedwalk_dsl import source as _source, thresholds as _thresholds
+    out: list = []
+    _thresholds.parse(_source.Source("t.thresholds.yaml", text), out)
+    assert {d.code for d in out} <= {"SW705"}
+    return [(d.span.line, d.message) for d in out]
+
+
+@pytest.mark.parametrize("written", ["true", '"51.3"', "0x33", "1:00", "0o17", "'1'"])
+@pytest.mark.parametrize("key", ["value", "u", "time_s", "sensors"])
+def test_a_number_is_written_as_a_decimal(written, key):
+    value = f"{{x: {written}}}" if key == "sensors" else written
+    extra = f", {key}: {value}" if key != "value" else ""
+    text = f"motion: m\nthresholds:\n  s: {{value: {written if key == 'value' else 1}, unit: deg{extra}}}\n"
+    problems = _parse_problems(text)
+    assert problems and problems[0][0] == 3, problems
+    assert _parse_problems("motion: m\nthresholds:\n  s: {value: 51, unit: deg, u: -2.5e1, "
+                           "time_s: 3, sensors: {x: 1.5}}\n") == []
+
+
+@pytest.mark.parametrize("text, line", [
+    ("motion: m\nthresholds:\n  a: {value: 1, unit: deg}\n  a: {value: 2, unit: deg}\n", 4),
+    ("motion: m\nmotion: n\nthresholds: {}\n", 2),
+    ("motions:\n  m:\n    thresholds: {a: {value: 1, unit: deg, unit: N}}\n", 3),
+])
+def test_duplicate_keys_are_an_error_at_the_second(text, line):
+    problems = _parse_problems(text)
+    assert len(problems) == 1 and problems[0][0] == line and "duplicate key" in problems[0][1]
+
+
+def test_duplicate_keys_in_a_robot_description():
+    from seatedwalk_dsl.robot import RobotError, parse_robot
+    with pytest.raises(RobotError, match="duplicate key `T-p`") as err:
+        parse_robot("name: r\njoints:\n  T-p: {lower: -1, upper: 1, max_speed: 1, default: 0}\n"
+                    "  T-p: {lower: -9, upper: 9, max_speed: 1, default: 0}\n", "r.yaml")
+    assert err.value.line == 4
+
+
+@pytest.mark.parametrize("sha, ok", [("zz", False), ("a" * 63, False), ("a" * 64, True),
+                                     ("0" * 64 + "0", False)])
+def test_source_sha256_is_64_hex_digits(sha, ok):
+    problems = _parse_problems(f"motion: m\nsource_sha256: {sha}\nthresholds: {{}}\n")
+    assert (problems == []) == ok, problems
