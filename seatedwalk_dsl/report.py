@@ -30,6 +30,24 @@ class LogError(Exception):
     """A file that is not a telemetry log: `FILE:LINE: what` (exit status 1)."""
 
 
+# What a log holds is shown, never obeyed: a terminal control sequence in a name, a fault or
+# a file name is printed as `\xNN` / `\u....`, not sent to the terminal.
+_CONTROL = {c: f"\\x{c:02x}" for c in [*range(0x20), *range(0x7F, 0xA0)]}
+_CONTROL.update({c: f"\\u{c:04x}" for c in [*range(0x202A, 0x202F), *range(0x2066, 0x206A),
+                                             *range(0xD800, 0xE000)]})  # and lone surrogates
+_LAYOUT = {ord("\t"): "\t", ord("\n"): "\n"}
+
+
+def shown(text) -> str:
+    """`text` safe to print on one line: every control character escaped (tab and newline too)."""
+    return str(text).translate(_CONTROL)
+
+
+def printable(text: str) -> str:
+    """Output safe to print: control characters escaped, but for the tab and the newline."""
+    return text.translate({**_CONTROL, **_LAYOUT})
+
+
 def num(value: float, spec: str) -> str:
     """`format(value, spec)`, never `-0.000`: a value that rounds to zero has no sign."""
     text = format(value, spec)
@@ -59,38 +77,71 @@ class Log:
 
     def text(self, key: str) -> str:
         value = self.run.get(key)
-        return value if isinstance(value, str) else "?"
+        return shown(value) if isinstance(value, str) else "?"
 
     def rate(self, item: int) -> float:
         rates = self.run.get("rates_hz") or [5.0]
         return rates[min(item, len(rates) - 1)]
 
 
+def _not_regular(name: str, mode: int) -> UsageError:
+    kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file (a FIFO, socket or device)"
+    return UsageError(f"{shown(name)}: {kind}; give a .jsonl log written by sw run or sw teach")
+
+
 def _open(name: str):
-    """The file `name` as a binary stream, if it is a regular file of a sane size."""
+    """The file `name` as a binary stream, if it is a regular file of a sane size. It is
+    looked at before it is opened: opening a FIFO or a device can block, or act."""
     try:
-        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+        mode = os.stat(name).st_mode
+        if not stat.S_ISREG(mode):
+            raise _not_regular(name, mode)
+        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0)
+                     | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
-        raise UsageError(f"{name}: no such file") from None
-    except OSError as err:
-        raise UsageError(f"{name}: cannot read: {err.strerror or err}") from None
-    info = os.fstat(fd)
+        raise UsageError(f"{shown(name)}: no such file") from None
+    except (OSError, ValueError) as err:  # ValueError: a NUL in the name
+        raise UsageError(f"{shown(name)}: cannot read: "
+                         f"{getattr(err, 'strerror', None) or err}") from None
+    info = os.fstat(fd)  # the file opened, which may have been swapped since the stat
     mode, size = info.st_mode, info.st_size
     if not stat.S_ISREG(mode):
         os.close(fd)
-        kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file (a FIFO, socket or device)"
-        raise UsageError(f"{name}: {kind}; give a .jsonl log written by sw run or sw teach")
+        raise _not_regular(name, mode)
     if size > MAX_BYTES:
         os.close(fd)
-        raise UsageError(f"{name}: {size / 2**30:.1f} GiB, larger than the "
+        raise UsageError(f"{shown(name)}: {size / 2**30:.1f} GiB, larger than the "
                          f"{MAX_BYTES >> 30} GiB sw report reads")
     return os.fdopen(fd, "rb")
+
+
+class _BadNumber(ValueError):
+    """A number in a log that is not a finite float: a line that is JSON, but not a log's."""
+
+
+MAX_DIGITS = 309  # more digits than any float has (1.8e308 is the largest)
+
+
+def _short(text: str) -> str:
+    return text if len(text) <= 24 else f"{text[:12]}...{text[-6:]} ({len(text)} characters)"
 
 
 def _finite(text: str) -> float:
     value = float(text)
     if not math.isfinite(value):
-        raise ValueError(f"{text} is not a finite number")
+        raise _BadNumber(f"{_short(text)} is not a finite number")
+    return value
+
+
+def _integer(text: str) -> int:
+    """An integer that is also a float: one that does not fit a float is no telemetry's."""
+    if len(text.lstrip("-")) > MAX_DIGITS:
+        raise _BadNumber(f"the number {_short(text)} is too large for a float")
+    value = int(text)
+    try:
+        float(value)
+    except OverflowError:
+        raise _BadNumber(f"the number {_short(text)} is too large for a float") from None
     return value
 
 
@@ -99,48 +150,52 @@ def _nonfinite(text: str):
 
 
 def _decode(raw: bytes):
-    return json.loads(raw.decode("utf-8"), parse_float=_finite, parse_constant=_nonfinite)
+    return json.loads(raw.decode("utf-8"), parse_float=_finite, parse_int=_integer,
+                      parse_constant=_nonfinite)
 
 
 def read(name: str) -> Log:
     """The log `name`; `LogError` if it is not one, `UsageError` if it cannot be read."""
     run, ticks, summary, torn = None, [], None, None
+    where = shown(name)
     with _open(name) as handle:
         number = 0
         while True:
             try:
                 raw = handle.readline(MAX_LINE + 1)
             except OSError as err:
-                raise UsageError(f"{name}:{number + 1}: cannot read: {err.strerror or err}") \
+                raise UsageError(f"{where}:{number + 1}: cannot read: {err.strerror or err}") \
                     from None
             if not raw:
                 break
             number += 1
             if len(raw) > MAX_LINE:
-                raise LogError(f"{name}:{number}: {NOT_A_LOG}: a line longer than "
+                raise LogError(f"{where}:{number}: {NOT_A_LOG}: a line longer than "
                                f"{MAX_LINE >> 20} MiB")
             if not raw.strip():
                 continue
             try:
                 record = _decode(raw)
+            except _BadNumber as err:
+                raise LogError(f"{where}:{number}: {NOT_A_LOG}: {err}") from None
             except (ValueError, RecursionError) as err:
                 if not raw.endswith(b"\n") and run is not None:
                     torn = number  # the last line, cut by a kill: nothing before it is lost
                     break
                 what = "UTF-8 text" if isinstance(err, UnicodeDecodeError) else "JSON"
-                raise LogError(f"{name}:{number}: {NOT_A_LOG}: the line is not {what}") from None
+                raise LogError(f"{where}:{number}: {NOT_A_LOG}: the line is not {what}") from None
             if run is None:
-                run = _header(record, name, number)
+                run = _header(record, where, number)
             elif summary is not None:
-                raise LogError(f"{name}:{number}: {NOT_A_LOG}: a record after the summary")
+                raise LogError(f"{where}:{number}: {NOT_A_LOG}: a record after the summary")
             else:
-                kind = _kind(record, name, number)
+                kind = _kind(record, where, number)
                 if kind == "summary":
-                    summary = record["summary"]
+                    summary = _summary(record["summary"], where, number)
                 else:
-                    ticks.append(_tick(record, name, number))
+                    ticks.append(_tick(record, where, number))
     if run is None:
-        raise LogError(f"{name}:1: {NOT_A_LOG}: the file is empty"
+        raise LogError(f"{where}:1: {NOT_A_LOG}: the file is empty"
                        f"{'' if number == 0 else ' (blank lines only)'}")
     return Log(name, run, ticks, summary, torn)
 
@@ -160,7 +215,44 @@ def _header(record, name: str, number: int) -> dict:
     if not (isinstance(rates, list) and all(_number(r) and r > 0 for r in rates)):
         raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's rates_hz is not a list "
                        "of rates above 0")
+    if "teach" in run and not isinstance(run["teach"], str):
+        raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's teach is "
+                       f"{_type(run['teach'])}, not a motion's name")
+    states = run.get("states")
+    if states is not None and not isinstance(states, dict):
+        raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's states is "
+                       f"{_type(states)}, not an object")
+    for motion, entries in (states or {}).items():
+        if not isinstance(entries, list):
+            raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's states of "
+                           f"{shown(motion)} are {_type(entries)}, not a list")
+        for entry in entries:
+            if not isinstance(entry, dict):
+                raise LogError(f"{name}:{number}: {NOT_A_LOG}: a state in the header's states "
+                               f"of {shown(motion)} is {_type(entry)}, not an object")
+            for key, (ok, meant) in STATE_FIELDS.items():
+                if (key == "name" or key in entry) and not ok(entry.get(key)):
+                    raise LogError(f"{name}:{number}: {NOT_A_LOG}: a state of {shown(motion)} in "
+                                   f"the header whose `{key}` is not {meant} "
+                                   f"({_type(entry.get(key))})")
     return run
+
+
+def _summary(summary: dict, name: str, number: int) -> dict:
+    """The summary's fields a report reads, checked when they are there."""
+    for where, fields, record in (("summary", SUMMARY_FIELDS, summary),
+                                  ("teaching summary", TEACHING_FIELDS,
+                                   summary.get("teaching"))):
+        if record is None and where == "teaching summary":
+            continue
+        if not isinstance(record, dict):
+            raise LogError(f"{name}:{number}: {NOT_A_LOG}: the {where} is {_type(record)}, "
+                           "not an object")
+        for key, (ok, meant) in fields.items():
+            if key in record and not ok(record[key]):
+                raise LogError(f"{name}:{number}: {NOT_A_LOG}: the {where}'s `{key}` is not "
+                               f"{meant} ({_type(record[key])})")
+    return summary
 
 
 def _kind(record, name: str, number: int) -> str:
@@ -176,8 +268,46 @@ def _kind(record, name: str, number: int) -> str:
     return "tick"
 
 
+MAX_VALUE = 1e100  # far beyond any reading, any time, any pose; and within what a plot can draw
+
+
 def _number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    """A number of the kind telemetry writes: not a boolean, not past +-`MAX_VALUE` (the
+    differences of two floats near the largest one are infinite, and cannot be drawn)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and \
+        abs(value) <= MAX_VALUE
+
+
+STATE_FIELDS = {"name": (lambda v: isinstance(v, str), "a name"),
+                "unit": (lambda v: isinstance(v, str), "a unit"),
+                "op": (lambda v: v in ("<=", ">="), "<= or >="),
+                "threshold": (lambda v: v is None or _number(v), "a number or null")}
+
+
+def _strings(value) -> bool:
+    return isinstance(value, list) and all(isinstance(v, str) for v in value)
+
+
+def _count(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
+def _or_null(ok):
+    return lambda v: v is None or ok(v)
+
+
+# A run's summary may leave a field null (what it does not know); a teaching summary's
+# fields are all printed, so each is what the session writes.
+SUMMARY_FIELDS = {"loops": (_or_null(_count), "a count"),
+                  "faults": (_or_null(_strings), "a list of strings"),
+                  "duration_s": (_or_null(_number), "a number"),
+                  "ticks": (_or_null(_count), "a count")}
+TEACHING_FIELDS = {"status": (lambda v: isinstance(v, str), "a string"),
+                   "duration_s": (lambda v: _number(v), "a number"),
+                   "ticks": (_count, "a count"), "faults": (_strings, "a list of strings"),
+                   "taught": (lambda v: isinstance(v, dict) and all(
+                       x is None or _number(x) for x in v.values()),
+                       "an object of numbers")}
 
 
 TICK_FIELDS = {"time": _number, "item": lambda v: isinstance(v, int) and v >= 0,
@@ -322,7 +452,7 @@ def loops(log: Log) -> list[Loop]:
 # -- text --------------------------------------------------------------------------------
 
 def _unit(log: Log, motion: str, state: str) -> str:
-    return log.units.get((motion, state), "(unit unknown)")
+    return shown(log.units.get((motion, state), "(unit unknown)"))
 
 
 def _why_no_pose(log: Log) -> str:
@@ -347,13 +477,13 @@ def teaching(log: Log) -> str:
     taught = t.get("taught") if isinstance(t.get("taught"), dict) else {}
     for state, count in spans.items():
         value = taught.get(state)
-        shown = f"C = {num(value, '.4g')} {_unit(log, motion, state)}" if _number(value) \
+        text = f"C = {num(value, '.4g')} {_unit(log, motion, state)}" if _number(value) \
             else "not taught"
-        lines.append(f" {state:<16} {num(count / log.rate(0), '6.1f')} s  {shown}")
+        lines.append(f" {shown(state):<16} {num(count / log.rate(0), '6.1f')} s  {text}")
     if t:
-        lines += ["", f" {t.get('status', '?')} in {num(t.get('duration_s', math.nan), '.1f')} s "
-                  f"({t.get('ticks', '?')} ticks)"]
-        lines += [f" FAULT: {fault}" for fault in t.get("faults") or []]
+        lines += ["", f" {shown(t.get('status', '?'))} in "
+                  f"{num(t.get('duration_s', math.nan), '.1f')} s ({t.get('ticks', '?')} ticks)"]
+        lines += [f" FAULT: {shown(fault)}" for fault in t.get("faults") or []]
     else:
         lines += ["", " (the session did not end by itself: no summary in the log)"]
     return "\n".join(lines + _torn(log))
@@ -392,7 +522,7 @@ def table(log: Log) -> str:
     everything = loops(log)
     rows = [r for r in everything if r.complete]
     pose = log.pose_known
-    width = max([16] + [len(r.motion) for r in rows])
+    width = max([16] + [len(shown(r.motion)) for r in rows])
     lines = [f"{log.text('plan')} on {log.text('robot')} ({log.text('backend')}, "
              f"{log.text('clock')} clock, balancer {'on' if log.run.get('balance') else 'off'})"]
     if not pose and log.ticks:
@@ -403,7 +533,7 @@ def table(log: Log) -> str:
         ["ticks", "time [s]"]
     lines += [" " + "  ".join(head), " " + "  ".join("-" * len(h) for h in head)]
     for i, r in enumerate(rows, 1):
-        cells = [str(i).rjust(4), r.motion.ljust(width)]
+        cells = [str(i).rjust(4), shown(r.motion).ljust(width)]
         if pose:
             cells += [_cell(r.dx, "+7.3f", 7), _cell(r.dy, "+7.3f", 7), _cell(r.dyaw_deg, "+10.1f", 10)]
         lines.append(" " + "  ".join(cells + [str(r.ticks).rjust(5), num(_seconds(log, r), "8.1f")]))
@@ -412,7 +542,8 @@ def table(log: Log) -> str:
     lines += _per_motion(log, rows)
     cut = everything[-1] if everything and not everything[-1].complete else None
     if cut:
-        lines.append(f" not a loop: {cut.motion} loop {cut.loop} stopped in `{cut.state}` after "
+        lines.append(f" not a loop: {shown(cut.motion)} loop {cut.loop} stopped in "
+                     f"`{shown(cut.state)}` after "
                      f"{cut.ticks} ticks ({num(_seconds(log, cut), '.1f')} s)")
     if log.ticks:
         last = log.ticks[-1]
@@ -429,7 +560,7 @@ def table(log: Log) -> str:
     faults = (log.summary or {}).get("faults")
     if not isinstance(faults, list):
         faults = [t["fault"] for t in log.ticks if t["fault"]]
-    lines += [f" FAULT: {fault}" for fault in faults]
+    lines += [f" FAULT: {shown(fault)}" for fault in faults]
     if log.summary is None:
         lines.append(" (the run did not end by itself: no summary in the log)")
     return "\n".join(lines + _torn(log))
@@ -446,7 +577,7 @@ def _per_motion(log: Log, rows: list[Loop]) -> list[str]:
     lines = [""] if by_motion else []
     for motion, rs in by_motion.items():
         n = len(rs)
-        text = f" {motion}: {n} loop{'s' if n != 1 else ''}, per loop "
+        text = f" {shown(motion)}: {n} loop{'s' if n != 1 else ''}, per loop "
         moved = [r for r in rs if r.dx is not None]
         if len(moved) == n:
             travel = sum(math.copysign(math.hypot(r.dx, r.dy), r.dx) for r in rs) / n
@@ -460,9 +591,14 @@ def _per_motion(log: Log, rows: list[Loop]) -> list[str]:
 
 def plots(log: Log, folder: Path) -> list[str]:
     """The PNGs that make sense for `log` in `folder`; a line for each plot, written or not."""
+    return write(render(log, folder))
+
+
+def render(log: Log, folder: Path) -> list[tuple[Path | None, bytes | None, str]]:
+    """(path, PNG, line) of each plot of `log`, drawn in memory: nothing is written yet.
+    Without a plot, the path and the PNG are None and the line says why."""
     if not log.ticks:
-        return [f"no plots for {log.name}: it has no ticks"]
-    _make(folder)
+        return [(None, None, f"no plots for {shown(log.name)}: it has no ticks")]
     import matplotlib
 
     matplotlib.use("Agg")
@@ -470,55 +606,110 @@ def plots(log: Log, folder: Path) -> list[str]:
 
     from .compiler import display_name
 
-    lines = []
     where = display_name(folder)
     if log.teaching:  # the dotted lines: each *next*
         marks = [a["time"] for a, b in zip(log.ticks, log.ticks[1:]) if a["state"] != b["state"]
                  and a["state"] != "p_init"]
     else:
         marks = [r.end for r in loops(log) if r.complete]
-    figure = _imbalance(plt, log, marks)
-    lines.append(_save(plt, figure, folder / "imbalance.png") if figure else
-                 f"no imbalance.png in {where}: the log has neither F_lhip and F_rhip nor T-r")
+    out = []
+
+    def drawn(figure, name: str, why: str) -> None:
+        if figure is None:
+            out.append((None, None, f"no {name} in {where}: {why}"))
+        else:
+            out.append((folder / name, _png(plt, figure), ""))
+
+    drawn(_imbalance(plt, log, marks), "imbalance.png",
+          "the log has neither F_lhip and F_rhip nor T-r")
     if log.teaching:
-        lines.append(f"no trajectory.png in {where}: a teaching session (run the motion to "
-                     "see where the chair goes)")
+        drawn(None, "trajectory.png", "a teaching session (run the motion to see where the "
+              "chair goes)")
     elif not log.pose_known:
-        lines.append(f"no trajectory.png in {where}: {_no_pose(log)}")
+        drawn(None, "trajectory.png", _no_pose(log))
     else:
-        lines.append(_save(plt, _trajectory(plt, log), folder / "trajectory.png"))
-    figure = _states(plt, log, marks)
-    lines.append(_save(plt, figure, folder / "states.png") if figure else
-                 f"no states.png in {where}: the log has no state ticks")
+        drawn(_trajectory(plt, log), "trajectory.png", "")
+    drawn(_states(plt, log, marks), "states.png", "the log has no state ticks")
+    return out
+
+
+def write(rendered: list[tuple[Path | None, bytes | None, str]]) -> list[str]:
+    """Write the plots `render` drew, each path checked first; a line for each."""
+    from .compiler import display_name
+    from .paths import OutputError, check_output
+
+    for path, _, _ in rendered:
+        if path is not None:
+            try:
+                check_output(path, "plot")
+            except OutputError as err:
+                raise UsageError(f"cannot write {shown(err)}") from None
+    lines = []
+    for path, png, line in rendered:
+        if path is not None:
+            _write(path, png)
+            line = f"wrote {display_name(path)}"
+        lines.append(line)
     return lines
 
 
+def _png(plt, fig) -> bytes:
+    import io
+
+    buffer = io.BytesIO()
+    try:
+        fig.savefig(buffer, format="png", dpi=110)
+    finally:
+        plt.close(fig)
+    return buffer.getvalue()
+
+
+def _write(path: Path, png: bytes) -> None:
+    """`png` into `path`, a regular file (made if need be): a FIFO or a device put there
+    since it was checked is refused, never opened for writing."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0) | \
+        getattr(os, "O_CLOEXEC", 0)
+    try:
+        fd = os.open(path, flags, 0o666)
+        try:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                raise OSError(0, "not a regular file")
+            os.ftruncate(fd, 0)
+            view = memoryview(png)
+            while view:
+                view = view[os.write(fd, view):]
+        finally:
+            os.close(fd)
+    except OSError as err:
+        raise UsageError(f"cannot write {shown(path)}: {err.strerror or err}") from None
+
+
 def _make(folder: Path) -> None:
-    """The plots' folder, made if need be, and writable."""
+    """The plots' folder, made if need be, and writable: proved by making a file there (the
+    permission bits say nothing to root, nor of a read-only disk)."""
+    from .paths import OutputError, check_folder
+
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except FileExistsError:
-        raise UsageError(f"--plots {folder}: not a directory") from None
+        raise UsageError(f"--plots {shown(folder)}: not a directory") from None
     except OSError as err:
-        raise UsageError(f"--plots {folder}: cannot make it: {err.strerror or err}") from None
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise UsageError(f"--plots {folder}: cannot write there")
-
-
-def _save(plt, fig, path: Path) -> str:
+        raise UsageError(f"--plots {shown(folder)}: cannot make it: {err.strerror or err}") \
+            from None
     try:
-        fig.savefig(path, dpi=110)
-    except OSError as err:
-        raise UsageError(f"cannot write {path}: {err.strerror or err}") from None
-    finally:
-        plt.close(fig)
-    from .compiler import display_name
+        check_folder(folder, "plots")
+    except OutputError as err:
+        raise UsageError(f"--plots {shown(err)}") from None
 
-    return f"wrote {display_name(path)}"
+
+def _plain(text: str) -> str:
+    """A name as a plot shows it: escaped as printed (matplotlib warns of a glyph it lacks
+    by printing it), and never mathtext (`$` is a dollar sign, not a formula to parse)."""
+    return shown(text).replace("$", r"\$")
 
 
 def _title(log: Log) -> str:
-    return f"teaching {log.text('teach')}" if log.teaching else log.text("plan")
+    return _plain(f"teaching {log.text('teach')}" if log.teaching else log.text("plan"))
 
 
 def _imbalance(plt, log: Log, marks: list[float]):
@@ -614,7 +805,7 @@ def _states(plt, log: Log, marks: list[float]):
     keys = list(dict.fromkeys((t["motion"], t["state"]) for t in ticks))
     if not keys:
         return None
-    units = list(dict.fromkeys(_unit(log, *key) for key in keys))
+    units = list(dict.fromkeys(_plain(_unit(log, *key)) for key in keys))
     fig, axes = plt.subplots(1 + len(units), 1, figsize=(12, 1.6 + 2.4 * (1 + len(units))),
                              sharex=True, squeeze=False)
     au, panels = axes[0][0], [row[0] for row in axes[1:]]
@@ -622,10 +813,10 @@ def _states(plt, log: Log, marks: list[float]):
     several = len({m for m, _ in keys}) > 1
     labelled: dict[int, list[tuple[float, float]]] = {}  # the C labels drawn, per panel
     for k, key in enumerate(keys):
-        colour, unit = cmap(k % cmap.N), _unit(log, *key)
+        colour, unit = cmap(k % cmap.N), _plain(_unit(log, *key))
         spans = _spans(log.ticks, key)
         c = _threshold(log, key, ticks)
-        name = f"{key[0]}.{key[1]}" if several else key[1]
+        name = _plain(f"{key[0]}.{key[1]}" if several else key[1])
         label = f"{name}: C = {num(c, '.4g')} {unit}" if c is not None else f"{name}: no C"
         times, us, ss = [], [], []
         for span in spans:
@@ -667,22 +858,23 @@ def cmd_report(args) -> int:
     try:
         logs = [load(name) for name in args.logs]
     except LogError as err:
-        print(f"sw report: error: {err}", file=sys.stderr)
+        print(f"sw report: error: {printable(str(err))}", file=sys.stderr)
         return EXIT_ERRORS
     folders = _folders(Path(args.plots), logs) if args.plots else []
     for folder in folders:  # before anything is printed: a bad DIR is a usage error
         _make(folder)
     for log in logs:
-        print(teaching(log) if log.teaching else table(log))
+        print(printable(teaching(log) if log.teaching else table(log)))
         print()
     kinds = [log.teaching for log in logs]
     if True in kinds and False in kinds:
-        print(compare(logs[kinds.index(True)], logs[kinds.index(False)]))
+        print(printable(compare(logs[kinds.index(True)], logs[kinds.index(False)])))
         print()
-    if args.plots:
-        for log, folder in zip(logs, folders):
-            for line in plots(log, folder):
-                print(line)
+    if args.plots:  # every plot drawn before any is written
+        rendered = [render(log, folder) for log, folder in zip(logs, folders)]
+        for drawn in rendered:
+            for line in write(drawn):
+                print(printable(line))
     return EXIT_OK
 
 

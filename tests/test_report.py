@@ -391,7 +391,7 @@ NUMBERS = {
     "a 400-digit s": (3, "s", "HUGE"), "a 400-digit time": (3, "time", "HUGE"),
     "a 400-digit pose.x": (3, "pose.x", "HUGE"), "1e400 as s": (3, "s", "1e400"),
     "a boolean s": (3, "s", True), "a boolean time": (3, "time", False),
-    "-1e308 as pose.x": (3, "pose.x", -1e308), "a string duration": (-1, "summary", "x"),
+    "-1e308 as pose.x": (3, "pose.x", -1e308), "a string as the loop count": (-1, "summary", "x"),
 }
 
 
@@ -457,9 +457,10 @@ def test_control_characters_are_shown_escaped(tmp_path, good_log):
     records = [json.loads(line) for line in lines[:-1]]
     edit(records + [{"summary": {}}])
     last = max(i for i, r in enumerate(records) if r.get("state") == f"ext{ATTACK}")
-    cut.write_text("".join(json.dumps(r) + "\n" for r in records[:last + 1]))
+    cut.write_text("".join(json.dumps(r) + "\n" for r in records[:last]))  # before it holds
     status, out, err = sw("report", str(cut))
-    assert status == 0 and "stopped in `ext\\x1b]0;PWN\\x07`" in out and "\u001b" not in out
+    assert status == 0 and "\u001b" not in out
+    assert "stopped in `ext\\x1b]0;PWN\\x07`" in out, out
 
 
 def test_control_characters_in_a_file_name_are_shown_escaped(tmp_path, good_log):
