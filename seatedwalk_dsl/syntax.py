@@ -52,7 +52,12 @@ class _Driver:
     the nodes are those `_Build` makes of lark's own parse tree.
     """
 
+    # The grammar's terminals that are regular expressions, each scanned by its own group
+    # below (REPEAT classifies a scanned NAME); every other terminal is a literal string.
+    SCANNED = frozenset({"COMMENT", "STRING", "OP", "NUMBER", "NAME", "REPEAT"})
+
     def __init__(self, lark: Lark):
+        _check_terminals(lark, self.SCANNED)
         by_name = {t.name: t for t in lark.terminals}
         self.keywords: dict[str, str] = {}  # "state" -> "STATE"
         self.symbols: dict[str, str] = {}  # ":=" -> "__ANON_0"
@@ -168,6 +173,29 @@ class _Driver:
                     return values[-1]
                 state_stack.append(goto)
                 row = states[goto]
+
+
+class GrammarMismatch(RuntimeError):
+    """The grammar has a terminal the fast scanner does not scan (or the other way round):
+    an edit of `sw.lark` that needs the same edit in `_Driver`."""
+
+
+def _check_terminals(lark: Lark, scanned: frozenset) -> None:
+    """Fail at construction, never silently mis-lex: the grammar's regular-expression
+    terminals must be exactly those the scanner has groups for, and what it ignores blanks
+    and comments only."""
+    ignored = set(lark.ignore_tokens)
+    blanks = {t.name for t in lark.terminals if t.name in ignored and t.name not in scanned}
+    patterns = {t.name for t in lark.terminals
+                if not isinstance(t.pattern, PatternStr) and t.name not in blanks}
+    blank = {t.name for t in lark.terminals if t.name in blanks
+             and not re.fullmatch(t.pattern.to_regexp(), " \t\f\r\n")}
+    if patterns != scanned or blank:
+        raise GrammarMismatch(
+            f"the grammar's terminals and the fast scanner's differ: not scanned "
+            f"{sorted(patterns - scanned)}, scanned but not in the grammar "
+            f"{sorted(scanned - patterns)}, ignored and not blanks {sorted(blank)}; "
+            "update seatedwalk_dsl/syntax.py's _Driver with grammars/sw.lark")
 
 
 def _lark_token(t: tuple) -> Token:

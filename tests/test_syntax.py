@@ -102,3 +102,20 @@ def test_unclosed_motion_helps():
 @pytest.mark.parametrize("path", sorted(MOTIONS.glob("*.sw")), ids=lambda p: p.name)
 def test_shipped_motions_parse(path):
     assert items(path.read_text())
+
+
+def test_the_fast_scanner_refuses_a_grammar_with_a_terminal_it_does_not_scan():
+    """A terminal added to sw.lark without its group in the scanner fails at construction,
+    instead of silently never being lexed."""
+    from importlib import resources
+
+    from lark import Lark
+
+    from seatedwalk_dsl.syntax import _OPTIONS, GrammarMismatch, _Driver, parser
+
+    _Driver(parser())  # the shipped grammar agrees
+    text = resources.files("seatedwalk_dsl.grammars").joinpath("sw.lark").read_text()
+    text = text.replace('use_decl: "use" STRING', 'use_decl: "use" (STRING | QUOTED)')
+    text += "\nQUOTED: /'[^'\\n]*'/\n"
+    with pytest.raises(GrammarMismatch, match="not scanned \\['QUOTED'\\]"):
+        _Driver(Lark(text, **_OPTIONS))
