@@ -18,7 +18,7 @@ from . import __version__
 from .atomic import write_atomic
 from .compiler import Compiler, display_name
 from .diagnostic import Diagnostic, Span, has_errors, make
-from .render import FORMATS, full, render
+from .render import FORMATS, full, printable, render
 from .usage import UsageError
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
@@ -32,7 +32,7 @@ def _motion_files(paths: list[str]) -> list[Path]:
         if path.is_dir():
             found = sorted(p for p in path.rglob("*.sw") if p.is_file())
             if not found:
-                print(f"sw: warning: no .sw files under {text}", file=sys.stderr)
+                print(printable(f"sw: warning: no .sw files under {text}"), file=sys.stderr)
             files.extend(found)
         elif path.exists():
             files.append(path)
@@ -85,7 +85,7 @@ def cmd_fmt(args) -> int:
                 errors = [hide_content(d) for d in errors]
             print(render(errors, "full", {name: source} if source.shown else {}, 1),
                   file=sys.stderr)
-            print(f"sw fmt: {name}: not formatted (syntax errors)", file=sys.stderr)
+            print(printable(f"sw fmt: {name}: not formatted (syntax errors)"), file=sys.stderr)
             status = EXIT_ERRORS
             continue
         text = format_module(module, source)
@@ -96,17 +96,17 @@ def cmd_fmt(args) -> int:
                      f"limit is {MAX_BYTES:,})", name, Span(1, 1, 1, 1),
                      "split it into files joined with `use`")
             print(full(d, None), file=sys.stderr)
-            print(f"sw fmt: {name}: not formatted", file=sys.stderr)
+            print(printable(f"sw fmt: {name}: not formatted"), file=sys.stderr)
             status = EXIT_ERRORS
             continue
         if args.check:
             if text != source.text:
-                print(f"would reformat {name}")
+                print(printable(f"would reformat {name}"))
                 status = EXIT_ERRORS
         elif args.write:
             if text != source.text:
                 write_atomic(file, text)
-                print(f"reformatted {name}", file=sys.stderr)
+                print(printable(f"reformatted {name}"), file=sys.stderr)
         else:
             sys.stdout.write(text)
     return status
@@ -373,7 +373,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.run(args)
     except UsageError as err:
-        print(f"sw {args.command}: error: {err}", file=sys.stderr)
+        print(printable(f"sw {args.command}: error: {err}"), file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:
         return EXIT_OK

@@ -10,6 +10,7 @@ array of objects with `code`, `severity`, `message`, `filename`, `location`,
 from __future__ import annotations
 
 import json
+import re
 from typing import Iterable, Mapping
 
 from .diagnostic import Diagnostic
@@ -17,29 +18,43 @@ from .source import Source
 
 FORMATS = ("full", "concise", "json")
 
+# What must never reach a terminal raw from a file, a file name or a message: control
+# characters (escape sequences retitle, recolour or clear the terminal), DEL, the C1
+# controls, line and paragraph separators, and the bidirectional overrides that make text
+# read otherwise than it is.
+_UNSAFE = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
+
+
+def printable(text: str) -> str:
+    """`text` with every unsafe character shown as an escape (`\\x1b`, `\\u202e`); tabs
+    and line ends are kept."""
+    return _UNSAFE.sub(lambda m: f"\\x{ord(m[0]):02x}" if ord(m[0]) < 0x100
+                       else f"\\u{ord(m[0]):04x}", text)
+
 
 def concise(d: Diagnostic) -> str:
-    return f"{d.filename}:{d.span.line}:{d.span.column}: {d.code} {d.message}"
+    return printable(f"{d.filename}:{d.span.line}:{d.span.column}: {d.code} {d.message}")
 
 
 def full(d: Diagnostic, source: Source | None) -> str:
-    lines = [f"{d.severity}[{d.code}]: {d.message}",
-             f" --> {d.filename}:{d.span.line}:{d.span.column}"]
+    lines = [printable(f"{d.severity}[{d.code}]: {d.message}"),
+             printable(f" --> {d.filename}:{d.span.line}:{d.span.column}")]
     text = source.line(d.span.line) if source is not None else ""
     if source is not None and text.strip():
         number = str(d.span.line)
         pad = " " * len(number)
-        shown = text.expandtabs(4)
-        start = len(text[:d.span.column - 1].expandtabs(4))
+        shown = printable(text.expandtabs(4))
+        # the caret under what the columns point at, in the line as shown (escapes widen it)
+        start = len(printable(text[:d.span.column - 1].expandtabs(4)))
         if d.span.end_line == d.span.line:
-            end = len(text[:d.span.end_column - 1].expandtabs(4))
+            end = len(printable(text[:d.span.end_column - 1].expandtabs(4)))
         else:
             end = len(shown)
         width = max(1, end - start)
         lines += [f"{pad} |", f"{number} | {shown}", f"{pad} | {' ' * start}{'^' * width}",
                   f"{pad} |"]
     if d.help:
-        lines.append(f"help: {d.help}")
+        lines.append(printable(f"help: {d.help}"))
     return "\n".join(lines)
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from . import units
 from .compiler import Compiler, display_name
 from .paths import check_folder, check_output, input_path
-from .render import render
+from .render import printable, render
 from .usage import UsageError
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -349,7 +349,8 @@ def cmd_run(args) -> int:
         if frames:
             report["frames"] = [display_name(p) for p in shots]
             if frames.failed:
-                print(f"sw run: warning: key frames stopped: {frames.failed}", file=sys.stderr)
+                print(printable(f"sw run: warning: key frames stopped: {frames.failed}"),
+                      file=sys.stderr)
         log.close(report)
         if not args.no_mcap:
             _mcap(log.path, mcap_path)
@@ -396,8 +397,8 @@ def _mcap(log: Path, out: Path) -> None:
     try:
         write_mcap(log, out)
     except (OSError, ValueError) as err:
-        print(f"sw run: warning: {display_name(out)} not written: {err}; the JSON Lines log "
-              f"is complete", file=sys.stderr)
+        print(printable(f"sw run: warning: {display_name(out)} not written: {err}; the JSON "
+                        f"Lines log is complete"), file=sys.stderr)
 
 
 def _frames(backend, folder: Path):
@@ -427,7 +428,7 @@ def _print_human(report: dict, result) -> None:
     else:
         print("  final pose: unknown (no odometry)")
     for fault in report["faults"]:
-        print(f"  FAULT (safe stop): {fault}")
+        print(printable(f"  FAULT (safe stop): {fault}"))
     if result.late_ticks:
         print(f"  late ticks: {result.late_ticks}")
-    print(f"  log: {report['log']}")
+    print(printable(f"  log: {report['log']}"))

@@ -17,7 +17,7 @@ from pathlib import Path
 from . import thresholds
 from .atomic import write_atomic
 from .compiler import display_name
-from .render import render
+from .render import printable, render
 from .paths import check_output, input_path
 from .run import (abandon, check_backend_args, estop_on_signals, load_program, make_backend_for,
                   open_log, states_of, units_of)
@@ -188,21 +188,23 @@ def cmd_teach(args) -> int:
                 _unsaved(values, units, f"cannot write {display_name(out)}: {err}")
                 return EXIT_ERRORS
             _forget(partial, name)
-            print(f"taught {len(result.taught)} state{'s' if len(result.taught) != 1 else ''} of "
-                  f"{name} in {result.duration_s:.1f} s -> {display_name(out)}")
+            print(printable(f"taught {len(result.taught)} state"
+                            f"{'s' if len(result.taught) != 1 else ''} of {name} in "
+                            f"{result.duration_s:.1f} s -> {display_name(out)}"))
             if kept:
-                print(f"  the values it replaced are kept in {display_name(kept)}")
+                print(printable(f"  the values it replaced are kept in {display_name(kept)}"))
             for i, t in sorted(result.taught.items()):
                 state = motion.states[i]
                 print(f"  {state.name}: {state.condition.sensor.name} {state.condition.op} "
                       f"{t.value:.4g} {units[state.name]}")
-            print(f"  log: {display_name(log_path)}")
+            print(printable(f"  log: {display_name(log_path)}"))
             return EXIT_OK
         kept = f"; the states taught so far are in {display_name(partial)} " \
                f"(continue with --resume)" if partial.exists() else ""
-        print(f"teaching {result.status}: {display_name(out)} is unchanged{kept}", file=sys.stderr)
+        print(printable(f"teaching {result.status}: {display_name(out)} is unchanged{kept}"),
+              file=sys.stderr)
         for fault in result.faults:
-            print(f"  {fault}", file=sys.stderr)
+            print(printable(f"  {fault}"), file=sys.stderr)
         if any(fault.startswith("could not save") for fault in result.faults):
             _unsaved(values, units, "the states taught in this session were not all saved")
         return {"stopped": EXIT_OK, "e-stop": EXIT_INTERRUPTED}.get(result.status, EXIT_ERRORS)
@@ -224,7 +226,7 @@ def _forget(partial: Path, motion: str) -> None:
 
 def _unsaved(values: dict, units: dict, why: str) -> None:
     """When a file cannot be written, what was taught is printed, never lost."""
-    print(f"sw teach: error: {why}; the values taught, to keep:", file=sys.stderr)
+    print(printable(f"sw teach: error: {why}; the values taught, to keep:"), file=sys.stderr)
     for name, value in values.items():
         print(f"  {name}: {{value: {value.value}, unit: {units.get(name, value.unit)}}}",
               file=sys.stderr)

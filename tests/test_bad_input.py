@@ -135,3 +135,27 @@ def test_bad_input(workdir, tmp_path, name, argv, kind):
     assert len(said) < 20_000  # no content dumped
     assert _digest(workdir / "motions") == before  # nothing lost
     assert not list(workdir.glob("runs/*"))  # nothing moved: no run or teaching log
+
+
+ESC = "\x1b]0;PWNED\x07\x1b[31m"
+
+
+@pytest.mark.parametrize("argv", [
+    ["lint", f"{ESC}missing.sw"],
+    ["run", f"{ESC}missing.sw"],
+    ["lint", "escape.sw"],
+    ["fmt", "--check", f"{ESC}x.sw"],
+    ["run", "motions/move_forward.sw", "--log", f"{ESC}.yaml"],
+])
+def test_no_escape_sequence_reaches_the_terminal(workdir, argv):
+    """A file name or a line of a file with terminal escape sequences in it is printed with
+    them escaped (`\\x1b`), never raw."""
+    (workdir / "escape.sw").write_text(f"# {ESC}\nmotion m\n    state s: T-p := u step 0 deg "
+                                       f"until F_foot <= 0 N  # {ESC}\nend\n")
+    (workdir / f"{ESC}x.sw").write_text("motion m\n  state s: T-p := u step -2 deg until "
+                                         "F_foot <= 0 N\nend\n")  # not canonical
+    done = subprocess.run([sys.executable, "-m", "seatedwalk_dsl", *argv], cwd=workdir,
+                          capture_output=True, timeout=60)
+    said = done.stdout + done.stderr
+    assert done.returncode in (1, 2) and b"\x1b" not in said and b"\x07" not in said, said
+    assert b"\\x1b" in said or b"SW401" in said
