@@ -240,13 +240,13 @@ def test_states_plot_shows_units_and_thresholds(tmp_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from seatedwalk_dsl import report
+    from seatedwalk_dsl import plots, report
 
     log, _ = mock_run(tmp_path, "run", "--loops", "2")
     cwd = os.getcwd()
     os.chdir(REPO)  # the header names the motion file relative to where sw run ran
     try:
-        fig = report._states(plt, report.load(str(log)), [])
+        fig = plots._states(plt, report.load(str(log)), [])
     finally:
         os.chdir(cwd)
     axes = fig.axes
@@ -496,7 +496,7 @@ def test_plots_folder_writability_is_proved_not_asked(tmp_path, monkeypatch):
     import errno
     import tempfile
 
-    from seatedwalk_dsl import report
+    from seatedwalk_dsl import plots
     from seatedwalk_dsl.usage import UsageError
 
     def refuse(*args, **kwargs):
@@ -505,7 +505,7 @@ def test_plots_folder_writability_is_proved_not_asked(tmp_path, monkeypatch):
     monkeypatch.setattr(tempfile, "mkstemp", refuse)
     with pytest.raises(UsageError, match=r"--plots .*plots: cannot write the plots there: "
                                          "Read-only file system"):
-        report._make(tmp_path / "plots")
+        plots.make_folder(tmp_path / "plots")
 
 
 def test_a_fifo_where_a_plot_goes_is_refused_and_nothing_written(tmp_path, good_log):
