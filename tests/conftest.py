@@ -1,37 +1,21 @@
-"""Shared helpers: write motion files into a temporary folder, check them, run `sw`."""
+"""Fixtures, and the markers that follow from what a test does (see pytest_collection_modifyitems).
+
+The helpers live in tests/helpers.py: `from helpers import sw, check_files, ...`.
+"""
 
 from __future__ import annotations
 
-import os
+import inspect
 import subprocess
-import sys
+import types
 from pathlib import Path
 
 import pytest
 
-from seatedwalk_dsl.compiler import Compiler
+import helpers
+from helpers import MOTION, MOTIONS, REPO, check_files, codes, sw  # noqa: F401  (older imports)
 
-REPO = Path(__file__).resolve().parent.parent
-MOTIONS = REPO / "motions"
-
-
-def check_files(folder: Path, files: dict[str, str], main: str | None = None, **kw):
-    """Write `files` (name -> text) into `folder`, compile `main`; (program, diagnostics)."""
-    for name, text in files.items():
-        path = folder / name
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text, encoding="utf-8")
-    main = main or next(iter(files))
-    cwd = os.getcwd()
-    os.chdir(folder)  # diagnostics name files relative to the working directory
-    try:
-        return Compiler().program(Path(main), **kw)
-    finally:
-        os.chdir(cwd)
-
-
-def codes(diagnostics) -> list[str]:
-    return [d.code for d in diagnostics]
+TESTS = Path(__file__).resolve().parent
 
 
 @pytest.fixture
@@ -44,22 +28,73 @@ def check(tmp_path):
     return run
 
 
-def sw(*args: str, cwd: Path | None = None, input: bytes | None = None):
-    """Run the real command line in a subprocess: (exit status, stdout, stderr)."""
-    proc = subprocess.run([sys.executable, "-m", "seatedwalk_dsl", *args], cwd=cwd or REPO,
-                          capture_output=True, input=input, timeout=120)
-    return proc.returncode, proc.stdout.decode("utf-8"), proc.stderr.decode("utf-8")
+# -- markers by rule --------------------------------------------------------------------------
+# sim, firmware: every test of test_sim.py / test_firmware.py (others mark themselves).
+# subprocess: the test, a fixture it uses, or a function or class of tests/ that it calls
+#   (followed through their code) reaches helpers.sw or the subprocess module.
+# browser: the same walk reaches playwright.
+# slow: marked by hand where measured (`--durations=0`), over about 2 s.
+
+BY_MODULE = {"test_sim.py": "sim", "test_firmware.py": "firmware"}
+CHILD = (helpers.sw, subprocess, subprocess.Popen, subprocess.run)
 
 
-MOTION = """\
-motion m
-    robot musashi_olegs
-    rate 5 Hz
-    balance buttock p 5.0 i 0.3
-    init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg, H-r = 0 deg
-    state lean_back:  T-p := u step -2 deg until F_foot <= 0 N
-    state extend:     K-p := u step -3 deg until lK-p <= 51.3 deg
-    state lean_fwd:   T-p := u step +2 deg until F_foot >= 75.8 N
-    state bend_knees: K-p := u step +1 deg until lK-p >= 90 deg within 60 s
-end
-"""
+def _codes(code: types.CodeType):
+    yield code
+    for const in code.co_consts:
+        if isinstance(const, types.CodeType):
+            yield from _codes(const)
+
+
+def _ours(obj) -> bool:
+    try:
+        return Path(inspect.getfile(obj)).resolve().parent == TESTS
+    except (TypeError, OSError):
+        return False
+
+
+def _reaches(obj, seen: set[int]) -> set[str]:
+    """The rule-made markers that calling `obj` (a function or class of tests/) implies."""
+    if id(obj) in seen:
+        return set()
+    seen.add(id(obj))
+    found: set[str] = set()
+    if isinstance(obj, type):
+        for member in vars(obj).values():
+            if inspect.isfunction(member):
+                found |= _reaches(member, seen)
+        return found
+    obj = inspect.unwrap(obj)
+    if not inspect.isfunction(obj):
+        return found
+    for code in _codes(obj.__code__):
+        for name in code.co_names:
+            if name.startswith("playwright") or name == "sync_playwright":
+                found.add("browser")
+            value = obj.__globals__.get(name)
+            if value is None:
+                continue
+            if any(value is child for child in CHILD):
+                found.add("subprocess")
+            elif (inspect.isfunction(value) or isinstance(value, type)) and _ours(value):
+                found |= _reaches(value, seen)
+    return found
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        names = set()
+        module = BY_MODULE.get(item.path.name)
+        if module:
+            names.add(module)
+        seen: set[int] = set()
+        function = getattr(item, "function", None)
+        if function is not None:
+            names |= _reaches(function, seen)
+        info = getattr(item, "_fixtureinfo", None)
+        for name in getattr(info, "names_closure", ()):
+            for fixturedef in info.name2fixturedefs.get(name, ()):
+                if _ours(fixturedef.func):
+                    names |= _reaches(fixturedef.func, seen)
+        for name in sorted(names - {m.name for m in item.iter_markers()}):
+            item.add_marker(getattr(pytest.mark, name))

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import MOTION
+from helpers import MOTION
 
 REPO_ROBOT = Path(__file__).resolve().parents[1] / "seatedwalk_dsl" / "robots" / "musashi_olegs.yaml"
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import REPO
+from helpers import REPO
 
 SECRET = "TOP-SECRET-LINE-7f3a"
 CLEAR = re.compile(r"^(sw( \w+)?: error: |error\[SW\d{3}\]: |[^:\s]+:\d+:\d+: SW\d{3} )", re.M)

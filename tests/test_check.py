@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import MOTION, check_files, codes
+from helpers import MOTION, check_files, codes
 from seatedwalk_dsl.compiler import Compiler
 from seatedwalk_dsl.diagnostic import CODES
 

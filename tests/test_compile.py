@@ -7,7 +7,7 @@ import json
 import pydantic
 import pytest
 
-from conftest import MOTION, sw
+from helpers import MOTION, sw
 from seatedwalk_dsl import ir
 
 

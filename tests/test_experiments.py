@@ -9,7 +9,7 @@ import json
 
 import pytest
 
-from conftest import sw
+from helpers import sw
 from seatedwalk_dsl.runtime.telemetry import read_log
 
 
@@ -111,7 +111,7 @@ def test_no_internal_references_in_what_it_prints():
 def test_progress_one_line_as_each_experiment_starts_and_ends(tmp_path):
     import io
 
-    from conftest import MOTIONS
+    from helpers import MOTIONS
     from seatedwalk_dsl.experiments import Progress, run_all
 
     stream, ticks = io.StringIO(), iter(range(100))

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import REPO
+from helpers import REPO, wait_until
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.runtime.clock import MonotonicClock
 from seatedwalk_dsl.runtime.fsr import FsrBoard
@@ -67,7 +67,7 @@ def board(built):
 
 def test_firmware_frames_read_by_the_driver(board):
     driver, robot = board
-    time.sleep(0.3)
+    wait_until(lambda: driver.health()["frames"] > 5, 30, "more than 5 frames from the firmware")
     _, (left, right) = driver.latest()
     assert left == pytest.approx(4.0)  # 5 V: 1023 counts on each left FSR
     assert right == pytest.approx(4 * math.exp((511 - 1023) / 100), rel=0.02)  # 2.5 V: ~511

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from conftest import MOTION, check_files, sw
+from helpers import MOTION, check_files, sw
 from seatedwalk_dsl import ir
 from seatedwalk_dsl.fmt import format_module
 from seatedwalk_dsl.source import Source

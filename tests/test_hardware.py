@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from conftest import REPO, sw
+from helpers import REPO, lines_in, sw, wait_until
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.runtime.clock import MonotonicClock
 from seatedwalk_dsl.runtime.emulated import EmulatedRobot
@@ -67,9 +67,7 @@ def _start(config, tmp_path):
                              "--robot", "hardware", "--config", str(config), "--rate", "10",
                              "--loops", "5", "--json", "--log", str(log)],
                             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 20
-    while time.monotonic() < deadline and not (log.exists() and log.read_text().count("\n") > 8):
-        time.sleep(0.05)
+    wait_until(lambda: lines_in(log) > 8, 60, "the run on the emulated boards ticking", proc=proc)
     return proc, log
 
 
@@ -130,9 +128,7 @@ def test_sw_emulate_then_run(tmp_path):
     emulate = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "emulate", "--config",
                                 str(config)], cwd=REPO, stdout=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 20
-        while time.monotonic() < deadline and not config.exists():
-            time.sleep(0.05)
+        wait_until(config.exists, 60, "sw emulate writing its config", proc=emulate)
         status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
                               str(config), "--rate", "12", "--json", "--log", str(tmp_path / "r.jsonl"))
         assert status == 0, err

@@ -15,7 +15,7 @@ import time
 import pytest
 from mcap.reader import make_reader
 
-from conftest import REPO, sw
+from helpers import REPO, sw
 from disks import fill, tmpfs
 from seatedwalk_dsl.runtime.telemetry import read_log
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import MOTION, REPO, sw
+from helpers import MOTION, REPO, sw
 
 GOLDEN = Path(__file__).parent / "golden"
 EXPECTED = {"full": "errors.full.txt", "concise": "errors.concise.txt", "json": "errors.json"}

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import MOTIONS, REPO, sw
+from helpers import MOTIONS, REPO, sw
 from seatedwalk_dsl.compiler import Compiler
 
 FILES = sorted(MOTIONS.glob("*.sw"))

@@ -11,75 +11,11 @@ import re
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 import yaml
 
-from conftest import REPO, sw
-
-CHROMIUM = Path("/usr/bin/chromium")
-
-
-class Panel:
-    """`sw teach --panel web` in a subprocess, and the address it printed."""
-
-    def __init__(self, tmp_path, *args, file="motions/move_forward.sw"):
-        self.out = tmp_path / "taught.thresholds.yaml"
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "seatedwalk_dsl", "teach", str(file),
-             "--panel", "web", "--out", str(self.out), "--log", str(tmp_path / "t.jsonl"), *args],
-            cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        line = self.proc.stdout.readline()
-        match = re.search(r"http://([^/]+)/(\S*)", line)
-        assert match, line + self.proc.stderr.read()
-        self.url = match.group(0)
-        self.host = match.group(1)
-        self.port = int(self.host.rsplit(":", 1)[1])
-        self.token = re.search(r"\?token=(\S+)$", self.url).group(1)
-
-    def ws(self, query=None, **kw):
-        """A raw websocket client; by default with the printed token and no Origin."""
-        from websockets.sync.client import connect
-
-        query = f"?token={self.token}" if query is None else query
-        return connect(f"ws://{self.host}/ws{query}", open_timeout=10, **kw)
-
-    def close(self, wait: float = 0.0):
-        if self.proc.returncode is not None and self.proc.stdout.closed:
-            return self.closed  # closed before: the same answer
-        try:
-            self.proc.wait(timeout=wait) if wait else None
-        except subprocess.TimeoutExpired:
-            pass
-        if self.proc.poll() is None:
-            self.proc.terminate()
-        out, err = self.proc.communicate(timeout=20)
-        self.closed = self.proc.returncode, out, err
-        return self.closed
-
-
-def latest_view(ws, settle=0.35):
-    """The newest view: views queue up ten a second, a test wants the current one."""
-    view = receive(ws, "view")
-    deadline = time.monotonic() + settle
-    while time.monotonic() < deadline:
-        try:
-            message = json.loads(ws.recv(timeout=max(0.01, deadline - time.monotonic())))
-        except TimeoutError:
-            break
-        if message["type"] == "view":
-            view = message
-    return view
-
-
-def receive(ws, kind, timeout=10):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        message = json.loads(ws.recv(timeout=timeout))
-        if message["type"] == kind:
-            return message
-    raise AssertionError(f"no {kind} message")
+from helpers import CHROMIUM, REPO, Panel, latest_view, receive, sw, view_until
 
 
 @pytest.fixture
@@ -176,13 +112,10 @@ def test_stop_from_the_page_keeps_the_partial_file(panel):
     with panel.ws() as ws:
         receive(ws, "hello")
         ws.send(json.dumps({"type": "set_u", "value": -14}))
-        deadline = time.monotonic() + 10
-        while time.monotonic() < deadline:
-            view = latest_view(ws, settle=0.1)
-            if view["phase"] == "teaching" and view["s"] is not None and view["s"] <= 0:
-                break
+        view_until(ws, lambda v: v["phase"] == "teaching" and v["s"] is not None and v["s"] <= 0,
+                   30, "the foot load never fell to 0 N")
         ws.send(json.dumps({"type": "next"}))
-        time.sleep(0.5)
+        view_until(ws, lambda v: v["index"] == 1, 30, "`next` never moved to the second state")
         ws.send(json.dumps({"type": "stop"}))
     status, _, err = panel.close(wait=20)
     assert status == 0 and "unchanged" in err and not panel.out.exists()
@@ -248,58 +181,90 @@ class Terminal:
             cwd=REPO, stdin=follower, stdout=subprocess.PIPE, stderr=follower)
         os.close(follower)
         self.screen = b""
+        self.eof = False
 
     def read(self, seconds):
+        """Read what the panel wrote for `seconds`; its current line."""
+        return self.read_until(lambda line: False, seconds, None)
+
+    def read_until(self, predicate, timeout, what):
+        """Read until the current line satisfies `predicate` (the line is returned); fail
+        after `timeout` s saying `what` never showed (`what` None: return the line then)."""
         import os
         import select
 
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            ready, _, _ = select.select([self.leader], [], [], 0.05)
+        deadline = time.monotonic() + timeout
+        while True:
+            line = self.screen.decode("utf-8", "replace").rsplit("\r", 1)[-1]
+            if predicate(line):
+                return line
+            left = deadline - time.monotonic()
+            if left <= 0:
+                if what is None:
+                    return line
+                raise AssertionError(f"{what} not within {timeout} s; the line: {line!r}")
+            if self.eof:  # the panel closed the terminal: nothing more to read
+                if what is None:
+                    return line
+                time.sleep(min(0.02, left))
+                continue
+            ready, _, _ = select.select([self.leader], [], [], min(0.05, left))
             if ready:
                 try:
                     self.screen += os.read(self.leader, 65536)
                 except OSError:
-                    return
-        return self.screen.decode("utf-8", "replace").rsplit("\r", 1)[-1]
+                    self.eof = True
 
-    def keys(self, data: bytes, times: int = 1, settle: float = 0.0):
+    def keys(self, data: bytes, times: int = 1):
         import os
 
         for _ in range(times):
             os.write(self.leader, data)
             time.sleep(0.02)
-        return self.read(settle)
+
+    def exit_status(self, timeout=60):
+        """Wait for the panel to end, reading the terminal meanwhile (it must not block)."""
+        self.read_until(lambda line: self.proc.poll() is not None, timeout, "the panel's exit")
+        self.proc.wait(timeout=10)
+        self.read(0.2)  # the last of the screen
+        return self.proc.returncode
 
 
 LEFT, RIGHT, ENTER, ESC = b"\x1b[D", b"\x1b[C", b"\r", b"\x1b"
+SLOW = 60  # s: a deadline for what takes a second or two, also on a loaded machine
 
 
 def test_keyboard_panel_teaches_a_motion(tmp_path):
     term = Terminal(tmp_path)
-    line = term.read(2.0)
-    assert "lean_back" in line and "T-p u=0.00" in line
-    line = term.keys(LEFT, 7, settle=2.5)  # 7 steps of 2 deg: T-p to -14
-    assert "T-p u=-14.00" in line and "F_foot=0.000 N" in line
-    term.keys(ENTER, settle=0.5)
-    line = term.keys(LEFT, 13, settle=5.0)  # K-p: 90 - 13 x 3 = 51
-    assert "extend" in line and "u=51.00" in line
-    term.keys(ENTER, settle=0.5)
-    term.keys(RIGHT, 15, settle=4.0)  # T-p: -14 + 15 x 2 = 16
-    term.keys(ENTER, settle=0.5)
-    term.keys(RIGHT, 39, settle=5.0)  # K-p: 51 + 39 = 90
-    term.keys(ENTER, settle=0.5)
-    term.proc.wait(timeout=20)
-    assert term.proc.returncode == 0, term.screen.decode(errors="replace")[-500:]
+    term.read_until(lambda line: "lean_back" in line and "T-p u=0.00" in line, SLOW,
+                    "lean_back at u=0")
+    term.keys(LEFT, 7)  # 7 steps of 2 deg: T-p to -14
+    term.read_until(lambda line: "T-p u=-14.00 " in line and "F_foot=0.000 N" in line, SLOW,
+                    "T-p at -14 deg with the feet off")
+    term.keys(ENTER)
+    term.read_until(lambda line: "] extend:" in line, SLOW, "the extend state")
+    term.keys(LEFT, 13)  # K-p: 90 - 13 x 3 = 51
+    term.read_until(lambda line: "extend" in line and "u=51.00 " in line, SLOW, "K-p at 51 deg")
+    term.keys(ENTER)
+    term.read_until(lambda line: "] lean_fwd:" in line, SLOW, "the lean_fwd state")
+    term.keys(RIGHT, 15)  # T-p: -14 + 15 x 2 = 16
+    term.read_until(lambda line: "lean_fwd" in line and "u=16.00 " in line, SLOW, "T-p at 16 deg")
+    term.keys(ENTER)
+    term.read_until(lambda line: "] bend_knees:" in line, SLOW, "the bend_knees state")
+    term.keys(RIGHT, 39)  # K-p: 51 + 39 = 90
+    term.read_until(lambda line: "bend_knees" in line and "u=90.00 " in line, SLOW, "K-p at 90 deg")
+    term.keys(ENTER)
+    assert term.exit_status() == 0, term.screen.decode(errors="replace")[-500:]
     taught = yaml.safe_load(term.out.read_text())["thresholds"]
     assert [round(v["u"]) for v in taught.values()] == [-14, 51, 16, 90]
 
 
 def test_keyboard_escape_is_an_estop(tmp_path):
     term = Terminal(tmp_path)
-    term.read(1.5)
-    term.keys(LEFT, 3, settle=0.5)
-    term.keys(ESC, settle=1.0)
-    term.proc.wait(timeout=20)
-    assert term.proc.returncode == 130 and "e-stop: operator" in term.screen.decode(errors="replace")
+    term.read_until(lambda line: "lean_back" in line, SLOW, "the lean_back state")
+    term.keys(LEFT, 3)
+    term.read_until(lambda line: "(-> -6.00)" in line, SLOW, "the target at -6 deg")
+    term.keys(ESC)
+    assert term.exit_status() == 130
+    assert "e-stop: operator" in term.screen.decode(errors="replace")
     assert not term.out.exists()

@@ -19,8 +19,7 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from urllib.parse import quote
 
 import pytest
-from conftest import REPO
-from test_panel import CHROMIUM, Panel, latest_view, receive
+from helpers import CHROMIUM, REPO, Panel, latest_view, receive
 
 from seatedwalk_dsl.panel.web import Guard, WebOperator, _split_host, dumps, url
 

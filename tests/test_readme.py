@@ -13,7 +13,7 @@ import re
 
 import pytest
 
-from conftest import REPO, sw
+from helpers import REPO, sw
 
 README = REPO / "README.md"
 IDS = ["E1", "E2", "E3", "E4", "E5", "E6", "E7"]

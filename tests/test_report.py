@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from conftest import REPO, sw
+from helpers import REPO, sw, wait_until
 
 PNG = b"\x89PNG\r\n\x1a\n"
 ERROR = re.compile(r"^sw report: error: \S+:\d+: not a log written by sw run or sw teach: .+$")
@@ -71,11 +71,8 @@ def test_ctrl_c_loops_agree_with_sw_run(tmp_path):
                             stderr=subprocess.PIPE,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline:  # into loop 2, past its first few ticks
-            if log.exists() and sum(t["loop"] == 2 for t in _ticks_so_far(log)) > 5:
-                break
-            time.sleep(0.05)
+        wait_until(lambda: log.exists() and sum(t["loop"] == 2 for t in _ticks_so_far(log)) > 5,
+                   60, "the run into loop 2, past its first few ticks", proc=proc)
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=30)
     finally:
@@ -148,9 +145,7 @@ def hardware_log(tmp_path_factory):
     emulate = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "emulate", "--config",
                                 str(config)], cwd=REPO, stdout=subprocess.DEVNULL)
     try:
-        deadline = time.monotonic() + 20
-        while time.monotonic() < deadline and not config.exists():
-            time.sleep(0.05)
+        wait_until(config.exists, 60, "sw emulate writing its config", proc=emulate)
         status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
                               str(config), "--rate", "12", "--no-mcap", "--json", "--log", str(log))
         assert status == 0, err

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from conftest import MOTION, codes
+from helpers import MOTION, codes
 from seatedwalk_dsl.robot import RobotError, builtin, parse_robot
 
 PAPER_JOINTS = "T-r T-p T-y lH-r lH-p lH-y lK-p lK-y rH-r rH-p rH-y rK-p rK-y".split()

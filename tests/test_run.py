@@ -8,11 +8,10 @@ import re
 import signal
 import subprocess
 import sys
-import time
 
 from mcap.reader import make_reader
 
-from conftest import MOTION, REPO, sw
+from helpers import MOTION, REPO, lines_in, sw, wait_until
 from seatedwalk_dsl.runtime.telemetry import read_log
 
 KEYS = {"motion", "robot", "loops", "ticks", "duration_s", "final_pose", "per_loop", "faults", "log"}
@@ -94,11 +93,7 @@ def _start(tmp_path, *extra):
     proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run", "motions/carry_bag.sw",
                              "--realtime", "--rate", "50", "--json", "--log", str(log), *extra],
                             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 20
-    while time.monotonic() < deadline:  # wait until it is ticking
-        if log.exists() and log.read_text().count("\n") > 10:
-            break
-        time.sleep(0.05)
+    wait_until(lambda: lines_in(log) > 10, 60, "the run ticking", proc=proc)
     return proc, log
 
 
@@ -125,7 +120,8 @@ def test_sigterm_stops_safely(tmp_path):
 
 def test_kill_9_leaves_every_tick_on_disk(tmp_path):
     proc, log = _start(tmp_path)
-    time.sleep(0.3)
+    ticked = lines_in(log)
+    wait_until(lambda: lines_in(log) > ticked + 10, 60, "ten more ticks on disk", proc=proc)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait(timeout=10)
     _, ticks, summary = read_log(log)  # a torn last line is dropped, nothing else

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import json
 import math
-import time
 
 import pytest
 import yaml
 
-from conftest import REPO, sw
+from helpers import REPO, sw
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.runtime.clock import SimulatedClock
 from seatedwalk_dsl.runtime.frames import use_offscreen_gl
@@ -117,7 +116,7 @@ def test_each_motion_moves_the_chair_its_way(tmp_path, motion, key, sign):
 def test_web_panel_teaches_on_the_simulator(tmp_path):
     """The operator's panel drives the physics in real time: lean back until the feet are
     off the floor, press next, and the simulated F_foot at that moment is taught."""
-    from test_panel import Panel, latest_view, receive
+    from helpers import Panel, latest_view, receive, view_until
 
     panel = Panel(tmp_path, "--robot", "sim")
     try:
@@ -126,14 +125,10 @@ def test_web_panel_teaches_on_the_simulator(tmp_path):
             seated = latest_view(ws)["sensors"]
             assert seated["F_lfoot"] > 10 and seated["F_rfoot"] > 10  # the feet carry the legs
             ws.send(json.dumps({"type": "set_u", "value": -40}))
-            deadline, view = time.monotonic() + 20, None
-            while time.monotonic() < deadline:
-                view = latest_view(ws, settle=0.1)
-                if view["phase"] == "teaching" and view["s"] is not None and view["s"] <= 0.5:
-                    break
-            assert view["s"] <= 0.5, view
+            view_until(ws, lambda v: v["phase"] == "teaching" and v["s"] is not None and v["s"] <= 0.5,
+                       60, "the simulated foot load never fell to 0.5 N")
             ws.send(json.dumps({"type": "next"}))
-            time.sleep(0.5)
+            view_until(ws, lambda v: v["index"] == 1, 30, "`next` never moved to the second state")
             ws.send(json.dumps({"type": "stop"}))
         status, _, err = panel.close(wait=20)
     finally:

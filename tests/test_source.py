@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import MOTION, sw
+from helpers import MOTION, sw
 from seatedwalk_dsl.source import MAX_BYTES
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import MOTIONS
+from helpers import MOTIONS
 from seatedwalk_dsl import nodes
 from seatedwalk_dsl.source import Source
 from seatedwalk_dsl.syntax import parse

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import MOTIONS, check_files, codes
+from helpers import MOTIONS, check_files, codes
 from seatedwalk_dsl.thresholds import sha256
 
 TAUGHT = """\
