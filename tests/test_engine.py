@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from conftest import check_files
+from helpers import check_files
 from seatedwalk_dsl.runtime.clock import SimulatedClock
 from seatedwalk_dsl.runtime.drivers import Pose, Snapshot
 from seatedwalk_dsl.runtime.engine import Engine, EStop

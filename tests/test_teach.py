@@ -13,7 +13,7 @@ import time
 import pytest
 import yaml
 
-from conftest import MOTIONS, REPO, check_files, sw
+from helpers import MOTIONS, REPO, check_files, sw
 from seatedwalk_dsl.runtime.clock import SimulatedClock
 from seatedwalk_dsl.runtime.mock import MockRobot
 from seatedwalk_dsl.runtime.program import compile_motion
