@@ -1,10 +1,10 @@
 """The reproduction engine: ticks a plan against a backend (docs/language.md, "A tick").
 
 Everything it depends on is passed in: the robot description, the backend
-(sensors, actuators, chair pose), the clock, the telemetry sink. One tick:
+(sensors, actuators, chair pose), the clock; listeners are attached. One tick:
 one snapshot; safety; at most one transition; the step with clamping; the
-buttock balancer; one write of every joint; one telemetry record. A fault is a
-safe stop: stepping stops, the last commanded posture is written again and
+buttock balancer; one write of every joint; one record to the listeners. A fault
+is a safe stop: stepping stops, the last commanded posture is written again and
 held, the fault is recorded, and the result says so.
 """
 
@@ -26,7 +26,10 @@ class EStop(BaseException):
     """
 
 
-class _SafeStop(Exception):
+class SafeStop(Exception):
+    """A fault found by a step: the run stops safely, holding its posture (`reason` says
+    why). Raised by the engine's steps and by what composes them (teaching)."""
+
     def __init__(self, reason: str):
         super().__init__(reason)
         self.reason = reason
@@ -72,16 +75,23 @@ class RunResult:
 
 
 class Engine:
-    """Runs plans on one backend. `telemetry(record)` gets one dict per tick, if given."""
+    """Runs plans on one backend, on the clock it is given (sismic's interpreter is the
+    model: the engine is passive, its dependencies passed in).
 
-    def __init__(self, robot, backend: Backend, clock, telemetry=None, balance: bool = True,
-                 progress=None, keep_lateness: bool = False):
+    Listeners (`attach`) get one record, a dict, per tick: the telemetry log, the live
+    line, key frames, panels. A listener that fails is a fault (a safe stop). `run`
+    composes the public steps: `ramp` to p_init, `states` (the ticks), `read` (a checked
+    snapshot), `sensor_value`, `balance_step`, `record`, `hold`; teaching composes the
+    same steps with an operator in charge.
+    """
+
+    def __init__(self, robot, backend: Backend, clock, balance: bool = True,
+                 keep_lateness: bool = False):
         self.robot = robot
         self.backend = backend
         self.clock = clock
-        self.telemetry = telemetry
+        self.listeners: list = []
         self.balance = balance
-        self.progress = progress
         self.keep_lateness = keep_lateness
         self.joints = tuple(robot.joints)
         self.sensor_names = backend.sensors.names
@@ -93,9 +103,14 @@ class Engine:
         self._origin: Pose | None = None
         self._health: dict = {}  # the latest snapshot's board health, for the log
 
+    def attach(self, listener):
+        """`listener(record)` is called with every tick's record, in the order attached."""
+        self.listeners.append(listener)
+        return listener
+
     # -- frame -----------------------------------------------------------------------
 
-    def _pose(self) -> Pose | None:
+    def pose(self) -> Pose | None:
         """The chair's pose in the run's frame (the chair's pose at the start)."""
         pose = self.backend.pose()
         if pose is None or self._origin is None:
@@ -107,61 +122,77 @@ class Engine:
 
     # -- run -------------------------------------------------------------------------
 
+    def begin(self) -> list[float]:
+        """A run starts here: the chair's pose now is the run's frame; the joints' commands
+        now are where stepping starts (returned, to be stepped in place)."""
+        self._origin = self.backend.pose()
+        return list(self.backend.commanded())
+
     def run(self, plan: Plan) -> RunResult:
         result = RunResult(plan.name)
-        self._origin = self.backend.pose()
-        cmd = list(self.backend.commanded())
+        cmd = self.begin()
         start = self.clock.now()
         scheduler = Scheduler(self.clock, plan.items[0][0].rate_hz if plan.items else 5.0,
                               self.keep_lateness)
         try:
             for self.item, (motion, loops) in enumerate(plan.items):
                 scheduler.set_rate(motion.rate_hz)
-                self._ramp(motion, cmd, scheduler)
-                self._states(motion, loops, cmd, scheduler, result)
-        except _SafeStop as stop:
+                self.ramp(motion, cmd, scheduler)
+                self.states(motion, loops, cmd, scheduler, result)
+        except SafeStop as stop:
             result.faults.append(stop.reason)
-            self._hold(cmd, result)
+            self.hold(cmd, result)
         except (KeyboardInterrupt, EStop) as stop:
             result.faults.append(f"e-stop{': ' + str(stop) if str(stop) else ''}")
             result.interrupted = True
-            self._hold(cmd, result)
+            self.hold(cmd, result)
         result.ticks = self.tick
         result.duration_s = self.clock.now() - start
         result.late_ticks = scheduler.late
         result.lateness = scheduler.lateness
-        result.final_pose = self._pose()
+        result.final_pose = self.pose()
         return result
 
-    def _hold(self, cmd: list[float], result: RunResult) -> None:
+    def hold(self, cmd: list[float], result: RunResult) -> None:
         """Safe stop: the last commanded posture, written once more and held."""
         try:
             self.backend.actuators.write(cmd)
         except Exception as err:  # the link may be what failed: say so, after the cause
             result.faults.append(f"could not write the hold posture: {err}")
 
-    def _read(self, now: float):
+    def read(self, now: float):
         """A snapshot that passed the safety checks (docs/language.md, "A tick", point 2)."""
         try:
             snap = self.backend.sensors.read()
         except Exception as err:  # a driver that fails is a fault, never a crash
-            raise _SafeStop(f"sensor read failed: {err}") from err
+            raise SafeStop(f"sensor read failed: {err}") from err
         self._check(snap, now)
         return snap
 
     def _check(self, snap, now: float) -> None:
         if snap.fault is not None:
-            raise _SafeStop(snap.fault)
+            raise SafeStop(snap.fault)
         if now - snap.time > self.stale_after:
-            raise _SafeStop(f"stale sensor data: last snapshot {now - snap.time:.3f} s old "
+            raise SafeStop(f"stale sensor data: last snapshot {now - snap.time:.3f} s old "
                             f"(stale_after {self.stale_after} s)")
         total = sum(snap.values)
         if not -math.inf < total < math.inf:
             bad = [n for n, v in zip(self.sensor_names, snap.values) if not math.isfinite(v)]
-            raise _SafeStop(f"sensor value not finite: {', '.join(bad)}")
+            raise SafeStop(f"sensor value not finite: {', '.join(bad)}")
 
-    def _balance(self, motion: MotionCode, values: list[float], cmd: list[float]):
-        """The buttock PI on T-r, clamped, with the integral held while clamped."""
+    def sensor_value(self, state, values: list[float], cmd: list[float]) -> float:
+        """The state's `s`: a sensor, a sum of sensors, or a joint's (group's) command.
+        `states` inlines this; a test pins the two together."""
+        if state.kind == JOINT:
+            j, sign = state.sources[0]
+            return sign * cmd[j]
+        if state.kind == SUM:
+            return sum(values[i] for i, _ in state.sources)
+        return values[state.sources[0][0]]
+
+    def balance_step(self, motion: MotionCode, values: list[float], cmd: list[float]):
+        """The buttock PI on T-r, clamped, with the integral held while clamped: (d, out).
+        `states` inlines this; a test pins the two together."""
         b = motion.balancer
         d = values[b.left] - values[b.right]
         integral = self.integral + d
@@ -175,12 +206,13 @@ class Engine:
         cmd[b.joint] = out
         return d, out
 
-    def _record(self, motion, state, loop, u, s, c, values, cmd, bal, fault=None):
-        if not self.telemetry:
+    def record(self, motion, state, loop, u, s, c, values, cmd, bal, fault=None) -> None:
+        """Tell the listeners what this tick did."""
+        if not self.listeners:
             return
-        pose = self._pose()
+        pose = self.pose()
         try:
-            self.telemetry({
+            record = {
                 "time": round(self.clock.now(), 6), "tick": self.tick, "item": self.item,
                 "motion": motion,
                 "state": state, "loop": loop, "u": u, "s": s, "C": c,
@@ -192,21 +224,23 @@ class Engine:
                                                    "yaw_deg": pose.yaw_deg},
                 "fault": fault,
                 **({"health": self._health} if self._health else {}),
-            })
+            }
+            for listener in self.listeners:
+                listener(record)
         except Exception as err:  # a full disk: stop while the posture can still be held
             what = "log write failed" if isinstance(err, OSError) else "telemetry failed"
-            raise _SafeStop(f"{what}: {err}") from err
+            raise SafeStop(f"{what}: {err}") from err
 
-    def _fault_record(self, motion, state, loop, u, c, cmd, reason) -> None:
+    def fault_record(self, motion, state, loop, u, c, cmd, reason) -> None:
         """The tick on which a fault was found is logged too, with what is known."""
-        if self.telemetry:
+        if self.listeners:
             try:
-                self._record(motion, state, loop, u, None, c, [math.nan] * len(self.sensor_names),
+                self.record(motion, state, loop, u, None, c, [math.nan] * len(self.sensor_names),
                              cmd, None, reason)
-            except _SafeStop:
+            except SafeStop:
                 pass  # the fault being reported is the one that matters
 
-    def _ramp(self, motion: MotionCode, cmd: list[float], scheduler: Scheduler) -> None:
+    def ramp(self, motion: MotionCode, cmd: list[float], scheduler: Scheduler) -> None:
         """Go to p_init at the robot's safe joint speed before the first state."""
         step = self.safe_speed / motion.rate_hz
         balancer = motion.balancer if self.balance else None
@@ -228,25 +262,24 @@ class Engine:
                     cmd[j] = target
             now = scheduler.wait()
             try:
-                snap = self._read(now)
-            except _SafeStop as stop:
-                self._fault_record(motion.name, "p_init", 0, None, None, cmd, stop.reason)
+                snap = self.read(now)
+            except SafeStop as stop:
+                self.fault_record(motion.name, "p_init", 0, None, None, cmd, stop.reason)
                 raise
-            bal = self._balance(motion, snap.values, cmd) if balancer else None
+            bal = self.balance_step(motion, snap.values, cmd) if balancer else None
             try:
                 write(cmd)
             except Exception as err:
-                self._fault_record(motion.name, "p_init", 0, None, None, cmd,
+                self.fault_record(motion.name, "p_init", 0, None, None, cmd,
                                    f"actuator write failed: {err}")
-                raise _SafeStop(f"actuator write failed: {err}") from err
-            if self.telemetry:
-                self._record(motion.name, "p_init", 0, None, None, None, snap.values, cmd, bal)
+                raise SafeStop(f"actuator write failed: {err}") from err
+            self.record(motion.name, "p_init", 0, None, None, None, snap.values, cmd, bal)
             self.tick += 1
             if done:
                 return
 
-    def _states(self, motion: MotionCode, loops: int, cmd: list[float], scheduler: Scheduler,
-                result: RunResult, stop_before: int | None = None):
+    def states(self, motion: MotionCode, loops: int, cmd: list[float], scheduler: Scheduler,
+               result: RunResult, stop_before: int | None = None):
         """The states, looped; with `stop_before`, only the states before that index, once.
 
         Written for speed: what a tick needs is in local variables. Returns the last
@@ -254,14 +287,14 @@ class Engine:
         """
         read, write = self.backend.sensors.read, self.backend.actuators.write
         wait, stale, inf = scheduler.wait, self.stale_after, math.inf
-        telemetry, progress = self.telemetry, self.progress
+        listeners = self.listeners
         balancer = motion.balancer if self.balance else None
         if balancer:
             b_left, b_right, b_joint = balancer.left, balancer.right, balancer.joint
             b_p, b_i, b_lo, b_hi = balancer.p_gain, balancer.i_gain, balancer.lower, balancer.upper
         states = motion.states
         index, loop = 0, 1
-        pose0, loop_start = self._pose(), self.tick
+        pose0, loop_start = self.pose(), self.tick
         state = states[0]
         u = state.first_sign * cmd[state.first]
         in_state = 0
@@ -270,17 +303,17 @@ class Engine:
             try:
                 snap = read()
             except Exception as err:  # a driver that fails is a fault, never a crash
-                self._fault_record(motion.name, state.name, loop, u, state.threshold, cmd,
+                self.fault_record(motion.name, state.name, loop, u, state.threshold, cmd,
                                    f"sensor read failed: {err}")
-                raise _SafeStop(f"sensor read failed: {err}") from err
+                raise SafeStop(f"sensor read failed: {err}") from err
             values = snap.values
             self._health = snap.health
             total = sum(values)
             if snap.fault is not None or now - snap.time > stale or not -inf < total < inf:
                 try:
                     self._check(snap, now)
-                except _SafeStop as stop:
-                    self._fault_record(motion.name, state.name, loop, u, state.threshold, cmd,
+                except SafeStop as stop:
+                    self.fault_record(motion.name, state.name, loop, u, state.threshold, cmd,
                                        stop.reason)
                     raise
             kind = state.kind
@@ -300,7 +333,7 @@ class Engine:
                                                      now, s, u))
                 index += 1
                 if index == len(states):
-                    pose1 = self._pose()
+                    pose1 = self.pose()
                     moved = (pose1.x - pose0.x, pose1.y - pose0.y, pose1.yaw_deg - pose0.yaw_deg) \
                         if pose1 is not None and pose0 is not None else (None, None, None)
                     result.per_loop.append(LoopResult(motion.name, loop, *moved,
@@ -341,14 +374,12 @@ class Engine:
             try:
                 write(cmd)
             except Exception as err:
-                self._fault_record(motion.name, ran.name, ran_loop, ran_u, ran.threshold, cmd,
+                self.fault_record(motion.name, ran.name, ran_loop, ran_u, ran.threshold, cmd,
                                    f"actuator write failed: {err}")
-                raise _SafeStop(f"actuator write failed: {err}") from err
-            if telemetry:
-                self._record(motion.name, ran.name, ran_loop, ran_u, s, ran.threshold, values,
-                             cmd, bal)
-            if progress:
-                progress(motion.name, ran.name, ran_loop, ran_u, s)
+                raise SafeStop(f"actuator write failed: {err}") from err
+            if listeners:
+                self.record(motion.name, ran.name, ran_loop, ran_u, s, ran.threshold, values,
+                            cmd, bal)
             self.tick += 1
             if finished:
                 return values
@@ -358,10 +389,10 @@ class Engine:
         reason = (f"{'limit reached before condition' if at_limit else 'state timeout'}: state "
                   f"`{state.name}` of `{motion.name}` (u = {u:g}, {state.sensor} = {s:g}, "
                   f"waiting for {'<=' if state.le else '>='} {state.threshold:g})")
-        if self.telemetry:
+        if self.listeners:
             try:
-                self._record(motion.name, state.name, loop, u, s, state.threshold, values, cmd,
+                self.record(motion.name, state.name, loop, u, s, state.threshold, values, cmd,
                              None, reason)
-            except _SafeStop:
+            except SafeStop:
                 pass  # the timeout is the fault to report
-        raise _SafeStop(reason)
+        raise SafeStop(reason)

@@ -34,10 +34,10 @@ def use_offscreen_gl() -> None:
 class KeyFrames:
     """A telemetry sink for the engine: passes every tick on, renders the key ones."""
 
-    def __init__(self, backend, folder: Path, forward=None, width: int = 480, height: int = 360):
+    def __init__(self, backend, folder: Path, width: int = 480, height: int = 360):
         import mujoco
 
-        self.mujoco, self.backend, self.forward = mujoco, backend, forward
+        self.mujoco, self.backend = mujoco, backend
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         try:
@@ -52,8 +52,6 @@ class KeyFrames:
         self.failed: str | None = None  # a frame that could not be written stops the frames, not the run
 
     def __call__(self, tick: dict) -> None:
-        if self.forward is not None:
-            self.forward(tick)
         key = (tick["item"], tick["motion"], tick["state"], tick["loop"])
         if self.last is None:
             self._shot("start")

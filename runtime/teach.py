@@ -23,8 +23,8 @@ import math
 from dataclasses import dataclass, field
 
 from .clock import Scheduler
-from .engine import Engine, EStop, RunResult, _SafeStop
-from .program import JOINT, SUM, MotionCode
+from .engine import Engine, EStop, RunResult, SafeStop
+from .program import MotionCode
 
 # Commands an operator can give: ("u", value), ("next",), ("back",), ("stop",), ("estop",)
 
@@ -67,12 +67,14 @@ class TeachResult:
     duration_s: float
 
 
-class Teacher(Engine):
-    """Teaches one motion. `states[i]["taught"]` may hold earlier values (resume, re-teach)."""
+class Teacher:
+    """Teaches one motion on an engine (its backend, clock, listeners and balancer), by
+    composing the engine's steps with an operator in charge of `u`.
+    `view.states[i]["taught"]` may hold earlier values (resume, re-teach)."""
 
-    def __init__(self, robot, backend, clock, motion: MotionCode, operator, view: View,
-                 on_taught=None, telemetry=None, balance: bool = True):
-        super().__init__(robot, backend, clock, telemetry=telemetry, balance=balance)
+    def __init__(self, engine: Engine, motion: MotionCode, operator, view: View,
+                 on_taught=None):
+        self.engine = engine
         self.motion = motion
         self.operator = operator
         self.view = view
@@ -80,66 +82,59 @@ class Teacher(Engine):
 
     def teach(self, first: int = 0, only: int | None = None) -> TeachResult:
         """Teach from state `first` to the last one, or just state `only`."""
+        engine = self.engine
         start_index = only if only is not None else first
         taught: dict[int, Taught] = {}
         result = RunResult(self.motion.name)
-        self._origin = self.backend.pose()
-        cmd = list(self.backend.commanded())
-        start = self.clock.now()
-        scheduler = Scheduler(self.clock, self.motion.rate_hz)
+        cmd = engine.begin()
+        start = engine.clock.now()
+        scheduler = Scheduler(engine.clock, self.motion.rate_hz)
         status = "complete"
         try:
             self.view.phase = "p_init"
-            self._ramp(self.motion, cmd, scheduler)
+            engine.ramp(self.motion, cmd, scheduler)
             if start_index > 0:
                 self.view.phase = "replay"
-                self._states(self.motion, 1, cmd, scheduler, result, stop_before=start_index)
+                engine.states(self.motion, 1, cmd, scheduler, result, stop_before=start_index)
             status = self._teach(cmd, scheduler, start_index, only, taught)
-        except _SafeStop as stop:
+        except SafeStop as stop:
             status = "fault"
             result.faults.append(stop.reason)
-            self._hold(cmd, result)
+            engine.hold(cmd, result)
         except (KeyboardInterrupt, EStop) as stop:
             status = "e-stop"
             result.faults.append(f"e-stop{': ' + str(stop) if str(stop) else ''}")
-            self._hold(cmd, result)
+            engine.hold(cmd, result)
         self.view.phase = {"complete": "done", "stopped": "stopped"}.get(status, "fault")
         self.view.message = "; ".join(result.faults)
-        return TeachResult(status, taught, result.faults, self.tick, self.clock.now() - start)
-
-    def _sensor_value(self, state, values, cmd) -> float:
-        if state.kind == JOINT:
-            j, sign = state.sources[0]
-            return sign * cmd[j]
-        if state.kind == SUM:
-            return sum(values[i] for i, _ in state.sources)
-        return values[state.sources[0][0]]
+        return TeachResult(status, taught, result.faults, engine.tick,
+                           engine.clock.now() - start)
 
     def _teach(self, cmd, scheduler, index, only, taught) -> str:
-        motion, view = self.motion, self.view
+        motion, view, engine = self.motion, self.view, self.engine
         states = motion.states
-        max_step = self.safe_speed / motion.rate_hz
-        balancer = motion.balancer if self.balance else None
-        write = self.backend.actuators.write
+        max_step = engine.safe_speed / motion.rate_hz
+        balancer = motion.balancer if engine.balance else None
+        write = engine.backend.actuators.write
         state = states[index]
         u = target = state.first_sign * cmd[state.first]
         view.phase = "teaching"
         while True:
             now = scheduler.wait()
             try:
-                snap = self._read(now)
-            except _SafeStop as stop:
-                self._fault_record(motion.name, state.name, 1, u, None, cmd, stop.reason)
+                snap = engine.read(now)
+            except SafeStop as stop:
+                engine.fault_record(motion.name, state.name, 1, u, None, cmd, stop.reason)
                 raise
             values = snap.values
-            s = self._sensor_value(state, values, cmd)
+            s = engine.sensor_value(state, values, cmd)
             self._show(index, u, target, s, values, now)
             ran, ran_u = index, u  # the state (and u) this tick's reading belongs to
             command = None
             try:
                 polled = self.operator.poll(view)
             except Exception as err:  # an operator that fails is a fault, never a crash
-                raise _SafeStop(f"operator: {err}") from err
+                raise SafeStop(f"operator: {err}") from err
             for item in polled:
                 if item[0] == "u":
                     target = min(state.upper, max(state.lower, float(item[1])))
@@ -148,22 +143,22 @@ class Teacher(Engine):
             if command == "estop":
                 raise EStop("operator")
             if command == "stop":
-                self._record(motion.name, state.name, 1, u, s, None, values, cmd, None)
-                self.tick += 1
+                engine.record(motion.name, state.name, 1, u, s, None, values, cmd, None)
+                engine.tick += 1
                 return "stopped"
             if command == "next":
-                value = Taught(round(s, 6), round(u, 6), self.tick, round(now, 6),
-                               {n: round(v, 6) for n, v in zip(self.sensor_names, values)})
+                value = Taught(round(s, 6), round(u, 6), engine.tick, round(now, 6),
+                               {n: round(v, 6) for n, v in zip(engine.sensor_names, values)})
                 taught[index] = value
                 view.states[index]["taught"] = s
                 try:
                     self.on_taught(index, value)
                 except Exception as err:  # e.g. a full disk: the value is still in the result
-                    raise _SafeStop(f"could not save the taught state `{state.name}`: "
+                    raise SafeStop(f"could not save the taught state `{state.name}`: "
                                     f"{err}") from err
                 if only is not None or index == len(states) - 1:
-                    self._record(motion.name, state.name, 1, u, s, s, values, cmd, None)
-                    self.tick += 1
+                    engine.record(motion.name, state.name, 1, u, s, s, values, cmd, None)
+                    engine.tick += 1
                     self._show(index, u, target, s, values, now)
                     return "complete"
                 index += 1
@@ -177,23 +172,22 @@ class Teacher(Engine):
                 u += max(-max_step, min(max_step, target - u))
                 for j, sign in state.members:
                     cmd[j] = sign * u
-            bal = self._balance(motion, values, cmd) if balancer else None
+            bal = engine.balance_step(motion, values, cmd) if balancer else None
             try:
                 write(cmd)
             except Exception as err:
-                raise _SafeStop(f"actuator write failed: {err}") from err
-            if self.telemetry:
-                self._record(motion.name, states[ran].name, 1, u if ran == index else ran_u, s,
-                             view.states[ran]["taught"], values, cmd, bal)
-            self.tick += 1
+                raise SafeStop(f"actuator write failed: {err}") from err
+            engine.record(motion.name, states[ran].name, 1, u if ran == index else ran_u, s,
+                          view.states[ran]["taught"], values, cmd, bal)
+            engine.tick += 1
 
     def _show(self, index, u, target, s, values, now) -> None:
-        view = self.view
+        view, engine = self.view, self.engine
         view.index, view.u, view.target_u, view.s = index, u, target, s
-        view.sensors = dict(zip(self.sensor_names, values))
-        pose = self._pose()
+        view.sensors = dict(zip(engine.sensor_names, values))
+        pose = engine.pose()
         view.pose = None if pose is None else {"x": pose.x, "y": pose.y, "yaw_deg": pose.yaw_deg}
-        view.time, view.tick = now, self.tick
+        view.time, view.tick = now, engine.tick
 
 
 def view_for(motion: MotionCode, ir_motion, taught: dict[str, float]) -> View:

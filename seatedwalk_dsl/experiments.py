@@ -84,9 +84,10 @@ class _Lab:
             if not math.isnan(sensors["F_lhip"]):
                 imbalance.append(sensors["F_lhip"] - sensors["F_rhip"])
 
+        engine = Engine(robot, backend, clock, balance=balance)
+        engine.attach(record)
         try:
-            result = Engine(robot, backend, clock, telemetry=record, balance=balance).run(
-                plan(program, name, backend.sensors.names, loops, overrides))
+            result = engine.run(plan(program, name, backend.sensors.names, loops, overrides))
         finally:
             backend.close()
         return result, imbalance
@@ -94,6 +95,7 @@ class _Lab:
     def teach(self, name: str, out: Path):
         """The teaching result of the folder's script for `name`, its thresholds in `out`."""
         from .runtime.clock import SimulatedClock
+        from .runtime.engine import Engine
         from .runtime.program import compile_motion
         from .runtime.teach import Teacher, view_for
         from .runtime.teach_script import ScriptOperator
@@ -109,7 +111,7 @@ class _Lab:
         operator = ScriptOperator(self.scripts / f"{name}.yaml", view, robot,
                                   {n: s.unit for n, s in robot.sensors.items()})
         try:
-            result = Teacher(robot, backend, clock, code, operator, view).teach()
+            result = Teacher(Engine(robot, backend, clock), code, operator, view).teach()
         finally:
             backend.close()
         values = {motion.states[i].name: thresholds.Value(value=t.value,

@@ -135,10 +135,11 @@ class _Progress:
         self.units = units  # (motion, state) -> (unit of u, unit of s)
         self.last = 0.0
 
-    def __call__(self, motion, state, loop, u, s):
+    def __call__(self, record: dict) -> None:
         now = time.monotonic()
-        if now - self.last >= 0.1:
+        if record["u"] is not None and now - self.last >= 0.1:  # not while going to p_init
             self.last = now
+            motion, state, loop, u, s = (record[k] for k in ("motion", "state", "loop", "u", "s"))
             u_unit, s_unit = self.units.get((motion, state), ("", ""))
             line = (f"{motion} loop {loop} {state}: u={fixed(u, 2)} {u_unit} "
                     f"s={fixed(s, 2)} {s_unit}")
@@ -331,11 +332,10 @@ def cmd_run(args) -> int:
         raise
     progress = (_Progress(sys.stderr, units_of(program))
                 if sys.stderr.isatty() and not args.json else None)
-    telemetry = log
-    if frames:
-        frames.forward, telemetry = log, frames
-    engine = Engine(robot, backend, clock, telemetry=telemetry, balance=not args.no_balance,
-                    progress=progress)
+    engine = Engine(robot, backend, clock, balance=not args.no_balance)
+    for listener in (log, frames, progress):  # the log first: a frame never comes before it
+        if listener is not None:
+            engine.attach(listener)
     with estop_on_signals() as signals:
         try:
             result = engine.run(plan)

@@ -63,6 +63,7 @@ def default_out(motion_file: str, robot: str) -> Path:
 def cmd_teach(args) -> int:
     from .runtime.clock import MonotonicClock, SimulatedClock
     from .runtime.program import compile_motion
+    from .runtime.engine import Engine
     from .runtime.teach import Teacher, view_for
 
     config = input_path("--config", args.config)
@@ -167,8 +168,9 @@ def cmd_teach(args) -> int:
                                               sensors=taught.sensors)
         thresholds.write(partial, name, _entry(values, motion, args.robot, by))
 
-    teacher = Teacher(robot, backend, clock, code, operator, view, on_taught=on_taught,
-                      telemetry=log, balance=not args.no_balance)
+    engine = Engine(robot, backend, clock, balance=not args.no_balance)
+    engine.attach(log)
+    teacher = Teacher(engine, code, operator, view, on_taught=on_taught)
 
     with estop_on_signals() as signals:
         try:

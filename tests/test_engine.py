@@ -68,7 +68,8 @@ def setup(tmp_path, text, name=None, loops=1, sensors=None, balance=True, thresh
     clock = SimulatedClock()
     backend = Scripted(robot, clock, sensors)
     records = []
-    engine = Engine(robot, backend, clock, telemetry=records.append, balance=balance)
+    engine = Engine(robot, backend, clock, balance=balance)
+    engine.attach(records.append)
     target = name or next(iter({**program.sequences, **program.motions}))
     result = engine.run(make_plan(program, target, SENSORS, loops))
     return result, backend, records, robot
@@ -239,8 +240,9 @@ def test_actuator_write_error_is_a_fault(tmp_path):
 
     backend.actuators.write = failing
     records = []
-    result = Engine(robot, backend, clock, telemetry=records.append).run(
-        make_plan(program, "m", SENSORS, 2))
+    engine = Engine(robot, backend, clock)
+    engine.attach(records.append)
+    result = engine.run(make_plan(program, "m", SENSORS, 2))
     assert result.faults == ["actuator write failed: muscle board: write timeout"]
     assert len(calls) == 5 and calls[-1] == calls[-2]  # one more try to hold the posture
     assert records[-1]["fault"] == result.faults[0]
@@ -271,3 +273,59 @@ def test_hold_that_cannot_be_written_is_reported_too(tmp_path):
     result = Engine(robot, backend, clock).run(make_plan(program, "m", SENSORS, 1))
     assert result.faults == ["actuator write failed: port vanished",
                              "could not write the hold posture: port vanished"]
+
+
+def test_the_ticks_fast_path_is_the_reference_steps():
+    """`states` inlines the sensor value and the balancer for speed: over three mock loops
+    of move_forward (balancer on), every tick's `s` and balancer output are exactly what
+    the reference steps `sensor_value` and `balance_step` give for that tick's inputs."""
+    from helpers import MOTIONS
+    from seatedwalk_dsl.compiler import Compiler
+    from seatedwalk_dsl.runtime.mock import MockRobot
+
+    program, _ = Compiler().program(MOTIONS / "move_forward.sw")
+    robot = program.robots["musashi_olegs"]
+    clock = SimulatedClock()
+    mock = MockRobot(robot, clock)
+    engine = Engine(robot, mock, clock)
+    records: list[dict] = []
+    engine.attach(records.append)
+    plan = make_plan(program, "move_forward", mock.sensors.names, 3)
+    assert engine.run(plan).loops == 3
+    motion = plan.items[0][0]
+    states = {s.name: s for s in motion.states}
+    reference = Engine(robot, mock, clock)
+    checked = 0
+    for before, tick in zip(records, records[1:]):
+        values = [tick["sensors"][n] for n in mock.sensors.names]
+        cmd = [before["joints"][j] for j in robot.joints]  # the command the tick started from
+        if tick["state"] in states:
+            assert tick["s"] == reference.sensor_value(states[tick["state"]], values, cmd)
+        reference.integral = before["balancer"]["D"]
+        d, out = reference.balance_step(motion, values, list(cmd))
+        assert (d, out, reference.integral) == (tick["balancer"]["d"], tick["balancer"]["out"],
+                                                tick["balancer"]["D"])
+        checked += 1
+    assert checked == len(records) - 1 > 200
+
+
+def test_listeners_hear_every_tick_in_order_and_a_failing_one_is_a_safe_stop(tmp_path):
+    heard = []
+    program, _ = check_files(tmp_path, {"m.sw": KNEE}, "m.sw")
+    robot = next(iter(program.robots.values()))
+    clock = SimulatedClock()
+    engine = Engine(robot, Scripted(robot, clock), clock)
+    engine.attach(lambda r: heard.append(("first", r["tick"])))
+    engine.attach(lambda r: heard.append(("second", r["tick"])))
+    assert engine.run(make_plan(program, "m", SENSORS, 1)).faults == []
+    assert heard[:4] == [("first", 0), ("second", 0), ("first", 1), ("second", 1)]
+
+    def broken(record):
+        if record["tick"] == 3:
+            raise RuntimeError("panel gone")
+
+    clock = SimulatedClock()
+    engine = Engine(robot, Scripted(robot, clock), clock)
+    engine.attach(broken)
+    assert engine.run(make_plan(program, "m", SENSORS, 1)).faults == \
+        ["telemetry failed: panel gone"]

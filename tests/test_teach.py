@@ -15,6 +15,7 @@ import yaml
 
 from helpers import MOTIONS, REPO, check_files, sw
 from seatedwalk_dsl.runtime.clock import SimulatedClock
+from seatedwalk_dsl.runtime.engine import Engine
 from seatedwalk_dsl.runtime.mock import MockRobot
 from seatedwalk_dsl.runtime.program import compile_motion
 from seatedwalk_dsl.runtime.teach import Teacher, view_for
@@ -57,7 +58,7 @@ def teacher(tmp_path, plan, text=TEACH):
     view = view_for(code, motion, {})
     taught = []
     operator = Operator(plan)
-    t = Teacher(robot, mock, clock, code, operator, view,
+    t = Teacher(Engine(robot, mock, clock), code, operator, view,
                 on_taught=lambda i, v: taught.append((i, v)))
     return t, operator, taught, mock
 
