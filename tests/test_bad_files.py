@@ -327,6 +327,7 @@ def test_a_long_robot_path(tmp_path):
     assert status == 1 and [d["code"] for d in found] == ["SW104"]
 
 
+@pytest.mark.slow
 def test_fmt_never_writes_a_file_lint_refuses(tmp_path):
     """A file just under the limit that the canonical form's spaces push over it."""
     from seatedwalk_dsl.source import MAX_BYTES

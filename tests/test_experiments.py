@@ -123,6 +123,8 @@ def test_progress_one_line_as_each_experiment_starts_and_ends(tmp_path):
         assert ended == f"sw experiments: mock {row['id']} {row['measured']}: ok (0.5 s)"
 
 
+@pytest.mark.slow
+@pytest.mark.sim
 def test_sw_experiments_robot_sim_shows_progress_on_stderr_only():
     """About 15-25 s: the simulator's experiments, with a line on stderr for each."""
     pytest.importorskip("mujoco")

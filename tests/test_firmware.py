@@ -65,6 +65,7 @@ def board(built):
     proc.wait()
 
 
+@pytest.mark.slow
 def test_firmware_frames_read_by_the_driver(board):
     driver, robot = board
     wait_until(lambda: driver.health()["frames"] > 5, 30, "more than 5 frames from the firmware")

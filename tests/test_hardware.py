@@ -43,6 +43,7 @@ def test_moment_arm_model_round_trip():
     assert model.angles(lengths) == pytest.approx(angles, abs=1e-6)
 
 
+@pytest.mark.slow
 def test_a_motion_runs_end_to_end_on_emulated_hardware(emulated, tmp_path):
     robot, config = emulated
     status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
@@ -86,6 +87,7 @@ FAULTS = {
 
 
 @pytest.mark.parametrize("name", list(FAULTS))
+@pytest.mark.slow
 def test_fault_matrix(emulated, tmp_path, name):
     robot, config = emulated
     inject, board, message = FAULTS[name]
@@ -108,6 +110,7 @@ def test_fault_matrix(emulated, tmp_path, name):
         robot.fsr.come_back()
 
 
+@pytest.mark.slow
 def test_tare_and_muscle_status_logged(emulated, tmp_path):
     robot, config = emulated
     status, out, _ = sw("sensors", "--config", str(config), "--tare")
@@ -123,6 +126,7 @@ def test_tare_and_muscle_status_logged(emulated, tmp_path):
     assert health["l_vastus.l"] < ROBOT.muscles[[m.name for m in ROBOT.muscles].index("l_vastus")].rest_length_m + 0.1
 
 
+@pytest.mark.slow
 def test_sw_emulate_then_run(tmp_path):
     config = tmp_path / "emulated.yaml"
     emulate = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "emulate", "--config",

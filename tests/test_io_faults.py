@@ -127,6 +127,7 @@ def test_sighup_is_an_estop(tmp_path):
     assert read_log(log)[2] == result
 
 
+@pytest.mark.slow
 def test_ctrl_c_while_loading_exits_quietly(tmp_path):
     """Ctrl-C at any moment of start-up: exit 130 (or killed before Python could catch
     it), never a traceback."""

@@ -38,6 +38,7 @@ def run(env_dir: Path, *args: str, cwd: Path):
                           env={**os.environ, "PATH": f"{env_dir / 'bin'}:{os.environ['PATH']}"})
 
 
+@pytest.mark.slow
 def test_console_script_and_module(installed, tmp_path):
     shutil.copytree(REPO / "motions", tmp_path / "motions")
     sw = run(installed, str(installed / "bin" / "sw"), "lint", "motions", cwd=tmp_path)
@@ -49,6 +50,7 @@ def test_console_script_and_module(installed, tmp_path):
     assert fmt.returncode == 0
 
 
+@pytest.mark.slow
 def test_package_data_and_subpackages(installed, tmp_path):
     code = ("import importlib.resources as r, seatedwalk_dsl.runtime, seatedwalk_dsl.grammars;"
             "print(r.files('seatedwalk_dsl.grammars').joinpath('sw.lark').is_file(),"

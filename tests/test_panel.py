@@ -108,6 +108,7 @@ def test_a_token_that_is_not_printable_ascii_is_refused(tmp_path, token):
     assert status == 2 and "printable ASCII" in err and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_stop_from_the_page_keeps_the_partial_file(panel):
     with panel.ws() as ws:
         receive(ws, "hello")
@@ -124,6 +125,7 @@ def test_stop_from_the_page_keeps_the_partial_file(panel):
 
 
 @pytest.mark.skipif(not CHROMIUM.exists(), reason="needs Debian's chromium (.ci/run installs it)")
+@pytest.mark.slow
 def test_teach_in_a_real_browser(panel, tmp_path):
     from playwright.sync_api import sync_playwright
 
@@ -234,6 +236,7 @@ LEFT, RIGHT, ENTER, ESC = b"\x1b[D", b"\x1b[C", b"\r", b"\x1b"
 SLOW = 60  # s: a deadline for what takes a second or two, also on a loaded machine
 
 
+@pytest.mark.slow
 def test_keyboard_panel_teaches_a_motion(tmp_path):
     term = Terminal(tmp_path)
     term.read_until(lambda line: "lean_back" in line and "T-p u=0.00" in line, SLOW,
@@ -259,6 +262,7 @@ def test_keyboard_panel_teaches_a_motion(tmp_path):
     assert [round(v["u"]) for v in taught.values()] == [-14, 51, 16, 90]
 
 
+@pytest.mark.slow
 def test_keyboard_escape_is_an_estop(tmp_path):
     term = Terminal(tmp_path)
     term.read_until(lambda line: "lean_back" in line, SLOW, "the lean_back state")

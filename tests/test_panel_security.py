@@ -278,6 +278,7 @@ def test_huge_and_invalid_utf8_frames_close_the_socket_cleanly(panel):
 # -- what the server sends ------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_the_server_sends_strict_json_and_names_verbatim(tmp_path):
     """A motion named NaNny and a state named Infinity arrive as they are; a sensor that has
     no reading yet is null, never NaN."""
@@ -431,6 +432,7 @@ def _browser(p):
 
 @needs_chromium
 @pytest.mark.parametrize("evil_host", ["127.0.0.1", "evil.example"])
+@pytest.mark.slow
 def test_a_page_from_another_origin_cannot_drive_the_robot(own_panel, evil_server, evil_host):
     """The page knows the panel's port and even its token; it still moves nothing."""
     from playwright.sync_api import sync_playwright
@@ -463,6 +465,7 @@ def test_a_page_from_another_origin_cannot_drive_the_robot(own_panel, evil_serve
 
 
 @needs_chromium
+@pytest.mark.slow
 def test_the_printed_address_works_and_a_rebound_name_does_not(own_panel):
     from playwright.sync_api import sync_playwright
 
@@ -495,6 +498,7 @@ def test_the_printed_address_works_and_a_rebound_name_does_not(own_panel):
 
 
 @needs_chromium
+@pytest.mark.slow
 def test_names_arrive_verbatim_in_the_browser(tmp_path):
     from playwright.sync_api import sync_playwright
 

@@ -7,6 +7,7 @@ import tempfile
 from collections import Counter
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 from lark.exceptions import UnexpectedInput
 
@@ -48,6 +49,7 @@ def comments(text: str) -> Counter:
 
 @SETTINGS
 @given(program())
+@pytest.mark.slow
 def test_valid_programs_check_clean(text):
     compiled, diagnostics, _ = compile_text(text)
     errors = [f"{d.code} {d.message}" for d in diagnostics if d.severity == "error"]
@@ -56,6 +58,7 @@ def test_valid_programs_check_clean(text):
 
 @SETTINGS
 @given(program())
+@pytest.mark.slow
 def test_fmt_round_trip(text):
     once = fmt(text)
     assert fmt(once) == once  # idempotent
@@ -67,6 +70,7 @@ def test_fmt_round_trip(text):
 
 @SETTINGS
 @given(st.one_of(program(), mutated()))
+@pytest.mark.slow
 def test_parser_agrees_with_larks(text):
     """Our driver and lexer give the nodes (positions included) that `_Build` makes of
     lark's own parse tree with its contextual lexer, and fail where it fails.
@@ -109,6 +113,7 @@ def assert_spans_inside(diagnostics, sources):
 
 @SETTINGS
 @given(mutated())
+@pytest.mark.slow
 def test_mutated_programs_never_crash(text):
     _, diagnostics, sources = compile_text(text)
     assert_spans_inside(diagnostics, sources)

@@ -88,6 +88,8 @@ def test_the_mock_table_is_what_sw_experiments_prints():
     assert status == (0 if all(r["ok"] for r in printed.values()) else 1)
 
 
+@pytest.mark.slow
+@pytest.mark.sim
 def test_the_simulator_table_is_what_sw_experiments_robot_sim_prints():
     """`sw experiments --robot sim` takes some 15 s on this project's machine."""
     from seatedwalk_dsl.runtime.frames import use_offscreen_gl

@@ -62,6 +62,7 @@ def _ticks(log) -> list[dict]:
     return [r for r in map(json.loads, log.read_text().splitlines()) if "state" in r]
 
 
+@pytest.mark.slow
 def test_ctrl_c_loops_agree_with_sw_run(tmp_path):
     """Ctrl-C in the middle of loop 2: sw run says 1 loop; so does sw report."""
     log = tmp_path / "cut.jsonl"
@@ -155,6 +156,7 @@ def hardware_log(tmp_path_factory):
     return log, json.loads(out)
 
 
+@pytest.mark.slow
 def test_without_odometry_the_pose_is_unknown(hardware_log, tmp_path):
     log, result = hardware_log
     assert result["final_pose"] is None
@@ -198,6 +200,7 @@ def test_teaching_log_with_plots(teaching_log, tmp_path):
     assert "no trajectory.png in" in text
 
 
+@pytest.mark.slow
 def test_teaching_and_run_logs_together(teaching_log, tmp_path):
     log, _ = mock_run(tmp_path, "run", "--loops", "2")
     status, text, err = sw("report", str(teaching_log), str(log), "--plots", str(tmp_path / "p"))
@@ -216,6 +219,7 @@ def test_no_negative_zero():
     assert num(-0.0, ".4g") == "0" and num(-0.002, "+.3f") == "-0.002"
 
 
+@pytest.mark.sim
 def test_no_negative_zero_in_a_simulator_run(tmp_path):
     """In physics the chair drifts by nanometres: y = -1.6e-08 m is printed +0.000."""
     pytest.importorskip("mujoco")
@@ -425,6 +429,7 @@ def test_a_bad_teaching_summary_is_an_error(tmp_path, teaching_log):
 ATTACK = "\u001b]0;PWN\u0007"
 
 
+@pytest.mark.slow
 def test_control_characters_are_shown_escaped(tmp_path, good_log):
     """A motion, a state, a plan or a fault that holds a terminal escape is printed as
     `\\x1b...`, never sent raw; so are the bidi overrides and C1 controls."""
@@ -458,6 +463,7 @@ def test_control_characters_are_shown_escaped(tmp_path, good_log):
     assert "stopped in `ext\\x1b]0;PWN\\x07`" in out, out
 
 
+@pytest.mark.slow
 def test_control_characters_in_a_file_name_are_shown_escaped(tmp_path, good_log):
     path = tmp_path / f"x{ATTACK}.jsonl"
     path.write_text("hello\n")

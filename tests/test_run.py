@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 
+import pytest
 from mcap.reader import make_reader
 
 from helpers import MOTION, REPO, lines_in, sw, wait_until
@@ -66,6 +67,7 @@ def test_missing_thresholds_say_how_to_teach(tmp_path):
     assert status == 0 and json.loads(out)["loops"] == 1
 
 
+@pytest.mark.slow
 def test_usage_errors(tmp_path):
     for args, message in [
         (("--motion", "nope"), "no motion or sequence `nope`"),

@@ -82,6 +82,7 @@ def test_sw_run_on_the_simulator(tmp_path):
     assert result["loops"] == 2 and result["faults"] == [] and result["final_pose"] is not None
 
 
+@pytest.mark.slow
 def test_the_papers_motions_in_physics(tmp_path):
     """`sw experiments --robot sim`: thresholds taught in the simulator (motions/sim/), each
     experiment beside the mock's and the paper's; directions and orders of magnitude."""
@@ -103,6 +104,7 @@ def test_the_papers_motions_in_physics(tmp_path):
 @pytest.mark.parametrize("motion, key, sign", [("move_forward", "dx", +1), ("move_backward", "dx", -1),
                                                ("rotate_left", "dyaw_deg", +1),
                                                ("rotate_right", "dyaw_deg", -1)])
+@pytest.mark.slow
 def test_each_motion_moves_the_chair_its_way(tmp_path, motion, key, sign):
     status, out, err = sw("run", f"motions/{motion}.sw", "--robot", "sim", "--thresholds",
                           "motions/sim", "--loops", "2", "--json", "--log", str(tmp_path / "r.jsonl"))
@@ -113,6 +115,7 @@ def test_each_motion_moves_the_chair_its_way(tmp_path, motion, key, sign):
     assert all(sign * loop[key] > threshold for loop in result["per_loop"]), result["per_loop"]
 
 
+@pytest.mark.slow
 def test_web_panel_teaches_on_the_simulator(tmp_path):
     """The operator's panel drives the physics in real time: lean back until the feet are
     off the floor, press next, and the simulated F_foot at that moment is taught."""
@@ -139,6 +142,7 @@ def test_web_panel_teaches_on_the_simulator(tmp_path):
     assert taught["value"] <= 0.5 and -40 <= taught["u"] < -20  # leaned well back, feet off
 
 
+@pytest.mark.slow
 def test_key_frames_and_report_plots_of_a_sim_run(tmp_path):
     from matplotlib.image import imread
 
@@ -198,6 +202,7 @@ def test_teaching_in_the_simulator_keeps_the_robots_profile(tmp_path):
         {"lean_back", "extend", "lean_fwd", "bend_knees"}
 
 
+@pytest.mark.slow
 def test_missing_thresholds_on_the_simulator_say_how_to_teach_and_run(tmp_path):
     """The hint names the teaching command and the profile folder it writes, and following
     it works."""

@@ -179,6 +179,7 @@ def test_reteach_needs_the_states_before_it(tmp_path):
     assert status == 2 and "teach the whole motion first" in err
 
 
+@pytest.mark.slow
 def test_bad_scripts_are_usage_errors(tmp_path):
     for text, message in [("motion: move_forward\nstates:\n  nope: {rate: 1 deg/s, for: 1 s}\n", "no state nope"),
                           ("states:\n  lean_back: {rate: fast, for: 1 s}\n", "not like `-3 deg/s`"),
@@ -205,6 +206,7 @@ def test_a_script_that_cannot_meet_its_condition_is_a_fault_not_an_endless_run(t
     assert (tmp_path / "t.jsonl").stat().st_size < 1_000_000
 
 
+@pytest.mark.slow
 def test_kill_9_loses_nothing_and_resume_finishes(tmp_path):
     out = tmp_path / "mf.thresholds.yaml"
     previous = (MOTIONS / "move_forward.thresholds.yaml").read_text()
