@@ -81,35 +81,31 @@ class Replay:
 
 def record(program, robot, loops):
     """Snapshots of a mock move_forward run, and its tick count."""
-    from seatedwalk_dsl.runtime.clock import SimulatedClock
-    from seatedwalk_dsl.runtime.engine import Engine
-    from seatedwalk_dsl.runtime.mock import MockRobot
-    from seatedwalk_dsl.runtime.program import plan
+    from seatedwalk_dsl.runtime.session import Session
 
-    clock = SimulatedClock()
-    mock = MockRobot(robot, clock)
-    snaps = []
-    read = mock.sensors.read
-    mock.sensors.read = lambda: snaps.append(read()) or snaps[-1]
-    p = plan(program, "move_forward", mock.sensors.names, loops)
-    result = Engine(robot, mock, clock).run(p)
+    with Session(robot, "mock") as session:
+        snaps = []
+        read = session.backend.sensors.read
+        session.backend.sensors.read = lambda: snaps.append(read()) or snaps[-1]
+        p = session.plan(program, "move_forward", loops)
+        result = session.run(p)
     assert not result.faults, result.faults
     return snaps, result.ticks, p
 
 
 def time_engine(program, robot, snaps, p, runs=5):
     from seatedwalk_dsl.runtime.clock import SimulatedClock
-    from seatedwalk_dsl.runtime.engine import Engine
+    from seatedwalk_dsl.runtime.session import Session
 
     best = math.inf
     for _ in range(runs):
         clock = SimulatedClock()
         backend = Replay(snaps, tuple(robot.sensors), tuple(robot.joints),
                          [j.default for j in robot.joints.values()], clock)
-        engine = Engine(robot, backend, clock)
-        start = time.perf_counter()
-        result = engine.run(p)
-        best = min(best, time.perf_counter() - start)
+        with Session(robot, backend, clock=clock) as session:
+            start = time.perf_counter()
+            result = session.engine.run(p)  # the engine alone: no signal handlers timed
+            best = min(best, time.perf_counter() - start)
         assert result.ticks == len(snaps) and not result.faults
     return best / len(snaps) * 1e6
 
@@ -275,37 +271,33 @@ def with_py_trees(robot, motion, snaps, start):
 
 
 def carry_bag_ms(program, robot, runs=5):
-    from seatedwalk_dsl.runtime.clock import SimulatedClock
-    from seatedwalk_dsl.runtime.engine import Engine
-    from seatedwalk_dsl.runtime.mock import MockRobot
-    from seatedwalk_dsl.runtime.program import plan
+    from seatedwalk_dsl.runtime.session import Session
 
     best, ticks = math.inf, 0
     for _ in range(runs):
-        clock = SimulatedClock()
-        mock = MockRobot(robot, clock)
-        p = plan(program, "carry_bag", mock.sensors.names)
-        start = time.perf_counter()
-        result = Engine(robot, mock, clock).run(p)
-        best = min(best, time.perf_counter() - start)
+        with Session(robot, "mock") as session:
+            p = session.plan(program, "carry_bag")
+            start = time.perf_counter()
+            result = session.run(p)
+            best = min(best, time.perf_counter() - start)
         ticks = result.ticks
     return best * 1000, ticks
 
 
 def lateness(program, robot, snaps, rate, seconds):
     """Ticks on the wall clock at `rate`: how late each started (p50, p99) and how many missed."""
+    from seatedwalk_dsl.compiler import Compiler
     from seatedwalk_dsl.runtime.clock import MonotonicClock
-    from seatedwalk_dsl.runtime.engine import Engine
-    from seatedwalk_dsl.runtime.program import plan as make_plan
+    from seatedwalk_dsl.runtime.session import Session
 
     clock = MonotonicClock()
     loops = max(1, math.ceil(rate * seconds / 84))  # a move_forward loop is about 84 ticks
     backend = Replay(snaps, tuple(robot.sensors), tuple(robot.joints),
                      [j.default for j in robot.joints.values()], clock)
-    run_plan = make_plan(program, "move_forward", tuple(robot.sensors), loops)
-    for motion, _ in run_plan.items:
-        motion.rate_hz = rate
-    result = Engine(robot, backend, clock, keep_lateness=True).run(run_plan)
+    # the rate is a compile input (as `sw run --rate`): the tables are never edited after
+    at_rate, _ = Compiler(rate_hz=rate).program(Path("motions/carry_bag.sw"))
+    with Session(robot, backend, clock=clock, keep_lateness=True) as session:
+        result = session.run(session.plan(at_rate, "move_forward", loops))
     assert not result.faults, result.faults
     late = sorted(result.lateness)
     return {"ticks": len(late), "p50_ms": round(statistics.median(late) * 1000, 3),

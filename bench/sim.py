@@ -17,11 +17,8 @@ from pathlib import Path
 import mujoco
 
 from seatedwalk_dsl.compiler import Compiler
-from seatedwalk_dsl.runtime.clock import SimulatedClock
-from seatedwalk_dsl.runtime.engine import Engine
-from seatedwalk_dsl.runtime.program import plan
 from seatedwalk_dsl.runtime.scene import scene_xml
-from seatedwalk_dsl.runtime.sim import SimBackend
+from seatedwalk_dsl.runtime.session import Session
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -33,12 +30,12 @@ def main() -> None:
     program, _ = Compiler().program(REPO / "motions" / "move_forward.sw", REPO / "motions" / "sim",
                                     missing_is_error=True)
     robot = program.robots["musashi_olegs"]
-    clock = SimulatedClock()
-    sim = SimBackend(robot, clock)
-    engine = Engine(robot, sim, clock)
-    start = time.perf_counter()
-    result = engine.run(plan(program, "move_forward", sim.sensors.names, args.loops))
-    wall = time.perf_counter() - start
+    with Session(robot, "sim") as session:
+        run_plan = session.plan(program, "move_forward", args.loops)
+        start = time.perf_counter()
+        result = session.run(run_plan)
+        wall = time.perf_counter() - start
+        steps = session.backend.steps
 
     model = mujoco.MjModel.from_xml_string(scene_xml(robot))
     data = mujoco.MjData(model)
@@ -53,7 +50,7 @@ def main() -> None:
         "wall_s": round(wall, 3),
         "real_time_factor": round(result.duration_s / wall, 1),
         "raw_mujoco_real_time_factor": round(raw, 1),
-        "physics_steps": sim.steps,
+        "physics_steps": steps,
         "ticks": result.ticks,
         "loops": result.loops,
         "target_real_time_factor": 20,

@@ -13,6 +13,8 @@ import time
 class SimulatedClock:
     """Time that moves only when the engine waits: runs as fast as the machine allows."""
 
+    simulated = True
+
     def __init__(self, start: float = 0.0):
         self._now = start
 
@@ -25,6 +27,8 @@ class SimulatedClock:
 
 class MonotonicClock:
     """The machine's monotonic clock (`time.monotonic`), seconds from the first reading."""
+
+    simulated = False
 
     def __init__(self) -> None:
         self._origin = time.monotonic()

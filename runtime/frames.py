@@ -79,6 +79,14 @@ class KeyFrames:
         self.count += 1
 
     def close(self) -> list[Path]:
-        self._shot("end")
-        self.renderer.close()
+        """The last frame ("end"), then `release`: the frames written."""
+        if self.renderer is not None:
+            self._shot("end")
+        self.release()
         return self.written
+
+    def release(self) -> None:
+        """Let the renderer go (again: harmless)."""
+        if self.renderer is not None:
+            self.renderer.close()
+            self.renderer = None

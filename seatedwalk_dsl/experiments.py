@@ -46,17 +46,15 @@ class _Lab:
             raise UsageError(f"{path}: {diagnostics[0].message}")
         return program
 
-    def _robot(self, robot, clock, payload=None):
-        from .runtime.backends import BackendUnavailable, make_backend
+    def _session(self, robot, payload=None, balance: bool = True):
+        """A session on this runner's backend, on a simulated clock."""
+        from .runtime.session import Session
 
         params = None
         if payload is not None:
             from .runtime.scene import load_params
             params = {**load_params(), "payload": payload}
-        try:
-            return make_backend(self.backend, robot, clock, sim_params=params)
-        except BackendUnavailable as err:
-            raise UsageError(str(err)) from None
+        return Session(robot, self.backend, sim_params=params, balance=balance)
 
     def threshold(self, name: str, state: str) -> float:
         motion = self.program(name).motions[name]
@@ -68,14 +66,10 @@ class _Lab:
 
         `self.ends` keeps, per state, the sensors of the last tick spent in it.
         """
-        from .runtime.clock import SimulatedClock
-        from .runtime.engine import Engine
-        from .runtime.program import plan
+        from .runtime.session import SessionError
 
         program = self.program(name, thresholds)
         robot = next(iter(program.robots.values()))
-        clock = SimulatedClock()
-        backend = self._robot(robot, clock, payload)
         imbalance, self.ends = [], {}
 
         def record(tick):
@@ -84,19 +78,18 @@ class _Lab:
             if not math.isnan(sensors["F_lhip"]):
                 imbalance.append(sensors["F_lhip"] - sensors["F_rhip"])
 
-        engine = Engine(robot, backend, clock, balance=balance)
-        engine.attach(record)
         try:
-            result = engine.run(plan(program, name, backend.sensors.names, loops, overrides))
-        finally:
-            backend.close()
+            with self._session(robot, payload, balance) as session:
+                session.attach(record)
+                result = session.run(session.plan(program, name, loops, overrides))
+        except SessionError as err:
+            raise UsageError(str(err)) from None
         return result, imbalance
 
     def teach(self, name: str, out: Path):
         """The teaching result of the folder's script for `name`, its thresholds in `out`."""
-        from .runtime.clock import SimulatedClock
-        from .runtime.engine import Engine
         from .runtime.program import compile_motion
+        from .runtime.session import SessionError
         from .runtime.teach import Teacher, view_for
         from .runtime.teach_script import ScriptOperator
         from . import thresholds
@@ -104,16 +97,16 @@ class _Lab:
         program, _ = self.compiler.program(self.folder / f"{name}.sw", with_thresholds=False)
         motion = program.motions[name]
         robot = program.robots[motion.robot]
-        clock = SimulatedClock()
-        backend = self._robot(robot, clock)
-        code = compile_motion(motion, robot, backend.sensors.names, untaught_ok=True)
-        view = view_for(code, motion, {})
-        operator = ScriptOperator(self.scripts / f"{name}.yaml", view, robot,
-                                  {n: s.unit for n, s in robot.sensors.items()})
         try:
-            result = Teacher(Engine(robot, backend, clock), code, operator, view).teach()
-        finally:
-            backend.close()
+            with self._session(robot) as session:
+                code = compile_motion(motion, robot, session.backend.sensors.names,
+                                      untaught_ok=True)
+                view = view_for(code, motion, {})
+                operator = ScriptOperator(self.scripts / f"{name}.yaml", view, robot,
+                                          {n: s.unit for n, s in robot.sensors.items()})
+                result = session.drive(Teacher(session.engine, code, operator, view).teach)
+        except SessionError as err:
+            raise UsageError(str(err)) from None
         values = {motion.states[i].name: thresholds.Value(value=t.value,
                                                           unit=motion.states[i].condition.sensor.unit)
                   for i, t in result.taught.items()}

@@ -5,10 +5,8 @@ from __future__ import annotations
 import json
 import math
 import os
-import signal
 import sys
 import time
-from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -208,43 +206,6 @@ def summary(result, target: str, robot: str, log: str) -> dict:
     }
 
 
-class _Signals:
-    """What `estop_on_signals` saw: the signals, and whether one still stops the robot."""
-
-    def __init__(self):
-        self.fired: list[int] = []
-        self.armed = True
-
-    def disarm(self) -> None:
-        """The motion is over: a signal from now on is noted, never raised."""
-        self.armed = False
-
-
-@contextmanager
-def estop_on_signals():
-    """Ctrl-C, SIGTERM and SIGHUP (the terminal closed) are an e-stop. Only the first one,
-    while armed, stops: later ones are ignored, so that they cannot cut short the safe
-    stop it began, nor the log being closed."""
-    from .runtime.engine import EStop
-
-    signals = _Signals()
-
-    def handler(signum, frame):
-        signals.fired.append(signum)
-        if signals.armed and len(signals.fired) == 1:
-            if signum == signal.SIGINT:
-                raise KeyboardInterrupt
-            raise EStop(signal.Signals(signum).name)
-
-    kinds = [signal.SIGINT, signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
-    previous = {kind: signal.signal(kind, handler) for kind in kinds}
-    try:
-        yield signals
-    finally:
-        for kind, old in previous.items():
-            signal.signal(kind, old)
-
-
 def open_log(text: str | None, default: Path):
     """The telemetry log, opened before anything moves (a bad path is a usage error)."""
     from .runtime.telemetry import JsonlLog
@@ -261,9 +222,7 @@ def open_log(text: str | None, default: Path):
 
 
 def cmd_run(args) -> int:
-    from .runtime.clock import MonotonicClock, SimulatedClock
-    from .runtime.engine import Engine
-    from .runtime.program import ProgramError, plan as make_plan
+    from .runtime.session import SessionError
 
     path = Path(args.file)
     input_path("--thresholds", args.thresholds, folder_ok=True)
@@ -300,95 +259,91 @@ def cmd_run(args) -> int:
 
     robot_name = (program.motions[target].robot if target in program.motions
                   else next(iter(program.robots)))
-    robot = program.robots[robot_name]
-    realtime = args.realtime if args.realtime is not None else args.robot == "hardware"
-    clock = MonotonicClock() if realtime else SimulatedClock()
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
     log = open_log(args.log, Path("runs") / f"{target}-{stamp}.jsonl")
-    mcap_path = log.path.with_suffix(".mcap")
-    backend, opened = None, []
+    try:
+        with session_for(args, program.robots[robot_name], mock_params, config) as session:
+            plan, frames = _prepare(args, session, program, target, overrides, log,
+                                    {"plan": target, "file": display_name(path),
+                                     "robot": robot_name})
+            return _run(args, session, plan, frames, log, units_of(program))
+    except SessionError as err:
+        log.discard()
+        raise UsageError(str(err)) from None
+
+
+def session_for(args, robot, mock_params=None, config=None, realtime: bool | None = None):
+    """The session `--robot`, `--realtime`/`--fast`, `--seed` and `--no-balance` ask for;
+    without `--realtime`/`--fast` the wall clock is `realtime`'s choice, or the hardware's."""
+    from .runtime.session import Session
+
+    if args.realtime is not None:
+        realtime = args.realtime
+    elif realtime is None:
+        realtime = args.robot == "hardware"
+    return Session(robot, args.robot, realtime=realtime, seed=args.seed,
+                   mock_params=mock_params, config=config, balance=not args.no_balance)
+
+
+def _prepare(args, session, program, target, overrides, log, header):
+    """Everything checked and opened before the run moves: (plan, key frames or None)."""
+    from .runtime.session import SessionError
+
+    plan = session.plan(program, target, args.loops, overrides)
     try:
         if not args.no_mcap:
-            check_output(mcap_path, "MCAP file")
+            check_output(log.path.with_suffix(".mcap"), "MCAP file")
+        frames = None
         if args.frames:
             check_folder(Path(args.frames), "key frames")
-        backend = make_backend_for(args, robot, clock, mock_params, config)
-        plan = make_plan(program, target, backend.sensors.names, args.loops, overrides)
-        frames = _frames(backend, Path(args.frames)) if args.frames else None
-        opened.append(frames)
+            frames = _frames(session.backend, Path(args.frames))
+            session.on_exit(frames.release)
         log.start({
-            "plan": target, "file": display_name(path), "robot": robot_name,
-            "backend": args.robot, "clock": "wall" if realtime else "simulated",
+            **header, "backend": args.robot,
+            "clock": "simulated" if session.clock.simulated else "wall",
             "balance": not args.no_balance, "rates_hz": [m.rate_hz for m, _ in plan.items],
             "items": [{"motion": m.name, "loops": n} for m, n in plan.items],
             "states": states_of(plan.items, units_of(program)),
             "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         })
-    except (ProgramError, OSError) as err:
-        abandon(log, backend, *opened)
-        raise UsageError(str(err)) from None
-    except BaseException:
-        abandon(log, backend, *opened)
-        raise
-    progress = (_Progress(sys.stderr, units_of(program))
-                if sys.stderr.isatty() and not args.json else None)
-    engine = Engine(robot, backend, clock, balance=not args.no_balance)
-    for listener in (log, frames, progress):  # the log first: a frame never comes before it
-        if listener is not None:
-            engine.attach(listener)
-    with estop_on_signals() as signals:
-        try:
-            result = engine.run(plan)
-            signals.disarm()
-            shots = frames.close() if frames else []
-        finally:
-            if progress:
-                progress.done()
-            backend.close()
-        report = summary(result, target, robot_name, display_name(log.path))
-        if frames:
-            report["frames"] = [display_name(p) for p in shots]
-            if frames.failed:
-                print(printable(f"sw run: warning: key frames stopped: {frames.failed}"),
-                      file=sys.stderr)
-        log.close(report)
-        if not args.no_mcap:
-            _mcap(log.path, mcap_path)
-        if args.json:
-            print(json.dumps(report, indent=2))
-        else:
-            _print_human(report, result)
-        if result.interrupted:
-            return EXIT_INTERRUPTED
-        return EXIT_ERRORS if result.faults else EXIT_OK
+    except OSError as err:
+        raise SessionError(str(err)) from None
+    return plan, frames
+
+
+def _run(args, session, plan, frames, log, units) -> int:
+    """Run, then say what happened: the summary in the log, the MCAP, the output."""
+    progress = _Progress(sys.stderr, units) if sys.stderr.isatty() and not args.json else None
+    session.attach(log)  # the log first: a frame or a live line never comes before it
+    if frames:
+        session.attach(frames)
+    if progress:
+        session.attach(progress, close=progress.done)
+    result = session.run(plan)
+    report = summary(result, plan.name, plan.robot, display_name(log.path))
+    if frames:
+        report["frames"] = [display_name(p) for p in frames.close()]
+        if frames.failed:
+            print(printable(f"sw run: warning: key frames stopped: {frames.failed}"),
+                  file=sys.stderr)
+    log.close(report)
+    if not args.no_mcap:
+        _mcap(log.path, log.path.with_suffix(".mcap"))
+    if progress:
+        progress.done()
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        _print_human(report, result)
+    if result.interrupted:
+        return EXIT_INTERRUPTED
+    return EXIT_ERRORS if result.faults else EXIT_OK
 
 
 def check_backend_args(args) -> None:
     """What the backend flags must agree on, found before anything is opened."""
     if args.robot != "mock" and (args.seed is not None or getattr(args, "mock_params", None)):
         raise UsageError(f"--seed and --mock-params are for the mock, not --robot {args.robot}")
-
-
-def make_backend_for(args, robot, clock, mock_params=None, config=None):
-    """The backend `--robot` names; one that cannot start is a usage error."""
-    from .runtime.backends import BackendUnavailable, make_backend
-
-    try:
-        return make_backend(args.robot, robot, clock, seed=args.seed, mock_params=mock_params,
-                            config=config)
-    except BackendUnavailable as err:
-        raise UsageError(str(err)) from None
-
-
-def abandon(log, backend, *others) -> None:
-    """Nothing moved: close what was opened (key frames first, the backend they render),
-    leave no log behind that the run made."""
-    for other in others:
-        if other is not None:
-            other.close()
-    if backend is not None:
-        backend.close()
-    log.discard()
 
 
 def _mcap(log: Path, out: Path) -> None:

@@ -19,8 +19,7 @@ from .atomic import write_atomic
 from .compiler import display_name
 from .render import printable, render
 from .paths import check_output, input_path
-from .run import (abandon, check_backend_args, estop_on_signals, load_program, make_backend_for,
-                  open_log, states_of, units_of)
+from .run import check_backend_args, load_program, open_log, session_for, states_of, units_of
 from .usage import UsageError
 
 EXIT_OK, EXIT_ERRORS, EXIT_INTERRUPTED = 0, 1, 130
@@ -61,9 +60,8 @@ def default_out(motion_file: str, robot: str) -> Path:
 
 
 def cmd_teach(args) -> int:
-    from .runtime.clock import MonotonicClock, SimulatedClock
     from .runtime.program import compile_motion
-    from .runtime.engine import Engine
+    from .runtime.session import SessionError
     from .runtime.teach import Teacher, view_for
 
     config = input_path("--config", args.config)
@@ -131,32 +129,8 @@ def cmd_teach(args) -> int:
                              f"threshold to replay it with; teach the whole motion first")
 
     units = {s.name: s.condition.sensor.unit for s in motion.states}
-    overrides = replay
-    realtime = args.realtime if args.realtime is not None else args.panel != "script"
-    clock = MonotonicClock() if realtime else SimulatedClock()
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
     log = open_log(args.log, Path("runs") / f"teach-{name}-{stamp}.jsonl")
-    log_path = log.path
-    backend = None
-    try:
-        backend = make_backend_for(args, robot, clock, config=config)
-        code = compile_motion(motion, robot, backend.sensors.names, overrides, untaught_ok=True)
-        view = view_for(code, motion, {n: v.value for n, v in session.items()})
-        operator, closer = _operator(args, view, robot, backend)
-    except BaseException:
-        abandon(log, backend)
-        raise
-    try:
-        log.start({"teach": name, "plan": name, "file": motion.file, "robot": motion.robot,
-                   "backend": args.robot, "panel": args.panel,
-                   "clock": "wall" if realtime else "simulated", "balance": not args.no_balance,
-                   "rates_hz": [code.rate_hz],
-                   "states": states_of([(code, 1)], units_of(program)),
-                   "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
-    except OSError as err:
-        closer()
-        abandon(log, backend)
-        raise UsageError(f"--log: {err}") from None
     values = dict(session)
     by = {"script": f"script {args.script}", "web": "operator (web panel)",
           "keys": "operator (keyboard)"}[args.panel]
@@ -168,48 +142,71 @@ def cmd_teach(args) -> int:
                                               sensors=taught.sensors)
         thresholds.write(partial, name, _entry(values, motion, args.robot, by))
 
-    engine = Engine(robot, backend, clock, balance=not args.no_balance)
-    engine.attach(log)
-    teacher = Teacher(engine, code, operator, view, on_taught=on_taught)
-
-    with estop_on_signals() as signals:
-        try:
-            result = teacher.teach(first, only)
-            signals.disarm()
-        finally:
-            closer()
-            backend.close()
-        log.close({"teaching": {"status": result.status, "duration_s": round(result.duration_s, 3),
-                                "ticks": result.ticks, "faults": result.faults,
-                                "taught": {motion.states[i].name: t.value
-                                           for i, t in result.taught.items()}}})
-        if result.status == "complete":
+    try:
+        with session_for(args, robot, config=config,
+                         realtime=args.panel != "script") as robot_session:
+            code = compile_motion(motion, robot, robot_session.backend.sensors.names, replay,
+                                  untaught_ok=True)
+            view = view_for(code, motion, {n: v.value for n, v in session.items()})
+            operator, closer = _operator(args, view, robot, robot_session.backend)
+            robot_session.on_exit(closer)
             try:
-                kept = thresholds.write(out, name, _entry(values, motion, args.robot, by))
-            except (OSError, ValueError) as err:  # ValueError: the file was changed meanwhile
-                _unsaved(values, units, f"cannot write {display_name(out)}: {err}")
-                return EXIT_ERRORS
-            _forget(partial, name)
-            print(printable(f"taught {len(result.taught)} state"
-                            f"{'s' if len(result.taught) != 1 else ''} of {name} in "
-                            f"{result.duration_s:.1f} s -> {display_name(out)}"))
-            if kept:
-                print(printable(f"  the values it replaced are kept in {display_name(kept)}"))
-            for i, t in sorted(result.taught.items()):
-                state = motion.states[i]
-                print(f"  {state.name}: {state.condition.sensor.name} {state.condition.op} "
-                      f"{t.value:.4g} {units[state.name]}")
-            print(printable(f"  log: {display_name(log_path)}"))
-            return EXIT_OK
-        kept = f"; the states taught so far are in {display_name(partial)} " \
-               f"(continue with --resume)" if partial.exists() else ""
-        print(printable(f"teaching {result.status}: {display_name(out)} is unchanged{kept}"),
-              file=sys.stderr)
-        for fault in result.faults:
-            print(printable(f"  {fault}"), file=sys.stderr)
-        if any(fault.startswith("could not save") for fault in result.faults):
-            _unsaved(values, units, "the states taught in this session were not all saved")
-        return {"stopped": EXIT_OK, "e-stop": EXIT_INTERRUPTED}.get(result.status, EXIT_ERRORS)
+                log.start({"teach": name, "plan": name, "file": motion.file,
+                           "robot": motion.robot, "backend": args.robot, "panel": args.panel,
+                           "clock": "simulated" if robot_session.clock.simulated else "wall",
+                           "balance": not args.no_balance, "rates_hz": [code.rate_hz],
+                           "states": states_of([(code, 1)], units_of(program)),
+                           "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
+            except OSError as err:
+                raise SessionError(f"--log: {err}") from None
+            robot_session.attach(log)
+            teacher = Teacher(robot_session.engine, code, operator, view, on_taught=on_taught)
+            result = robot_session.drive(teacher.teach, first, only)
+            log.close({"teaching": {
+                "status": result.status, "duration_s": round(result.duration_s, 3),
+                "ticks": result.ticks, "faults": result.faults,
+                "taught": {motion.states[i].name: t.value for i, t in result.taught.items()}}})
+            return _finish(result, motion, values, units, out, partial, log.path,
+                           _entry(values, motion, args.robot, by))
+    except SessionError as err:
+        log.discard()
+        raise UsageError(str(err)) from None
+    except UsageError:
+        log.discard()  # found before anything moved (the panel, the script)
+        raise
+
+
+def _finish(result, motion, values, units, out: Path, partial: Path, log_path: Path,
+            entry) -> int:
+    """Save what a session taught and say so: (exit status)."""
+    name = motion.name
+    if result.status == "complete":
+        try:
+            kept = thresholds.write(out, name, entry)
+        except (OSError, ValueError) as err:  # ValueError: the file was changed meanwhile
+            _unsaved(values, units, f"cannot write {display_name(out)}: {err}")
+            return EXIT_ERRORS
+        _forget(partial, name)
+        print(printable(f"taught {len(result.taught)} state"
+                        f"{'s' if len(result.taught) != 1 else ''} of {name} in "
+                        f"{result.duration_s:.1f} s -> {display_name(out)}"))
+        if kept:
+            print(printable(f"  the values it replaced are kept in {display_name(kept)}"))
+        for i, t in sorted(result.taught.items()):
+            state = motion.states[i]
+            print(f"  {state.name}: {state.condition.sensor.name} {state.condition.op} "
+                  f"{t.value:.4g} {units[state.name]}")
+        print(printable(f"  log: {display_name(log_path)}"))
+        return EXIT_OK
+    kept = f"; the states taught so far are in {display_name(partial)} " \
+           f"(continue with --resume)" if partial.exists() else ""
+    print(printable(f"teaching {result.status}: {display_name(out)} is unchanged{kept}"),
+          file=sys.stderr)
+    for fault in result.faults:
+        print(printable(f"  {fault}"), file=sys.stderr)
+    if any(fault.startswith("could not save") for fault in result.faults):
+        _unsaved(values, units, "the states taught in this session were not all saved")
+    return {"stopped": EXIT_OK, "e-stop": EXIT_INTERRUPTED}.get(result.status, EXIT_ERRORS)
 
 
 def _forget(partial: Path, motion: str) -> None:

@@ -11,6 +11,7 @@ from seatedwalk_dsl.runtime.clock import SimulatedClock
 from seatedwalk_dsl.runtime.drivers import Pose, Snapshot
 from seatedwalk_dsl.runtime.engine import Engine, EStop
 from seatedwalk_dsl.runtime.program import plan as make_plan
+from seatedwalk_dsl.runtime.session import Session
 
 SENSORS = ("F_lfoot", "F_rfoot", "F_lhip", "F_rhip")
 
@@ -68,10 +69,10 @@ def setup(tmp_path, text, name=None, loops=1, sensors=None, balance=True, thresh
     clock = SimulatedClock()
     backend = Scripted(robot, clock, sensors)
     records = []
-    engine = Engine(robot, backend, clock, balance=balance)
-    engine.attach(records.append)
     target = name or next(iter({**program.sequences, **program.motions}))
-    result = engine.run(make_plan(program, target, SENSORS, loops))
+    with Session(robot, backend, clock=clock, balance=balance) as session:
+        session.attach(records.append)
+        result = session.run(session.plan(program, target, loops))
     return result, backend, records, robot
 
 
