@@ -152,10 +152,6 @@ def decode_samples(payload: bytes) -> list[int]:
     return list(struct.unpack(f"<{payload[0]}H", payload[1:]))
 
 
-def samples32(seq: int, values) -> bytes:
-    return frame(SAMPLES32, seq, bytes((len(values),)) + struct.pack(f"<{len(values)}i", *values))
-
-
 def decode_samples32(payload: bytes) -> list[int]:
     if not payload or len(payload) != 1 + 4 * payload[0]:
         raise ValueError(f"samples payload of {len(payload)} bytes does not match its count")
