@@ -28,7 +28,8 @@ EXIT_OK, EXIT_ERRORS, EXIT_INTERRUPTED = 0, 1, 130
 def _motion_name(program, file: str, asked: str | None) -> str:
     if asked:
         if asked not in program.motions:
-            raise UsageError(f"no motion `{asked}` in {file} (sequences are taught motion by motion)")
+            raise UsageError(f"no motion `{asked}` in {file} (sequences are taught motion by "
+                             f"motion)")
         return asked
     own = [(m.span[0], name) for name, m in program.motions.items() if m.file == file]
     if not own:
@@ -69,6 +70,7 @@ def cmd_teach(args) -> int:
     check_backend_args(args)
     if args.panel == "script" and not args.script:
         raise UsageError("--panel script needs --script FILE")
+
     def check(thresholds_file, with_thresholds=True):
         compiler, program, diagnostics = load_program(args.file, thresholds_file, with_thresholds)
         if program is None:
@@ -99,34 +101,7 @@ def cmd_teach(args) -> int:
     motion = program.motions[name]
     robot = program.robots[motion.robot]
     partial = out.with_name(out.name + ".partial")
-    names = [s.name for s in motion.states]
-
-    kept = _known(out, name)
-    earlier = _known(partial, name) if partial.exists() else {}  # unreadable: refused now
-    if earlier and not args.resume:
-        print(f"note: {display_name(partial)} holds states of an earlier session of {name}; "
-              f"starting over (--resume goes on from them), they are kept in a numbered "
-              f"backup beside it when this session saves its first state", file=sys.stderr)
-    if args.resume:
-        if not partial.exists():
-            raise UsageError(f"nothing to resume: no {display_name(partial)}")
-        session = _known(partial, name)
-        replay.update({n: v.value for n, v in session.items() if v.value is not None})
-        first = next((i for i, n in enumerate(names) if n not in session), None)
-        if first is None:
-            raise UsageError(f"{display_name(partial)} already holds every state; nothing to resume")
-        only = None
-    elif args.state:
-        if args.state not in names:
-            raise UsageError(f"no state `{args.state}` in `{name}` (states: {', '.join(names)})")
-        session = {n: v for n, v in kept.items() if n != args.state}
-        first = only = names.index(args.state)
-    else:
-        session, first, only = {}, 0, None
-    for before in names[:first]:
-        if before not in replay and motion.states[names.index(before)].condition.threshold.kind == "taught":
-            raise UsageError(f"state `{before}` comes before `{names[first]}` and has no "
-                             f"threshold to replay it with; teach the whole motion first")
+    session, first, only = _where_to_start(args, motion, out, partial, replay)
 
     units = {s.name: s.condition.sensor.unit for s in motion.states}
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
@@ -174,6 +149,42 @@ def cmd_teach(args) -> int:
     except UsageError:
         log.discard()  # found before anything moved (the panel, the script)
         raise
+
+
+def _where_to_start(args, motion, out: Path, partial: Path, replay: dict[str, float]):
+    """(the states already taught this session, the first state to teach, the only one or
+    None) for `--resume`, `--state` or a new session; `replay` gains what resuming replays."""
+    name, names = motion.name, [s.name for s in motion.states]
+
+    kept = _known(out, name)
+    earlier = _known(partial, name) if partial.exists() else {}  # unreadable: refused now
+    if earlier and not args.resume:
+        print(f"note: {display_name(partial)} holds states of an earlier session of {name}; "
+              f"starting over (--resume goes on from them), they are kept in a numbered "
+              f"backup beside it when this session saves its first state", file=sys.stderr)
+    if args.resume:
+        if not partial.exists():
+            raise UsageError(f"nothing to resume: no {display_name(partial)}")
+        session = _known(partial, name)
+        replay.update({n: v.value for n, v in session.items() if v.value is not None})
+        first = next((i for i, n in enumerate(names) if n not in session), None)
+        if first is None:
+            raise UsageError(f"{display_name(partial)} already holds every state; nothing to "
+                             f"resume")
+        only = None
+    elif args.state:
+        if args.state not in names:
+            raise UsageError(f"no state `{args.state}` in `{name}` (states: {', '.join(names)})")
+        session = {n: v for n, v in kept.items() if n != args.state}
+        first = only = names.index(args.state)
+    else:
+        session, first, only = {}, 0, None
+    for before in names[:first]:
+        taught = motion.states[names.index(before)].condition.threshold.kind == "taught"
+        if before not in replay and taught:
+            raise UsageError(f"state `{before}` comes before `{names[first]}` and has no "
+                             f"threshold to replay it with; teach the whole motion first")
+    return session, first, only
 
 
 def _finish(result, motion, values, units, out: Path, partial: Path, log_path: Path,
