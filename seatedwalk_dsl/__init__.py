@@ -7,13 +7,28 @@ Pipeline, one module per stage: `source` (text) -> `syntax` (lark tree -> `nodes
 
 __version__ = "0.1.0"
 
+# Commands that, once they return, hold no open file, thread or device: nothing of theirs
+# needs a finaliser at exit (see `main`).
+_READ_ONLY = ("lint", "compile")
+
 
 def main() -> int:
     """The `sw` command. Ctrl-C while the modules load exits 130 quietly, as it does later:
     the signal is held until they are loaded (an interrupt inside a compiled extension's
-    start-up cannot be caught, and aborts the process)."""
-    import signal
+    start-up cannot be caught, and aborts the process).
 
+    The collector runs with `cli.main`'s thresholds from the start: the modules' import
+    makes tens of thousands of objects that live until the end. After a read-only command
+    everything left is frozen out of the collector, so that the interpreter's exit does not
+    scan it all once more (about 40 ms of a one-file lint on the project's machine). Only
+    the collection of reference cycles at exit is skipped: atexit handlers run and the
+    standard streams are flushed as ever.
+    """
+    import gc
+    import signal
+    import sys
+
+    gc.set_threshold(100_000, 50, 100)
     held: list[int] = []
     previous = signal.signal(signal.SIGINT, lambda signum, frame: held.append(signum))
     try:
@@ -22,4 +37,7 @@ def main() -> int:
         signal.signal(signal.SIGINT, previous)
     if held:
         return 130
-    return run()
+    status = run()
+    if sys.argv[1:2] and sys.argv[1] in _READ_ONLY:
+        gc.freeze()
+    return status

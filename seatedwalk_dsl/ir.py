@@ -7,9 +7,7 @@ the sensor's unit), and every construct keeps the source span it came from.
 `sw compile FILE --emit ir` prints a `Program`; `--emit schema` its JSON Schema.
 """
 
-from __future__ import annotations
-
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal, TypeVar, Union
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -21,7 +19,54 @@ Op = Literal["<=", ">="]
 
 
 class _IR(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    # defer_build: a model's validator and schema are built when it is first validated
+    # (or its schema asked for), not at import: the lowering constructs the IR from
+    # values it has already checked (`model_construct`), so `sw lint` may never need them.
+    model_config = ConfigDict(frozen=True, extra="forbid", defer_build=True)
+
+
+M = TypeVar("M", bound=_IR)
+_LAYOUTS: dict[type, tuple[tuple[str, ...], frozenset, dict]] = {}
+_set = object.__setattr__
+
+
+def trusted(cls: type[M], **values) -> M:
+    """`cls(**values)` without validation, for values the lowering has already checked.
+
+    What `cls.model_construct(**values)` makes (fields in their declared order, defaults
+    filled in, `model_fields_set` the names given), in a third of the time of a validated
+    construction: a long file lowers tens of thousands of IR objects. Only for values of
+    the right types (floats as floats, tuples as tuples); the IR read back from JSON
+    (`Program.model_validate_json`) and every file a user writes are validated as ever.
+    """
+    layout = _LAYOUTS.get(cls)
+    if layout is None:
+        layout = _LAYOUTS[cls] = _layout(cls)
+    names, known, defaults = layout
+    if len(values) == len(names):
+        fields = {name: values[name] for name in names}
+    else:
+        if not known.issuperset(values):
+            raise TypeError(f"{cls.__name__} has no field {', '.join(sorted(set(values) - known))}")
+        fields = {name: values[name] if name in values else defaults[name] for name in names}
+    obj = cls.__new__(cls)
+    _set(obj, "__dict__", fields)
+    _set(obj, "__pydantic_fields_set__", set(values))
+    _set(obj, "__pydantic_extra__", None)
+    _set(obj, "__pydantic_private__", None)
+    return obj
+
+
+def _layout(cls: type[_IR]) -> tuple[tuple[str, ...], frozenset, dict]:
+    # what model_construct would do differently: private attributes, post-init hooks
+    assert not cls.__private_attributes__ and cls.__pydantic_post_init__ is None, cls
+    fields = cls.model_fields
+    defaults = {}
+    for name, info in fields.items():
+        if not info.is_required():
+            assert info.default_factory is None and isinstance(info.default, (str, tuple, type(None))), name
+            defaults[name] = info.default  # immutable: shared, as model_construct's copy would be
+    return tuple(fields), frozenset(fields), defaults
 
 
 # Where a construct was written: (line, column, end_line, end_column), 1-based,

@@ -13,6 +13,7 @@ from typing import Callable
 
 from . import ir, nodes, units
 from .diagnostic import Diagnostic, Span, did_you_mean, make
+from .ir import trusted
 from .robot import RobotDescription, RobotError
 from .units import format_value
 
@@ -23,7 +24,7 @@ DEFAULT_RATE_HZ = 5.0
 MIN_RATE_HZ, MAX_RATE_HZ = 0.01, 1000.0
 # `within` bounds a state; a bound beyond a day is no bound.
 MAX_WITHIN_S = 86400.0
-_UNTAUGHT = ir.TaughtThreshold()  # immutable: one serves every `C` until thresholds are applied
+_UNTAUGHT = trusted(ir.TaughtThreshold)  # immutable: one serves every `C` until thresholds are applied
 
 # (name, is_path) -> (key in Program.robots, description); raises LookupError
 # (unknown built-in), RobotError (invalid) or OSError (unreadable path).
@@ -57,7 +58,7 @@ class Lowering:
         key = (value, unit)
         found = self._quantities.get(key)
         if found is None:
-            found = self._quantities[key] = ir.Quantity(value=value, unit=unit)
+            found = self._quantities[key] = trusted(ir.Quantity, value=float(value), unit=unit)
         return found
 
     def quantity(self, q: nodes.Quantity, to_unit: str, code: str, what: str,
@@ -136,8 +137,8 @@ class Lowering:
                        did_you_mean(text, [*robot.joints, *groups]))
             return None
         lower, upper = robot.u_range(members)
-        target = ir.Target(name=text, kind=kind, unit=robot.angle_unit, lower=lower, upper=upper,
-                           members=tuple(ir.Member(joint=j, sign=s) for j, s in members))
+        target = trusted(ir.Target, name=text, kind=kind, members=_members(members),
+                         unit=robot.angle_unit, lower=float(lower), upper=float(upper))
         self._targets[(id(robot), text)] = target
         return target
 
@@ -154,15 +155,16 @@ class Lowering:
                 groups: dict[str, tuple[tuple[str, int], ...]]) -> ir.SensorRef | None:
         text = name.text
         if text in robot.sensors:
-            return ir.SensorRef(name=text, kind="sensor", unit=robot.sensors[text].unit)
+            return trusted(ir.SensorRef, name=text, kind="sensor", unit=robot.sensors[text].unit)
         if text in robot.derived:
             derived = robot.derived[text]
-            return ir.SensorRef(name=text, kind="derived", unit=derived.unit, parts=derived.sum)
+            return trusted(ir.SensorRef, name=text, kind="derived", unit=derived.unit,
+                           parts=tuple(derived.sum))
         if text in robot.joints or text in groups:
             members = ((text, 1),) if text in robot.joints else groups[text]
-            return ir.SensorRef(name=text, kind="joint" if text in robot.joints else "group",
-                                unit=robot.angle_unit,
-                                members=tuple(ir.Member(joint=j, sign=s) for j, s in members))
+            return trusted(ir.SensorRef, name=text,
+                           kind="joint" if text in robot.joints else "group",
+                           unit=robot.angle_unit, members=_members(members))
         self.error("SW102", f"unknown sensor `{text}`", name.span, did_you_mean(
             text, [*robot.sensors, *robot.derived, *robot.joints, *groups]))
         return None
@@ -222,8 +224,9 @@ class Lowering:
             self.error("SW110", f"motion `{node.name.text}` has no states", node.name.span,
                        "add `state NAME: TARGET := u step Q until SENSOR OP THRESHOLD`")
         ok = not any(d.severity == "error" for d in self.diagnostics[before:])
-        motion = ir.Motion(
-            name=node.name.text, robot=key, rate_hz=rate, balancer=balancer, init=init,
+        motion = trusted(
+            ir.Motion, name=node.name.text, robot=key, rate_hz=float(rate), balancer=balancer,
+            init=init,
             p_init=p_init, states=tuple(states), file=self.filename, source_sha256=self.sha256,
             span=ir.loc(node.name.span))
         return motion, ok, key, robot
@@ -279,9 +282,9 @@ class Lowering:
             return None
         if len(gains) < 2:
             return None
-        return ir.Balancer(joint=robot.buttock.joint, left=robot.buttock.left,
-                           right=robot.buttock.right, p_gain=gains["p"], i_gain=gains["i"],
-                           span=ir.loc(stmt.span))
+        return trusted(ir.Balancer, joint=robot.buttock.joint, left=robot.buttock.left,
+                       right=robot.buttock.right, p_gain=float(gains["p"]),
+                       i_gain=float(gains["i"]), span=ir.loc(stmt.span))
 
     def init(self, stmt: nodes.InitStmt | None, robot: RobotDescription, groups
              ) -> tuple[tuple[ir.InitSetting, ...], dict[str, ir.Quantity]]:
@@ -302,7 +305,8 @@ class Lowering:
                     break
                 set_by[member.joint] = assign
                 posture[member.joint] = member.sign * value
-            settings.append(ir.InitSetting(target=target, value=value, span=ir.loc(assign.span)))
+            settings.append(trusted(ir.InitSetting, target=target, value=float(value),
+                                    span=ir.loc(assign.span)))
         unit = robot.angle_unit
         return tuple(settings), {j: self.q(v, unit) for j, v in posture.items()}
 
@@ -337,7 +341,7 @@ class Lowering:
                 value = self.quantity(stmt.threshold, sensor.unit, "SW203",
                                       f"threshold for `{sensor.name}`")
                 if value is not None:
-                    threshold = ir.FixedThreshold(value=self.q(value, sensor.unit))
+                    threshold = trusted(ir.FixedThreshold, value=self.q(value, sensor.unit))
         timeout, timeout_from = robot.safety.state_timeout_s, "robot"
         if stmt.within is not None:
             value = self.quantity(stmt.within, "s", "SW205", "`within`", "SW205")
@@ -356,12 +360,12 @@ class Lowering:
             timeout, timeout_from = value, "within"
         if target is None or sensor is None or step is None or threshold is None:
             return None
-        return ir.State(
-            name=stmt.name.text, index=index, target=target,
+        return trusted(
+            ir.State, name=stmt.name.text, index=index, target=target,
             step=self.q(step, target.unit),
-            condition=ir.Condition(sensor=sensor, op=stmt.op.text, threshold=threshold,
-                                   span=ir.loc(stmt.sensor.span.to(stmt.threshold_span))),
-            timeout_s=timeout, timeout_from=timeout_from, span=ir.loc(stmt.span),
+            condition=trusted(ir.Condition, sensor=sensor, op=stmt.op.text, threshold=threshold,
+                              span=ir.loc(stmt.sensor.span.to(stmt.threshold_span))),
+            timeout_s=float(timeout), timeout_from=timeout_from, span=ir.loc(stmt.span),
             target_span=ir.loc(stmt.target.span), step_span=ir.loc(stmt.step.span))
 
 
@@ -390,6 +394,10 @@ def _short(text: str) -> str:
 def _keyword(stmt: nodes.MotionStmt) -> str:
     return {nodes.RobotStmt: "robot", nodes.RateStmt: "rate", nodes.BalanceStmt: "balance",
             nodes.InitStmt: "init"}[type(stmt)]
+
+
+def _members(members: tuple[tuple[str, int], ...]) -> tuple[ir.Member, ...]:
+    return tuple(trusted(ir.Member, joint=joint, sign=sign) for joint, sign in members)
 
 
 def _members_text(members: tuple[tuple[str, int], ...]) -> str:

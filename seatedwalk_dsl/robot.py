@@ -7,8 +7,6 @@ as data (a regular file, at most `source.MAX_BYTES`, YAML without aliases, finit
 numbers); if its real name is not `.yaml`, errors never quote it.
 """
 
-from __future__ import annotations
-
 import errno
 import math
 import os
@@ -26,7 +24,8 @@ BUILTIN = ("musashi_olegs",)
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+    # defer_build: validators are built when a file is first validated, not at import
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False, defer_build=True)
 
 
 class Joint(_Model):
@@ -102,7 +101,7 @@ class RobotDescription(_Model):
     groups: dict[str, tuple[str, ...]] = {}
     sensors: dict[str, Sensor] = {}
     derived: dict[str, Derived] = {}
-    fsr: FSR = FSR()
+    fsr: FSR = FSR.model_construct()  # the defaults, as FSR() (which would build its validator now)
     buttock: Buttock | None = None
     safety: Safety
     muscles: tuple[Muscle, ...] = ()

@@ -50,7 +50,8 @@ Sha256 = Annotated[str, AfterValidator(_sha256)]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+    # defer_build: validators are built when a file is first validated, not at import
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False, defer_build=True)
 
 
 class Taught(_Model):

@@ -1,6 +1,7 @@
 """`pip install .` (not editable) into a fresh venv gives a working `sw`.
 
-Also: the lint path imports neither the runtime nor numpy.
+Also: the lint path imports neither the runtime nor numpy (nor plotting, the panel, logs or
+serial ports), and the IR it builds without validation is the IR validation would build.
 """
 
 from __future__ import annotations
@@ -65,6 +66,35 @@ def test_package_data_and_subpackages(installed, tmp_path):
 def test_lint_path_imports_no_runtime_or_numpy():
     code = ("import sys, io, contextlib\nfrom seatedwalk_dsl.cli import main\n"
             "with contextlib.redirect_stdout(io.StringIO()): main(['lint', 'motions/'])\n"
-            "print(sorted(m for m in sys.modules if m.startswith(('numpy', 'seatedwalk_dsl.runtime'))))")
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in"
+            " ('numpy', 'matplotlib', 'starlette', 'uvicorn', 'mcap', 'serial')"
+            " or m.startswith('seatedwalk_dsl.runtime')))")
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True)
     assert out.stdout.strip() == "[]", out.stderr
+
+
+def test_lowered_ir_is_what_validation_builds():
+    """The lowering builds the IR unvalidated (`ir.trusted`): validating its dump must give
+    the same objects and the same JSON (a float left an int would show as `5`, not `5.0`)."""
+    from seatedwalk_dsl import ir
+    from seatedwalk_dsl.compiler import Compiler
+
+    motions = sorted((REPO / "motions").glob("*.sw"))
+    assert motions
+    for path in motions:
+        for compiler in (Compiler(), Compiler(rate_hz=10)):
+            program, diagnostics = compiler.program(path)
+            assert program is not None, diagnostics
+            validated = ir.Program.model_validate(program.model_dump())
+            assert validated == program
+            assert validated.model_dump_json() == program.model_dump_json()
+            assert [m.model_fields_set for m in validated.motions.values()] == \
+                [m.model_fields_set for m in program.motions.values()]
+
+
+def test_trusted_refuses_unknown_fields():
+    from seatedwalk_dsl import ir
+
+    assert ir.trusted(ir.TaughtThreshold) == ir.TaughtThreshold()
+    with pytest.raises(TypeError):
+        ir.trusted(ir.Quantity, value=1.0, unit="deg", comment="x")
