@@ -131,11 +131,17 @@ def test_kill_9_leaves_every_tick_on_disk(tmp_path):
     assert [t["tick"] for t in ticks] == list(range(len(ticks)))
 
 
-def test_progress_line_on_a_terminal(tmp_path):
-    """On a terminal (a real pseudo-terminal here) a live line shows state, loop, u and s."""
+def _on_a_terminal(tmp_path, columns: int | None = None):
+    """`sw run` with stderr on a real pseudo-terminal (`columns` wide if given): (exit
+    status, stdout, all the terminal received)."""
+    import fcntl
     import pty
+    import struct
+    import termios
 
     leader, follower = pty.openpty()
+    if columns:
+        fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, columns, 0, 0))
     proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run", "motions/move_forward.sw",
                              "--realtime", "--rate", "100", "--log", str(tmp_path / "p.jsonl")],
                             cwd=REPO, stdout=subprocess.PIPE, stderr=follower)
@@ -151,7 +157,13 @@ def test_progress_line_on_a_terminal(tmp_path):
             break
         seen += chunk
     os.close(leader)
-    assert proc.returncode == 0 and b"loop  1: dx" in out
+    return proc.returncode, out, seen
+
+
+def test_progress_line_on_a_terminal(tmp_path):
+    """On a terminal (a real pseudo-terminal here) a live line shows state, loop, u and s."""
+    status, out, seen = _on_a_terminal(tmp_path)
+    assert status == 0 and b"loop  1: dx" in out
     assert b"\r" in seen and b"move_forward loop 1 lean_back: u=" in seen and b" s=" in seen
     assert re.search(rb"lean_back: u=-?[0-9.]+ deg s=[0-9.]+ N", seen)  # units on u and s
 
@@ -162,29 +174,8 @@ def test_no_progress_line_when_not_a_terminal(tmp_path):
 
 
 def test_progress_line_fits_a_narrow_terminal(tmp_path):
-    """The live line is cut to the terminal's width (here 40 columns) and carries units."""
-    import fcntl
-    import pty
-    import struct
-    import termios
-
-    leader, follower = pty.openpty()
-    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 40, 0, 0))
-    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run", "motions/move_forward.sw",
-                             "--realtime", "--rate", "100", "--log", str(tmp_path / "p.jsonl")],
-                            cwd=REPO, stdout=subprocess.PIPE, stderr=follower)
-    os.close(follower)
-    proc.communicate(timeout=60)
-    seen = b""
-    while True:
-        try:
-            chunk = os.read(leader, 65536)
-        except OSError:
-            break
-        if not chunk:
-            break
-        seen += chunk
-    os.close(leader)
+    """The live line is cut to the terminal's width (here 40 columns)."""
+    _, _, seen = _on_a_terminal(tmp_path, columns=40)
     lines = [part.replace(b"\x1b[K", b"") for part in seen.split(b"\r")]
     lines = [line for line in lines if line.startswith(b"move_forward loop")]
     assert lines and all(len(line) <= 39 for line in lines), lines[:3]
