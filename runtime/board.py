@@ -100,7 +100,8 @@ class SerialBoard(ABC):
             while answer not in self._replies:
                 left = deadline - time.monotonic()
                 if left <= 0:
-                    raise TimeoutError(f"{self.name} ({self.port}): no answer to command 0x{kind:02x}")
+                    raise TimeoutError(f"{self.name} ({self.port}): no answer to command "
+                                       f"0x{kind:02x}")
                 self._lock.wait(left)
             return self._replies.pop(answer)
 

@@ -49,7 +49,8 @@ class KeyFrames:
         self.camera = mujoco.MjvCamera()
         self.camera.azimuth, self.camera.elevation, self.camera.distance = 140.0, -18.0, 2.6
         self.count, self.last, self.written = 0, None, []
-        self.failed: str | None = None  # a frame that could not be written stops the frames, not the run
+        # a frame that could not be written stops the frames, not the run
+        self.failed: str | None = None
 
     def __call__(self, tick: dict) -> None:
         key = (tick["item"], tick["motion"], tick["state"], tick["loop"])

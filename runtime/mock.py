@@ -79,7 +79,8 @@ class MockRobot:
         f = self.p["feet"]
         a = lambda n: self._angle(cmd, n)  # noqa: E731
         total = f["load_n"] + f["lean_n_per_deg"] * a("T-p")
-        total -= f["knee_n_per_deg"] * ((f["knee_ref_deg"] - a("lK-p")) + (f["knee_ref_deg"] - a("rK-p"))) / 2
+        extension = (f["knee_ref_deg"] - a("lK-p")) + (f["knee_ref_deg"] - a("rK-p"))
+        total -= f["knee_n_per_deg"] * extension / 2
         total = max(0.0, total)
         contact = []
         for hip in ("lH-p", "rH-p"):

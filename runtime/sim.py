@@ -4,10 +4,10 @@ The physics runs on the engine's clock: each snapshot first steps the simulation
 the clock's time, so a tick at the motion's rate sees the physics that happened since
 the last one — with the simulated clock as fast as the machine allows, with the wall
 clock in real time. Each command's targets are reached by a ramp over one control
-period, as a real joint controller would, not by a jump. Foot loadcells are touch sensors summed per foot (N); each FSR is a
-touch sensor turned into the 10-bit count a real FSR406 would give and read through the
-same correction and normalisation as the hardware driver. The chair pose is the seat's
-(the base's position, the base's yaw plus the swivel's).
+period, as a real joint controller would, not by a jump. Foot loadcells are touch sensors
+summed per foot (N); each FSR is a touch sensor turned into the 10-bit count a real FSR406
+would give and read through the same correction and normalisation as the hardware driver.
+The chair pose is the seat's (the base's position, the base's yaw plus the swivel's).
 """
 
 from __future__ import annotations

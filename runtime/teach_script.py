@@ -102,7 +102,8 @@ class ScriptOperator:
                 if not match:
                     raise ScriptError(f"{where}: `{step.until}` is not like `F_foot <= 0 N`")
                 sensor, op, number, unit = match.groups()
-                if sensor != state["sensor"] and sensor not in units_of and sensor not in self.derived:
+                known = sensor == state["sensor"] or sensor in units_of or sensor in self.derived
+                if not known:
                     raise ScriptError(f"{where}: unknown sensor `{sensor}`")
                 if not math.isfinite(float(number)):
                     raise ScriptError(f"{where}: `{step.until}`: the quantity is not finite")

@@ -52,7 +52,8 @@ def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, re
         joint = robot.joints[member.joint]
         if speed > joint.max_speed:
             at = "--rate " if rate_flag else ""
-            report("SW303", f"step {format_value(step)} {unit} at {at}{format_value(motion.rate_hz)} "
+            report("SW303", f"step {format_value(step)} {unit} at "
+                   f"{at}{format_value(motion.rate_hz)} "
                    f"Hz is {format_value(speed)} {unit}/s, above `{member.joint}`'s maximum speed "
                    f"{format_value(joint.max_speed)} {unit}/s", state.step_span,
                    f"use a smaller step or a lower {at.strip() or 'rate'}")

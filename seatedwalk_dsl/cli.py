@@ -218,7 +218,8 @@ def build_parser() -> argparse.ArgumentParser:
                            "moment becomes the state's threshold C. Saved after every next to "
                            "<out>.partial; the thresholds file is replaced when complete.")
     teach.add_argument("file", metavar="FILE", help="a .sw file")
-    teach.add_argument("--motion", metavar="NAME", help="motion to teach (default: the file's only or last one)")
+    teach.add_argument("--motion", metavar="NAME",
+                       help="motion to teach (default: the file's only or last one)")
     _backend_args(teach, fast="simulated clock (default with --panel script)",
                   realtime="wall clock (default with a person at the panel)")
     teach.add_argument("--panel", choices=("web", "keys", "script"), default="web",
@@ -231,13 +232,15 @@ def build_parser() -> argparse.ArgumentParser:
     teach.add_argument("--resume", action="store_true", help="go on from <out>.partial")
     teach.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
     teach.add_argument("--port", type=_port, default=0, help="web panel port (default: a free one)")
-    teach.add_argument("--token", type=_token, help="web panel access token (default: a random one per "
-                       "session; always required, printed in the address)")
+    teach.add_argument("--token", type=_token,
+                       help="web panel access token (default: a random one per session; "
+                       "always required, printed in the address)")
     teach.add_argument("--log", metavar="FILE",
                        help="teaching log (default: runs/teach-<motion>-<UTC time>.jsonl)")
     teach.set_defaults(run=_lazy("teach", "cmd_teach"))
 
-    emu = sub.add_parser("emulate", help="emulated FSR, loadcell and muscle boards on pseudo-terminals",
+    emu = sub.add_parser("emulate",
+                         help="emulated FSR, loadcell and muscle boards on pseudo-terminals",
                          description="Start emulated FSR, loadcell and muscle boards on "
                          "pseudo-terminals, driven by the mock robot model (the sensors "
                          "respond to the commanded muscle lengths), write a hardware config "
@@ -302,7 +305,8 @@ def _backend_args(parser, fast: str, realtime: str) -> None:
     """What `sw run` and `sw teach` share: the backend, the balancer, the clock."""
     parser.add_argument("--robot", choices=("mock", "sim", "hardware"), default="mock",
                         help="backend (default: mock)")
-    parser.add_argument("--config", metavar="FILE", help="hardware configuration (--robot hardware)")
+    parser.add_argument("--config", metavar="FILE",
+                        help="hardware configuration (--robot hardware)")
     parser.add_argument("--no-balance", action="store_true", help="turn the buttock balancer off")
     speed = parser.add_mutually_exclusive_group()
     speed.add_argument("--fast", dest="realtime", action="store_false", default=None, help=fast)

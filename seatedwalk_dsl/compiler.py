@@ -148,7 +148,8 @@ class Compiler:
         self._scope(unit)
         for item in module.items:
             # a sequence defined twice (SW108) is resolved once, the first time
-            if isinstance(item, nodes.Sequence) and unit.defined[item.name.text][1] is item.name.span:
+            if isinstance(item, nodes.Sequence) and \
+                    unit.defined[item.name.text][1] is item.name.span:
                 unit.nesting[item.name.text] = (
                     [i.name.text for i in item.items
                      if unit.scope.get(i.name.text, ("",))[0] == "sequence"], item.name.span)

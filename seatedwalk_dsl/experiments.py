@@ -170,15 +170,18 @@ def run_all(folder: Path, backend: str, scratch: Path, progress: Progress | None
     start("E1", "move_forward, per loop")
     r, _ = lab.run("move_forward", 3)
     dx = _mean([lp.dx for lp in r.per_loop])
-    row("E1", "move_forward, per loop", "+0.20 m", f"{dx:+.3f} m", not r.faults and within(dx, 0.20, 0.2))
+    row("E1", "move_forward, per loop", "+0.20 m", f"{dx:+.3f} m",
+        not r.faults and within(dx, 0.20, 0.2))
     start("E2", "move_backward, per loop")
     r, _ = lab.run("move_backward", 3)
     dx = _mean([lp.dx for lp in r.per_loop])
-    row("E2", "move_backward, per loop", "-0.15 m", f"{dx:+.3f} m", not r.faults and within(dx, -0.15, 0.2))
+    row("E2", "move_backward, per loop", "-0.15 m", f"{dx:+.3f} m",
+        not r.faults and within(dx, -0.15, 0.2))
     start("E3", "rotate_left / rotate_right, per loop")
     left, _ = lab.run("rotate_left", 3)
     right, _ = lab.run("rotate_right", 3)
-    yl, yr = _mean([lp.dyaw_deg for lp in left.per_loop]), _mean([lp.dyaw_deg for lp in right.per_loop])
+    yl = _mean([lp.dyaw_deg for lp in left.per_loop])
+    yr = _mean([lp.dyaw_deg for lp in right.per_loop])
     row("E3", "rotate_left / rotate_right, per loop", "+23 deg / symmetric",
         f"{yl:+.1f} / {yr:+.1f} deg", not left.faults and not right.faults
         and within(yl, 23, 0.2) and within(yr, -23, 0.2))
@@ -226,7 +229,8 @@ def run_all(folder: Path, backend: str, scratch: Path, progress: Progress | None
         loop_s = replay.per_loop[-1].ticks / 5.0
         row("E6", "teaching vs reproduction (move_forward)", "47 s -> 17 s",
             f"{taught.duration_s:.1f} s -> {loop_s:.1f} s",
-            taught.status == "complete" and taught.duration_s >= 40 and loop_s < taught.duration_s / 2)
+            taught.status == "complete" and taught.duration_s >= 40
+            and loop_s < taught.duration_s / 2)
     start("E7", "carry_bag: forward x4, rotate_right x1, forward x2")
     r, _ = lab.run("carry_bag")
     pose = r.final_pose
@@ -254,7 +258,8 @@ def table(rows: list[dict], sim_rows: list[dict] | None = None) -> str:
         line = [eid, first["what"], first["paper"], m["measured"] if m else "-", yes(m)]
         cells.append(line + ([s["measured"] if s else "-", yes(s)] if sim_rows else []))
     widths = [max(len(c[k]) for c in [head] + cells) for k in range(len(head))]
-    lines = ["  ".join(c.ljust(w) for c, w in zip(line, widths)).rstrip() for line in [head] + cells]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(line, widths)).rstrip()
+             for line in [head] + cells]
     notes = [f"{r['id']}: {r['note']}" for r in [*rows, *(sim_rows or [])] if r["note"]]
     return "\n".join(lines + ([""] + notes if notes else []))
 

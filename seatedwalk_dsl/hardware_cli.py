@@ -92,8 +92,9 @@ def cmd_sensors(args) -> int:
         while True:
             snap = backend.sensors.read()
             values = "  ".join(f"{n} {v:8.3f}" for n, v in zip(backend.sensors.names, snap.values))
-            health = "  ".join(f"{k} {v}" for k, v in snap.health.items()
-                               if " board." in k and not k.endswith(("skipped_bytes", "bad_frames")))
+            health = "  ".join(
+                f"{k} {v}" for k, v in snap.health.items()
+                if " board." in k and not k.endswith(("skipped_bytes", "bad_frames")))
             age = clock.now() - snap.time
             line = f"{values}   age {age * 1000:5.0f} ms   {snap.fault or 'ok'}"
             if live:

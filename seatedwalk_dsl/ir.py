@@ -64,7 +64,8 @@ def _layout(cls: type[_IR]) -> tuple[tuple[str, ...], frozenset, dict]:
     defaults = {}
     for name, info in fields.items():
         if not info.is_required():
-            assert info.default_factory is None and isinstance(info.default, (str, tuple, type(None))), name
+            assert info.default_factory is None, name
+            assert isinstance(info.default, (str, tuple, type(None))), name
             defaults[name] = info.default  # immutable: shared, as model_construct's copy would be
     return tuple(fields), frozenset(fields), defaults
 

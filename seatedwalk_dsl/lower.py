@@ -24,7 +24,8 @@ DEFAULT_RATE_HZ = 5.0
 MIN_RATE_HZ, MAX_RATE_HZ = 0.01, 1000.0
 # `within` bounds a state; a bound beyond a day is no bound.
 MAX_WITHIN_S = 86400.0
-_UNTAUGHT = trusted(ir.TaughtThreshold)  # immutable: one serves every `C` until thresholds are applied
+# immutable: one serves every `C` until thresholds are applied
+_UNTAUGHT = trusted(ir.TaughtThreshold)
 
 # (name, is_path) -> (key in Program.robots, description); raises LookupError
 # (unknown built-in), RobotError (invalid) or OSError (unreadable path).

@@ -413,7 +413,8 @@ def _holds(log: Log, group: list[dict]) -> bool:
                   if isinstance(e, dict) and e.get("name") == last["state"]), {})
     op = entry.get("op")
     if op not in ("<=", ">="):
-        same = [t for t in log.ticks if (t["motion"], t["state"]) == (last["motion"], last["state"])]
+        same = [t for t in log.ticks
+                if (t["motion"], t["state"]) == (last["motion"], last["state"])]
         waiting = [a for a, b in zip(same, same[1:]) if a["loop"] == b["loop"]
                    and a["item"] == b["item"] and a["s"] is not None and a["C"] is not None
                    and a["s"] != a["C"]]
@@ -437,7 +438,8 @@ def loops(log: Log) -> list[Loop]:
         # The loop count grows only when a loop completes, and the plan's next item
         # starts only after the last loop of this one: anything after this loop proves it.
         later = next((t for t in ticks[before + len(group) + 1:]), None)
-        complete = later is not None and (later["item"], later["loop"]) > (first["item"], first["loop"])
+        complete = (later is not None
+                    and (later["item"], later["loop"]) > (first["item"], first["loop"]))
         out.append(Loop(first["item"], first["motion"], first["loop"], *moved, len(group),
                         first["time"], last["time"], complete, last["state"], end))
     if out and not out[-1].complete:
@@ -536,8 +538,10 @@ def table(log: Log) -> str:
     for i, r in enumerate(rows, 1):
         cells = [str(i).rjust(4), shown(r.motion).ljust(width)]
         if pose:
-            cells += [_cell(r.dx, "+7.3f", 7), _cell(r.dy, "+7.3f", 7), _cell(r.dyaw_deg, "+10.1f", 10)]
-        lines.append(" " + "  ".join(cells + [str(r.ticks).rjust(5), num(_seconds(log, r), "8.1f")]))
+            cells += [_cell(r.dx, "+7.3f", 7), _cell(r.dy, "+7.3f", 7),
+                      _cell(r.dyaw_deg, "+10.1f", 10)]
+        cells += [str(r.ticks).rjust(5), num(_seconds(log, r), "8.1f")]
+        lines.append(" " + "  ".join(cells))
     if not rows:
         lines.append(" (no complete loop)")
     lines += _per_motion(log, rows)
@@ -548,7 +552,8 @@ def table(log: Log) -> str:
                      f"{cut.ticks} ticks ({num(_seconds(log, cut), '.1f')} s)")
     if log.ticks:
         last = log.ticks[-1]
-        lines += ["", f" {len(log.ticks)} ticks, {num(last['time'] - log.ticks[0]['time'], '.1f')} s"]
+        seconds = num(last["time"] - log.ticks[0]["time"], ".1f")
+        lines += ["", f" {len(log.ticks)} ticks, {seconds} s"]
         p = last["pose"]
         lines.append(f" final pose: x {num(p['x'], '+.3f')} m, y {num(p['y'], '+.3f')} m, "
                      f"yaw {num(p['yaw_deg'], '+.1f')} deg" if p else

@@ -127,7 +127,8 @@ class RobotDescription(_Model):
                 if part not in self.sensors:
                     raise ValueError(f"derived sensor `{name}`: unknown sensor `{part}`")
                 if self.sensors[part].unit != derived.unit:
-                    raise ValueError(f"derived sensor `{name}`: `{part}` is in {self.sensors[part].unit}")
+                    raise ValueError(f"derived sensor `{name}`: `{part}` is in "
+                                     f"{self.sensors[part].unit}")
         if self.buttock:
             if self.buttock.joint not in self.joints:
                 raise ValueError(f"buttock: unknown joint `{self.buttock.joint}`")

@@ -183,7 +183,8 @@ def read_bytes(path: Path | str) -> bytes:
     with os.fdopen(fd, "rb", buffering=0) as handle:
         info = os.fstat(fd)  # the file opened, which may have been swapped since the stat
         if not stat.S_ISREG(info.st_mode):
-            raise NotARegularFile(path, _KINDS.get(stat.S_IFMT(info.st_mode), "an unknown kind of file"))
+            kind = _KINDS.get(stat.S_IFMT(info.st_mode), "an unknown kind of file")
+            raise NotARegularFile(path, kind)
         chunks, size = [], 0
         while size <= MAX_BYTES:  # the limit holds while reading: a file may grow
             chunk = handle.read(min(MAX_BYTES + 1 - size, max(info.st_size - size, 0) + 65536))

@@ -248,7 +248,8 @@ def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, fil
     if entry.robot is not None and entry.robot != motion.robot and \
             Path(entry.robot).name != Path(motion.robot).name:
         out.append(make("SW706", f"thresholds were taught on robot `{entry.robot}`, the motion "
-                        f"runs on `{motion.robot}`", filename, loaded.span(*base, "robot", value=True)))
+                        f"runs on `{motion.robot}`", filename,
+                        loaded.span(*base, "robot", value=True)))
     if entry.source_sha256 is not None and entry.source_sha256 != motion.source_sha256:
         out.append(make("SW704", f"thresholds were taught from another version of "
                         f"`{motion.file}` (sha256 differs)", filename,
