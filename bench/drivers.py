@@ -31,7 +31,8 @@ ROBOT = builtin("musashi_olegs")
 
 
 def parse_rate(frames: int) -> tuple[float, int]:
-    stream = b"".join(wire.samples(i, [(i * 7 + c) % 1024 for c in range(8)]) for i in range(frames))
+    stream = b"".join(wire.samples(i, [(i * 7 + c) % 1024 for c in range(8)])
+                      for i in range(frames))
     board = FsrBoard("/dev/null", [0, 1, 2, 3], [4, 5, 6, 7], ROBOT.fsr, MonotonicClock())
     best = math.inf
     for _ in range(3):

@@ -1,4 +1,5 @@
-"""Engine cost per tick, side by side with peers, and loop timing (targets: the README, "Engine performance").
+"""Engine cost per tick, side by side with peers, and loop timing (targets: the README,
+"Engine performance").
 
 Prints one JSON object. The workload is the paper's move_forward (four states,
 buttock balancer, safety checks) with its sensor snapshots recorded from the mock
@@ -243,7 +244,8 @@ def with_py_trees(robot, motion, snaps, start):
 
         def update(self):
             st, cmd, v = self.st, self.bb.cmd, self.bb.values
-            s = cmd[st["joint"]] if st["joint"] is not None else (v[0] + v[1] if st["sum"] else v[0])
+            s = (cmd[st["joint"]] if st["joint"] is not None
+                 else (v[0] + v[1] if st["sum"] else v[0]))
             if (s <= st["C"]) if st["le"] else (s >= st["C"]):
                 return Status.SUCCESS
             self.u = min(st["hi"], max(st["lo"], self.u + st["step"]))
@@ -321,7 +323,8 @@ def main() -> None:
     carry_ms, carry_ticks = carry_bag_ms(program, robot)
     result = {
         "bench": "engine",
-        "workload": f"move_forward x{args.loops}, balancer and safety checks, {ticks} replayed ticks",
+        "workload": (f"move_forward x{args.loops}, balancer and safety checks, "
+                     f"{ticks} replayed ticks"),
         "engine_us_per_tick": round(engine_us, 3),
         "plain_us_per_tick": round(plain_us, 3),
         "transitions_us_per_tick": round(transitions_us, 3),

@@ -1,4 +1,5 @@
-"""Lint speed (targets: the README, "Lint performance"): throughput on a large generated file, cold-process time.
+"""Lint speed (targets: the README, "Lint performance"): throughput on a large generated file,
+cold-process time.
 
 Prints one JSON object. Everything is measured in this run, side by side:
 
@@ -39,7 +40,8 @@ MOTIONS = REPO / "motions"
 
 def generate(lines: int, folder: Path) -> Path:
     """The four motions of the paper, round robin, renamed, until `lines` lines."""
-    sources = [(p.stem, p.read_text()) for p in sorted(MOTIONS.glob("*.sw")) if p.stem != "carry_bag"]
+    sources = [(p.stem, p.read_text()) for p in sorted(MOTIONS.glob("*.sw"))
+               if p.stem != "carry_bag"]
     out, count, i = [], 0, 0
     while count < lines:
         stem, text = sources[i % len(sources)]
@@ -110,8 +112,9 @@ def cold(runs: int) -> dict:
         "python_startup_ms": [sys.executable, "-c", "pass"],
         # the floor of any validation with pydantic: its models module and its validator
         # machinery (what `import pydantic`, a lazy shell, does not load), one model validated
-        "pydantic_in_use_ms": [sys.executable, "-c", ("import lark, yaml\nfrom pydantic import BaseModel\n"
-                                                     "class M(BaseModel):\n    x: int\nM(x=1)")],
+        "pydantic_in_use_ms": [sys.executable, "-c",
+                               ("import lark, yaml\nfrom pydantic import BaseModel\n"
+                                "class M(BaseModel):\n    x: int\nM(x=1)")],
     }
     with tempfile.TemporaryDirectory() as cache:
         env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
@@ -128,7 +131,8 @@ def cold(runs: int) -> dict:
                     times[name].append(elapsed)
     result = {name: round(statistics.median(t) * 1000, 1) for name, t in times.items()}
     result["cold_runs"] = runs
-    result["cold_over_bare_import"] = round(result["cold_ms"] / result["import_lark_pydantic_yaml_ms"], 2)
+    result["cold_over_bare_import"] = round(
+        result["cold_ms"] / result["import_lark_pydantic_yaml_ms"], 2)
     result["cold_over_pydantic_in_use"] = round(result["cold_ms"] / result["pydantic_in_use_ms"], 2)
     return result
 
@@ -139,7 +143,8 @@ HEAVY = ("numpy", "matplotlib", "starlette", "uvicorn", "mcap", "serial")
 def lint_imports() -> list[str]:
     """Modules the lint path must not load: the runtime, numpy, plotting, the panel, logs, ports."""
     code = ("import sys; from seatedwalk_dsl.cli import main; import io, contextlib\n"
-            "with contextlib.redirect_stdout(io.StringIO()): main(['lint', 'motions/move_forward.sw'])\n"
+            "with contextlib.redirect_stdout(io.StringIO()):"
+            " main(['lint', 'motions/move_forward.sw'])\n"
             f"print(' '.join(m for m in sys.modules if m.split('.')[0] in {HEAVY!r}"
             " or m.startswith('seatedwalk_dsl.runtime')))")
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True)

@@ -24,7 +24,8 @@ TARGETS = ["T-p", "T-y", "K-p", "lK-p", "rK-p", "H-p", "lH-p", "rH-p", "H-r", "l
 # not keywords, and not `x2`-like: those read as repeat counts in a sequence (SW112)
 names = st.from_regex(r"[a-z][a-z0-9_]{0,8}", fullmatch=True).filter(
     lambda n: n not in KEYWORDS and not re.fullmatch(r"x[0-9]+", n))
-comment_text = st.text(alphabet=string.ascii_letters + string.digits + " _-.,:=<>()'\"#é—", max_size=30)
+comment_text = st.text(alphabet=string.ascii_letters + string.digits + " _-.,:=<>()'\"#é—",
+                       max_size=30)
 
 
 @st.composite
@@ -74,7 +75,8 @@ def state_line(draw, name: str, groups: dict, balance: bool) -> str:
         sensor = draw(st.sampled_from(sorted(FORCES)))
         op = draw(st.sampled_from(["<=", ">="]))
         top = 4.0 if FORCES[sensor] == "raw" else 100.0
-        threshold = "C" if draw(st.booleans()) else draw(quantity(draw(number(0, top))[0], FORCES[sensor]))
+        threshold = ("C" if draw(st.booleans())
+                     else draw(quantity(draw(number(0, top))[0], FORCES[sensor])))
     else:  # the target's own (first) joint: the condition must lie ahead of the step
         joint, sign = mem[0]
         sensor = target if draw(st.booleans()) or target not in ROBOT.joints else joint

@@ -18,7 +18,8 @@ import pytest
 
 from helpers import MOTION
 
-REPO_ROBOT = Path(__file__).resolve().parents[1] / "seatedwalk_dsl" / "robots" / "musashi_olegs.yaml"
+REPO_ROBOT = (Path(__file__).resolve().parents[1] / "seatedwalk_dsl" / "robots"
+              / "musashi_olegs.yaml")
 
 SECRET_WORDS = ("hunter2", "s3cr3t_key", "api_token")
 # a secret that reads as a YAML mapping of ten keys: ten validation errors, each of
@@ -60,7 +61,8 @@ def secret(tmp_path) -> Path:
 
 # -- never disclosed ------------------------------------------------------------------------
 
-SECRET_MOTION = "motion hunter2_m\n    state api_token: T-p := u step -2 deg until F_foot <= 0 N\nend\n"
+SECRET_MOTION = ("motion hunter2_m\n"
+                 "    state api_token: T-p := u step -2 deg until F_foot <= 0 N\nend\n")
 
 
 @pytest.mark.parametrize("fmt", ["full", "concise", "json"])

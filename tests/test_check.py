@@ -72,7 +72,8 @@ CASES = {
                "other.sw": 'use "m.sw"\n' + edit("motion m", "motion o")},
               {"m.sw": 'use "other.sw"\n' + MOTION, "other.sw": edit("motion m", "motion o")}),
     "SW107": ({"m.sw": edit("state lean_fwd:  ", "state lean_back: ")}, {"m.sw": MOTION}),
-    "SW108": ({"m.sw": MOTION + "\n" + MOTION}, {"m.sw": MOTION + "\n" + edit("motion m", "motion o")}),
+    "SW108": ({"m.sw": MOTION + "\n" + MOTION},
+              {"m.sw": MOTION + "\n" + edit("motion m", "motion o")}),
     "SW109": ({"m.sw": "group K2 = lK-p, -rK-q\n" + edit("K-p := u step -3", "K2 := u step -3")},
               {"m.sw": "group K2 = lK-p, rK-p\n" + edit("K-p := u step -3", "K2 := u step -3")}),
     "SW110": ({"m.sw": "motion m\n    init T-p = 0 deg\nend\n"}, {"m.sw": MOTION}),
@@ -80,17 +81,23 @@ CASES = {
     "SW112": ({"m.sw": MOTION.replace("motion m", "motion x2")},
               {"m.sw": MOTION.replace("motion m", "motion x2b")}),
     "SW201": ({"m.sw": edit("step -3 deg", "step -3")}, {"m.sw": MOTION}),
-    "SW202": ({"m.sw": edit("step -3 deg", "step -3 N")}, {"m.sw": edit("step -3 deg", "step -0.05 rad")}),
+    "SW202": ({"m.sw": edit("step -3 deg", "step -3 N")},
+              {"m.sw": edit("step -3 deg", "step -0.05 rad")}),
     "SW203": ({"m.sw": edit("F_foot <= 0 N", "F_foot <= 0 deg")},
               {"m.sw": edit("lK-p <= 51.3 deg", "lK-p <= 0.9 rad")}),
     "SW204": ({"m.sw": edit("rate 5 Hz", "rate 5 s")}, {"m.sw": edit("rate 5 Hz", "rate 10 Hz")}),
-    "SW205": ({"m.sw": edit("within 60 s", "within 60 Hz")}, {"m.sw": edit("within 60 s", "within 2 s")}),
-    "SW206": ({"m.sw": edit("T-p = 0 deg", "T-p = 0 N")}, {"m.sw": edit("T-p = 0 deg", "T-p = 0 rad")}),
+    "SW205": ({"m.sw": edit("within 60 s", "within 60 Hz")},
+              {"m.sw": edit("within 60 s", "within 2 s")}),
+    "SW206": ({"m.sw": edit("T-p = 0 deg", "T-p = 0 N")},
+              {"m.sw": edit("T-p = 0 deg", "T-p = 0 rad")}),
     "SW207": ({"m.sw": edit("p 5.0 i 0.3", "p 5.0")}, {"m.sw": edit("p 5.0 i 0.3", "i 0.3 p 5.0")}),
-    "SW208": ({"m.sw": edit("step -3 deg", "step -3e309 deg")}, {"m.sw": edit("step -3 deg", "step -3e0 deg")}),
-    "SW301": ({"m.sw": edit("K-p = 90 deg", "K-p = 200 deg")}, {"m.sw": edit("K-p = 90 deg", "K-p = 100 deg")}),
+    "SW208": ({"m.sw": edit("step -3 deg", "step -3e309 deg")},
+              {"m.sw": edit("step -3 deg", "step -3e0 deg")}),
+    "SW301": ({"m.sw": edit("K-p = 90 deg", "K-p = 200 deg")},
+              {"m.sw": edit("K-p = 90 deg", "K-p = 100 deg")}),
     "SW302": ({"m.sw": edit("lK-p <= 51.3 deg", "lK-p <= -10 deg")}, {"m.sw": MOTION}),
-    "SW303": ({"m.sw": edit("step -3 deg", "step -20 deg")}, {"m.sw": edit("step -3 deg", "step -8 deg")}),
+    "SW303": ({"m.sw": edit("step -3 deg", "step -20 deg")},
+              {"m.sw": edit("step -3 deg", "step -8 deg")}),
     "SW401": ({"m.sw": edit("step -3 deg", "step 0 deg")}, {"m.sw": MOTION}),
     "SW402": ({"m.sw": edit("K-p := u step -3 deg until lK-p <= 51.3 deg",
                             "K-p := u step +2 deg until lK-p <= 40 deg")},
@@ -102,8 +109,10 @@ CASES = {
                             "T-p := u step -2 deg until T-p <= -20 deg")}),
     "SW501": ({"m.sw": MOTION + "sequence a\n    b x1\nend\nsequence b\n    a x1\nend\n"},
               {"m.sw": MOTION + "sequence a\n    b x1\nend\nsequence b\n    m x1\nend\n"}),
-    "SW502": ({"m.sw": MOTION + "sequence s\n    m x0\nend\n"}, {"m.sw": MOTION + "sequence s\n    m\nend\n"}),
-    "SW503": ({"m.sw": MOTION + "sequence s\nend\n"}, {"m.sw": MOTION + "sequence s\n    m x1\nend\n"}),
+    "SW502": ({"m.sw": MOTION + "sequence s\n    m x0\nend\n"},
+              {"m.sw": MOTION + "sequence s\n    m\nend\n"}),
+    "SW503": ({"m.sw": MOTION + "sequence s\nend\n"},
+              {"m.sw": MOTION + "sequence s\n    m x1\nend\n"}),
     "SW504": ({"m.sw": nested(70)}, {"m.sw": nested(20)}),
     "SW601": ({"m.sw": edit("T-p := u step -2 deg", "T-r := u step -2 deg")},
               {"m.sw": edit("T-p := u step -2 deg", "T-r := u step -2 deg").replace(
@@ -132,7 +141,8 @@ def test_check_fails_then_passes(code, tmp_path):
 def test_every_code_has_a_test():
     """Codes outside this table are tested where their input lives."""
     elsewhere = {"SW002", "SW003", "SW004", "SW005",  # test_source.py
-                 "SW701", "SW702", "SW703", "SW704", "SW705", "SW706", "SW707"}  # test_thresholds.py
+                 "SW701", "SW702", "SW703", "SW704", "SW705", "SW706",  # test_thresholds.py
+                 "SW707"}
     assert set(CODES) == set(CASES) | elsewhere
 
 
@@ -183,7 +193,8 @@ def test_mirrored_group_sensor_direction(check):
 
 
 def test_balancer_joint_as_sensor_is_moved_by_the_balancer(check):
-    text = edit("T-p := u step -2 deg until F_foot <= 0 N", "T-p := u step -2 deg until T-r >= 1 deg")
+    text = edit("T-p := u step -2 deg until F_foot <= 0 N",
+                "T-p := u step -2 deg until T-r >= 1 deg")
     assert "SW403" not in codes(check(text)[1])
     assert "SW403" in codes(check(text.replace("    balance buttock p 5.0 i 0.3\n", ""))[1])
 
@@ -204,7 +215,8 @@ def test_state_timeout_defaults_to_robot(check):
 
 
 def test_units_are_converted_to_the_targets(check):
-    program, _ = check(edit("step -3 deg", "step -0.05 rad").replace("lK-p <= 51.3 deg", "lK-p <= 0.9 rad"))
+    program, _ = check(edit("step -3 deg", "step -0.05 rad").replace("lK-p <= 51.3 deg",
+                                                                     "lK-p <= 0.9 rad"))
     state = program.motions["m"].states[1]
     assert state.step.unit == "deg" and state.step.value == pytest.approx(-2.8648, abs=1e-4)
     assert state.condition.threshold.value.value == pytest.approx(51.566, abs=1e-3)

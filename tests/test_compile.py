@@ -20,7 +20,8 @@ def test_ir_round_trips_through_json():
     assert set(program.robots) == {"musashi_olegs"}
     assert json.loads(program.model_dump_json()) == json.loads(out)
     state = program.motions["move_forward"].states[1]
-    assert state.target.members == (ir.Member(joint="lK-p", sign=1), ir.Member(joint="rK-p", sign=1))
+    assert state.target.members == (ir.Member(joint="lK-p", sign=1),
+                                    ir.Member(joint="rK-p", sign=1))
     assert state.condition.threshold.value == ir.Quantity(value=51.3, unit="deg")
     assert program.motions["move_forward"].file == "motions/move_forward.sw"
     assert state.span == (11, 5, 11, 59)  # line, column, end line, end column

@@ -125,7 +125,8 @@ def test_clamped_at_limit_then_fault(tmp_path):
 
 
 def test_state_timeout(tmp_path):
-    text = "motion m\n    state lean: T-p := u step +0.1 deg until F_foot >= 100 N within 2 s\nend\n"
+    text = ("motion m\n"
+            "    state lean: T-p := u step +0.1 deg until F_foot >= 100 N within 2 s\nend\n")
     result, _, records, _ = setup(tmp_path, text)
     (fault,) = result.faults
     assert fault.startswith("state timeout: state `lean`")
@@ -135,7 +136,8 @@ def test_state_timeout(tmp_path):
 def test_robot_timeout_applies_without_within(tmp_path):
     text = "motion m\n    state lean: T-p := u step +0.01 deg until F_foot >= 100 N\nend\n"
     result, _, _, robot = setup(tmp_path, text)
-    assert result.faults and result.duration_s == pytest.approx(robot.safety.state_timeout_s + 0.4, abs=0.3)
+    assert result.faults and result.duration_s == pytest.approx(robot.safety.state_timeout_s + 0.4,
+                                                                abs=0.3)
 
 
 def test_ramp_to_p_init_at_safe_speed(tmp_path):

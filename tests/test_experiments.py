@@ -85,7 +85,8 @@ def test_e7_carry_bag(tmp_path):
 
 
 def test_loop_time_is_the_papers(tmp_path):
-    """Not a tolerance of docs/experiments.md, but a sign the model is right: ~17 s per forward loop."""
+    """Not a tolerance of docs/experiments.md, but a sign the model is right: ~17 s per forward
+    loop."""
     _, result, _ = run(tmp_path, "move_forward.sw", "--loops", "2")
     assert 14 <= result["per_loop"][1]["ticks"] / 5.0 <= 20
 

@@ -84,7 +84,8 @@ def test_port_vanishes_then_comes_back(board):
     assert wait_for(lambda: driver.fault() is not None and "port vanished" in driver.fault())
     assert driver.health()["connected"] == 0
     emulator.come_back()
-    assert wait_for(lambda: driver.health()["reconnects"] == 1 and driver.health()["connected"] == 1)
+    assert wait_for(lambda: driver.health()["reconnects"] == 1
+                    and driver.health()["connected"] == 1)
     driver.reset()
     values["adc"] = [700] * 8
     assert wait_for(lambda: driver.latest()[1][0] == pytest.approx(4 * math.exp(-3.23)))

@@ -64,9 +64,10 @@ def test_sensors_readout(emulated):
 
 def _start(config, tmp_path):
     log = tmp_path / "live.jsonl"
-    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run", "motions/move_forward.sw",
-                             "--robot", "hardware", "--config", str(config), "--rate", "10",
-                             "--loops", "5", "--json", "--log", str(log)],
+    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run",
+                             "motions/move_forward.sw", "--robot", "hardware", "--config",
+                             str(config), "--rate", "10", "--loops", "5", "--json", "--log",
+                             str(log)],
                             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wait_until(lambda: lines_in(log) > 8, 60, "the run on the emulated boards ticking", proc=proc)
     return proc, log
@@ -123,7 +124,8 @@ def test_tare_and_muscle_status_logged(emulated, tmp_path):
     _, ticks, _ = read_log(tmp_path / "r.jsonl")
     health = ticks[-1]["health"]
     assert {"l_vastus.c", "l_vastus.f", "l_vastus.l"} <= set(health)
-    assert health["l_vastus.l"] < ROBOT.muscles[[m.name for m in ROBOT.muscles].index("l_vastus")].rest_length_m + 0.1
+    assert health["l_vastus.l"] < ROBOT.muscles[
+        [m.name for m in ROBOT.muscles].index("l_vastus")].rest_length_m + 0.1
 
 
 @pytest.mark.slow
@@ -134,7 +136,8 @@ def test_sw_emulate_then_run(tmp_path):
     try:
         wait_until(config.exists, 60, "sw emulate writing its config", proc=emulate)
         status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
-                              str(config), "--rate", "12", "--json", "--log", str(tmp_path / "r.jsonl"))
+                              str(config), "--rate", "12", "--json", "--log",
+                              str(tmp_path / "r.jsonl"))
         assert status == 0, err
         result = json.loads(out)
         assert result["loops"] == 1
@@ -150,7 +153,8 @@ def test_sw_emulate_then_run(tmp_path):
 def test_bad_config_is_a_usage_error(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("fsr: {port: /dev/nothing}\n")
-    status, _, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config", str(bad))
+    status, _, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",
+                        str(bad))
     assert status == 2 and "fsr.left" in err
     status, _, err = sw("run", "motions/move_forward.sw", "--robot", "hardware")
     assert status == 2 and "needs --config" in err

@@ -83,7 +83,8 @@ def test_disk_full_mid_run_is_a_safe_stop(tmp_path):
 def test_teach_out_that_cannot_be_written(tmp_path):
     teach = ("teach", "motions/move_forward.sw", "--panel", "script", "--script",
              "motions/teach/move_forward.yaml")
-    status, out, err = sw(*teach, "--out", f"{tmp_path}/profile/", "--log", str(tmp_path / "t.jsonl"))
+    status, out, err = sw(*teach, "--out", f"{tmp_path}/profile/", "--log",
+                          str(tmp_path / "t.jsonl"))
     assert status == 2 and out == "" and "--out" in one_line_error(err, "teach")
     with tmpfs(tmp_path / "ro", read_only=True) as folder:
         status, out, err = sw(*teach, "--out", str(folder / "p.thresholds.yaml"), "--log",

@@ -63,7 +63,8 @@ def test_directories_and_files_together(tmp_path):
     (tmp_path / "a").mkdir()
     (tmp_path / "a" / "one.sw").write_text(MOTION)
     (tmp_path / "a" / "notes.txt").write_text("not a motion")
-    (tmp_path / "two.sw").write_text(MOTION.replace("motion m", "motion n").replace("5 Hz", "5 Hzz"))
+    (tmp_path / "two.sw").write_text(MOTION.replace("motion m", "motion n")
+                                     .replace("5 Hz", "5 Hzz"))
     status, out, _ = sw("lint", "--format", "concise", "a", "two.sw", cwd=tmp_path)
     assert status == 1
     assert out.splitlines() == ["two.sw:3:12: SW105 unknown unit `Hzz`",

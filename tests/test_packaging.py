@@ -59,7 +59,8 @@ def test_package_data_and_subpackages(installed, tmp_path):
             " r.files('seatedwalk_dsl.runtime').joinpath('mock.yaml').is_file(),"
             " r.files('seatedwalk_dsl.panel').joinpath('static/index.html').is_file(),"
             " seatedwalk_dsl.runtime.__file__.startswith(sys.prefix))")
-    out = run(installed, str(installed / "bin" / "python"), "-c", "import sys; " + code, cwd=tmp_path)
+    out = run(installed, str(installed / "bin" / "python"), "-c", "import sys; " + code,
+              cwd=tmp_path)
     assert out.stdout.split() == ["True"] * 5, out.stderr
 
 

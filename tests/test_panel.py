@@ -29,9 +29,11 @@ def test_hello_and_live_view(panel):
     with panel.ws() as ws:
         hello = receive(ws, "hello")
         assert hello["motion"] == "move_forward"
-        assert [s["name"] for s in hello["states"]] == ["lean_back", "extend", "lean_fwd", "bend_knees"]
+        assert [s["name"] for s in hello["states"]] == ["lean_back", "extend", "lean_fwd",
+                                                        "bend_knees"]
         first = hello["states"][0]
-        assert (first["target"], first["lower"], first["upper"], first["target_unit"]) == ("T-p", -40, 40, "deg")
+        assert (first["target"], first["lower"], first["upper"], first["target_unit"]) == (
+            "T-p", -40, 40, "deg")
         view = receive(ws, "view")
         assert set(view) >= {"index", "u", "target_u", "s", "sensors", "pose", "phase", "states"}
 
@@ -135,7 +137,8 @@ def test_teach_in_a_real_browser(panel, tmp_path):
             "--disable-component-update", "--disable-sync", "--no-first-run"])
         page = browser.new_page(viewport={"width": 1280, "height": 760})
         page.goto(panel.url)
-        page.wait_for_function("() => document.getElementById('state-name').textContent === 'lean_back'")
+        page.wait_for_function("() => document.getElementById('state-name').textContent"
+                               " === 'lean_back'")
         s = lambda: float(page.locator("#s").text_content())  # noqa: E731
         start = s()
 
@@ -146,19 +149,25 @@ def test_teach_in_a_real_browser(panel, tmp_path):
         page.mouse.down()
         page.mouse.move(box["x"] + box["width"] * (26 / 80), y, steps=12)
         page.mouse.up()
-        page.wait_for_function("() => Number(document.getElementById('s').textContent) <= 0", timeout=15000)
+        page.wait_for_function("() => Number(document.getElementById('s').textContent) <= 0",
+                               timeout=15000)
         assert s() < start  # the foot load fell as the torso leaned back
         page.screenshot(path=str(tmp_path / "panel.png"))
         page.click("#next")
 
-        for name, value, done in [("extend", 51, "() => Number(document.getElementById('s').textContent) <= 51.5"),
-                                  ("lean_fwd", 16, "() => Number(document.getElementById('s').textContent) >= 75.8"),
-                                  ("bend_knees", 90, "() => Number(document.getElementById('s').textContent) >= 90")]:
-            page.wait_for_function(f"() => document.getElementById('state-name').textContent === '{name}'")
+        for name, value, done in [("extend", 51, "() => Number(document.getElementById('s')"
+                                                 ".textContent) <= 51.5"),
+                                  ("lean_fwd", 16, "() => Number(document.getElementById('s')"
+                                                   ".textContent) >= 75.8"),
+                                  ("bend_knees", 90, "() => Number(document.getElementById('s')"
+                                                     ".textContent) >= 90")]:
+            page.wait_for_function("() => document.getElementById('state-name').textContent"
+                                   f" === '{name}'")
             page.locator("#slider").fill(str(value))
             page.wait_for_function(done, timeout=20000)
             page.keyboard.press("Enter") if name == "bend_knees" else page.click("#next")
-        page.wait_for_function("() => document.getElementById('phase').textContent === 'done'", timeout=10000)
+        page.wait_for_function("() => document.getElementById('phase').textContent === 'done'",
+                               timeout=10000)
         browser.close()
     status, out, err = panel.close(wait=20)
     assert status == 0, err

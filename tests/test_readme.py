@@ -106,7 +106,8 @@ def test_the_simulator_table_is_what_sw_experiments_robot_sim_prints():
     for eid in IDS:
         row = table[eid]
         same_row(row, sim[eid], eid)
-        assert plain(row["mock"]) == mock[eid]["measured"], (eid, row["mock"], mock[eid]["measured"])
+        assert plain(row["mock"]) == mock[eid]["measured"], (eid, row["mock"],
+                                                             mock[eid]["measured"])
         assert plain(row["sim"]) == sim[eid]["measured"], (eid, row["sim"], sim[eid]["measured"])
         verdict(row["holds"], sim[eid]["ok"])
     assert status == (0 if all(r["ok"] for r in [*mock.values(), *sim.values()]) else 1)

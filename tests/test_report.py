@@ -40,7 +40,8 @@ def test_table_and_plots(tmp_path):
     rows = rows_of(text)
     assert [r[1] for r in rows] == ["move_forward"] * 4 + ["rotate_right"] + ["move_forward"] * 2
     assert [float(r[2]) for r in rows] == [round(loop["dx"], 3) for loop in result["per_loop"]]
-    assert [float(r[4]) for r in rows] == [round(loop["dyaw_deg"], 1) for loop in result["per_loop"]]
+    assert [float(r[4]) for r in rows] == [round(loop["dyaw_deg"], 1)
+                                           for loop in result["per_loop"]]
     assert f"final pose: x {result['final_pose']['x']:+.3f} m" in text
     for name in ("imbalance.png", "trajectory.png", "states.png"):
         png = (tmp_path / "plots" / name).read_bytes()
@@ -66,9 +67,10 @@ def _ticks(log) -> list[dict]:
 def test_ctrl_c_loops_agree_with_sw_run(tmp_path):
     """Ctrl-C in the middle of loop 2: sw run says 1 loop; so does sw report."""
     log = tmp_path / "cut.jsonl"
-    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run", "motions/move_forward.sw",
-                             "--loops", "3", "--realtime", "--rate", "25", "--no-mcap", "--json",
-                             "--log", str(log)], cwd=REPO, stdout=subprocess.PIPE,
+    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run",
+                             "motions/move_forward.sw", "--loops", "3", "--realtime", "--rate",
+                             "25", "--no-mcap", "--json", "--log", str(log)],
+                            cwd=REPO, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
@@ -112,7 +114,8 @@ def _cut(log, out, keep: int) -> None:
 def test_killed_run_counts_complete_loops_only(tmp_path, where, loops):
     log, result = mock_run(tmp_path, "whole", "--loops", "2")
     ticks = _ticks(log)
-    done = next(i for i, (a, b) in enumerate(zip(ticks, ticks[1:])) if a["loop"] == 1 and b["loop"] == 2)
+    done = next(i for i, (a, b) in enumerate(zip(ticks, ticks[1:]))
+                if a["loop"] == 1 and b["loop"] == 2)
     keep = {"at the tick that completes loop 1": done + 1, "one tick before it": done,
             "in the middle of loop 2": done + 40}[where]
     cut = tmp_path / "killed.jsonl"
@@ -292,8 +295,9 @@ def _bad(tmp_path, kind: str, good) -> str:
     return str(path)
 
 
-@pytest.mark.parametrize("kind", ["empty", "blank", "garbage", "binary", "not an object", "a number",
-                                  "another program's", "two logs in one", "a torn header", "NaN",
+@pytest.mark.parametrize("kind", ["empty", "blank", "garbage", "binary", "not an object",
+                                  "a number", "another program's", "two logs in one",
+                                  "a torn header", "NaN",
                                   "a tick without fields", "garbage in the middle"])
 def test_not_a_log_is_one_error_line(tmp_path, good_log, kind):
     path = _bad(tmp_path, kind, good_log)

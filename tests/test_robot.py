@@ -75,7 +75,8 @@ def test_every_joint_has_antagonist_muscles(robot):
     ("name: x\njoints: {}\nsafety: {state_timeout_s: 1, stale_after_s: 1, safe_joint_speed: 1}\n",
      "joints"),
     ("name: x\njoints:\n  a: {lower: 5, upper: 1, max_speed: 1, default: 2}\n"
-     "safety: {state_timeout_s: 1, stale_after_s: 1, safe_joint_speed: 1}\n", "lower (5.0) must be below"),
+     "safety: {state_timeout_s: 1, stale_after_s: 1, safe_joint_speed: 1}\n",
+     "lower (5.0) must be below"),
     ("name: x\njoints:\n  a: {lower: 0, upper: 1, max_speed: 1, default: 0}\ngroups: {g: [b]}\n"
      "safety: {state_timeout_s: 1, stale_after_s: 1, safe_joint_speed: 1}\n", "unknown joint `b`"),
     ("- a list\n", "a YAML mapping"),

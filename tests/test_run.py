@@ -15,16 +15,19 @@ from mcap.reader import make_reader
 from helpers import MOTION, REPO, lines_in, sw, wait_until
 from seatedwalk_dsl.runtime.telemetry import read_log
 
-KEYS = {"motion", "robot", "loops", "ticks", "duration_s", "final_pose", "per_loop", "faults", "log"}
+KEYS = {"motion", "robot", "loops", "ticks", "duration_s", "final_pose", "per_loop", "faults",
+        "log"}
 
 
 def test_json_object(tmp_path):
     log = tmp_path / "a.jsonl"
-    status, out, _ = sw("run", "motions/move_forward.sw", "--loops", "2", "--json", "--log", str(log))
+    status, out, _ = sw("run", "motions/move_forward.sw", "--loops", "2", "--json", "--log",
+                        str(log))
     result = json.loads(out)
     assert status == 0 and set(result) == KEYS
     assert set(result["final_pose"]) == {"x", "y", "yaw_deg"}
-    assert [set(loop) for loop in result["per_loop"]] == [{"loop", "dx", "dy", "dyaw_deg", "ticks"}] * 2
+    assert [set(loop) for loop in result["per_loop"]] == [
+        {"loop", "dx", "dy", "dyaw_deg", "ticks"}] * 2
     assert result["motion"] == "move_forward" and result["robot"] == "musashi_olegs"
     assert result["log"] == str(log)
 
@@ -39,7 +42,8 @@ def test_log_holds_every_tick_and_mcap_opens(tmp_path):
     first = ticks[0]
     assert set(first) >= {"time", "tick", "motion", "state", "loop", "u", "s", "C", "joints",
                           "sensors", "balancer", "pose", "fault"}
-    assert len(first["joints"]) == 13 and set(first["sensors"]) == {"F_lfoot", "F_rfoot", "F_lhip", "F_rhip"}
+    assert len(first["joints"]) == 13 and set(first["sensors"]) == {"F_lfoot", "F_rfoot",
+                                                                    "F_lhip", "F_rhip"}
     with open(log.with_suffix(".mcap"), "rb") as handle:
         messages = list(make_reader(handle).iter_messages())
     assert len(messages) == result["ticks"]
@@ -48,7 +52,8 @@ def test_log_holds_every_tick_and_mcap_opens(tmp_path):
 
 
 def test_default_target_and_loops(tmp_path):
-    status, out, _ = sw("run", "motions/rotate_left.sw", "--json", "--log", str(tmp_path / "l.jsonl"))
+    status, out, _ = sw("run", "motions/rotate_left.sw", "--json", "--log",
+                        str(tmp_path / "l.jsonl"))
     result = json.loads(out)
     assert status == 0 and result["motion"] == "rotate_left" and result["loops"] == 1
 
@@ -61,7 +66,8 @@ def test_human_output(tmp_path):
 def test_missing_thresholds_say_how_to_teach(tmp_path):
     (tmp_path / "m.sw").write_text(MOTION.replace("<= 51.3 deg", "<= C"))
     status, _, err = sw("run", "m.sw", cwd=tmp_path)
-    assert status == 1 and "m.extend" in err and "sw teach m.sw --motion m" in err and "--set" in err
+    assert (status == 1 and "m.extend" in err and "sw teach m.sw --motion m" in err
+            and "--set" in err)
     status, out, _ = sw("run", "m.sw", "--set", "extend=51.3deg", "--json", "--log", "x.jsonl",
                         cwd=tmp_path)
     assert status == 0 and json.loads(out)["loops"] == 1
@@ -80,7 +86,8 @@ def test_usage_errors(tmp_path):
         (("--set", "extend=-1000deg"), "could never hold"),
         (("--set", "extend=1e308rad"), "not a finite quantity"),
     ]:
-        status, _, err = sw("run", "motions/move_forward.sw", *args, "--log", str(tmp_path / "x.jsonl"))
+        status, _, err = sw("run", "motions/move_forward.sw", *args, "--log",
+                            str(tmp_path / "x.jsonl"))
         assert status == 2 and message in err, (args, err)
 
 
@@ -142,8 +149,9 @@ def _on_a_terminal(tmp_path, columns: int | None = None):
     leader, follower = pty.openpty()
     if columns:
         fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, columns, 0, 0))
-    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run", "motions/move_forward.sw",
-                             "--realtime", "--rate", "100", "--log", str(tmp_path / "p.jsonl")],
+    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run",
+                             "motions/move_forward.sw", "--realtime", "--rate", "100", "--log",
+                             str(tmp_path / "p.jsonl")],
                             cwd=REPO, stdout=subprocess.PIPE, stderr=follower)
     os.close(follower)
     out, _ = proc.communicate(timeout=60)
@@ -208,8 +216,9 @@ def test_run_and_report_print_the_same_numbers(tmp_path):
 
 
 def test_nested_repeats_that_multiply_past_any_run_are_refused(tmp_path):
-    (tmp_path / "m.sw").write_text(MOTION + "sequence a\n    m x10000\nend\nsequence b\n    a x10000\n"
-                                   "end\nsequence c\n    b x10000\nend\n")
+    (tmp_path / "m.sw").write_text(MOTION + "sequence a\n    m x10000\nend\n"
+                                   "sequence b\n    a x10000\nend\n"
+                                   "sequence c\n    b x10000\nend\n")
     status, out, err = sw("run", "m.sw", "--motion", "c", "--log", "c.jsonl", cwd=tmp_path)
     assert status == 2 and "more than 100,000 motions" in err and out == ""
     assert not (tmp_path / "c.jsonl").exists()

@@ -23,7 +23,8 @@ ROBOT = builtin("musashi_olegs")
 
 def test_scene_is_generated_from_the_robot_description():
     model = mujoco.MjModel.from_xml_string(scene_xml(ROBOT))
-    assert sorted(model.actuator(i).name for i in range(model.nu)) == sorted(f"a_{j}" for j in ROBOT.joints)
+    assert (sorted(model.actuator(i).name for i in range(model.nu))
+            == sorted(f"a_{j}" for j in ROBOT.joints))
     assert model.nsensor == 16  # 4 loadcells a foot, 4 FSRs a buttock
     knee = model.joint("lK-p")
     lower, upper = ROBOT.joints["lK-p"].lower - 90, ROBOT.joints["lK-p"].upper - 90
@@ -41,8 +42,10 @@ def test_seated_robot_weighs_on_its_sensors(sim):
     total = float(sum(backend.data.sensordata))
     assert total == pytest.approx(backend.weight_n(), rel=0.02)  # everything rests on them
     values = backend.values()
-    assert values["F_lfoot"] == pytest.approx(values["F_rfoot"], rel=0.01) and values["F_lfoot"] > 10
-    assert 0 < values["F_lhip"] <= 4 and values["F_lhip"] == pytest.approx(values["F_rhip"], rel=0.01)
+    assert (values["F_lfoot"] == pytest.approx(values["F_rfoot"], rel=0.01)
+            and values["F_lfoot"] > 10)
+    assert (0 < values["F_lhip"] <= 4
+            and values["F_lhip"] == pytest.approx(values["F_rhip"], rel=0.01))
 
 
 def settle(backend, clock, angles, seconds=1.5):
@@ -90,7 +93,8 @@ def test_the_papers_motions_in_physics(tmp_path):
     assert "Traceback" not in err
     tables = json.loads(out)
     sim = {r["id"]: r for r in tables["sim"]}
-    assert [r["id"] for r in tables["mock"]] == list(sim) == ["E1", "E2", "E3", "E4", "E5", "E6", "E7"]
+    assert [r["id"] for r in tables["mock"]] == list(sim) == ["E1", "E2", "E3", "E4", "E5", "E6",
+                                                              "E7"]
     assert all(r["ok"] for r in tables["mock"])
     for eid in ("E1", "E2", "E3", "E5", "E6", "E7"):
         assert sim[eid]["ok"], sim[eid]
@@ -101,13 +105,15 @@ def test_the_papers_motions_in_physics(tmp_path):
     assert status == 1  # E4 differs, and the exit status says so
 
 
-@pytest.mark.parametrize("motion, key, sign", [("move_forward", "dx", +1), ("move_backward", "dx", -1),
+@pytest.mark.parametrize("motion, key, sign", [("move_forward", "dx", +1),
+                                               ("move_backward", "dx", -1),
                                                ("rotate_left", "dyaw_deg", +1),
                                                ("rotate_right", "dyaw_deg", -1)])
 @pytest.mark.slow
 def test_each_motion_moves_the_chair_its_way(tmp_path, motion, key, sign):
     status, out, err = sw("run", f"motions/{motion}.sw", "--robot", "sim", "--thresholds",
-                          "motions/sim", "--loops", "2", "--json", "--log", str(tmp_path / "r.jsonl"))
+                          "motions/sim", "--loops", "2", "--json", "--log",
+                          str(tmp_path / "r.jsonl"))
     assert status == 0, err
     result = json.loads(out)
     assert result["faults"] == []
@@ -128,7 +134,8 @@ def test_web_panel_teaches_on_the_simulator(tmp_path):
             seated = latest_view(ws)["sensors"]
             assert seated["F_lfoot"] > 10 and seated["F_rfoot"] > 10  # the feet carry the legs
             ws.send(json.dumps({"type": "set_u", "value": -40}))
-            view_until(ws, lambda v: v["phase"] == "teaching" and v["s"] is not None and v["s"] <= 0.5,
+            view_until(ws, lambda v: (v["phase"] == "teaching" and v["s"] is not None
+                                      and v["s"] <= 0.5),
                        60, "the simulated foot load never fell to 0.5 N")
             ws.send(json.dumps({"type": "next"}))
             view_until(ws, lambda v: v["index"] == 1, 30, "`next` never moved to the second state")

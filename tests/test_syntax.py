@@ -21,12 +21,14 @@ def errors(text: str):
 
 
 def test_state_statement():
-    (motion,) = items("motion m\n state lean_back: T-p := u step -2 deg until F_foot <= C within 60 s\nend\n")
+    (motion,) = items("motion m\n state lean_back: T-p := u step -2 deg until F_foot <= C"
+                      " within 60 s\nend\n")
     (state,) = motion.body
     assert isinstance(state, nodes.StateStmt)
     assert (state.name.text, state.target.text, state.sensor.text, state.op.text) == (
         "lean_back", "T-p", "F_foot", "<=")
-    assert (state.step.number.text, state.step.number.value, state.step.unit.text) == ("-2", -2.0, "deg")
+    assert (state.step.number.text, state.step.number.value, state.step.unit.text) == (
+        "-2", -2.0, "deg")
     assert state.threshold is None  # taught
     assert (state.within.number.value, state.within.unit.text) == (60.0, "s")
     assert (state.span.line, state.span.column, state.span.end_column) == (2, 2, 69)
@@ -52,7 +54,8 @@ def test_groups_uses_sequences():
                             "sequence carry_bag\n  move_forward x4\n  rotate_right\nend\n")
     assert use.path == "move_forward.sw"
     assert [(m.name.text, m.mirrored) for m in group.members] == [("lH-r", False), ("rH-r", True)]
-    assert [(i.name.text, i.repeat) for i in seq.items] == [("move_forward", 4), ("rotate_right", None)]
+    assert [(i.name.text, i.repeat) for i in seq.items] == [("move_forward", 4),
+                                                            ("rotate_right", None)]
 
 
 def test_keywords_are_names_where_a_name_is_expected():
@@ -61,7 +64,8 @@ def test_keywords_are_names_where_a_name_is_expected():
                         " state end: T-p := u step 1 deg until F_foot >= C\nend\n"
                         "sequence x1\n  C x2\n  x4\nend\n")
     assert motion.name.text == "C" and [s.name.text for s in motion.body] == ["u", "end"]
-    assert seq.name.text == "x1" and [(i.name.text, i.repeat) for i in seq.items] == [("C", 2), ("x4", None)]
+    assert (seq.name.text == "x1"
+            and [(i.name.text, i.repeat) for i in seq.items] == [("C", 2), ("x4", None)])
 
 
 def test_keywords_are_whole_words():
@@ -71,7 +75,8 @@ def test_keywords_are_whole_words():
 
 
 def test_comments_are_collected():
-    module, _ = parse(Source("t.sw", "# a\nmotion m # b\n state s: T-p := u step 1 deg until F_foot >= C\nend # c\n"))
+    module, _ = parse(Source("t.sw", "# a\nmotion m # b\n"
+                                     " state s: T-p := u step 1 deg until F_foot >= C\nend # c\n"))
     assert [(c.text, c.line, c.column) for c in module.comments] == [("# a", 1, 1), ("# b", 2, 10),
                                                                       ("# c", 4, 5)]
 
@@ -84,7 +89,8 @@ def test_comments_are_collected():
     ("motion m\n state s: T-p := u step 1 deg until F_foot => C\nend\n",
      "unexpected `=`; expected `<=` or `>=`", 2, 44),
     ("motion m\n state s: T-p := u step 1 deg until F_foot >= C\n",
-     "unexpected end of file; expected one of `balance`, `end`, `init`, `rate`, `robot`, `state`", 2, 48),
+     "unexpected end of file; expected one of `balance`, `end`, `init`, `rate`, `robot`, `state`",
+     2, 48),
     ("motion m\n rate 5 Hz\nmotion n\n rate 5 Hz\nend\n", "unexpected `motion`", 3, 1),
     ("@", "unexpected character `@`; expected one of `group`, `motion`, `sequence`, `use`", 1, 1),
 ])

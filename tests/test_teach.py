@@ -165,7 +165,8 @@ def test_reteach_one_state_keeps_the_others(tmp_path):
     status, _, _, path = run_teach(tmp_path)
     before = yaml.safe_load(path.read_text())["thresholds"]
     faster = tmp_path / "script.yaml"
-    faster.write_text(SCRIPT.read_text().replace("until: F_foot >= 75.8 N", "until: F_foot >= 60 N"))
+    faster.write_text(SCRIPT.read_text().replace("until: F_foot >= 75.8 N",
+                                                 "until: F_foot >= 60 N"))
     status, out, err, _ = run_teach(tmp_path, "--state", "lean_fwd", script=faster)
     assert status == 0, err
     after = yaml.safe_load(path.read_text())["thresholds"]
@@ -181,9 +182,11 @@ def test_reteach_needs_the_states_before_it(tmp_path):
 
 @pytest.mark.slow
 def test_bad_scripts_are_usage_errors(tmp_path):
-    for text, message in [("motion: move_forward\nstates:\n  nope: {rate: 1 deg/s, for: 1 s}\n", "no state nope"),
+    for text, message in [("motion: move_forward\nstates:\n  nope: {rate: 1 deg/s, for: 1 s}\n",
+                           "no state nope"),
                           ("states:\n  lean_back: {rate: fast, for: 1 s}\n", "not like `-3 deg/s`"),
-                          ("states:\n  lean_back: {rate: 1 deg/s, until: F_foot = 0 N}\n", "not like"),
+                          ("states:\n  lean_back: {rate: 1 deg/s, until: F_foot = 0 N}\n",
+                           "not like"),
                           ("[1, 2", ""),
                           ("states:\n  lean_back: {rate: 0 deg/s, for: 1 s}\n", "not zero"),
                           ("states:\n  lean_back: {rate: 1e309 deg/s, for: 1 s}\n", "finite"),
@@ -212,8 +215,9 @@ def test_kill_9_loses_nothing_and_resume_finishes(tmp_path):
     previous = (MOTIONS / "move_forward.thresholds.yaml").read_text()
     out.write_text(previous)
     partial = out.with_name(out.name + ".partial")
-    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "teach", "motions/move_forward.sw",
-                             "--panel", "script", "--script", str(SCRIPT), "--out", str(out),
+    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "teach",
+                             "motions/move_forward.sw", "--panel", "script", "--script",
+                             str(SCRIPT), "--out", str(out),
                              "--realtime", "--log", str(tmp_path / "t.jsonl")],
                             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 60
@@ -287,7 +291,8 @@ def test_finishing_one_motion_keeps_anothers_unfinished_states(tmp_path):
     status, _, err, _ = run_teach(tmp_path)
     assert status == 0, err
     assert out.exists() and partial.exists()
-    assert "lift_right: {value: 20.0" in partial.read_text() and "lean_back" not in partial.read_text()
+    assert ("lift_right: {value: 20.0" in partial.read_text()
+            and "lean_back" not in partial.read_text())
 
 
 def test_an_unreadable_partial_file_is_refused_before_anything_moves(tmp_path):

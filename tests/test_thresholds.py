@@ -45,9 +45,11 @@ def test_values_are_applied(tmp_path):
 
 
 def test_rad_is_converted(tmp_path):
-    program, found = run(tmp_path, GOOD.replace("{value: 51.3, unit: deg}", "{value: 0.9, unit: rad}"))
+    program, found = run(tmp_path, GOOD.replace("{value: 51.3, unit: deg}",
+                                                "{value: 0.9, unit: rad}"))
     assert found == []
-    assert program.motions["m"].states[1].condition.threshold.value.value == pytest.approx(51.566, 1e-4)
+    assert (program.motions["m"].states[1].condition.threshold.value.value
+            == pytest.approx(51.566, 1e-4))
 
 
 def test_no_file_is_a_warning_in_lint_and_an_error_in_run(tmp_path):
@@ -59,7 +61,8 @@ def test_no_file_is_a_warning_in_lint_and_an_error_in_run(tmp_path):
 
 
 def test_missing_state_and_null_value(tmp_path):
-    text = GOOD.replace("  extend:     {value: 51.3, unit: deg}\n", "").replace("value: 90.0", "value: null")
+    text = (GOOD.replace("  extend:     {value: 51.3, unit: deg}\n", "")
+            .replace("value: 90.0", "value: null"))
     _, found = run(tmp_path, text)
     assert codes(found) == ["SW701", "SW701"]
     assert {d.filename for d in found} == {"m.sw", "m.thresholds.yaml"}
@@ -182,8 +185,8 @@ def test_a_profile_folder_serves_every_motion(tmp_path):
 @pytest.mark.parametrize("field", ["value", "u", "time_s"])
 def test_values_are_finite(tmp_path, value, field):
     text = GOOD.replace("lean_fwd:   {value: 75.8, unit: N}",
-                        f"lean_fwd:   {{value: 75.8, unit: N, {field}: {value}}}" if field != "value"
-                        else f"lean_fwd:   {{value: {value}, unit: N}}")
+                        f"lean_fwd:   {{value: 75.8, unit: N, {field}: {value}}}"
+                        if field != "value" else f"lean_fwd:   {{value: {value}, unit: N}}")
     program, found = run(tmp_path, text)
     assert program is None and "SW705" in codes(found)
     (d,) = [d for d in found if d.code == "SW705"]
@@ -284,7 +287,8 @@ def _parse_problems(text: str) -> list[tuple[int, str]]:
 def test_a_number_is_written_as_a_decimal(written, key):
     value = f"{{x: {written}}}" if key == "sensors" else written
     extra = f", {key}: {value}" if key != "value" else ""
-    text = f"motion: m\nthresholds:\n  s: {{value: {written if key == 'value' else 1}, unit: deg{extra}}}\n"
+    text = ("motion: m\nthresholds:\n"
+            f"  s: {{value: {written if key == 'value' else 1}, unit: deg{extra}}}\n")
     problems = _parse_problems(text)
     assert problems and problems[0][0] == 3, problems
     assert _parse_problems("motion: m\nthresholds:\n  s: {value: 51, unit: deg, u: -2.5e1, "
