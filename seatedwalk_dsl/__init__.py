@@ -36,7 +36,9 @@ def main() -> int:
     finally:
         signal.signal(signal.SIGINT, previous)
     if held:
-        return 130
+        from .usage import EXIT_INTERRUPTED
+
+        return EXIT_INTERRUPTED
     status = run()
     if sys.argv[1:2] and sys.argv[1] in _READ_ONLY:
         gc.freeze()

@@ -19,9 +19,7 @@ from .atomic import write_atomic
 from .compiler import Compiler, display_name
 from .diagnostic import Diagnostic, Span, has_errors, make
 from .render import FORMATS, full, printable, render
-from .usage import UsageError
-
-EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
+from .usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, UsageError
 
 
 def _motion_files(paths: list[str]) -> list[Path]:
@@ -382,7 +380,7 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         return EXIT_OK
     except KeyboardInterrupt:
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from .compiler import Compiler
-from .usage import UsageError
+from .usage import EXIT_ERRORS, EXIT_OK, UsageError
 
 BAG = {"mass_kg": 2.0, "pos_m": [0.0, 0.2, 0.25]}  # E5 in physics: a bag on the torso's left
 TOLERANCES = ("E1-E3 within 20% of the paper's figure, E7 within 0.15 m; E4-E6 as the paper "
@@ -284,4 +284,4 @@ def cmd_experiments(args) -> int:
         print(f"experiments on the mock robot, with the paper's thresholds\n('ok': "
               f"{TOLERANCES})\n")
         print(table(mock))
-    return 0 if all(r["ok"] for r in checked) else 1
+    return EXIT_OK if all(r["ok"] for r in checked) else EXIT_ERRORS

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from .compiler import display_name
 from .paths import check_output, input_path
-from .usage import UsageError
+from .usage import EXIT_ERRORS, EXIT_OK, UsageError
 
 
 def _robot(name: str):
@@ -48,7 +48,7 @@ def cmd_emulate(args) -> int:
     except KeyboardInterrupt:
         pass
     emulated.stop()
-    return 0
+    return EXIT_OK
 
 
 def _replaceable(config: Path) -> None:
@@ -86,7 +86,7 @@ def cmd_sensors(args) -> int:
         print("# the loadcells' zero with the feet off the floor; put it in the config:")
         print(f"offsets: [{', '.join(f'{o:g}' for o in offsets)}]")
         backend.close()
-        return 0
+        return EXIT_OK
     live = sys.stdout.isatty() and not args.once
     try:
         while True:
@@ -105,11 +105,11 @@ def cmd_sensors(args) -> int:
                 if health:
                     print(f"  {health}")
             if args.once:
-                return 1 if snap.fault else 0
+                return EXIT_ERRORS if snap.fault else EXIT_OK
             time.sleep(0.2)
     except KeyboardInterrupt:
         if live:
             print()
-        return 0
+        return EXIT_OK
     finally:
         backend.close()

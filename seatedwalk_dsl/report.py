@@ -19,9 +19,8 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .usage import UsageError
+from .usage import EXIT_ERRORS, EXIT_OK, UsageError
 
-EXIT_OK, EXIT_ERRORS = 0, 1
 MAX_BYTES = 1 << 30  # a day of ticks at 5 Hz with every board's health is well under this
 MAX_LINE = 16 << 20
 NOT_A_LOG = "not a log written by sw run or sw teach"

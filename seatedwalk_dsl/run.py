@@ -14,9 +14,7 @@ from . import units
 from .compiler import Compiler, display_name
 from .paths import check_folder, check_output, input_path
 from .render import printable, render
-from .usage import UsageError
-
-EXIT_OK, EXIT_ERRORS, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+from .usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, UsageError
 
 
 def load_program(file: str, thresholds: str | None, with_thresholds: bool = True,

@@ -20,9 +20,7 @@ from .compiler import display_name
 from .render import printable, render
 from .paths import check_output, input_path
 from .run import check_backend_args, load_program, open_log, session_for, states_of, units_of
-from .usage import UsageError
-
-EXIT_OK, EXIT_ERRORS, EXIT_INTERRUPTED = 0, 1, 130
+from .usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, UsageError
 
 
 def _motion_name(program, file: str, asked: str | None) -> str:
