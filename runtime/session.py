@@ -39,7 +39,6 @@ class Session:
                  config: Path | None = None, sim_params: dict | None = None,
                  balance: bool = True, keep_lateness: bool = False):
         self.robot = robot
-        self.kind = backend if isinstance(backend, str) else getattr(backend, "name", "custom")
         self._backend_asked = backend
         self._backend_options = dict(seed=seed, mock_params=mock_params, config=config,
                                      sim_params=sim_params)

@@ -147,7 +147,8 @@ class _Progress:
             self.stream.flush()
 
     def done(self):
-        if self.last:
+        if self.last:  # once: the line is cleared
+            self.last = 0.0
             self.stream.write("\r\x1b[K")
             self.stream.flush()
 

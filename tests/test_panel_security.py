@@ -278,15 +278,20 @@ def test_huge_and_invalid_utf8_frames_close_the_socket_cleanly(panel):
 # -- what the server sends ------------------------------------------------------------------
 
 
+def _oddly_named(folder):
+    """move_forward as a motion named NaNny whose first state is named Infinity."""
+    motion = folder / "nanny.sw"
+    motion.write_text((REPO / "motions/move_forward.sw").read_text()
+                      .replace("motion move_forward", "motion NaNny")
+                      .replace("state lean_back:", "state Infinity:"))
+    return motion
+
+
 @pytest.mark.slow
 def test_the_server_sends_strict_json_and_names_verbatim(tmp_path):
     """A motion named NaNny and a state named Infinity arrive as they are; a sensor that has
     no reading yet is null, never NaN."""
-    text = (REPO / "motions/move_forward.sw").read_text()
-    motion = tmp_path / "nanny.sw"
-    motion.write_text(text.replace("motion move_forward", "motion NaNny")
-                      .replace("state lean_back:", "state Infinity:"))
-    p = Panel(tmp_path, file=motion)
+    p = Panel(tmp_path, file=_oddly_named(tmp_path))
     try:
         with connect(p) as ws:
             hello = strict_json(ws.recv(timeout=10))
@@ -502,11 +507,7 @@ def test_the_printed_address_works_and_a_rebound_name_does_not(own_panel):
 def test_names_arrive_verbatim_in_the_browser(tmp_path):
     from playwright.sync_api import sync_playwright
 
-    text = (REPO / "motions/move_forward.sw").read_text()
-    motion = tmp_path / "nanny.sw"
-    motion.write_text(text.replace("motion move_forward", "motion NaNny")
-                      .replace("state lean_back:", "state Infinity:"))
-    panel = Panel(tmp_path, file=motion)
+    panel = Panel(tmp_path, file=_oddly_named(tmp_path))
     try:
         with sync_playwright() as p:
             browser = _browser(p)
