@@ -370,12 +370,13 @@ def main(argv: list[str] | None = None) -> int:
     # the default thresholds the collector rescans them over and over (a third of
     # the time of a long file). Nothing here makes reference cycles worth chasing.
     gc.set_threshold(100_000, 50, 100)
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
+    command = ""
+    try:  # the parser too: Ctrl-C while it is built is Ctrl-C, exit 130
+        args = build_parser().parse_args(argv)
+        command = args.command
         return args.run(args)
     except UsageError as err:
-        print(printable(f"sw {args.command}: error: {err}"), file=sys.stderr)
+        print(printable(f"sw {command}: error: {err}"), file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:
         return EXIT_OK
