@@ -22,10 +22,10 @@ import time
 from pathlib import Path
 
 from seatedwalk_dsl.robot import builtin
-from seatedwalk_dsl.runtime import wire
+from seatedwalk_dsl.runtime.boards import wire
 from seatedwalk_dsl.runtime.clock import MonotonicClock
-from seatedwalk_dsl.runtime.emulator import BoardEmulator
-from seatedwalk_dsl.runtime.fsr import FsrBoard
+from seatedwalk_dsl.runtime.boards.emulators import BoardEmulator
+from seatedwalk_dsl.runtime.boards.fsr import FsrBoard
 
 ROBOT = builtin("musashi_olegs")
 

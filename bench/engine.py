@@ -33,12 +33,12 @@ REPO = Path(__file__).resolve().parent.parent
 
 
 def load():
-    from seatedwalk_dsl.compiler import Compiler
+    from seatedwalk_dsl.loader import Loader
 
     cwd = os.getcwd()
     os.chdir(REPO)
     try:
-        program, _ = Compiler().program(Path("motions/carry_bag.sw"))
+        program, _ = Loader().program(Path("motions/carry_bag.sw"))
     finally:
         os.chdir(cwd)
     return program, program.robots["musashi_olegs"]
@@ -288,7 +288,7 @@ def carry_bag_ms(program, robot, runs=5):
 
 def lateness(program, robot, snaps, rate, seconds):
     """Ticks on the wall clock at `rate`: how late each started (p50, p99) and how many missed."""
-    from seatedwalk_dsl.compiler import Compiler
+    from seatedwalk_dsl.loader import Loader
     from seatedwalk_dsl.runtime.clock import MonotonicClock
     from seatedwalk_dsl.runtime.session import Session
 
@@ -297,7 +297,7 @@ def lateness(program, robot, snaps, rate, seconds):
     backend = Replay(snaps, tuple(robot.sensors), tuple(robot.joints),
                      [j.default for j in robot.joints.values()], clock)
     # the rate is a compile input (as `sw run --rate`): the tables are never edited after
-    at_rate, _ = Compiler(rate_hz=rate).program(Path("motions/carry_bag.sw"))
+    at_rate, _ = Loader(rate_hz=rate).program(Path("motions/carry_bag.sw"))
     with Session(robot, backend, clock=clock, keep_lateness=True) as session:
         result = session.run(session.plan(at_rate, "move_forward", loops))
     assert not result.faults, result.faults

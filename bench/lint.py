@@ -66,16 +66,16 @@ def best_of(runs: int, fn) -> float:
 
 def throughput(path: Path, runs: int) -> dict:
     from seatedwalk_dsl import syntax
-    from seatedwalk_dsl.compiler import Compiler
+    from seatedwalk_dsl.loader import Loader
     from seatedwalk_dsl.render import render
     from seatedwalk_dsl.source import read
 
     lines = read(path).line_count
 
     def lint():
-        compiler = Compiler()
-        _, diagnostics = compiler.program(path)
-        render(diagnostics, "concise", compiler.sources, 1)
+        loader = Loader()
+        _, diagnostics = loader.program(path)
+        render(diagnostics, "concise", loader.sources, 1)
 
     source = read(path)
     reference = syntax.reference_parser()
@@ -142,7 +142,7 @@ HEAVY = ("numpy", "matplotlib", "starlette", "uvicorn", "mcap", "serial")
 
 def lint_imports() -> list[str]:
     """Modules the lint path must not load: the runtime, numpy, plotting, the panel, logs, ports."""
-    code = ("import sys; from seatedwalk_dsl.cli import main; import io, contextlib\n"
+    code = ("import sys; from seatedwalk_dsl.commands import main; import io, contextlib\n"
             "with contextlib.redirect_stdout(io.StringIO()):"
             " main(['lint', 'motions/move_forward.sw'])\n"
             f"print(' '.join(m for m in sys.modules if m.split('.')[0] in {HEAVY!r}"

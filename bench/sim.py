@@ -16,8 +16,8 @@ from pathlib import Path
 
 import mujoco
 
-from seatedwalk_dsl.compiler import Compiler
-from seatedwalk_dsl.runtime.scene import scene_xml
+from seatedwalk_dsl.loader import Loader
+from seatedwalk_dsl.runtime.backends.scene import scene_xml
 from seatedwalk_dsl.runtime.session import Session
 
 REPO = Path(__file__).resolve().parent.parent
@@ -27,7 +27,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--loops", type=int, default=4, help="move_forward loops (about 17 s each)")
     args = parser.parse_args()
-    program, _ = Compiler().program(REPO / "motions" / "move_forward.sw", REPO / "motions" / "sim",
+    program, _ = Loader().program(REPO / "motions" / "move_forward.sw", REPO / "motions" / "sim",
                                     missing_is_error=True)
     robot = program.robots["musashi_olegs"]
     with Session(robot, "sim") as session:

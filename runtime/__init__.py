@@ -3,10 +3,14 @@
 Imported as `seatedwalk_dsl.runtime`. It consumes the IR (`seatedwalk_dsl.ir`) and never
 the parser or the checker; nothing on the `sw lint` path imports it.
 
-- `drivers` (the protocols), `clock`, `program` (IR -> tables), `engine`, `teach`,
-  `teach_script`, `telemetry`;
-- backends: `mock`, `hardware` with its boards (`wire`, `board`, `fsr`,
-  `loadcell`, `muscles`), and the emulated boards behind `sw emulate` (`emulator`,
-  `emulated`), `sim` on `scene`; `params` reads `mock.yaml` and `sim.yaml`; `backends`
-  picks one for `--robot`.
+- `protocols` (what a backend is), `clock`, `program` (IR -> flat tables), `engine` (the
+  ticks, listeners attached), `session` (the one path from a program to a moving robot),
+  `telemetry` (the log), `params` (data files read as data);
+- `backends/`: `mock` (+ `mock.yaml`), `sim` on `scene` (+ `sim.yaml`, key `frames`),
+  `hardware` composed of boards, `emulated` (the boards on pseudo-terminals behind
+  `sw emulate`); `backends.make_backend` picks one for `--robot`;
+- `boards/`: the serial `wire` format, a board on its `port`, the `fsr`, `loadcell` and
+  `muscles` drivers, and the device `emulators` that speak the same wire;
+- `teaching/`: the `teacher`, teaching composed of the engine's steps with an operator
+  (a panel) in charge.
 """

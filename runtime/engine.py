@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass, field
 
 from .clock import Scheduler
-from .drivers import Backend, Pose
+from .protocols import Backend, Pose
 from .program import JOINT, SUM, MotionCode, Plan
 
 

@@ -47,7 +47,7 @@ def validation_message(err) -> str:
 def load_params(shipped: str, path: Path | None = None) -> dict:
     """The package's own `shipped` file beside this module, or the user's `path`,
     checked against the shipped file's shape."""
-    own = read_yaml(Path(str(resources.files("seatedwalk_dsl.runtime").joinpath(shipped))))
+    own = read_yaml(Path(str(resources.files("seatedwalk_dsl.runtime.backends").joinpath(shipped))))
     if path is None:
         return own
     data = read_yaml(path, "parameters file")

@@ -1,8 +1,10 @@
 """seatedwalk_dsl: the `.sw` motion language of the constrained teaching method.
 
 Pipeline, one module per stage: `source` (text) -> `syntax` (lark tree -> `nodes`)
--> `lower` (names and units resolved into the `ir`) -> `check` (diagnostics) ->
-`compiler` (files, `use`, thresholds) -> `runtime` (engine and drivers).
+-> `lower` (names and units resolved into the `ir`) -> `check` (diagnostics), with
+`loader` the front door (files, `use`, robots, thresholds: a checked `ir.Program`) ->
+`runtime` (program tables, engine, session, backends, boards). On top: `commands`
+(one module per `sw` command), `panel` (the teaching operators), `report` (logs read back).
 """
 
 __version__ = "0.1.0"
@@ -32,7 +34,7 @@ def main() -> int:
     held: list[int] = []
     previous = signal.signal(signal.SIGINT, lambda signum, frame: held.append(signum))
     try:
-        from .cli import main as run
+        from .commands import main as run
     finally:
         signal.signal(signal.SIGINT, previous)
     if held:

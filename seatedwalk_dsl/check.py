@@ -2,7 +2,7 @@
 
 Each check appends coded diagnostics and carries on. Name and
 unit errors were reported while lowering; sequence structure is checked in
-`compiler`, where all files are known.
+`loader`, where all files are known.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 This is the scoping step: every joint, group, sensor and unit a motion names is
 looked up here, and a name that is not found becomes a diagnostic with a "did
 you mean". Checks that need resolved motions (limits, reachability) are in
-`check`; sequences are resolved by `compiler`, which knows what each file uses.
+`check`; sequences are resolved by `loader`, which knows what each file uses.
 """
 
 from __future__ import annotations

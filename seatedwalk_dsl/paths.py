@@ -100,3 +100,12 @@ def open_output(path: Path, what: str = "file") -> tuple[int, bool]:
         os.close(fd)
         raise _refuse(path, "is not a regular file")
     return fd, created
+
+
+def display_name(path: Path) -> str:
+    """A path as users read it: relative to the working directory when inside it."""
+    try:
+        relative = os.path.relpath(path)
+    except ValueError:
+        return str(path)
+    return relative if not relative.startswith("..") else str(Path(path).absolute())

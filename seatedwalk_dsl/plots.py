@@ -30,7 +30,7 @@ def render(log: Log, folder: Path) -> list[tuple[Path | None, bytes | None, str]
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .compiler import display_name
+    from .paths import display_name
 
     where = display_name(folder)
     if log.teaching:  # the dotted lines: each *next*
@@ -61,7 +61,7 @@ def render(log: Log, folder: Path) -> list[tuple[Path | None, bytes | None, str]
 
 def write(rendered: list[tuple[Path | None, bytes | None, str]]) -> list[str]:
     """Write the plots `render` drew, each path checked first; a line for each."""
-    from .compiler import display_name
+    from .paths import display_name
     from .paths import OutputError, check_output
 
     for path, _, _ in rendered:

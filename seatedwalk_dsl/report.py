@@ -15,11 +15,10 @@ import json
 import math
 import os
 import stat
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .usage import EXIT_ERRORS, EXIT_OK, UsageError
+from .usage import UsageError
 
 MAX_BYTES = 1 << 30  # a day of ticks at 5 Hz with every board's health is well under this
 MAX_LINE = 16 << 20
@@ -351,10 +350,10 @@ def _units(log: Log) -> dict[tuple[str, str], str]:
     seen = {(t["motion"], t["state"]) for t in log.ticks if t["state"] != "p_init"}
     file = log.run.get("file")
     if seen - set(units) and isinstance(file, str) and Path(file).is_file():
-        from .compiler import Compiler
+        from .loader import Loader
 
         try:
-            program, _ = Compiler().program(Path(file), with_thresholds=False)
+            program, _ = Loader().program(Path(file), with_thresholds=False)
         except Exception:  # the units are a courtesy: a motion that changed or broke since
             program = None
         for motion in (program.motions.values() if program else []):
@@ -590,50 +589,3 @@ def _per_motion(log: Log, rows: list[Loop]) -> list[str]:
                      f"{num(sum(r.dyaw_deg for r in rs) / n, '+.1f')} deg of yaw, ")
         lines.append(text + f"{num(sum(_seconds(log, r) for r in rs) / n, '.1f')} s")
     return lines
-
-
-# -- the command -------------------------------------------------------------------------
-
-def cmd_report(args) -> int:
-    try:
-        logs = [load(name) for name in args.logs]
-    except LogError as err:
-        print(f"sw report: error: {printable(str(err))}", file=sys.stderr)
-        return EXIT_ERRORS
-    folders = _folders(Path(args.plots), logs) if args.plots else []
-    if folders:
-        from .plots import make_folder
-
-    for folder in folders:  # before anything is printed: a bad DIR is a usage error
-        make_folder(folder)
-    for log in logs:
-        print(printable(teaching(log) if log.teaching else table(log)))
-        print()
-    kinds = [log.teaching for log in logs]
-    if True in kinds and False in kinds:
-        print(printable(compare(logs[kinds.index(True)], logs[kinds.index(False)])))
-        print()
-    if args.plots:  # every plot drawn before any is written
-        from .plots import render, write
-
-        rendered = [render(log, folder) for log, folder in zip(logs, folders)]
-        for drawn in rendered:
-            for line in write(drawn):
-                print(printable(line))
-    return EXIT_OK
-
-
-def _folders(root: Path, logs: list[Log]) -> list[Path]:
-    """DIR for one log; DIR/<stem> for each of several (numbered if stems repeat)."""
-    if len(logs) == 1:
-        return [root]
-    out, used = [], set()
-    for log in logs:
-        stem, k = Path(log.name).stem, 1
-        name = stem
-        while name in used:
-            k += 1
-            name = f"{stem}-{k}"
-        used.add(name)
-        out.append(root / name)
-    return out

@@ -86,7 +86,7 @@ class Muscle(_Model):
 
 
 class Body(_Model):
-    """Masses and lengths for the physics simulator's scene (runtime/scene.py)."""
+    """Masses and lengths for the physics simulator's scene (runtime/backends/scene.py)."""
 
     masses: dict[Literal["pelvis", "torso", "thigh", "shank", "foot"], float]
     lengths: dict[Literal["thigh", "shank", "torso_com", "hip_spacing"], float]

@@ -12,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-from seatedwalk_dsl.compiler import Compiler
+from seatedwalk_dsl.loader import Loader
 
 REPO = Path(__file__).resolve().parent.parent
 MOTIONS = REPO / "motions"
@@ -29,7 +29,7 @@ def check_files(folder: Path, files: dict[str, str], main: str | None = None, **
     cwd = os.getcwd()
     os.chdir(folder)  # diagnostics name files relative to the working directory
     try:
-        return Compiler().program(Path(main), **kw)
+        return Loader().program(Path(main), **kw)
     finally:
         os.chdir(cwd)
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from helpers import MOTION, check_files, codes
-from seatedwalk_dsl.compiler import Compiler
+from seatedwalk_dsl.loader import Loader
 from seatedwalk_dsl.diagnostic import CODES
 
 
@@ -254,7 +254,7 @@ def at_rate(tmp_path, text: str, rate_hz: float):
     cwd = os.getcwd()
     os.chdir(tmp_path)
     try:
-        return Compiler(rate_hz=rate_hz).program(Path("m.sw"))
+        return Loader(rate_hz=rate_hz).program(Path("m.sw"))
     finally:
         os.chdir(cwd)
 

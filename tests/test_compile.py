@@ -63,7 +63,7 @@ def test_ir_is_frozen_and_strict():
 def test_rate_override_keeps_within_a_duration(tmp_path, monkeypatch, rate, within, ticks):
     """`within 4 s` at --rate 10 is 40 ticks (4 s), not 20 (2 s, as when the compiled
     tables' rate was changed); at --rate 0.5, `within 60 s` is 30 ticks, not 78 s."""
-    from seatedwalk_dsl.run import load_program
+    from seatedwalk_dsl.commands.options import load_program
     from seatedwalk_dsl.runtime.program import compile_motion
 
     text = MOTION.replace("within 60 s", f"within {within} s")
@@ -82,7 +82,7 @@ def test_rate_override_keeps_within_a_duration(tmp_path, monkeypatch, rate, with
 
 
 def test_rate_override_reaches_used_files(tmp_path, monkeypatch):
-    from seatedwalk_dsl.run import load_program
+    from seatedwalk_dsl.commands.options import load_program
 
     (tmp_path / "a.sw").write_text(MOTION.replace("motion m", "motion a"))
     (tmp_path / "m.sw").write_text('use "a.sw"\n' + MOTION)
@@ -92,7 +92,7 @@ def test_rate_override_reaches_used_files(tmp_path, monkeypatch):
 
 
 def test_compile_without_rate_keeps_the_files(tmp_path, monkeypatch):
-    from seatedwalk_dsl.run import load_program
+    from seatedwalk_dsl.commands.options import load_program
 
     (tmp_path / "m.sw").write_text(MOTION)
     monkeypatch.chdir(tmp_path)

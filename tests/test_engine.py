@@ -8,7 +8,7 @@ import pytest
 
 from helpers import check_files
 from seatedwalk_dsl.runtime.clock import SimulatedClock
-from seatedwalk_dsl.runtime.drivers import Pose, Snapshot
+from seatedwalk_dsl.runtime.protocols import Pose, Snapshot
 from seatedwalk_dsl.runtime.engine import Engine, EStop
 from seatedwalk_dsl.runtime.program import plan as make_plan
 from seatedwalk_dsl.runtime.session import Session
@@ -252,7 +252,7 @@ def test_actuator_write_error_is_a_fault(tmp_path):
 
 
 def test_mock_noise_is_seeded(tmp_path):
-    from seatedwalk_dsl.runtime.mock import MockRobot
+    from seatedwalk_dsl.runtime.backends.mock import MockRobot
 
     program, _ = check_files(tmp_path, {"m.sw": KNEE}, "m.sw")
     robot = next(iter(program.robots.values()))
@@ -283,10 +283,10 @@ def test_the_ticks_fast_path_is_the_reference_steps():
     of move_forward (balancer on), every tick's `s` and balancer output are exactly what
     the reference steps `sensor_value` and `balance_step` give for that tick's inputs."""
     from helpers import MOTIONS
-    from seatedwalk_dsl.compiler import Compiler
-    from seatedwalk_dsl.runtime.mock import MockRobot
+    from seatedwalk_dsl.loader import Loader
+    from seatedwalk_dsl.runtime.backends.mock import MockRobot
 
-    program, _ = Compiler().program(MOTIONS / "move_forward.sw")
+    program, _ = Loader().program(MOTIONS / "move_forward.sw")
     robot = program.robots["musashi_olegs"]
     clock = SimulatedClock()
     mock = MockRobot(robot, clock)

@@ -113,7 +113,7 @@ def test_progress_one_line_as_each_experiment_starts_and_ends(tmp_path):
     import io
 
     from helpers import MOTIONS
-    from seatedwalk_dsl.experiments import Progress, run_all
+    from seatedwalk_dsl.commands.experiments import Progress, run_all
 
     stream, ticks = io.StringIO(), iter(range(100))
     rows = run_all(MOTIONS, "mock", tmp_path, Progress(stream, clock=lambda: next(ticks) * 0.5))

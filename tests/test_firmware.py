@@ -19,7 +19,7 @@ import pytest
 from helpers import REPO, wait_until
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.runtime.clock import MonotonicClock
-from seatedwalk_dsl.runtime.fsr import FsrBoard
+from seatedwalk_dsl.runtime.boards.fsr import FsrBoard
 
 FIRMWARE = REPO / "firmware" / "fsr_board"
 NEEDED = [Path("/usr/share/arduino/Arduino.mk"), Path("/usr/include/simavr/parts/uart_pty.h")]

@@ -16,8 +16,8 @@ import pytest
 from helpers import REPO, lines_in, sw, wait_until
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.runtime.clock import MonotonicClock
-from seatedwalk_dsl.runtime.emulated import EmulatedRobot
-from seatedwalk_dsl.runtime.muscles import MomentArmModel
+from seatedwalk_dsl.runtime.backends.emulated import EmulatedRobot
+from seatedwalk_dsl.runtime.boards.muscles import MomentArmModel
 from seatedwalk_dsl.runtime.telemetry import read_log
 
 ROBOT = builtin("musashi_olegs")

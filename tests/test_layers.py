@@ -1,9 +1,11 @@
 """The layers are a contract: every import in the package (at any depth of a module, lazy
 ones in functions included) is read and held against it.
 
-- the compiler's stages never import the runtime, the panels or the commands;
+- the compiler's stages never import the runtime, the panels, the reports or the commands;
 - the runtime consumes the IR: it never imports the parser, the checker, the loader or a
-  command; the drivers and backends not even the IR;
+  command; the drivers (protocols, clock, data files, backends, boards) not even the IR,
+  nor the engine; the boards never a backend;
+- the reports read logs: never the runtime;
 - the commands sit on top: nothing below imports them.
 """
 
@@ -18,26 +20,35 @@ from helpers import REPO
 
 # the package's modules, by layer (names as imported: `seatedwalk_dsl.X`)
 FOUNDATION = {"usage", "atomic", "paths", "source", "diagnostic", "units"}
-COMPILER = {"syntax", "nodes", "lower", "ir", "check", "robot", "thresholds", "compiler", "fmt",
+COMPILER = {"syntax", "nodes", "lower", "ir", "check", "robot", "thresholds", "loader", "fmt",
             "render", "grammars"}
-COMMANDS = {"cli", "run", "teach", "report", "plots", "experiments", "hardware_cli", "panel",
-            "__main__"}
-PARSER_AND_CHECKER = {"syntax", "nodes", "lower", "check", "compiler", "fmt", "render"}
-DRIVERS = {"drivers", "wire", "board", "fsr", "loadcell", "muscles", "hardware", "emulator",
-           "emulated", "mock", "sim", "scene", "clock", "params"}
+PARSER_AND_CHECKER = {"syntax", "nodes", "lower", "check", "loader", "fmt", "render"}
+# on top: the commands, the teaching panels (operators), the log reports
+TOP = {"commands", "panel", "report", "plots", "__main__"}
+# what drives or is a robot: protocols, clock, data files, backends, boards
+DRIVERS = {"runtime.protocols", "runtime.clock", "runtime.params", "runtime.backends",
+           "runtime.boards"}
 
 
 def _module(path: Path) -> str:
-    """`seatedwalk_dsl.X` or `seatedwalk_dsl.runtime.X` for a file of the package."""
-    if path.parts[-2] == "runtime" and path.parent.parent == REPO:
-        return f"seatedwalk_dsl.runtime.{path.stem}"
+    """`seatedwalk_dsl.X...` for a file of the package (`runtime/` is `seatedwalk_dsl.runtime`)."""
     rel = path.relative_to(REPO).with_suffix("")
-    return ".".join(rel.parts)
+    parts = list(rel.parts)
+    if parts[0] in ("runtime", "grammars"):
+        parts.insert(0, "seatedwalk_dsl")
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def _package(path: Path) -> str:
+    module = _module(path)
+    return module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
 
 
 def _imports(path: Path) -> set[str]:
     """Every module `path` imports, absolute, with relative imports resolved."""
-    package = _module(path).rsplit(".", 1)[0]
+    package = _package(path)
     found = set()
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.Import):
@@ -71,25 +82,55 @@ def _broken(files, forbidden) -> list[str]:
             for name in sorted(_imports(path)) if forbidden(_layer(name))]
 
 
-def test_the_compiler_never_imports_the_runtime_the_panels_or_a_command():
+def _runtime(layer: str) -> bool:
+    return layer == "runtime" or layer.startswith("runtime.")
+
+
+def test_the_compiler_never_imports_the_runtime_or_what_sits_on_top():
     files = [p for p in _files("seatedwalk_dsl") + _files("grammars")
-             if _module(p).split(".")[1] in FOUNDATION | COMPILER]
+             if _module(p).split(".")[1:2] and _module(p).split(".")[1] in FOUNDATION | COMPILER]
     assert len(files) > 12
-    assert _broken(files, lambda layer: layer == "runtime" or layer.startswith("runtime.")
-                   or layer in COMMANDS) == []
+    assert _broken(files, lambda layer: _runtime(layer) or layer in TOP) == []
 
 
-def test_the_runtime_never_imports_the_parser_the_checker_or_a_command():
+def test_the_runtime_never_imports_the_parser_the_checker_or_what_sits_on_top():
     files = _files("runtime")
     assert len(files) > 15
-    assert _broken(files, lambda layer: layer in PARSER_AND_CHECKER | COMMANDS) == []
+    assert _broken(files, lambda layer: layer in PARSER_AND_CHECKER | TOP) == []
 
 
-def test_drivers_and_backends_import_no_compiler_stage_at_all():
-    files = [p for p in _files("runtime") if p.stem in DRIVERS]
-    assert _broken(files, lambda layer: layer in COMPILER | COMMANDS) == []
+def test_drivers_and_backends_import_no_compiler_stage_and_no_engine():
+    files = [p for p in _files("runtime") if _layer(_module(p)) in DRIVERS]
+    assert len(files) > 12
+    assert _broken(files, lambda layer: layer in COMPILER | TOP or (
+        _runtime(layer) and layer not in DRIVERS)) == []
+
+
+def test_boards_never_import_a_backend():
+    files = _files("runtime/boards")
+    assert _broken(files, lambda layer: layer == "runtime.backends") == []
+
+
+def test_reports_read_logs_alone():
+    files = [REPO / "seatedwalk_dsl" / "report.py", REPO / "seatedwalk_dsl" / "plots.py"]
+    # the loader only for the units of a log too old to carry them
+    allowed = {"loader", "report", "plots"}
+    assert _broken(files, lambda layer: _runtime(layer)
+                   or layer in (COMPILER | TOP) - allowed) == []
+
+
+def test_nothing_below_the_commands_imports_one():
+    files = [p for p in _files("seatedwalk_dsl") + _files("runtime") + _files("grammars")
+             if _layer(_module(p)) not in {"commands", "__main__", ""}]
+    assert _broken(files, lambda layer: layer == "commands") == []
 
 
 @pytest.mark.parametrize("layer", sorted(FOUNDATION | COMPILER - {"grammars"}))
 def test_every_module_named_in_the_contract_exists(layer):
     assert (REPO / "seatedwalk_dsl" / f"{layer}.py").is_file()
+
+
+@pytest.mark.parametrize("layer", sorted(DRIVERS))
+def test_every_runtime_part_named_in_the_contract_exists(layer):
+    name = layer.split(".")[1]
+    assert (REPO / "runtime" / f"{name}.py").is_file() or (REPO / "runtime" / name).is_dir()

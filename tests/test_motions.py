@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from helpers import MOTIONS, REPO, sw
-from seatedwalk_dsl.compiler import Compiler
+from seatedwalk_dsl.loader import Loader
 
 FILES = sorted(MOTIONS.glob("*.sw"))
 
@@ -46,8 +46,8 @@ def programs():
     cwd = os.getcwd()
     os.chdir(REPO)
     try:
-        compiler = Compiler()
-        return {f.stem: compiler.program(f.relative_to(REPO)) for f in FILES}
+        loader = Loader()
+        return {f.stem: loader.program(f.relative_to(REPO)) for f in FILES}
     finally:
         os.chdir(cwd)
 

@@ -65,7 +65,7 @@ def test_package_data_and_subpackages(installed, tmp_path):
 
 
 def test_lint_path_imports_no_runtime_or_numpy():
-    code = ("import sys, io, contextlib\nfrom seatedwalk_dsl.cli import main\n"
+    code = ("import sys, io, contextlib\nfrom seatedwalk_dsl.commands import main\n"
             "with contextlib.redirect_stdout(io.StringIO()): main(['lint', 'motions/'])\n"
             "print(sorted(m for m in sys.modules if m.split('.')[0] in"
             " ('numpy', 'matplotlib', 'starlette', 'uvicorn', 'mcap', 'serial')"
@@ -78,13 +78,13 @@ def test_lowered_ir_is_what_validation_builds():
     """The lowering builds the IR unvalidated (`ir.trusted`): validating its dump must give
     the same objects and the same JSON (a float left an int would show as `5`, not `5.0`)."""
     from seatedwalk_dsl import ir
-    from seatedwalk_dsl.compiler import Compiler
+    from seatedwalk_dsl.loader import Loader
 
     motions = sorted((REPO / "motions").glob("*.sw"))
     assert motions
     for path in motions:
-        for compiler in (Compiler(), Compiler(rate_hz=10)):
-            program, diagnostics = compiler.program(path)
+        for loader in (Loader(), Loader(rate_hz=10)):
+            program, diagnostics = loader.program(path)
             assert program is not None, diagnostics
             validated = ir.Program.model_validate(program.model_dump())
             assert validated == program

@@ -306,7 +306,7 @@ def test_the_server_sends_strict_json_and_names_verbatim(tmp_path):
 
 
 def test_non_finite_values_are_null_in_process():
-    from seatedwalk_dsl.runtime.teach import View
+    from seatedwalk_dsl.runtime.teaching.teacher import View
 
     view = View("NaNny", [{"name": "NaN", "taught": math.nan, "lower": -math.inf, "upper": 40}],
                 s=math.nan, sensors={"Infinity": math.inf, "F": 1.5}, pose={"x": math.nan})

@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from lark.exceptions import UnexpectedInput
 
 from seatedwalk_dsl import ir, syntax
-from seatedwalk_dsl.compiler import Compiler
+from seatedwalk_dsl.loader import Loader
 from seatedwalk_dsl.fmt import format_module
 from seatedwalk_dsl.render import render
 from seatedwalk_dsl.source import Source
@@ -31,9 +31,9 @@ def compile_text(text: str | bytes, name: str = "p.sw"):
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / name
         path.write_bytes(text if isinstance(text, bytes) else text.encode("utf-8"))
-        compiler = Compiler()
-        program_, diagnostics = compiler.program(path)
-        return program_, diagnostics, compiler.sources
+        loader = Loader()
+        program_, diagnostics = loader.program(path)
+        return program_, diagnostics, loader.sources
 
 
 def fmt(text: str) -> str:

@@ -92,7 +92,7 @@ def test_the_mock_table_is_what_sw_experiments_prints():
 @pytest.mark.sim
 def test_the_simulator_table_is_what_sw_experiments_robot_sim_prints():
     """`sw experiments --robot sim` takes some 15 s on this project's machine."""
-    from seatedwalk_dsl.runtime.frames import use_offscreen_gl
+    from seatedwalk_dsl.runtime.backends.frames import use_offscreen_gl
 
     use_offscreen_gl()
     pytest.importorskip("mujoco")

@@ -8,13 +8,13 @@ import signal
 import pytest
 
 from helpers import MOTION, MOTIONS, check_files
-from seatedwalk_dsl.compiler import Compiler
-from seatedwalk_dsl.runtime.mock import MockRobot
+from seatedwalk_dsl.loader import Loader
+from seatedwalk_dsl.runtime.backends.mock import MockRobot
 from seatedwalk_dsl.runtime.session import Session, SessionError
 
 
 def _program(path=MOTIONS / "move_forward.sw", **kw):
-    program, _ = Compiler().program(path, **kw)
+    program, _ = Loader().program(path, **kw)
     return program, program.robots["musashi_olegs"]
 
 

@@ -11,12 +11,12 @@ import yaml
 from helpers import REPO, sw
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.runtime.clock import SimulatedClock
-from seatedwalk_dsl.runtime.frames import use_offscreen_gl
+from seatedwalk_dsl.runtime.backends.frames import use_offscreen_gl
 
 use_offscreen_gl()  # as the sim backend does, before MuJoCo is imported
 mujoco = pytest.importorskip("mujoco")
-from seatedwalk_dsl.runtime.scene import scene_xml  # noqa: E402
-from seatedwalk_dsl.runtime.sim import SimBackend  # noqa: E402
+from seatedwalk_dsl.runtime.backends.scene import scene_xml  # noqa: E402
+from seatedwalk_dsl.runtime.backends.sim import SimBackend  # noqa: E402
 
 ROBOT = builtin("musashi_olegs")
 
@@ -233,7 +233,7 @@ def test_missing_thresholds_on_the_simulator_say_how_to_teach_and_run(tmp_path):
 def test_a_frame_that_cannot_be_written_does_not_stop_the_run(tmp_path, sim):
     from pathlib import Path
 
-    from seatedwalk_dsl.runtime.frames import KeyFrames
+    from seatedwalk_dsl.runtime.backends.frames import KeyFrames
 
     backend, _ = sim
     frames = KeyFrames(backend, tmp_path / "frames")

@@ -22,9 +22,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .clock import Scheduler
-from .engine import Engine, EStop, RunResult, SafeStop
-from .program import MotionCode
+from ..clock import Scheduler
+from ..engine import Engine, EStop, RunResult, SafeStop
+from ..program import MotionCode
 
 # Commands an operator can give: ("u", value), ("next",), ("back",), ("stop",), ("estop",)
 

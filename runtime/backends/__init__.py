@@ -16,7 +16,7 @@ def make_backend(kind: str, robot, clock, seed: int | None = None,
                  sim_params: dict | None = None):
     if kind == "mock":
         from .mock import MockRobot, load_params
-        from .params import DataFileError
+        from ..params import DataFileError
 
         try:
             return MockRobot(robot, clock, load_params(mock_params), seed=seed)

@@ -29,9 +29,9 @@ Types, host -> board:
                    until the next TARGETS frame
 
 Channel maps (which channel is which FSR, loadcell or muscle) live in the hardware
-configuration file (runtime/hardware.py), not on the boards.
+configuration file (runtime/backends/hardware.py), not on the boards.
 
-The firmware in firmware/fsr_board/ and the emulators in runtime/emulator.py speak it;
+The firmware in firmware/fsr_board/ and the emulators in runtime/boards/emulators.py speak it;
 `FrameParser` reads it, resynchronising on the sync marker after garbage and counting
 every problem it meets.
 """

@@ -14,13 +14,41 @@ import threading
 from datetime import datetime, timezone
 from pathlib import Path
 
-from . import thresholds
-from .atomic import write_atomic
-from .compiler import display_name
-from .render import printable, render
-from .paths import check_output, input_path
-from .run import check_backend_args, load_program, open_log, session_for, states_of, units_of
-from .usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, UsageError
+from .. import thresholds
+from ..atomic import write_atomic
+from ..paths import display_name
+from ..render import printable, render
+from ..paths import check_output, input_path
+from ..usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, UsageError
+from . import moving, options
+
+
+def arguments(parser) -> None:
+    parser.description = ("Constrained teaching: go to p_init, then per state move "
+                          "u (slider, keys or script) and press next; the sensor value at that "
+                          "moment becomes the state's threshold C. Saved after every next to "
+                          "<out>.partial; the thresholds file is replaced when complete.")
+    parser.add_argument("file", metavar="FILE", help="a .sw file")
+    parser.add_argument("--motion", metavar="NAME",
+                        help="motion to teach (default: the file's only or last one)")
+    moving.backend_arguments(parser, fast="simulated clock (default with --panel script)",
+                             realtime="wall clock (default with a person at the panel)")
+    parser.add_argument("--panel", choices=("web", "keys", "script"), default="web",
+                        help="operator input (default: web)")
+    parser.add_argument("--script", metavar="FILE", help="teaching script (--panel script)")
+    parser.add_argument("--out", metavar="FILE",
+                        help="thresholds file to write (default: <stem>.thresholds.yaml beside "
+                        "the motion; with --robot sim in the sim/ folder beside it)")
+    parser.add_argument("--state", metavar="NAME", help="re-teach this state only; keep the others")
+    parser.add_argument("--resume", action="store_true", help="go on from <out>.partial")
+    parser.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
+    parser.add_argument("--port", type=options.port, default=0,
+                        help="web panel port (default: a free one)")
+    parser.add_argument("--token", type=options.token,
+                        help="web panel access token (default: a random one per session; "
+                        "always required, printed in the address)")
+    parser.add_argument("--log", metavar="FILE",
+                        help="teaching log (default: runs/teach-<motion>-<UTC time>.jsonl)")
 
 
 def _motion_name(program, file: str, asked: str | None) -> str:
@@ -58,22 +86,23 @@ def default_out(motion_file: str, robot: str) -> Path:
     return path.parent / "sim" / path.name if robot == "sim" else path
 
 
-def cmd_teach(args) -> int:
-    from .runtime.program import compile_motion
-    from .runtime.session import SessionError
-    from .runtime.teach import Teacher, view_for
+def run(args) -> int:
+    from ..runtime.program import compile_motion
+    from ..runtime.session import SessionError
+    from ..runtime.teaching.teacher import Teacher, view_for
 
     config = input_path("--config", args.config)
     input_path("--script", args.script)
-    check_backend_args(args)
+    moving.check_backend_args(args)
     if args.panel == "script" and not args.script:
         raise UsageError("--panel script needs --script FILE")
 
     def check(thresholds_file, with_thresholds=True):
-        compiler, program, diagnostics = load_program(args.file, thresholds_file, with_thresholds)
+        loader, program, diagnostics = options.load_program(args.file, thresholds_file,
+                                                            with_thresholds)
         if program is None:
             print(render([d for d in diagnostics if d.severity == "error"], "full",
-                         compiler.sources, 1), file=sys.stderr)
+                         loader.sources, 1), file=sys.stderr)
         return program
 
     program = check(None, with_thresholds=False)  # the motion itself must be right
@@ -103,7 +132,7 @@ def cmd_teach(args) -> int:
 
     units = {s.name: s.condition.sensor.unit for s in motion.states}
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
-    log = open_log(args.log, Path("runs") / f"teach-{name}-{stamp}.jsonl")
+    log = moving.open_log(args.log, Path("runs") / f"teach-{name}-{stamp}.jsonl")
     values = dict(session)
     by = {"script": f"script {args.script}", "web": "operator (web panel)",
           "keys": "operator (keyboard)"}[args.panel]
@@ -116,7 +145,7 @@ def cmd_teach(args) -> int:
         thresholds.write(partial, name, _entry(values, motion, args.robot, by))
 
     try:
-        with session_for(args, robot, config=config,
+        with moving.session_for(args, robot, config=config,
                          realtime=args.panel != "script") as robot_session:
             code = compile_motion(motion, robot, robot_session.backend.sensors.names, replay,
                                   untaught_ok=True)
@@ -128,7 +157,7 @@ def cmd_teach(args) -> int:
                            "robot": motion.robot, "backend": args.robot, "panel": args.panel,
                            "clock": "simulated" if robot_session.clock.simulated else "wall",
                            "balance": not args.no_balance, "rates_hz": [code.rate_hz],
-                           "states": states_of([(code, 1)], units_of(program)),
+                           "states": moving.states_of([(code, 1)], moving.units_of(program)),
                            "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
             except OSError as err:
                 raise SessionError(f"--log: {err}") from None
@@ -243,7 +272,7 @@ def _unsaved(values: dict, units: dict, why: str) -> None:
 def _operator(args, view, robot, backend):
     """The operator input for --panel, and what to call when the session ends."""
     if args.panel == "script":
-        from .runtime.teach_script import ScriptError, ScriptOperator
+        from ..panel.script import ScriptError, ScriptOperator
 
         try:
             return ScriptOperator(Path(args.script), view, robot,
@@ -251,7 +280,7 @@ def _operator(args, view, robot, backend):
         except ScriptError as err:
             raise UsageError(str(err)) from None
     if args.panel == "web":
-        from .panel.web import PanelServer, WebOperator, is_loopback, make_app, new_token, url
+        from ..panel.web import PanelServer, WebOperator, is_loopback, make_app, new_token, url
 
         token = args.token if args.token is not None else new_token()
         operator = WebOperator(view)
@@ -271,7 +300,7 @@ def _operator(args, view, robot, backend):
             server.stop()
 
         return operator, close
-    from .panel.keys import KeysOperator
+    from ..panel.keys import KeysOperator
 
     try:
         operator = KeysOperator(view)

@@ -17,10 +17,10 @@ from pathlib import Path
 
 import yaml
 
-from . import wire
-from .emulator import BoardEmulator
+from ..boards import wire
+from ..boards.emulators import BoardEmulator
 from .mock import MockRobot
-from .muscles import MomentArmModel
+from ..boards.muscles import MomentArmModel
 
 CELL_GAIN = 0.01  # N per count, the emulated loadcells' calibration
 CELL_OFFSET = 8000

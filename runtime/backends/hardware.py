@@ -9,7 +9,7 @@ The configuration names each board's port, baud rate and channel map:
     max_errors: 0          # integrity errors tolerated per board before a safe stop
 
 Sensors: F_lfoot, F_rfoot from the loadcells; F_lhip, F_rhip from the FSRs. Joint
-commands go to the muscle modules as lengths (runtime/muscles.py); while the muscle
+commands go to the muscle modules as lengths (runtime/boards/muscles.py); while the muscle
 board is in fault every write is a RELAX. There is no odometry on the hardware backend
 yet: the chair pose is unknown (None).
 """
@@ -21,12 +21,12 @@ from typing import Sequence
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from .board import SerialBoard
-from .drivers import Actuators, Sensors, Snapshot
-from .fsr import FsrBoard
-from .loadcell import LoadcellBoard
-from .muscles import MomentArmModel, MuscleBoard
-from .params import read_yaml, validation_message
+from ..boards.port import SerialBoard
+from ..protocols import Actuators, Sensors, Snapshot
+from ..boards.fsr import FsrBoard
+from ..boards.loadcell import LoadcellBoard
+from ..boards.muscles import MomentArmModel, MuscleBoard
+from ..params import read_yaml, validation_message
 
 
 class _Model(BaseModel):
@@ -133,11 +133,6 @@ class HardwareBackend:
                 self.relaxed = True
             return
         self.muscles.targets(self.model.lengths(angles))
-
-    def muscle_status(self) -> list[tuple[float, float, float]]:
-        """(c, f, l) of every muscle, as last reported."""
-        _, flat = self.muscles.latest()
-        return [tuple(flat[i:i + 3]) for i in range(0, len(flat), 3)]
 
     def pose(self):
         return None

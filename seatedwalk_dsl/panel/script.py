@@ -22,7 +22,7 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from .params import DataFileError, read_yaml, validation_message
+from ..runtime.params import DataFileError, read_yaml, validation_message
 
 _QUANTITY = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
 _RATE = re.compile(rf"\s*({_QUANTITY})\s*(deg|rad)\s*/\s*s\s*")

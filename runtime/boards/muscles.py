@@ -12,18 +12,12 @@ robot description's limits is a fault, and the backend then sends RELAX.
 from __future__ import annotations
 
 import math
-from typing import Protocol, Sequence
+from typing import Sequence
 
 import numpy as np
 
 from . import wire
-from .board import BoardError, SerialBoard
-
-
-class MuscleModel(Protocol):
-    names: tuple[str, ...]
-
-    def lengths(self, angles: Sequence[float]) -> list[float]: ...
+from .port import BoardError, SerialBoard
 
 
 class MomentArmModel:

@@ -10,37 +10,45 @@ import time
 from datetime import datetime, timezone
 from pathlib import Path
 
-from . import units
-from .compiler import Compiler, display_name
-from .paths import check_folder, check_output, input_path
-from .render import printable, render
-from .usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, UsageError
+from .. import units
+from ..paths import display_name
+from ..paths import check_folder, check_output, input_path
+from ..render import printable, render
+from ..usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, UsageError
+from . import moving, options
 
 
-def load_program(file: str, thresholds: str | None, with_thresholds: bool = True,
-                 rate_hz: float | None = None):
-    """Check `file` as `sw compile` and `sw run` do: (compiler, program or None, diagnostics).
-
-    `rate_hz` (`--rate`) is every motion's rate instead of its own, checked as a `rate`
-    line is (SW204, SW303) and compiled in: durations stay durations.
-    """
-    path = input_path("the motion file", file)
-    compiler = Compiler(rate_hz=rate_hz)
-    try:
-        program, diagnostics = compiler.program(path, Path(thresholds) if thresholds else None,
-                                                with_thresholds=with_thresholds)
-    except OSError as err:
-        raise UsageError(f"cannot read {path}: {err.strerror or err}") from None
-    return compiler, program, diagnostics
-
-
-def default_target(program, file: str) -> str:
-    """The file's only, or last, motion or sequence (of the file itself, not its `use`s)."""
-    own = [(m.span[0], name) for name, m in program.motions.items() if m.file == file]
-    own += [(s.span[0], name) for name, s in program.sequences.items() if s.file == file]
-    if not own:
-        raise UsageError(f"{file} defines no motion or sequence to run")
-    return max(own)[1]
+def arguments(parser) -> None:
+    parser.description = ("Reproduce a motion or a sequence: go to p_init, step each "
+                          "state until its condition holds, loop, with the buttock balancer "
+                          "alongside. Logs every tick (JSON Lines, and MCAP for Foxglove).")
+    parser.add_argument("file", metavar="FILE", help="a .sw file")
+    parser.add_argument("--motion", metavar="NAME",
+                        help="motion or sequence to run (default: the file's only or last one)")
+    parser.add_argument("--thresholds", metavar="FILE|DIR",
+                        help="a thresholds file: for FILE's motions, and every used motion it has "
+                        "an entry for; or a profile folder (e.g. motions/sim) holding each "
+                        "motion's <stem>.thresholds.yaml (default: beside each motion)")
+    moving.backend_arguments(
+        parser, fast="simulated clock, as fast as possible (default on mock and sim)",
+        realtime="wall clock (default on hardware)")
+    parser.add_argument("--loops", type=options.positive_int, metavar="N",
+                        help="loops of a motion, runs of a sequence (default 1)")
+    parser.add_argument("--set", action="append", metavar="STATE=QUANTITY",
+                        help="override one threshold, e.g. --set lean_fwd=38N (repeatable; "
+                        "MOTION.STATE=... in a sequence)")
+    parser.add_argument("--rate", type=options.control_rate, metavar="HZ",
+                        help="control rate instead of the motion's (checked like `rate`: every "
+                        "`within` stays a duration, step x rate against the joints' speeds)")
+    parser.add_argument("--log", metavar="FILE",
+                        help="telemetry log (default: runs/<name>-<UTC time>.jsonl; the MCAP "
+                        "file goes beside it)")
+    parser.add_argument("--no-mcap", action="store_true", help="write the JSON Lines log only")
+    parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    parser.add_argument("--mock-params", metavar="FILE", help="mock: model parameters file")
+    parser.add_argument("--frames", metavar="DIR",
+                        help="sim: render key frames to PNGs in DIR (start, each state of the "
+                        "first loop, end); offscreen, MUJOCO_GL=egl (default) or osmesa")
 
 
 def overrides_for(program, target: str, sets: list[str]) -> dict[str, float]:
@@ -153,25 +161,6 @@ class _Progress:
             self.stream.flush()
 
 
-def units_of(program) -> dict[tuple[str, str], tuple[str, str]]:
-    """(motion, state) -> the units the engine reports u and s in."""
-    out = {}
-    for motion in program.motions.values():
-        angle = program.robots[motion.robot].angle_unit
-        for state in motion.states:
-            sensor = state.condition.sensor
-            out[motion.name, state.name] = (
-                angle, angle if sensor.kind in ("joint", "group") else sensor.unit)
-    return out
-
-
-def states_of(items, units) -> dict[str, list[dict]]:
-    """What the log's first line says of each motion's states: the condition, in units."""
-    return {m.name: [{"name": s.name, "sensor": s.sensor, "op": "<=" if s.le else ">=",
-                      "threshold": s.threshold, "unit": units[m.name, s.name][1]}
-                     for s in m.states] for m, _ in items}
-
-
 def fixed(value: float | None, digits: int, sign: bool = False) -> str:
     """`value` to `digits` decimals, never `-0.000`."""
     if value is None:
@@ -205,36 +194,22 @@ def summary(result, target: str, robot: str, log: str) -> dict:
     }
 
 
-def open_log(text: str | None, default: Path):
-    """The telemetry log, opened before anything moves (a bad path is a usage error)."""
-    from .runtime.telemetry import JsonlLog
-
-    if text and Path(text).suffix.lower() in (".sw", ".yaml", ".yml", ".mcap"):
-        raise UsageError(f"--log {text}: a log is a JSON Lines file (name it .jsonl); this "
-                         f"name is for a motion, a thresholds file or the MCAP beside the log")
-    try:
-        if text:
-            check_output(text, "log")  # before a Path drops a trailing slash
-        return JsonlLog(Path(text) if text else default)
-    except OSError as err:
-        raise UsageError(f"--log: {err}") from None
-
-
-def cmd_run(args) -> int:
-    from .runtime.session import SessionError
+def run(args) -> int:
+    from ..runtime.session import SessionError
 
     path = Path(args.file)
     input_path("--thresholds", args.thresholds, folder_ok=True)
     mock_params = input_path("--mock-params", args.mock_params)
     config = input_path("--config", args.config)
-    check_backend_args(args)
+    moving.check_backend_args(args)
     if args.frames and args.robot != "sim":
         raise UsageError("--frames renders the physics scene: use it with --robot sim")
-    compiler, program, diagnostics = load_program(args.file, args.thresholds, rate_hz=args.rate)
+    loader, program, diagnostics = options.load_program(args.file, args.thresholds,
+                                                        rate_hz=args.rate)
     if program is None:
-        print(render(diagnostics, "full", compiler.sources, 1), file=sys.stderr)
+        print(render(diagnostics, "full", loader.sources, 1), file=sys.stderr)
         return EXIT_ERRORS
-    target = args.motion or default_target(program, display_name(path))
+    target = args.motion or options.default_target(program, display_name(path))
     if target not in program.motions and target not in program.sequences:
         raise UsageError(f"no motion or sequence `{target}` in {args.file} "
                          f"(there are: {', '.join([*program.motions, *program.sequences])})")
@@ -248,45 +223,32 @@ def cmd_run(args) -> int:
         return EXIT_ERRORS
     too_fast = [d for d in diagnostics if d.code == "SW303"]
     if too_fast and args.robot == "hardware":  # a warning for a model, never for real joints
-        print(render(too_fast, "concise", compiler.sources, 1), file=sys.stderr)
+        print(render(too_fast, "concise", loader.sources, 1), file=sys.stderr)
         print("sw run: error: on the hardware no step may be faster than its joint's maximum "
               "speed (SW303): use a smaller step or a lower rate", file=sys.stderr)
         return EXIT_ERRORS
     warnings = [d for d in diagnostics if d.code != "SW701"]
     if warnings and not args.json:
-        print(render(warnings, "concise", compiler.sources, 1), file=sys.stderr)
+        print(render(warnings, "concise", loader.sources, 1), file=sys.stderr)
 
     robot_name = (program.motions[target].robot if target in program.motions
                   else next(iter(program.robots)))
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
-    log = open_log(args.log, Path("runs") / f"{target}-{stamp}.jsonl")
+    log = moving.open_log(args.log, Path("runs") / f"{target}-{stamp}.jsonl")
     try:
-        with session_for(args, program.robots[robot_name], mock_params, config) as session:
+        with moving.session_for(args, program.robots[robot_name], mock_params, config) as session:
             plan, frames = _prepare(args, session, program, target, overrides, log,
                                     {"plan": target, "file": display_name(path),
                                      "robot": robot_name})
-            return _run(args, session, plan, frames, log, units_of(program))
+            return _run(args, session, plan, frames, log, moving.units_of(program))
     except SessionError as err:
         log.discard()
         raise UsageError(str(err)) from None
 
 
-def session_for(args, robot, mock_params=None, config=None, realtime: bool | None = None):
-    """The session `--robot`, `--realtime`/`--fast`, `--seed` and `--no-balance` ask for;
-    without `--realtime`/`--fast` the wall clock is `realtime`'s choice, or the hardware's."""
-    from .runtime.session import Session
-
-    if args.realtime is not None:
-        realtime = args.realtime
-    elif realtime is None:
-        realtime = args.robot == "hardware"
-    return Session(robot, args.robot, realtime=realtime, seed=args.seed,
-                   mock_params=mock_params, config=config, balance=not args.no_balance)
-
-
 def _prepare(args, session, program, target, overrides, log, header):
     """Everything checked and opened before the run moves: (plan, key frames or None)."""
-    from .runtime.session import SessionError
+    from ..runtime.session import SessionError
 
     plan = session.plan(program, target, args.loops, overrides)
     try:
@@ -302,7 +264,7 @@ def _prepare(args, session, program, target, overrides, log, header):
             "clock": "simulated" if session.clock.simulated else "wall",
             "balance": not args.no_balance, "rates_hz": [m.rate_hz for m, _ in plan.items],
             "items": [{"motion": m.name, "loops": n} for m, n in plan.items],
-            "states": states_of(plan.items, units_of(program)),
+            "states": moving.states_of(plan.items, moving.units_of(program)),
             "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         })
     except OSError as err:
@@ -339,14 +301,8 @@ def _run(args, session, plan, frames, log, units) -> int:
     return EXIT_ERRORS if result.faults else EXIT_OK
 
 
-def check_backend_args(args) -> None:
-    """What the backend flags must agree on, found before anything is opened."""
-    if args.robot != "mock" and (args.seed is not None or getattr(args, "mock_params", None)):
-        raise UsageError(f"--seed and --mock-params are for the mock, not --robot {args.robot}")
-
-
 def _mcap(log: Path, out: Path) -> None:
-    from .runtime.telemetry import write_mcap
+    from ..runtime.telemetry import write_mcap
 
     try:
         write_mcap(log, out)
@@ -356,7 +312,7 @@ def _mcap(log: Path, out: Path) -> None:
 
 
 def _frames(backend, folder: Path):
-    from .runtime.frames import FramesUnavailable, KeyFrames
+    from ..runtime.backends.frames import FramesUnavailable, KeyFrames
 
     try:
         return KeyFrames(backend, folder)

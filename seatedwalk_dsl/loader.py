@@ -1,6 +1,6 @@
 """Files -> checked `ir.Program`: reading, `use`, robots, sequences, thresholds.
 
-`Compiler` keeps every file it has read (so a file used by several others is
+`Loader` keeps every file it has read (so a file used by several others is
 parsed once and its diagnostics reported once) and the sources of everything it
 read (so diagnostics can show excerpts from `.sw` and thresholds files alike).
 A `use`d file must be a `.sw` file by its real name (after symlinks), and a robot
@@ -10,7 +10,7 @@ named on the command line, or a thresholds file, that is not ours by name
 (`source.shows_content`: a thresholds file symlinked to a secret) is still read and
 checked, but its diagnostics say only what they are about and where, never what it holds.
 
-`Compiler(rate_hz=...)` is `--rate`: every motion's rate, set before the checks, so
+`Loader(rate_hz=...)` is `--rate`: every motion's rate, set before the checks, so
 that SW204 and SW303 see it and every duration in the IR stays a duration.
 """
 
@@ -24,6 +24,7 @@ from pathlib import Path
 from . import check, ir, nodes, robot as robots, thresholds
 from .diagnostic import Diagnostic, Span, did_you_mean, has_errors, hide_content, make
 from .lower import Lowering
+from .paths import display_name
 from .robot import RobotDescription
 from .source import MAX_PATH, NotARegularFile, Source, SourceError, read
 from .syntax import parse
@@ -56,16 +57,7 @@ class FileUnit:
     diagnostics: list[Diagnostic] = field(default_factory=list)
 
 
-def display_name(path: Path) -> str:
-    """A path as users read it: relative to the working directory when inside it."""
-    try:
-        relative = os.path.relpath(path)
-    except ValueError:
-        return str(path)
-    return relative if not relative.startswith("..") else str(Path(path).absolute())
-
-
-class Compiler:
+class Loader:
     def __init__(self, rate_hz: float | None = None) -> None:
         """`rate_hz`: `--rate`, every motion's rate instead of its own (None: their own)."""
         self.rate_hz = rate_hz
@@ -328,7 +320,7 @@ class Compiler:
         With `with_thresholds=False` no thresholds file is read: taught thresholds stay
         without a value (`sw teach`, which is about to teach them). OSError if `path`
         itself cannot be read (a directory, a pipe or a device included). The program is
-        None if there are errors. Every motion has the compiler's `rate_hz` if one was given.
+        None if there are errors. Every motion has the loader's `rate_hz` if one was given.
         """
         unit = self.unit(path)
         out: list[Diagnostic] = []

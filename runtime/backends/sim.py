@@ -17,7 +17,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .drivers import Actuators, Pose, Sensors, Snapshot
+from ..protocols import Actuators, Pose, Sensors, Snapshot
 from .scene import load_params, scene_xml
 
 

@@ -26,8 +26,8 @@ from pathlib import Path
 from typing import Sequence
 
 
-from .drivers import Actuators, Pose, Sensors, Snapshot
-from .params import load_params as _load
+from ..protocols import Actuators, Pose, Sensors, Snapshot
+from ..params import load_params as _load
 
 
 def load_params(path: Path | None = None) -> dict:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import threading
 
 from . import wire
-from .board import BoardError, SerialBoard
+from .port import BoardError, SerialBoard
 
 
 class LoadcellBoard(SerialBoard):

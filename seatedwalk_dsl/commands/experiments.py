@@ -17,8 +17,8 @@ import sys
 import time
 from pathlib import Path
 
-from .compiler import Compiler
-from .usage import EXIT_ERRORS, EXIT_OK, UsageError
+from ..loader import Loader
+from ..usage import EXIT_ERRORS, EXIT_OK, UsageError
 
 BAG = {"mass_kg": 2.0, "pos_m": [0.0, 0.2, 0.25]}  # E5 in physics: a bag on the torso's left
 TOLERANCES = ("E1-E3 within 20% of the paper's figure, E7 within 0.15 m; E4-E6 as the paper "
@@ -34,13 +34,13 @@ class _Lab:
         self.folder, self.backend = folder, backend
         self.profile = folder / "sim" if backend == "sim" else None
         self.scripts = folder / "teach" / ("sim" if backend == "sim" else "")
-        self.compiler = Compiler()
+        self.loader = Loader()
 
     def program(self, name: str, thresholds: Path | None = None):
         path = self.folder / f"{name}.sw"
         if not path.is_file():
             raise UsageError(f"no {path}: give the folder of the paper's motions with --motions")
-        program, diagnostics = self.compiler.program(path, thresholds or self.profile,
+        program, diagnostics = self.loader.program(path, thresholds or self.profile,
                                                      missing_is_error=thresholds is None)
         if program is None:
             raise UsageError(f"{path}: {diagnostics[0].message}")
@@ -48,11 +48,11 @@ class _Lab:
 
     def _session(self, robot, payload=None, balance: bool = True):
         """A session on this runner's backend, on a simulated clock."""
-        from .runtime.session import Session
+        from ..runtime.session import Session
 
         params = None
         if payload is not None:
-            from .runtime.scene import load_params
+            from ..runtime.backends.scene import load_params
             params = {**load_params(), "payload": payload}
         return Session(robot, self.backend, sim_params=params, balance=balance)
 
@@ -66,7 +66,7 @@ class _Lab:
 
         `self.ends` keeps, per state, the sensors of the last tick spent in it.
         """
-        from .runtime.session import SessionError
+        from ..runtime.session import SessionError
 
         program = self.program(name, thresholds)
         robot = next(iter(program.robots.values()))
@@ -88,13 +88,13 @@ class _Lab:
 
     def teach(self, name: str, out: Path):
         """The teaching result of the folder's script for `name`, its thresholds in `out`."""
-        from .runtime.program import compile_motion
-        from .runtime.session import SessionError
-        from .runtime.teach import Teacher, view_for
-        from .runtime.teach_script import ScriptOperator
-        from . import thresholds
+        from ..runtime.program import compile_motion
+        from ..runtime.session import SessionError
+        from ..runtime.teaching.teacher import Teacher, view_for
+        from ..panel.script import ScriptOperator
+        from .. import thresholds
 
-        program, _ = self.compiler.program(self.folder / f"{name}.sw", with_thresholds=False)
+        program, _ = self.loader.program(self.folder / f"{name}.sw", with_thresholds=False)
         motion = program.motions[name]
         robot = program.robots[motion.robot]
         try:
@@ -264,7 +264,25 @@ def table(rows: list[dict], sim_rows: list[dict] | None = None) -> str:
     return "\n".join(lines + ([""] + notes if notes else []))
 
 
-def cmd_experiments(args) -> int:
+def arguments(parser) -> None:
+    parser.description = ("Run the paper's experiments E1-E7 and print them next "
+                          "to the paper's figures. On the mock: the paper's thresholds, each "
+                          "result checked against its tolerance (E1-E3 within 20% of the "
+                          "paper's figure, E7 within 0.15 m, E4-E6 as the paper describes them). "
+                          "With --robot sim also in the physics simulator, with the thresholds "
+                          "taught there (DIR/sim/), each checked for the paper's direction and "
+                          "order of magnitude; that takes a while, so each experiment prints a "
+                          "plain line on stderr as it starts and as it ends (stdout keeps only "
+                          "the table, or the JSON). Exit 1 if any check fails.")
+    parser.add_argument("--robot", choices=("mock", "sim"), default="mock",
+                        help="mock (default), or sim: the mock and the simulator side by side")
+    parser.add_argument("--motions", default="motions", metavar="DIR",
+                        help="the paper's motions, thresholds and teaching scripts "
+                        "(default: motions)")
+    parser.add_argument("--json", action="store_true", help="print the rows as JSON")
+
+
+def run(args) -> int:
     import tempfile
 
     folder = Path(args.motions)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .params import load_params as _load
+from ..params import load_params as _load
 
 
 TORSO = ("T-r", "T-p", "T-y")

@@ -1,4 +1,4 @@
-"""Device emulators: boards on real pseudo-terminals, speaking runtime/wire.py.
+"""Device emulators: boards on real pseudo-terminals, speaking runtime/boards/wire.py.
 
 The host side opens the emulator's port exactly as it would open /dev/ttyACM0 (the
 path is a symlink to the pty, so a board can vanish and come back under the same

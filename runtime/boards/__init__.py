@@ -1,0 +1,1 @@
+"""The robot's serial boards: the wire format, the drivers and the device emulators."""

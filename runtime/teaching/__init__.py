@@ -1,0 +1,1 @@
+"""Teaching: the constrained teaching method's teaching phase, around the engine."""

@@ -1,0 +1,78 @@
+"""What the commands that move a robot share (`sw run`, `sw teach`): the backend flags,
+the session they ask for, the log, and the units u and s are reported in."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..paths import check_output
+from ..usage import UsageError
+from . import options
+
+
+def backend_arguments(parser, fast: str, realtime: str) -> None:
+    """What `sw run` and `sw teach` share: the backend, the balancer, the clock."""
+    from ..runtime.backends import KINDS
+
+    parser.add_argument("--robot", choices=KINDS, default="mock",
+                        help="backend (default: mock)")
+    parser.add_argument("--config", metavar="FILE",
+                        help="hardware configuration (--robot hardware)")
+    parser.add_argument("--no-balance", action="store_true", help="turn the buttock balancer off")
+    speed = parser.add_mutually_exclusive_group()
+    speed.add_argument("--fast", dest="realtime", action="store_false", default=None, help=fast)
+    speed.add_argument("--realtime", dest="realtime", action="store_true", help=realtime)
+    parser.add_argument("--seed", type=options.seed, metavar="N", help="mock: seeded sensor noise")
+
+
+def check_backend_args(args) -> None:
+    """What the backend flags must agree on, found before anything is opened."""
+    if args.robot != "mock" and (args.seed is not None or getattr(args, "mock_params", None)):
+        raise UsageError(f"--seed and --mock-params are for the mock, not --robot {args.robot}")
+
+
+def session_for(args, robot, mock_params=None, config=None, realtime: bool | None = None):
+    """The session `--robot`, `--realtime`/`--fast`, `--seed` and `--no-balance` ask for;
+    without `--realtime`/`--fast` the wall clock is `realtime`'s choice, or the hardware's."""
+    from ..runtime.session import Session
+
+    if args.realtime is not None:
+        realtime = args.realtime
+    elif realtime is None:
+        realtime = args.robot == "hardware"
+    return Session(robot, args.robot, realtime=realtime, seed=args.seed,
+                   mock_params=mock_params, config=config, balance=not args.no_balance)
+
+
+def open_log(text: str | None, default: Path):
+    """The telemetry log, opened before anything moves (a bad path is a usage error)."""
+    from ..runtime.telemetry import JsonlLog
+
+    if text and Path(text).suffix.lower() in (".sw", ".yaml", ".yml", ".mcap"):
+        raise UsageError(f"--log {text}: a log is a JSON Lines file (name it .jsonl); this "
+                         f"name is for a motion, a thresholds file or the MCAP beside the log")
+    try:
+        if text:
+            check_output(text, "log")  # before a Path drops a trailing slash
+        return JsonlLog(Path(text) if text else default)
+    except OSError as err:
+        raise UsageError(f"--log: {err}") from None
+
+
+def units_of(program) -> dict[tuple[str, str], tuple[str, str]]:
+    """(motion, state) -> the units the engine reports u and s in."""
+    out = {}
+    for motion in program.motions.values():
+        angle = program.robots[motion.robot].angle_unit
+        for state in motion.states:
+            sensor = state.condition.sensor
+            out[motion.name, state.name] = (
+                angle, angle if sensor.kind in ("joint", "group") else sensor.unit)
+    return out
+
+
+def states_of(items, units) -> dict[str, list[dict]]:
+    """What the log's first line says of each motion's states: the condition, in units."""
+    return {m.name: [{"name": s.name, "sensor": s.sensor, "op": "<=" if s.le else ">=",
+                      "threshold": s.threshold, "unit": units[m.name, s.name][1]}
+                     for s in m.states] for m, _ in items}

@@ -1,0 +1,119 @@
+"""What several commands share: the motion files named, the program they hold, argument types."""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from pathlib import Path
+
+from ..loader import Loader
+from ..paths import input_path
+from ..render import printable
+from ..usage import UsageError
+
+
+def motion_files(paths: list[str]) -> list[Path]:
+    """Files as given, and the `*.sw` files under directories, sorted."""
+    files: list[Path] = []
+    for text in paths:
+        path = Path(text)
+        if path.is_dir():
+            found = sorted(p for p in path.rglob("*.sw") if p.is_file())
+            if not found:
+                print(printable(f"sw: warning: no .sw files under {text}"), file=sys.stderr)
+            files.extend(found)
+        elif path.exists():
+            files.append(path)
+        else:
+            raise UsageError(f"no such file or directory: {text}")
+    return files
+
+
+def load_program(file: str, thresholds: str | None, with_thresholds: bool = True,
+                 rate_hz: float | None = None):
+    """Check `file` as `sw compile` and `sw run` do: (loader, program or None, diagnostics).
+
+    `rate_hz` (`--rate`) is every motion's rate instead of its own, checked as a `rate`
+    line is (SW204, SW303) and compiled in: durations stay durations.
+    """
+    path = input_path("the motion file", file)
+    loader = Loader(rate_hz=rate_hz)
+    try:
+        program, diagnostics = loader.program(path, Path(thresholds) if thresholds else None,
+                                                with_thresholds=with_thresholds)
+    except OSError as err:
+        raise UsageError(f"cannot read {path}: {err.strerror or err}") from None
+    return loader, program, diagnostics
+
+
+def default_target(program, file: str) -> str:
+    """The file's only, or last, motion or sequence (of the file itself, not its `use`s)."""
+    own = [(m.span[0], name) for name, m in program.motions.items() if m.file == file]
+    own += [(s.span[0], name) for name, s in program.sequences.items() if s.file == file]
+    if not own:
+        raise UsageError(f"{file} defines no motion or sequence to run")
+    return max(own)[1]
+
+
+def robot_description(name: str):
+    """`--robot-description NAME|FILE`: a built-in description or a user's file."""
+    from ..robot import RobotError, builtin, load
+
+    try:
+        return builtin(name) if not name.endswith((".yaml", ".yml")) else load(Path(name))
+    except (RobotError, OSError) as err:
+        raise UsageError(f"robot description {name}: {err}") from None
+
+
+def integer(text: str, low: int, high: int) -> int:
+    if not re.fullmatch(r"[+-]?[0-9]{1,20}", text.strip()):
+        raise argparse.ArgumentTypeError(f"not a whole number from {low} to {high}: {text!r}")
+    value = int(text)
+    if value < low:
+        raise argparse.ArgumentTypeError(f"must be at least {low}, not {value}")
+    if value > high:
+        raise argparse.ArgumentTypeError(f"must be at most {high}, not {value}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    return integer(text, 1, 10**9)
+
+
+def seed(text: str) -> int:
+    return integer(text, 0, 2**63 - 1)
+
+
+def port(text: str) -> int:
+    return integer(text, 0, 65535)
+
+
+def control_rate(text: str) -> float:
+    """`--rate`: a control rate in Hz, within the bounds of a `rate` line."""
+    from ..lower import rate_problem
+
+    value = rate(text)
+    problem = rate_problem(value)
+    if problem:
+        raise argparse.ArgumentTypeError(f"{text} Hz {problem}")
+    return value
+
+
+def token(text: str) -> str:
+    """A web panel token: 1 to 256 printable ASCII characters, no spaces."""
+    if not re.fullmatch(r"[!-~]{1,256}", text):
+        raise argparse.ArgumentTypeError("a token is 1 to 256 printable ASCII characters, "
+                                         "without spaces")
+    return text
+
+
+def rate(text: str) -> float:
+    """A rate in Hz: a finite number above 0 and at most 10 kHz."""
+    try:
+        value = float(text.removesuffix("Hz").strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number of Hz: {text!r}") from None
+    if not 0 < value <= 10_000:  # also false for NaN
+        raise argparse.ArgumentTypeError(f"must be above 0 and at most 10000 Hz, not {text}")
+    return value
