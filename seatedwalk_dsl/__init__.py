@@ -19,7 +19,7 @@ def main() -> int:
     the signal is held until they are loaded (an interrupt inside a compiled extension's
     start-up cannot be caught, and aborts the process).
 
-    The collector runs with `cli.main`'s thresholds from the start: the modules' import
+    The collector runs with `commands.main`'s thresholds from the start: the modules' import
     makes tens of thousands of objects that live until the end. After a read-only command
     everything left is frozen out of the collector, so that the interpreter's exit does not
     scan it all once more (about 40 ms of a one-file lint on the project's machine). Only
