@@ -51,12 +51,31 @@ def test_console_script_and_module(installed, tmp_path):
     assert fmt.returncode == 0
 
 
+# the folders installed as the package: (source folder, package path)
+SHIPPED = [("seatedwalk_dsl", "seatedwalk_dsl"), ("runtime", "seatedwalk_dsl/runtime"),
+           ("grammars", "seatedwalk_dsl/grammars")]
+DATA = ("*.py", "*.yaml", "*.lark", "*.html")
+
+
+@pytest.mark.slow
+def test_every_module_and_data_file_is_installed(installed):
+    """Each subpackage is listed in pyproject.toml by hand: a new one left out (or a data
+    file not declared) would be missing from a wheel while every editable test passes."""
+    site = next((installed / "lib").glob("python*/site-packages"))
+    expected = {f"{package}/{path.relative_to(REPO / folder)}" for folder, package in SHIPPED
+                for pattern in DATA for path in (REPO / folder).rglob(pattern)
+                if "__pycache__" not in path.parts}
+    assert len(expected) > 60
+    missing = sorted(name for name in expected if not (site / name).is_file())
+    assert missing == []
+
+
 @pytest.mark.slow
 def test_package_data_and_subpackages(installed, tmp_path):
     code = ("import importlib.resources as r, seatedwalk_dsl.runtime, seatedwalk_dsl.grammars;"
             "print(r.files('seatedwalk_dsl.grammars').joinpath('sw.lark').is_file(),"
             " r.files('seatedwalk_dsl.robots').joinpath('musashi_olegs.yaml').is_file(),"
-            " r.files('seatedwalk_dsl.runtime').joinpath('mock.yaml').is_file(),"
+            " r.files('seatedwalk_dsl.runtime.backends').joinpath('mock.yaml').is_file(),"
             " r.files('seatedwalk_dsl.panel').joinpath('static/index.html').is_file(),"
             " seatedwalk_dsl.runtime.__file__.startswith(sys.prefix))")
     out = run(installed, str(installed / "bin" / "python"), "-c", "import sys; " + code,

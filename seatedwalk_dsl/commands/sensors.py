@@ -11,9 +11,12 @@ from . import options
 
 
 def arguments(parser) -> None:
+    from ..runtime.backends import KINDS
+
     parser.description = ("Check the wiring before running anything: every "
                           "sensor's value and every board's health, live.")
-    parser.add_argument("--robot", choices=("mock", "sim", "hardware"), default="hardware")
+    parser.add_argument("--robot", choices=KINDS, default="hardware",
+                        help="backend (default: hardware)")
     parser.add_argument("--config", metavar="FILE", help="hardware configuration")
     parser.add_argument("--robot-description", default="musashi_olegs", metavar="NAME|FILE")
     parser.add_argument("--once", action="store_true", help="print one reading and exit")
