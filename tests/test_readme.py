@@ -131,3 +131,35 @@ def test_a_drifted_number_is_caught():
         verdict("**no**", True)
     verdict("yes, in part (see below)", True)
     verdict("**no**", False)
+
+
+def _layout_rows() -> dict[str, str]:
+    """"What is here": first cell (the paths, as written) -> second cell."""
+    rows = {}
+    for line in section("What is here").splitlines():
+        if line.startswith("| `"):
+            first, second = cells(line)[:2]
+            rows[first] = second
+    return rows
+
+
+def test_what_is_here_names_every_package_and_module():
+    """The layout table is the map a newcomer reads: every folder and module it names
+    exists, and every package and module of the tree is named in it."""
+    rows = _layout_rows()
+    text = " ".join(f"{a} {b}" for a, b in rows.items())
+    for first in rows:
+        for path in re.findall(r"`([^`]+)`", first):
+            folder = path if "/" in path.rstrip("/") or path.endswith("/") else None
+            if folder:
+                assert (REPO / path).exists(), f"the table names {path}, which is not there"
+    packages = [p.parent for root in ("seatedwalk_dsl", "runtime")
+                for p in (REPO / root).rglob("__init__.py") if p.parent.name != "__pycache__"]
+    for package in packages:
+        rel = f"{package.relative_to(REPO)}/"
+        assert f"`{rel}" in text, f"{rel} is not in README's \"What is here\""
+        for module in package.glob("*.py"):
+            if module.stem not in ("__init__", "__main__"):
+                names = (module.stem, module.name, str(module.relative_to(REPO)))
+                assert any(f"`{name}`" in text for name in names), \
+                    f"{module.relative_to(REPO)} is not in README's \"What is here\""
