@@ -1,4 +1,4 @@
-"""`sw report LOG --plots DIR`: the PNGs of a log that `report` has read and checked.
+"""`sw report LOG --plots DIR`: the PNGs of a log that `logs` has read and checked.
 
 Every plot is drawn in memory first and every path checked before any is written: a plot
 that cannot be made leaves no others behind.
@@ -11,7 +11,8 @@ import os
 import stat
 from pathlib import Path
 
-from .report import Log, _no_pose, _number, _teaching_summary, _unit, loops, num, shown
+from .logs import Log, is_number, shown, teaching_summary
+from .report import loops, no_pose, num, unit_of
 from .usage import UsageError
 
 
@@ -52,7 +53,7 @@ def render(log: Log, folder: Path) -> list[tuple[Path | None, bytes | None, str]
         drawn(None, "trajectory.png", "a teaching session (run the motion to see where the "
               "chair goes)")
     elif not log.pose_known:
-        drawn(None, "trajectory.png", _no_pose(log))
+        drawn(None, "trajectory.png", no_pose(log))
     else:
         drawn(_trajectory(plt, log), "trajectory.png", "")
     drawn(_states(plt, log, marks), "states.png", "the log has no state ticks")
@@ -142,8 +143,8 @@ def _imbalance(plt, log: Log, marks: list[float]):
     nan = math.nan
     t = [tick["time"] for tick in log.ticks]
     diff = [tick["sensors"]["F_lhip"] - tick["sensors"]["F_rhip"]
-            if _number(tick["sensors"].get("F_lhip")) and _number(tick["sensors"].get("F_rhip"))
-            else nan for tick in log.ticks]
+            if is_number(tick["sensors"].get("F_lhip"))
+            and is_number(tick["sensors"].get("F_rhip")) else nan for tick in log.ticks]
     roll = [tick["joints"].get("T-r", nan) for tick in log.ticks]
     if all(math.isnan(v) for v in diff + roll):
         return None
@@ -207,9 +208,9 @@ def _spans(ticks: list[dict], key: tuple[str, str]) -> list[list[dict]]:
 
 def _threshold(log: Log, key: tuple[str, str], ticks: list[dict]) -> float | None:
     if log.teaching:
-        taught = _teaching_summary(log).get("taught")
+        taught = teaching_summary(log).get("taught")
         value = taught.get(key[1]) if isinstance(taught, dict) else None
-        return value if _number(value) else None
+        return value if is_number(value) else None
     return next((t["C"] for t in ticks if (t["motion"], t["state"]) == key
                  and t["C"] is not None), None)
 
@@ -225,13 +226,23 @@ def _crowded(labels: list[tuple[float, float]], x: float, y: float, log: Log, pa
     return False
 
 
+def _series(spans: list[list[dict]]) -> tuple[list[float], list[float], list[float]]:
+    """The times, u and s of the spans end to end, a NaN after each: one line, with gaps."""
+    times, us, ss = [], [], []
+    for span in spans:
+        times += [t["time"] for t in span] + [math.nan]
+        us += [math.nan if t["u"] is None else t["u"] for t in span] + [math.nan]
+        ss += [math.nan if t["s"] is None else t["s"] for t in span] + [math.nan]
+    return times, us, ss
+
+
 def _states(plt, log: Log, marks: list[float]):
     """u (top) and s with its threshold C, one panel per unit of s, one colour per state."""
     ticks = [t for t in log.ticks if t["state"] != "p_init"]
     keys = list(dict.fromkeys((t["motion"], t["state"]) for t in ticks))
     if not keys:
         return None
-    units = list(dict.fromkeys(_plain(_unit(log, *key)) for key in keys))
+    units = list(dict.fromkeys(_plain(unit_of(log, *key)) for key in keys))
     fig, axes = plt.subplots(1 + len(units), 1, figsize=(12, 1.6 + 2.4 * (1 + len(units))),
                              sharex=True, squeeze=False)
     au, panels = axes[0][0], [row[0] for row in axes[1:]]
@@ -239,16 +250,12 @@ def _states(plt, log: Log, marks: list[float]):
     several = len({m for m, _ in keys}) > 1
     labelled: dict[int, list[tuple[float, float]]] = {}  # the C labels drawn, per panel
     for k, key in enumerate(keys):
-        colour, unit = cmap(k % cmap.N), _plain(_unit(log, *key))
+        colour, unit = cmap(k % cmap.N), _plain(unit_of(log, *key))
         spans = _spans(log.ticks, key)
         c = _threshold(log, key, ticks)
         name = _plain(f"{key[0]}.{key[1]}" if several else key[1])
         label = f"{name}: C = {num(c, '.4g')} {unit}" if c is not None else f"{name}: no C"
-        times, us, ss = [], [], []
-        for span in spans:
-            times += [t["time"] for t in span] + [math.nan]
-            us += [math.nan if t["u"] is None else t["u"] for t in span] + [math.nan]
-            ss += [math.nan if t["s"] is None else t["s"] for t in span] + [math.nan]
+        times, us, ss = _series(spans)
         au.plot(times, us, color=colour, linewidth=1.4, label=label)
         panel = panels[units.index(unit)]
         panel.plot(times, ss, color=colour, linewidth=1.4)

@@ -1,50 +1,17 @@
-"""`sw report LOG`: what a run did, from its telemetry log; `--plots DIR` draws it
-(seatedwalk_dsl.plots).
+"""`sw report LOG`: what a run did, from its telemetry log (read and checked by
+seatedwalk_dsl.logs); `--plots DIR` draws it (seatedwalk_dsl.plots).
 
 Works from the ticks alone, so the log of a run that was killed reports too. Loops are
 counted the way the engine counts them: a loop is complete on the tick where its last
 state's condition holds; a loop cut short (a fault, an e-stop, a kill) is not a loop.
-
-A log is read as a regular file only, line by line, each line checked; what is not a
-log written by `sw run` or `sw teach` is one error line naming the file and the line.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import stat
-from dataclasses import dataclass, field
-from pathlib import Path
+from dataclasses import dataclass
 
-from .usage import UsageError
-
-MAX_BYTES = 1 << 30  # a day of ticks at 5 Hz with every board's health is well under this
-MAX_LINE = 16 << 20
-NOT_A_LOG = "not a log written by sw run or sw teach"
-
-
-class LogError(Exception):
-    """A file that is not a telemetry log: `FILE:LINE: what` (exit status 1)."""
-
-
-# What a log holds is shown, never obeyed: a terminal control sequence in a name, a fault or
-# a file name is printed as `\xNN` / `\u....`, not sent to the terminal.
-_CONTROL = {c: f"\\x{c:02x}" for c in [*range(0x20), *range(0x7F, 0xA0)]}
-_CONTROL.update({c: f"\\u{c:04x}" for c in [*range(0x202A, 0x202F), *range(0x2066, 0x206A),
-                                             *range(0xD800, 0xE000)]})  # and lone surrogates
-_LAYOUT = {ord("\t"): "\t", ord("\n"): "\n"}
-
-
-def shown(text) -> str:
-    """`text` safe to print on one line: every control character escaped (tab and newline too)."""
-    return str(text).translate(_CONTROL)
-
-
-def printable(text: str) -> str:
-    """Output safe to print: control characters escaped, but for the tab and the newline."""
-    return text.translate({**_CONTROL, **_LAYOUT})
+from .logs import Log, is_number, shown, teaching_summary
 
 
 def num(value: float, spec: str) -> str:
@@ -53,313 +20,6 @@ def num(value: float, spec: str) -> str:
     if text.lstrip().startswith("-") and float(text) == 0:
         text = format(0.0, spec)
     return text
-
-
-# -- reading -----------------------------------------------------------------------------
-
-@dataclass
-class Log:
-    name: str  # as the user gave it
-    run: dict
-    ticks: list[dict]
-    summary: dict | None
-    torn: int | None = None  # the number of a last line cut off mid-write
-    units: dict[tuple[str, str], str] = field(default_factory=dict)  # (motion, state) -> s unit
-
-    @property
-    def teaching(self) -> bool:
-        return "teach" in self.run
-
-    @property
-    def pose_known(self) -> bool:
-        return any(t["pose"] is not None for t in self.ticks)
-
-    def text(self, key: str) -> str:
-        value = self.run.get(key)
-        return shown(value) if isinstance(value, str) else "?"
-
-    def rate(self, item: int) -> float:
-        rates = self.run.get("rates_hz") or [5.0]
-        return rates[min(item, len(rates) - 1)]
-
-
-def _not_regular(name: str, mode: int) -> UsageError:
-    kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file (a FIFO, socket or device)"
-    return UsageError(f"{shown(name)}: {kind}; give a .jsonl log written by sw run or sw teach")
-
-
-def _open(name: str):
-    """The file `name` as a binary stream, if it is a regular file of a sane size. It is
-    looked at before it is opened: opening a FIFO or a device can block, or act."""
-    try:
-        mode = os.stat(name).st_mode
-        if not stat.S_ISREG(mode):
-            raise _not_regular(name, mode)
-        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0)
-                     | getattr(os, "O_CLOEXEC", 0))
-    except FileNotFoundError:
-        raise UsageError(f"{shown(name)}: no such file") from None
-    except (OSError, ValueError) as err:  # ValueError: a NUL in the name
-        raise UsageError(f"{shown(name)}: cannot read: "
-                         f"{getattr(err, 'strerror', None) or err}") from None
-    info = os.fstat(fd)  # the file opened, which may have been swapped since the stat
-    mode, size = info.st_mode, info.st_size
-    if not stat.S_ISREG(mode):
-        os.close(fd)
-        raise _not_regular(name, mode)
-    if size > MAX_BYTES:
-        os.close(fd)
-        raise UsageError(f"{shown(name)}: {size / 2**30:.1f} GiB, larger than the "
-                         f"{MAX_BYTES >> 30} GiB sw report reads")
-    return os.fdopen(fd, "rb")
-
-
-class _BadNumber(ValueError):
-    """A number in a log that is not a finite float: a line that is JSON, but not a log's."""
-
-
-MAX_DIGITS = 309  # more digits than any float has (1.8e308 is the largest)
-
-
-def _short(text: str) -> str:
-    return text if len(text) <= 24 else f"{text[:12]}...{text[-6:]} ({len(text)} characters)"
-
-
-def _finite(text: str) -> float:
-    value = float(text)
-    if not math.isfinite(value):
-        raise _BadNumber(f"{_short(text)} is not a finite number")
-    return value
-
-
-def _integer(text: str) -> int:
-    """An integer that is also a float: one that does not fit a float is no telemetry's."""
-    if len(text.lstrip("-")) > MAX_DIGITS:
-        raise _BadNumber(f"the number {_short(text)} is too large for a float")
-    value = int(text)
-    try:
-        float(value)
-    except OverflowError:
-        raise _BadNumber(f"the number {_short(text)} is too large for a float") from None
-    return value
-
-
-def _nonfinite(text: str):
-    raise ValueError(f"{text} is not a number JSON allows")
-
-
-def _decode(raw: bytes):
-    return json.loads(raw.decode("utf-8"), parse_float=_finite, parse_int=_integer,
-                      parse_constant=_nonfinite)
-
-
-def read(name: str) -> Log:
-    """The log `name`; `LogError` if it is not one, `UsageError` if it cannot be read."""
-    run, ticks, summary, torn = None, [], None, None
-    where = shown(name)
-    with _open(name) as handle:
-        number = 0
-        while True:
-            try:
-                raw = handle.readline(MAX_LINE + 1)
-            except OSError as err:
-                raise UsageError(f"{where}:{number + 1}: cannot read: {err.strerror or err}") \
-                    from None
-            if not raw:
-                break
-            number += 1
-            if len(raw) > MAX_LINE:
-                raise LogError(f"{where}:{number}: {NOT_A_LOG}: a line longer than "
-                               f"{MAX_LINE >> 20} MiB")
-            if not raw.strip():
-                continue
-            try:
-                record = _decode(raw)
-            except _BadNumber as err:
-                raise LogError(f"{where}:{number}: {NOT_A_LOG}: {err}") from None
-            except (ValueError, RecursionError) as err:
-                if not raw.endswith(b"\n") and run is not None:
-                    torn = number  # the last line, cut by a kill: nothing before it is lost
-                    break
-                what = "UTF-8 text" if isinstance(err, UnicodeDecodeError) else "JSON"
-                raise LogError(f"{where}:{number}: {NOT_A_LOG}: the line is not {what}") from None
-            if run is None:
-                run = _header(record, where, number)
-            elif summary is not None:
-                raise LogError(f"{where}:{number}: {NOT_A_LOG}: a record after the summary")
-            else:
-                kind = _kind(record, where, number)
-                if kind == "summary":
-                    summary = _summary(record["summary"], where, number)
-                else:
-                    ticks.append(_tick(record, where, number))
-    if run is None:
-        raise LogError(f"{where}:1: {NOT_A_LOG}: the file is empty"
-                       f"{'' if number == 0 else ' (blank lines only)'}")
-    return Log(name, run, ticks, summary, torn)
-
-
-def _type(value) -> str:
-    return {list: "a JSON array", dict: "a JSON object", str: "a JSON string",
-            bool: "a JSON boolean", type(None): "JSON null"}.get(type(value), "a JSON number")
-
-
-def _header(record, name: str, number: int) -> dict:
-    run = record.get("run") if isinstance(record, dict) else None
-    if not isinstance(run, dict):
-        what = "the first record is not a run header" if isinstance(record, dict) else \
-            f"the line is {_type(record)}, not an object"
-        raise LogError(f"{name}:{number}: {NOT_A_LOG}: {what}")
-    rates = run.get("rates_hz", [5.0])
-    if not (isinstance(rates, list) and all(_number(r) and r > 0 for r in rates)):
-        raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's rates_hz is not a list "
-                       "of rates above 0")
-    if "teach" in run and not isinstance(run["teach"], str):
-        raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's teach is "
-                       f"{_type(run['teach'])}, not a motion's name")
-    states = run.get("states")
-    if states is not None and not isinstance(states, dict):
-        raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's states is "
-                       f"{_type(states)}, not an object")
-    for motion, entries in (states or {}).items():
-        if not isinstance(entries, list):
-            raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's states of "
-                           f"{shown(motion)} are {_type(entries)}, not a list")
-        for entry in entries:
-            if not isinstance(entry, dict):
-                raise LogError(f"{name}:{number}: {NOT_A_LOG}: a state in the header's states "
-                               f"of {shown(motion)} is {_type(entry)}, not an object")
-            for key, (ok, meant) in STATE_FIELDS.items():
-                if (key == "name" or key in entry) and not ok(entry.get(key)):
-                    raise LogError(f"{name}:{number}: {NOT_A_LOG}: a state of {shown(motion)} in "
-                                   f"the header whose `{key}` is not {meant} "
-                                   f"({_type(entry.get(key))})")
-    return run
-
-
-def _summary(summary: dict, name: str, number: int) -> dict:
-    """The summary's fields a report reads, checked when they are there."""
-    for where, fields, record in (("summary", SUMMARY_FIELDS, summary),
-                                  ("teaching summary", TEACHING_FIELDS,
-                                   summary.get("teaching"))):
-        if record is None and where == "teaching summary":
-            continue
-        if not isinstance(record, dict):
-            raise LogError(f"{name}:{number}: {NOT_A_LOG}: the {where} is {_type(record)}, "
-                           "not an object")
-        for key, (ok, meant) in fields.items():
-            if key in record and not ok(record[key]):
-                raise LogError(f"{name}:{number}: {NOT_A_LOG}: the {where}'s `{key}` is not "
-                               f"{meant} ({_type(record[key])})")
-    return summary
-
-
-def _kind(record, name: str, number: int) -> str:
-    if not isinstance(record, dict):
-        raise LogError(f"{name}:{number}: {NOT_A_LOG}: the line is {_type(record)}, "
-                       "not an object")
-    if "run" in record:
-        raise LogError(f"{name}:{number}: a second run header (two logs in one file?)")
-    if "summary" in record:
-        if not isinstance(record["summary"], dict):
-            raise LogError(f"{name}:{number}: {NOT_A_LOG}: the summary is not an object")
-        return "summary"
-    return "tick"
-
-
-MAX_VALUE = 1e100  # far beyond any reading, any time, any pose; and within what a plot can draw
-
-
-def _number(value) -> bool:
-    """A number of the kind telemetry writes: not a boolean, not past +-`MAX_VALUE` (the
-    differences of two floats near the largest one are infinite, and cannot be drawn)."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and \
-        abs(value) <= MAX_VALUE
-
-
-STATE_FIELDS = {"name": (lambda v: isinstance(v, str), "a name"),
-                "unit": (lambda v: isinstance(v, str), "a unit"),
-                "op": (lambda v: v in ("<=", ">="), "<= or >="),
-                "threshold": (lambda v: v is None or _number(v), "a number or null")}
-
-
-def _strings(value) -> bool:
-    return isinstance(value, list) and all(isinstance(v, str) for v in value)
-
-
-def _count(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
-
-
-def _or_null(ok):
-    return lambda v: v is None or ok(v)
-
-
-# A run's summary may leave a field null (what it does not know); a teaching summary's
-# fields are all printed, so each is what the session writes.
-SUMMARY_FIELDS = {"loops": (_or_null(_count), "a count"),
-                  "faults": (_or_null(_strings), "a list of strings"),
-                  "duration_s": (_or_null(_number), "a number"),
-                  "ticks": (_or_null(_count), "a count")}
-TEACHING_FIELDS = {"status": (lambda v: isinstance(v, str), "a string"),
-                   "duration_s": (lambda v: _number(v), "a number"),
-                   "ticks": (_count, "a count"), "faults": (_strings, "a list of strings"),
-                   "taught": (lambda v: isinstance(v, dict) and all(
-                       x is None or _number(x) for x in v.values()),
-                       "an object of numbers")}
-
-
-TICK_FIELDS = {"time": _number, "item": lambda v: isinstance(v, int) and v >= 0,
-               "motion": lambda v: isinstance(v, str), "state": lambda v: isinstance(v, str),
-               "loop": lambda v: isinstance(v, int) and not isinstance(v, bool),
-               "u": lambda v: v is None or _number(v), "s": lambda v: v is None or _number(v),
-               "C": lambda v: v is None or _number(v),
-               "joints": lambda v: isinstance(v, dict) and all(map(_number, v.values())),
-               "sensors": lambda v: isinstance(v, dict) and all(
-                   x is None or _number(x) for x in v.values()),
-               "pose": lambda v: v is None or (isinstance(v, dict) and all(
-                   _number(v.get(k)) for k in ("x", "y", "yaw_deg"))),
-               "fault": lambda v: v is None or isinstance(v, str)}
-
-
-def _tick(record: dict, name: str, number: int) -> dict:
-    """The fields a report reads, checked (a board's health is left out: it is large)."""
-    for key, ok in TICK_FIELDS.items():
-        if key not in record:
-            raise LogError(f"{name}:{number}: {NOT_A_LOG}: a tick without `{key}`")
-        if not ok(record[key]):
-            raise LogError(f"{name}:{number}: {NOT_A_LOG}: a tick whose `{key}` is not what "
-                           f"the telemetry writes ({_type(record[key])})")
-    return {key: record[key] for key in TICK_FIELDS}
-
-
-def load(name: str) -> Log:
-    log = read(name)
-    log.units = _units(log)
-    return log
-
-
-def _units(log: Log) -> dict[tuple[str, str], str]:
-    """Each state's sensor unit: from the header if it names them, else from the motion
-    file the header names (when it can still be read); unknown otherwise."""
-    units = {}
-    for motion, states in (log.run.get("states") or {}).items():
-        for entry in states if isinstance(states, list) else []:
-            if isinstance(entry, dict) and isinstance(entry.get("unit"), str):
-                units[(motion, entry.get("name"))] = entry["unit"]
-    seen = {(t["motion"], t["state"]) for t in log.ticks if t["state"] != "p_init"}
-    file = log.run.get("file")
-    if seen - set(units) and isinstance(file, str) and Path(file).is_file():
-        from .loader import Loader
-
-        try:
-            program, _ = Loader().program(Path(file), with_thresholds=False)
-        except Exception:  # the units are a courtesy: a motion that changed or broke since
-            program = None
-        for motion in (program.motions.values() if program else []):
-            for state in motion.states:
-                units.setdefault((motion.name, state.name), state.condition.sensor.unit)
-    return units
 
 
 # -- loops -------------------------------------------------------------------------------
@@ -452,7 +112,8 @@ def loops(log: Log) -> list[Loop]:
 
 # -- text --------------------------------------------------------------------------------
 
-def _unit(log: Log, motion: str, state: str) -> str:
+def unit_of(log: Log, motion: str, state: str) -> str:
+    """The unit of `state`'s sensor, as printed; `(unit unknown)` when the log cannot say."""
     return shown(log.units.get((motion, state), "(unit unknown)"))
 
 
@@ -461,7 +122,8 @@ def _why_no_pose(log: Log) -> str:
         "the log has no chair pose"
 
 
-def _no_pose(log: Log) -> str:
+def no_pose(log: Log) -> str:
+    """Why the log has no displacement, as printed."""
     return f"pose unknown ({_why_no_pose(log)})"
 
 
@@ -474,11 +136,11 @@ def teaching(log: Log) -> str:
     for tick in log.ticks:
         if tick["state"] != "p_init":
             spans[tick["state"]] = spans.get(tick["state"], 0) + 1
-    t = _teaching_summary(log)
+    t = teaching_summary(log)
     taught = t.get("taught") if isinstance(t.get("taught"), dict) else {}
     for state, count in spans.items():
         value = taught.get(state)
-        text = f"C = {num(value, '.4g')} {_unit(log, motion, state)}" if _number(value) \
+        text = f"C = {num(value, '.4g')} {unit_of(log, motion, state)}" if is_number(value) \
             else "not taught"
         lines.append(f" {shown(state):<16} {num(count / log.rate(0), '6.1f')} s  {text}")
     if t:
@@ -489,10 +151,6 @@ def teaching(log: Log) -> str:
         lines += ["", " (the session did not end by itself: no summary in the log)"]
     return "\n".join(lines + _torn(log))
 
-
-def _teaching_summary(log: Log) -> dict:
-    t = (log.summary or {}).get("teaching")
-    return t if isinstance(t, dict) else {}
 
 
 def _torn(log: Log) -> list[str]:
@@ -506,12 +164,12 @@ def _seconds(log: Log, r: Loop) -> float:
 
 def compare(teach_log: Log, run_log: Log) -> str:
     """Teaching time next to reproduction time (the paper's E6: 47 s -> 17 s)."""
-    taught_s = _teaching_summary(teach_log).get("duration_s")
+    taught_s = teaching_summary(teach_log).get("duration_s")
     per_loop = [_seconds(run_log, r) for r in loops(run_log) if r.complete]
     if not per_loop:
         return " reproduction: no complete loop"
     loop_s = sum(per_loop) / len(per_loop)
-    if not _number(taught_s) or taught_s <= 0:
+    if not is_number(taught_s) or taught_s <= 0:
         return (f" reproduction {num(loop_s, '.1f')} s per loop (the teaching time is unknown: "
                 "the session has no summary)")
     return (f" teaching {num(taught_s, '.1f')} s -> reproduction {num(loop_s, '.1f')} s per loop "
@@ -527,7 +185,7 @@ def table(log: Log) -> str:
     lines = [f"{log.text('plan')} on {log.text('robot')} ({log.text('backend')}, "
              f"{log.text('clock')} clock, balancer {'on' if log.run.get('balance') else 'off'})"]
     if not pose and log.ticks:
-        lines.append(f"{_no_pose(log)}: loops and times only, no displacement")
+        lines.append(f"{no_pose(log)}: loops and times only, no displacement")
     lines.append("")
     head = ["loop", "motion".ljust(width)] + \
         (["dx [m]".rjust(7), "dy [m]".rjust(7), "dyaw [deg]"] if pose else []) + \

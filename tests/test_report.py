@@ -213,6 +213,18 @@ def test_teaching_and_run_logs_together(teaching_log, tmp_path):
     assert (tmp_path / "p" / "run" / "trajectory.png").exists()
 
 
+def test_a_teaching_log_without_its_summary(teaching_log, good_log, tmp_path):
+    """Killed before its summary: nothing taught, no teaching time to compare with."""
+    path = _edited(tmp_path, teaching_log, lambda records: records.pop(), "teach")
+    status, text, err = sw("report", path, str(good_log))
+    assert status == 0, err
+    taught = re.findall(r"^ (\w+) +[\d.]+ s  (.+)$", text, re.M)
+    assert taught and {what for _, what in taught} == {"not taught"}
+    assert " (the session did not end by itself: no summary in the log)" in text
+    assert re.search(r"^ reproduction \d+\.\d s per loop \(the teaching time is unknown: "
+                     r"the session has no summary\)$", text, re.M), text
+
+
 # -- what is printed ---------------------------------------------------------------------------
 
 def test_no_negative_zero():
@@ -242,13 +254,13 @@ def test_states_plot_shows_units_and_thresholds(tmp_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from seatedwalk_dsl import plots, report
+    from seatedwalk_dsl import logs, plots
 
     log, _ = mock_run(tmp_path, "run", "--loops", "2")
     cwd = os.getcwd()
     os.chdir(REPO)  # the header names the motion file relative to where sw run ran
     try:
-        fig = plots._states(plt, report.load(str(log)), [])
+        fig = plots._states(plt, logs.load(str(log)), [])
     finally:
         os.chdir(cwd)
     axes = fig.axes
@@ -482,7 +494,7 @@ def test_control_characters_in_a_file_name_are_shown_escaped(tmp_path, good_log)
 
 def test_a_log_is_looked_at_before_it_is_opened(tmp_path, monkeypatch):
     """A FIFO or a device is refused on its stat: opening one can block, or act."""
-    from seatedwalk_dsl import report
+    from seatedwalk_dsl import logs
     from seatedwalk_dsl.usage import UsageError
 
     fifo = tmp_path / "fifo"
@@ -492,7 +504,7 @@ def test_a_log_is_looked_at_before_it_is_opened(tmp_path, monkeypatch):
     monkeypatch.setattr(os, "open", lambda *a, **k: opened.append(a[0]) or real(*a, **k))
     for path in (str(fifo), "/dev/null", str(tmp_path)):
         with pytest.raises(UsageError, match="not a regular file|a directory"):
-            report._open(path)
+            logs._open(path)
     assert opened == []
 
 

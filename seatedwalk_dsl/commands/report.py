@@ -6,8 +6,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..report import Log, LogError, compare, load, table, teaching
+from ..logs import Log, LogError, load
 from ..render import printable
+from ..report import compare, table, teaching
 from ..usage import EXIT_ERRORS, EXIT_OK
 
 
