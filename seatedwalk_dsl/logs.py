@@ -14,6 +14,7 @@ import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .render import printable
 from .usage import UsageError
 
 MAX_BYTES = 1 << 30  # a day of ticks at 5 Hz with every board's health is well under this
@@ -27,20 +28,12 @@ class LogError(Exception):
 
 # What a log holds is shown, never obeyed: a terminal control sequence in a name, a fault or
 # a file name is printed as `\xNN` / `\u....`, not sent to the terminal.
-_CONTROL = {c: f"\\x{c:02x}" for c in [*range(0x20), *range(0x7F, 0xA0)]}
-_CONTROL.update({c: f"\\u{c:04x}" for c in [*range(0x202A, 0x202F), *range(0x2066, 0x206A),
-                                             *range(0xD800, 0xE000)]})  # and lone surrogates
-_LAYOUT = {ord("\t"): "\t", ord("\n"): "\n"}
+_LINE_BREAKS = {ord("\t"): "\\x09", ord("\n"): "\\x0a"}
 
 
 def shown(text) -> str:
     """`text` safe to print on one line: every control character escaped (tab and newline too)."""
-    return str(text).translate(_CONTROL)
-
-
-def printable(text: str) -> str:
-    """Output safe to print: control characters escaped, but for the tab and the newline."""
-    return text.translate({**_CONTROL, **_LAYOUT})
+    return printable(str(text)).translate(_LINE_BREAKS)
 
 
 # -- a log -------------------------------------------------------------------------------

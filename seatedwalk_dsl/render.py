@@ -21,8 +21,10 @@ FORMATS = ("full", "concise", "json")
 # What must never reach a terminal raw from a file, a file name or a message: control
 # characters (escape sequences retitle, recolour or clear the terminal), DEL, the C1
 # controls, line and paragraph separators, and the bidirectional overrides that make text
-# read otherwise than it is.
-_UNSAFE = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
+# read otherwise than it is; and lone surrogates (from a `\ud800` escape in a JSON log), which no
+# terminal encoding can print.
+_UNSAFE = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069"
+                     "\ud800-\udfff]")
 
 
 def printable(text: str) -> str:

@@ -24,7 +24,7 @@ COMPILER = {"syntax", "nodes", "lower", "ir", "check", "robot", "thresholds", "l
             "render", "grammars"}
 PARSER_AND_CHECKER = {"syntax", "nodes", "lower", "check", "loader", "fmt", "render"}
 # on top: the commands, the teaching panels (operators), the log reports
-TOP = {"commands", "panel", "report", "plots", "__main__"}
+TOP = {"commands", "panel", "logs", "report", "plots", "__main__"}
 # what drives or is a robot: protocols, clock, data files, backends, boards
 DRIVERS = {"runtime.protocols", "runtime.clock", "runtime.params", "runtime.backends",
            "runtime.boards"}
@@ -112,9 +112,9 @@ def test_boards_never_import_a_backend():
 
 
 def test_reports_read_logs_alone():
-    files = [REPO / "seatedwalk_dsl" / "report.py", REPO / "seatedwalk_dsl" / "plots.py"]
-    # the loader only for the units of a log too old to carry them
-    allowed = {"loader", "report", "plots"}
+    files = [REPO / "seatedwalk_dsl" / f"{name}.py" for name in ("logs", "report", "plots")]
+    # the loader only for the units of a log too old to carry them; render for `printable`
+    allowed = {"loader", "render", "logs", "report", "plots"}
     assert _broken(files, lambda layer: _runtime(layer)
                    or layer in (COMPILER | TOP) - allowed) == []
 
