@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import check, ir, nodes, robot as robots, thresholds
-from .diagnostic import Diagnostic, Span, did_you_mean, has_errors, hide_content, make
+from .diagnostic import Diagnostic, Span, has_errors, hide_content, make
 from .lower import Lowering
 from .paths import display_name
 from .robot import RobotDescription
@@ -31,9 +31,6 @@ from .syntax import parse
 
 MAX_USE_DEPTH = 32
 _REPEAT = re.compile(r"x[0-9]+")
-MAX_SEQUENCE_DEPTH = 64
-# A motion runs for seconds a loop: ten thousand loops are many hours.
-MAX_REPEAT = 10_000
 
 
 @dataclass
@@ -96,59 +93,37 @@ class Loader:
         return unit
 
     def _lower(self, unit: FileUnit) -> None:
+        """Parse the file, then lower it in the order its names need: the files it uses and
+        its groups, its motions, the scope they make, then its sequences (which name them)."""
         module, unit.diagnostics = parse(unit.source)
         unit.module = module
-        out = unit.diagnostics
-        sha = thresholds.sha256(unit.source.text)
-        if not module.items and not module.broken and not out:
-            out.append(make("SW005", "file defines no motion, sequence or group", unit.name,
-                            Span(1, 1, 1, 1), "a motion file holds `motion NAME ... end` blocks"))
+        if not module.items and not module.broken and not unit.diagnostics:
+            unit.diagnostics.append(make(
+                "SW005", "file defines no motion, sequence or group", unit.name,
+                Span(1, 1, 1, 1), "a motion file holds `motion NAME ... end` blocks"))
             return
         for name, span in module.broken.items():
             unit.defined.setdefault(name, ("broken", span))
+        groups = self._uses_and_groups(unit)
+        self._motions(unit, groups)
+        self._scope(unit)
+        self._sequences(unit)
+        check.check_nesting(_nesting_graph(unit), unit.nesting, unit.name, unit.diagnostics)
 
+    def _uses_and_groups(self, unit: FileUnit) -> dict[str, nodes.GroupDecl]:
+        """Load every file the unit uses; its group declarations by name (the first wins)."""
         groups: dict[str, nodes.GroupDecl] = {}
-        for item in module.items:
+        for item in unit.module.items:
             if isinstance(item, nodes.Use):
                 self._use(unit, item)
             elif isinstance(item, nodes.GroupDecl):
                 if item.name.text in groups:
-                    out.append(make("SW109", f"group `{item.name.text}` is declared twice",
-                                    unit.name, item.name.span,
-                                    f"the first is on line {groups[item.name.text].span.line}"))
+                    unit.diagnostics.append(make(
+                        "SW109", f"group `{item.name.text}` is declared twice", unit.name,
+                        item.name.span, f"the first is on line {groups[item.name.text].span.line}"))
                 else:
                     groups[item.name.text] = item
-
-        resolve = self._robot_resolver(unit)
-        lowering = Lowering(unit.name, sha, groups, out, self.rate_hz)
-        for item in module.items:
-            if isinstance(item, (nodes.Motion, nodes.Sequence)):
-                if not self._define(unit, item):
-                    continue
-            if isinstance(item, nodes.Motion):
-                motion, ok, key, robot = lowering.motion(item, resolve)
-                if motion is not None:
-                    unit.robots[key] = robot
-                    unit.lowered[motion.name] = motion
-                    unit.state_names[motion.name] = {
-                        s.name.text for s in item.body if isinstance(s, nodes.StateStmt)}
-                    before = len(out)
-                    check.check_motion(motion, robot, out, self.rate_hz is not None and
-                                       motion.rate_hz == self.rate_hz)
-                    if ok and not has_errors(out[before:]):
-                        unit.motions[motion.name] = motion
-        self._scope(unit)
-        for item in module.items:
-            # a sequence defined twice (SW108) is resolved once, the first time
-            if isinstance(item, nodes.Sequence) and \
-                    unit.defined[item.name.text][1] is item.name.span:
-                unit.nesting[item.name.text] = (
-                    [i.name.text for i in item.items
-                     if unit.scope.get(i.name.text, ("",))[0] == "sequence"], item.name.span)
-                sequence = self._sequence(unit, item)
-                if sequence is not None:
-                    unit.sequences[sequence.name] = sequence
-        self._check_cycles(unit)
+        return groups
 
     def _use(self, unit: FileUnit, use: nodes.Use) -> None:
         if len(use.path.encode("utf-8", "surrogateescape")) > MAX_PATH:
@@ -185,6 +160,19 @@ class Loader:
             return
         unit.uses.append(used)
 
+    def _motions(self, unit: FileUnit, groups: dict[str, nodes.GroupDecl]) -> None:
+        """Define every motion and sequence name, in file order (so that SW108 is on the
+        later one), and lower and check each motion."""
+        resolve = self._robot_resolver(unit)
+        lowering = Lowering(unit.name, thresholds.sha256(unit.source.text), groups,
+                            unit.diagnostics, self.rate_hz)
+        for item in unit.module.items:
+            if isinstance(item, (nodes.Motion, nodes.Sequence)):
+                if not self._define(unit, item):
+                    continue
+            if isinstance(item, nodes.Motion):
+                self._motion(unit, item, lowering, resolve)
+
     def _robot_resolver(self, unit: FileUnit):
         def resolve(name: str, is_path: bool) -> tuple[str, RobotDescription]:
             if not is_path:
@@ -214,6 +202,21 @@ class Loader:
         unit.defined[name] = (kind, item.name.span)
         return True
 
+    def _motion(self, unit: FileUnit, item: nodes.Motion, lowering: Lowering, resolve) -> None:
+        motion, ok, key, robot = lowering.motion(item, resolve)
+        if motion is None:
+            return  # no robot: nothing to check it against
+        unit.robots[key] = robot
+        unit.lowered[motion.name] = motion
+        unit.state_names[motion.name] = {
+            s.name.text for s in item.body if isinstance(s, nodes.StateStmt)}
+        out = unit.diagnostics
+        before = len(out)
+        check.check_motion(motion, robot, out, self.rate_hz is not None and
+                           motion.rate_hz == self.rate_hz)
+        if ok and not has_errors(out[before:]):
+            unit.motions[motion.name] = motion
+
     def _scope(self, unit: FileUnit) -> None:
         """Names the file can refer to: its own, then those its `use`s bring in."""
         scope = {name: (kind, unit) for name, (kind, _) in unit.defined.items()}
@@ -229,82 +232,17 @@ class Loader:
                 scope[name] = (kind, owner)
         unit.scope = scope
 
-    def _sequence(self, unit: FileUnit, node: nodes.Sequence) -> ir.Sequence | None:
-        out = unit.diagnostics
-        if not node.items:
-            out.append(make("SW503", f"sequence `{node.name.text}` is empty", unit.name,
-                            node.name.span, "list motions or sequences, e.g. `move_forward x2`"))
-            return None
-        items, ok = [], True
-        for item in node.items:
-            name = item.name.text
-            if item.repeat is not None and item.repeat < 1:
-                out.append(make("SW502", f"`{name}` repeats {item.repeat} times", unit.name,
-                                item.repeat_span, "a repeat count is at least x1; remove the item "
-                                "to skip it"))
-                ok = False
-            elif item.repeat is not None and item.repeat > MAX_REPEAT:
-                written = item.repeat_text or f"x{item.repeat}"
-                if len(written) > 16:
-                    written = f"{written[:8]}… ({len(written) - 1:,} digits)"
-                out.append(make("SW502", f"`{name}` repeats {written} times: more than "
-                                f"x{MAX_REPEAT}", unit.name, item.repeat_span,
-                                f"a repeat count is at most x{MAX_REPEAT}"))
-                ok = False
-            if name not in unit.scope:
-                out.append(make("SW103", f"unknown motion or sequence `{name}`", unit.name,
-                                item.name.span, did_you_mean(name, unit.scope)
-                                or "define it here, or bring it in with `use \"FILE\"`"))
-                ok = False
-                continue
-            kind = unit.scope[name][0]
-            if kind == "broken":
-                ok = False  # its syntax error is already reported
-                continue
-            items.append(ir.SequenceItem(name=name, kind=kind, repeat=item.repeat or 1,
-                                         span=ir.loc(item.span)))
-        if not ok:
-            return None
-        return ir.Sequence(name=node.name.text, items=tuple(items), file=unit.name,
-                           span=ir.loc(node.name.span))
-
-    def _check_cycles(self, unit: FileUnit) -> None:
-        """Cycles and depth of the file's own sequences, in time linear in the nesting graph.
-
-        Strongly connected components (Tarjan's, without recursion) find every sequence
-        on a cycle (SW501); the others have a depth, computed once per sequence from its
-        children's (SW504 above `MAX_SEQUENCE_DEPTH`). A cycle is reported where its
-        sequences are defined; a sequence above one counts the cycle's members once.
-        """
-        graph = {name: owner.nesting[name][0] for name, (kind, owner) in unit.scope.items()
-                 if kind == "sequence" and name in owner.nesting}
-        component = _components(graph, list(unit.nesting))
-        members: dict[int, list[str]] = {}
-        for name, c in component.items():
-            members.setdefault(c, []).append(name)
-        cyclic = {c for c, names in members.items()
-                  if len(names) > 1 or names[0] in graph.get(names[0], ())}
-        # Tarjan numbers components sinks first: children are done before their parents
-        depth: dict[str, int] = {}
-        for c in sorted(members):
-            for name in members[c]:
-                depth[name] = 1 + max((depth.get(child, 1) for child in graph.get(name, ())
-                                       if component.get(child) != c or c not in cyclic),
-                                      default=0)
-        walks: dict[int, tuple] = {}
-        for start, (_, span) in unit.nesting.items():
-            c = component[start]
-            if c in cyclic:
-                if c not in walks:
-                    walks[c] = _cycle_trees(graph, component, c, members[c])
-                chain = _cycle_chain(start, *walks[c])
-                unit.diagnostics.append(make(
-                    "SW501", f"sequence `{start}` contains itself: {chain}",
-                    unit.name, span, "break the cycle"))
-            elif depth[start] > MAX_SEQUENCE_DEPTH:
-                unit.diagnostics.append(make(
-                    "SW504", f"sequence `{start}` nests more than {MAX_SEQUENCE_DEPTH} "
-                    "sequences deep", unit.name, span, "flatten the sequence"))
+    def _sequences(self, unit: FileUnit) -> None:
+        """Check and resolve the file's own sequences against its scope."""
+        for item in unit.module.items:
+            # a sequence defined twice (SW108) is resolved once, the first time
+            if isinstance(item, nodes.Sequence) and \
+                    unit.defined[item.name.text][1] is item.name.span:
+                unit.nesting[item.name.text] = (
+                    [i.name.text for i in item.items
+                     if unit.scope.get(i.name.text, ("",))[0] == "sequence"], item.name.span)
+                if check.check_sequence(item, unit.scope, unit.name, unit.diagnostics):
+                    unit.sequences[item.name.text] = _sequence(unit, item)
 
     def sequences_in_scope(self, unit: FileUnit) -> dict[str, ir.Sequence]:
         return {name: owner.sequences[name] for name, (kind, owner) in unit.scope.items()
@@ -324,49 +262,24 @@ class Loader:
         """
         unit = self.unit(path)
         out: list[Diagnostic] = []
-        units = _closure(unit)
-        for u in units:
+        for u in _closure(unit):
             out.extend(u.diagnostics)
+        files = _ThresholdsFiles(self, unit, thresholds_file, out)
         motions: dict[str, ir.Motion] = {}
         robots_used: dict[str, RobotDescription] = {}
-        loaded_cache: dict[Path, thresholds.Loaded | None] = {}
-        # A folder is a thresholds profile (`motions/sim/`): every motion takes its file
-        # from there, named as beside its own `.sw` file.
-        profile = thresholds_file if thresholds_file and thresholds_file.is_dir() else None
-        if profile:
-            thresholds_file = None
-        given = self._thresholds(thresholds_file, loaded_cache, out) if thresholds_file else None
-        defaults: dict[str, Path] = {}  # a defining file -> its motions' thresholds file
-        files: dict[Path, tuple] = {}  # a thresholds file -> (what it holds, its display name)
         for name, (kind, owner) in unit.scope.items():
             if kind != "motion" or name not in owner.lowered:
                 continue
-            # Motions with errors are matched against their thresholds too, so
-            # that one run shows every problem; only clean ones enter the program.
             motion = owner.lowered[name]
             robot = owner.robots[motion.robot]
-            if not with_thresholds:
-                if name in owner.motions:
-                    motions[name], robots_used[motion.robot] = motion, robot
-                continue
-            # --thresholds serves the file's own motions, and every used one it has an entry for
-            mentioned = given is not None and given.doc is not None and \
-                given.doc.for_motion(name)[0] is not None
-            if thresholds_file and (owner is unit or mentioned):
-                file = thresholds_file
-            else:
-                if owner.name not in defaults:
-                    beside = thresholds.default_path(owner.name)
-                    defaults[owner.name] = profile / beside.name if profile else beside
-                file = defaults[owner.name]
-            if file not in files:  # resolving paths is slow; a file has many motions
-                files[file] = (self._thresholds(file, loaded_cache, out), display_name(file))
-            loaded, shown = files[file]
-            applied = thresholds.apply(motion, robot, loaded, shown, missing_is_error, out,
-                                       owner.state_names[name])
+            if with_thresholds:
+                # Motions with errors are matched against their thresholds too, so
+                # that one run shows every problem; only clean ones enter the program.
+                loaded, shown = files.of(name, owner)
+                motion = thresholds.apply(motion, robot, loaded, shown, missing_is_error, out,
+                                          owner.state_names[name])
             if name in owner.motions:
-                motions[name] = applied
-                robots_used[motion.robot] = robot
+                motions[name], robots_used[motion.robot] = motion, robot
         hidden = self.hidden
         diagnostics = _dedupe([hide_content(d) if d.filename in hidden else d for d in out])
         if has_errors(diagnostics):
@@ -375,20 +288,60 @@ class Loader:
                              sequences=self.sequences_in_scope(unit), robots=robots_used)
         return program, diagnostics
 
-    def _thresholds(self, file: Path, cache: dict, out: list[Diagnostic]):
+
+class _ThresholdsFiles:
+    """Which thresholds file serves each motion of one program; each file is read once.
+
+    `--thresholds FILE` serves the program file's own motions, and every used one it has
+    an entry for; the others take `<stem>.thresholds.yaml` beside their own `.sw` file.
+    A folder is a thresholds profile (`motions/sim/`): every motion takes its file from
+    there, named as beside its own `.sw` file.
+    """
+
+    def __init__(self, loader: Loader, unit: FileUnit, given: Path | None,
+                 out: list[Diagnostic]) -> None:
+        self.loader, self.unit, self.out = loader, unit, out
+        self.profile = given if given and given.is_dir() else None
+        self.given = None if self.profile else given
+        self.cache: dict[Path, thresholds.Loaded | None] = {}  # by resolved path
+        # read up front, also when thresholds are not applied (`with_thresholds=False`)
+        self.given_loaded = self.read(self.given) if self.given else None
+        self.defaults: dict[str, Path] = {}  # a defining file -> its motions' thresholds file
+        self.files: dict[Path, tuple] = {}  # a thresholds file -> (what it holds, its name)
+
+    def of(self, name: str, owner: FileUnit) -> tuple[thresholds.Loaded | None, str]:
+        """What the thresholds file of motion `name` (defined in `owner`) holds, and its name."""
+        file = self._path(name, owner)
+        if file not in self.files:  # resolving paths is slow; a file has many motions
+            self.files[file] = (self.read(file), display_name(file))
+        return self.files[file]
+
+    def _path(self, name: str, owner: FileUnit) -> Path:
+        given = self.given_loaded
+        mentioned = given is not None and given.doc is not None and \
+            given.doc.for_motion(name)[0] is not None
+        if self.given and (owner is self.unit or mentioned):
+            return self.given
+        if owner.name not in self.defaults:
+            beside = thresholds.default_path(owner.name)
+            self.defaults[owner.name] = self.profile / beside.name if self.profile else beside
+        return self.defaults[owner.name]
+
+    def read(self, file: Path) -> thresholds.Loaded | None:
+        """The file parsed, or None if there is none or it is unusable (after diagnostics)."""
         key = file.resolve()
-        if key not in cache:
-            cache[key] = None
+        if key not in self.cache:
+            self.cache[key] = None
             if file.exists():
                 name = display_name(file)
-                source = thresholds.read_source(file, name, out)
+                source = thresholds.read_source(file, name, self.out)
                 if source is not None:
                     if source.shown:
-                        self.sources[name] = source
+                        self.loader.sources[name] = source
                     else:
-                        self.hidden.add(name)
-                    cache[key] = thresholds.parse(source, out)
-        return cache[key]
+                        self.loader.hidden.add(name)
+                    self.cache[key] = thresholds.parse(source, self.out)
+        return self.cache[key]
 
 
 def _is_motion_file(path: Path) -> bool:
@@ -411,111 +364,19 @@ def _closure(unit: FileUnit) -> list[FileUnit]:
     return order
 
 
-def _components(graph: dict[str, list[str]], roots: list[str]) -> dict[str, int]:
-    """Tarjan's strongly connected components of what `roots` reach, without recursion.
-
-    name -> component number; components are numbered sinks first (reverse topological
-    order), so every child's component has a number no higher than its parent's.
-    """
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    component: dict[str, int] = {}
-    stack: list[str] = []
-    on_stack: set[str] = set()
-    count = 0
-    for root in roots:
-        if root in index:
-            continue
-        index[root] = low[root] = len(index)
-        stack.append(root)
-        on_stack.add(root)
-        work = [(root, 0)]
-        while work:
-            name, i = work[-1]
-            children = graph.get(name, ())
-            if i < len(children):
-                work[-1] = (name, i + 1)
-                child = children[i]
-                if child not in index:
-                    index[child] = low[child] = len(index)
-                    stack.append(child)
-                    on_stack.add(child)
-                    work.append((child, 0))
-                elif child in on_stack:
-                    low[name] = min(low[name], index[child])
-                continue
-            work.pop()
-            if work:
-                parent = work[-1][0]
-                low[parent] = min(low[parent], low[name])
-            if low[name] == index[name]:
-                while True:
-                    member = stack.pop()
-                    on_stack.discard(member)
-                    component[member] = count
-                    if member == name:
-                        break
-                count += 1
-    return component
+def _sequence(unit: FileUnit, node: nodes.Sequence) -> ir.Sequence:
+    """The IR of a sequence `check.check_sequence` passed: each item names one in scope."""
+    items = tuple(ir.SequenceItem(name=item.name.text, kind=unit.scope[item.name.text][0],
+                                  repeat=item.repeat or 1, span=ir.loc(item.span))
+                  for item in node.items)
+    return ir.Sequence(name=node.name.text, items=items, file=unit.name,
+                       span=ir.loc(node.name.span))
 
 
-def _cycle_trees(graph: dict[str, list[str]], component: dict[str, int], c: int,
-                 members: list[str]):
-    """Shortest paths inside component `c`: from `root` to each member (parent pointers) and
-    from each member to `root` (next pointers), with their lengths; breadth-first, linear."""
-    root = members[0]
-    parent, forward = {root: None}, {root: 0}
-    queue = [root]
-    for name in queue:
-        for child in graph.get(name, ()):
-            if component.get(child) == c and child not in forward:
-                parent[child], forward[child] = name, forward[name] + 1
-                queue.append(child)
-    callers: dict[str, list[str]] = {}
-    for name in members:
-        for child in graph.get(name, ()):
-            if component.get(child) == c:
-                callers.setdefault(child, []).append(name)
-    after, back = {root: None}, {root: 0}
-    queue = [root]
-    for name in queue:
-        for caller in callers.get(name, ()):
-            if caller not in back:
-                after[caller], back[caller] = name, back[name] + 1
-                queue.append(caller)
-    first = next(k for k in graph[root] if component.get(k) == c)
-    return root, first, parent, forward, after, back
-
-
-# A cycle longer than this is shown by its ends and its length.
-_CHAIN_SHOWN = 16
-
-
-def _cycle_chain(start: str, root: str, first: str, parent: dict, forward: dict,
-                 after: dict, back: dict) -> str:
-    """`start -> ... -> start`: shortest paths to `root` and back, any loop in the walk cut
-    out; a walk longer than `_CHAIN_SHOWN` is shown by its ends and its length."""
-    if start == root:  # root, its first child in the cycle, and on back to root
-        names, length = [root, first], 1 + back[first]
-    else:  # to root, then root's tree path to start
-        names, length = [start], back[start] + forward[start]
-    limit = 5 if length > _CHAIN_SHOWN else length + 1
-    while len(names) < limit and not (names[-1] == root and len(names) > 1):
-        names.append(after[names[-1]])
-    end = [start]
-    while len(end) < (4 if length > _CHAIN_SHOWN else length + 1) and end[-1] != root:
-        end.append(parent[end[-1]])
-    end.reverse()
-    if length > _CHAIN_SHOWN:
-        return f"{' -> '.join(names)} -> ... -> {' -> '.join(end)} (a cycle of {length})"
-    walk = names + end[1:] if start != root else names
-    simple: list[str] = []
-    for name in walk[:-1]:
-        if name in simple:
-            del simple[simple.index(name) + 1:]
-        else:
-            simple.append(name)
-    return " -> ".join(simple + [start])
+def _nesting_graph(unit: FileUnit) -> dict[str, list[str]]:
+    """Every sequence in the unit's scope -> the sequences it contains, as its file saw them."""
+    return {name: owner.nesting[name][0] for name, (kind, owner) in unit.scope.items()
+            if kind == "sequence" and name in owner.nesting}
 
 
 def _use_span(unit: FileUnit, used: FileUnit) -> Span:
