@@ -251,6 +251,45 @@ def test_actuator_write_error_is_a_fault(tmp_path):
     assert records[-1]["fault"] == result.faults[0]
 
 
+def test_a_write_that_fails_on_a_transition_tick_is_logged_under_the_state_it_ran(tmp_path):
+    program, _ = check_files(tmp_path, {"m.sw": KNEE}, "m.sw")
+    robot = next(iter(program.robots.values()))
+    clock = SimulatedClock()
+    backend = Scripted(robot, clock)
+    calls = []
+
+    def failing(angles):
+        calls.append(list(angles))
+        if len(calls) == 5:  # the p_init tick, three steps, then the transition tick
+            raise OSError("muscle board: write timeout")
+
+    backend.actuators.write = failing
+    records = []
+    engine = Engine(robot, backend, clock)
+    engine.attach(records.append)
+    result = engine.run(make_plan(program, "m", SENSORS, 2))
+    assert result.faults == ["actuator write failed: muscle board: write timeout"]
+    assert [(t.state, t.tick) for t in result.transitions] == [("extend", 4)]
+    last = records[-1]
+    assert (last["state"], last["loop"], last["u"], last["C"], last["fault"]) == (
+        "extend", 1, 60.0, 60.0, result.faults[0])
+
+
+def test_a_loops_result_is_read_before_its_last_ticks_write(tmp_path):
+    """The chair moves when the joints are written (the mock, the simulator): a loop's
+    pose is read on its last tick before that tick's write."""
+    program, _ = check_files(tmp_path, {"m.sw": KNEE}, "m.sw")
+    robot = next(iter(program.robots.values()))
+    clock = SimulatedClock()
+    backend = Scripted(robot, clock)
+    backend.pose = lambda: Pose(float(len(backend.writes)), 0.0, 0.0)  # moves with each write
+    result = Engine(robot, backend, clock).run(make_plan(program, "m", SENSORS, 2))
+    assert result.faults == []
+    # the p_init tick writes once; each loop is 8 ticks, its last write after its pose
+    assert [(lp.dx, lp.ticks) for lp in result.per_loop] == [(7.0, 8), (8.0, 8)]
+    assert result.final_pose.x == 17.0
+
+
 def test_mock_noise_is_seeded(tmp_path):
     from seatedwalk_dsl.runtime.backends.mock import MockRobot
 
