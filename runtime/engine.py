@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from itertools import count
 
 from .clock import Scheduler
 from .protocols import Backend, Pose
@@ -282,84 +283,69 @@ class Engine:
                result: RunResult, stop_before: int | None = None):
         """The states, looped; with `stop_before`, only the states before that index, once.
 
-        Written for speed: what a tick needs is in local variables. Returns the last
-        snapshot's values (teaching carries on from them).
+        Written for speed: `_until` runs a state's ticks with what they need in local
+        variables and `sensor_value` and `balance_step` inlined (a test pins them together);
+        the tick that finds the condition holds, once a state, ends here with the reference
+        steps. Returns the last snapshot's values (teaching carries on from them).
         """
-        read, write = self.backend.sensors.read, self.backend.actuators.write
-        wait, stale, inf = scheduler.wait, self.stale_after, math.inf
-        listeners = self.listeners
         balancer = motion.balancer if self.balance else None
-        if balancer:
-            b_left, b_right, b_joint = balancer.left, balancer.right, balancer.joint
-            b_p, b_i, b_lo, b_hi = balancer.p_gain, balancer.i_gain, balancer.lower, balancer.upper
-        states = motion.states
-        index, loop = 0, 1
-        pose0, loop_start = self.pose(), self.tick
-        state = states[0]
+        gains = None if balancer is None else (
+            balancer.left, balancer.right, balancer.joint, balancer.p_gain, balancer.i_gain,
+            balancer.lower, balancer.upper)
+        progress = _Progress(self, motion, loops, result, stop_before)
+        state, loop = motion.states[0], 1
         u = state.first_sign * cmd[state.first]
-        in_state = 0
         while True:
+            now, values, s, u = self._until(motion, state, loop, u, cmd, scheduler.wait, gains)
+            # the condition holds: a transition, no step; the record shows the state it ran
+            ran, ran_loop, ran_u = state, loop, u
+            state, loop, finished = progress.advance(state, s, u, now)
+            u = state.first_sign * cmd[state.first]  # u starts at the target's command
+            bal = self.balance_step(motion, values, cmd) if gains else None
+            try:
+                self.backend.actuators.write(cmd)
+            except Exception as err:
+                raise self._fault(motion, ran, ran_loop, ran_u, cmd, "actuator write",
+                                  err) from err
+            if self.listeners:
+                self.record(motion.name, ran.name, ran_loop, ran_u, s, ran.threshold, values,
+                            cmd, bal)
+            self.tick += 1
+            if finished:
+                return values
+
+    def _until(self, motion, state, loop, u, cmd, wait, gains):
+        """A state's ticks, until one finds its condition holds: that one's (time, values, s, u)."""
+        read, write = self.backend.sensors.read, self.backend.actuators.write
+        stale, inf, listeners, bal = self.stale_after, math.inf, self.listeners, None
+        if gains:
+            b_left, b_right, b_joint, b_p, b_i, b_lo, b_hi = gains
+        for in_state in count(1):  # the ticks that step are counted, for the timeout
             now = wait()
             try:
                 snap = read()
             except Exception as err:  # a driver that fails is a fault, never a crash
-                self.fault_record(motion.name, state.name, loop, u, state.threshold, cmd,
-                                   f"sensor read failed: {err}")
-                raise SafeStop(f"sensor read failed: {err}") from err
-            values = snap.values
-            self._health = snap.health
-            total = sum(values)
-            if snap.fault is not None or now - snap.time > stale or not -inf < total < inf:
-                try:
-                    self._check(snap, now)
-                except SafeStop as stop:
-                    self.fault_record(motion.name, state.name, loop, u, state.threshold, cmd,
-                                       stop.reason)
-                    raise
-            kind = state.kind
-            if kind == JOINT:
-                j, sign = state.sources[0]
-                s = sign * cmd[j]
-            elif kind == SUM:
+                raise self._fault(motion, state, loop, u, cmd, "sensor read", err) from err
+            values, self._health = snap.values, snap.health
+            if not -inf < sum(values) < inf or snap.fault is not None or now - snap.time > stale:
+                self._refuse(snap, now, motion, state, loop, u, cmd)
+            if state.kind == JOINT:  # `sensor_value`, inlined
+                s = state.sources[0][1] * cmd[state.sources[0][0]]
+            elif state.kind == SUM:
                 s = 0.0
                 for i, _ in state.sources:
                     s += values[i]
             else:
                 s = values[state.sources[0][0]]
-            ran, ran_loop, ran_u = state, loop, u  # what this tick's record shows
-            finished = False
             if (s <= state.threshold) if state.le else (s >= state.threshold):
-                result.transitions.append(Transition(motion.name, loop, state.name, self.tick,
-                                                     now, s, u))
-                index += 1
-                if index == len(states):
-                    pose1 = self.pose()
-                    moved = (pose1.x - pose0.x, pose1.y - pose0.y, pose1.yaw_deg - pose0.yaw_deg) \
-                        if pose1 is not None and pose0 is not None else (None, None, None)
-                    result.per_loop.append(LoopResult(motion.name, loop, *moved,
-                                                      self.tick + 1 - loop_start))
-                    pose0, loop_start = pose1, self.tick + 1
-                    finished = loop == loops
-                    index, loop = 0, loop + 1
-                if index == stop_before:
-                    finished = True
-                state = states[index]
-                u = state.first_sign * cmd[state.first]  # u starts at the target's command
-                in_state = 0
-            else:
-                in_state += 1
-                if in_state > state.timeout_ticks:
-                    self._timeout(motion, state, loop, u, s, values, cmd)
-                u += state.step
-                if u > state.upper:
-                    u = state.upper
-                elif u < state.lower:
-                    u = state.lower
-                for j, sign in state.members:
-                    cmd[j] = sign * u
-            bal = None
-            if balancer:  # `_balance`, inlined: this loop is the hot path
-
+                return now, values, s, u
+            if in_state > state.timeout_ticks:
+                self._timeout(motion, state, loop, u, s, values, cmd)
+            was, u = u, u + state.step  # the record shows the u the tick started from
+            u = state.upper if u > state.upper else state.lower if u < state.lower else u
+            for j, sign in state.members:
+                cmd[j] = sign * u
+            if gains:  # `balance_step`, inlined
                 d = values[b_left] - values[b_right]
                 integral = self.integral + d
                 out = b_p * d + b_i * integral
@@ -368,21 +354,32 @@ class Engine:
                 elif out < b_lo:
                     out = b_lo
                 else:
-                    self.integral = integral
+                    self.integral = integral  # anti-windup: D only grows while out is free
                 cmd[b_joint] = out
                 bal = (d, out)
             try:
                 write(cmd)
             except Exception as err:
-                self.fault_record(motion.name, ran.name, ran_loop, ran_u, ran.threshold, cmd,
-                                   f"actuator write failed: {err}")
-                raise SafeStop(f"actuator write failed: {err}") from err
+                raise self._fault(motion, state, loop, was, cmd, "actuator write", err) from err
             if listeners:
-                self.record(motion.name, ran.name, ran_loop, ran_u, s, ran.threshold, values,
+                self.record(motion.name, state.name, loop, was, s, state.threshold, values,
                             cmd, bal)
             self.tick += 1
-            if finished:
-                return values
+
+    def _fault(self, motion, state, loop, u, cmd, what, err) -> SafeStop:
+        """A driver that failed: the tick is logged with the fault; the stop to raise."""
+        reason = f"{what} failed: {err}"
+        self.fault_record(motion.name, state.name, loop, u, state.threshold, cmd, reason)
+        return SafeStop(reason)
+
+    def _refuse(self, snap, now, motion, state, loop, u, cmd) -> None:
+        """A snapshot the fast check doubts: the full check says why, and the tick is logged."""
+        try:
+            self._check(snap, now)
+        except SafeStop as stop:
+            self.fault_record(motion.name, state.name, loop, u, state.threshold, cmd,
+                              stop.reason)
+            raise
 
     def _timeout(self, motion, state, loop, u, s, values, cmd) -> None:
         at_limit = u <= state.lower or u >= state.upper
@@ -396,3 +393,45 @@ class Engine:
             except SafeStop:
                 pass  # the timeout is the fault to report
         raise SafeStop(reason)
+
+
+class _Progress:
+    """Where `Engine.states` is in a motion: the state's index, the loop, and the chair's
+    pose and the tick the loop started at (for its `LoopResult`)."""
+
+    __slots__ = ("engine", "motion", "loops", "result", "stop_before", "index", "loop",
+                 "pose0", "start")
+
+    def __init__(self, engine: Engine, motion: MotionCode, loops: int, result: RunResult,
+                 stop_before: int | None):
+        self.engine, self.motion, self.loops = engine, motion, loops
+        self.result, self.stop_before = result, stop_before
+        self.index, self.loop = 0, 1
+        self.pose0, self.start = engine.pose(), engine.tick
+
+    def advance(self, state, s: float, u: float, now: float):
+        """`state`'s condition holds on this tick: the transition is noted, and after the
+        last state the loop. (the next state, its loop, whether this tick is the last)."""
+        motion, tick = self.motion, self.engine.tick
+        self.result.transitions.append(Transition(motion.name, self.loop, state.name, tick,
+                                                  now, s, u))
+        finished = False
+        self.index += 1
+        if self.index == len(motion.states):
+            finished = self._loop_done(tick)
+        if self.index == self.stop_before:
+            finished = True
+        return motion.states[self.index], self.loop, finished
+
+    def _loop_done(self, tick: int) -> bool:
+        """The loop's result, read before this tick's write moves the chair; whether it was
+        the last loop."""
+        pose0, pose1 = self.pose0, self.engine.pose()
+        moved = (pose1.x - pose0.x, pose1.y - pose0.y, pose1.yaw_deg - pose0.yaw_deg) \
+            if pose1 is not None and pose0 is not None else (None, None, None)
+        self.result.per_loop.append(LoopResult(self.motion.name, self.loop, *moved,
+                                               tick + 1 - self.start))
+        self.pose0, self.start = pose1, tick + 1
+        finished = self.loop == self.loops
+        self.index, self.loop = 0, self.loop + 1
+        return finished
