@@ -111,6 +111,7 @@ class Teacher:
                            engine.clock.now() - start)
 
     def _teach(self, cmd, scheduler, index, only, taught) -> str:
+        """The operator's ticks, from state `index` on: the status they end with."""
         motion, view, engine = self.motion, self.view, self.engine
         states = motion.states
         max_step = engine.safe_speed / motion.rate_hz
@@ -120,26 +121,10 @@ class Teacher:
         u = target = state.first_sign * cmd[state.first]
         view.phase = "teaching"
         while True:
-            now = scheduler.wait()
-            try:
-                snap = engine.read(now)
-            except SafeStop as stop:
-                engine.fault_record(motion.name, state.name, 1, u, None, cmd, stop.reason)
-                raise
-            values = snap.values
-            s = engine.sensor_value(state, values, cmd)
+            now, values, s = self._sense(state, u, cmd, scheduler)
             self._show(index, u, target, s, values, now)
             ran, ran_u = index, u  # the state (and u) this tick's reading belongs to
-            command = None
-            try:
-                polled = self.operator.poll(view)
-            except Exception as err:  # an operator that fails is a fault, never a crash
-                raise SafeStop(f"operator: {err}") from err
-            for item in polled:
-                if item[0] == "u":
-                    target = min(state.upper, max(state.lower, float(item[1])))
-                elif command is None:
-                    command = item[0]  # at most one of next/back/stop/e-stop a tick
+            target, command = self._poll(state, target)
             if command == "estop":
                 raise EStop("operator")
             if command == "stop":
@@ -147,15 +132,7 @@ class Teacher:
                 engine.tick += 1
                 return "stopped"
             if command == "next":
-                value = Taught(round(s, 6), round(u, 6), engine.tick, round(now, 6),
-                               {n: round(v, 6) for n, v in zip(engine.sensor_names, values)})
-                taught[index] = value
-                view.states[index]["taught"] = s
-                try:
-                    self.on_taught(index, value)
-                except Exception as err:  # e.g. a full disk: the value is still in the result
-                    raise SafeStop(f"could not save the taught state `{state.name}`: "
-                                    f"{err}") from err
+                self._capture(index, state, u, s, values, now, taught)
                 if only is not None or index == len(states) - 1:
                     engine.record(motion.name, state.name, 1, u, s, s, values, cmd, None)
                     engine.tick += 1
@@ -180,6 +157,45 @@ class Teacher:
             engine.record(motion.name, states[ran].name, 1, u if ran == index else ran_u, s,
                           view.states[ran]["taught"], values, cmd, bal)
             engine.tick += 1
+
+    def _sense(self, state, u, cmd, scheduler):
+        """The tick's checked snapshot: (its time, its values, `state`'s s)."""
+        engine = self.engine
+        now = scheduler.wait()
+        try:
+            snap = engine.read(now)
+        except SafeStop as stop:
+            engine.fault_record(self.motion.name, state.name, 1, u, None, cmd, stop.reason)
+            raise
+        return now, snap.values, engine.sensor_value(state, snap.values, cmd)
+
+    def _poll(self, state, target):
+        """What the operator says this tick: (u's target, clamped to `state`'s limits; the
+        first of next/back/stop/estop, or None: at most one a tick)."""
+        try:
+            polled = self.operator.poll(self.view)
+        except Exception as err:  # an operator that fails is a fault, never a crash
+            raise SafeStop(f"operator: {err}") from err
+        command = None
+        for item in polled:
+            if item[0] == "u":
+                target = min(state.upper, max(state.lower, float(item[1])))
+            elif command is None:
+                command = item[0]
+        return target, command
+
+    def _capture(self, index, state, u, s, values, now, taught) -> None:
+        """*next*: `state`'s s is its threshold, kept with where it came from and handed to
+        `on_taught` at once."""
+        engine = self.engine
+        value = Taught(round(s, 6), round(u, 6), engine.tick, round(now, 6),
+                       {n: round(v, 6) for n, v in zip(engine.sensor_names, values)})
+        taught[index] = value
+        self.view.states[index]["taught"] = s
+        try:
+            self.on_taught(index, value)
+        except Exception as err:  # e.g. a full disk: the value is still in the result
+            raise SafeStop(f"could not save the taught state `{state.name}`: {err}") from err
 
     def _show(self, index, u, target, s, values, now) -> None:
         view, engine = self.view, self.engine
