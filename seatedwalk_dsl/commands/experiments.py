@@ -31,9 +31,9 @@ class _Lab:
     def __init__(self, folder: Path, backend: str):
         if backend not in ("mock", "sim"):
             raise UsageError(f"--robot {backend}: experiments run on the mock or the simulator")
-        self.folder, self.backend = folder, backend
-        self.profile = folder / "sim" if backend == "sim" else None
-        self.scripts = folder / "teach" / ("sim" if backend == "sim" else "")
+        self.folder, self.backend, self.sim = folder, backend, backend == "sim"
+        self.profile = folder / "sim" if self.sim else None
+        self.scripts = folder / "teach" / ("sim" if self.sim else "")
         self.loader = Loader()
 
     def program(self, name: str, thresholds: Path | None = None):
@@ -55,6 +55,13 @@ class _Lab:
             from ..runtime.backends.scene import load_params
             params = {**load_params(), "payload": payload}
         return Session(robot, self.backend, sim_params=params, balance=balance)
+
+    def within(self, value: float, paper: float, tolerance: float) -> bool:
+        """A figure's check: on the mock within `tolerance` of the paper's (a fraction of
+        it), in the simulator the paper's direction and order of magnitude."""
+        if self.sim:
+            return same_order(value, paper)
+        return abs(value - paper) <= abs(paper) * tolerance
 
     def threshold(self, name: str, state: str) -> float:
         motion = self.program(name).motions[name]
@@ -150,62 +157,76 @@ class Progress:
 
 def run_all(folder: Path, backend: str, scratch: Path, progress: Progress | None = None
             ) -> list[dict]:
+    """The experiments' rows on `backend`, in order (`scratch`: where E6 writes what it
+    teaches)."""
     lab = _Lab(folder, backend)
-    sim = backend == "sim"
     rows = []
-
-    def start(eid, what):
+    for eid, what, experiment in EXPERIMENTS:
+        if eid == "E6" and not (lab.scripts / "move_forward.yaml").is_file():
+            continue  # E6 teaches with the folder's script: no script, no E6
         if progress:
             progress.start(backend, eid, what)
-
-    def row(eid, what, paper, measured, ok, note=""):
+        paper, measured, ok, note = experiment(lab, scratch)
         rows.append({"id": eid, "what": what, "paper": paper, "measured": measured,
                      "ok": bool(ok), "note": note})
         if progress:
             progress.done(backend, rows[-1])
+    return rows
 
-    def within(value, paper, tolerance):
-        return same_order(value, paper) if sim else abs(value - paper) <= abs(paper) * tolerance
 
-    start("E1", "move_forward, per loop")
+# Each experiment: (the paper's figure, the measured one, whether it holds, a note).
+def _e1_forward(lab: _Lab, scratch: Path):
     r, _ = lab.run("move_forward", 3)
     dx = _mean([lp.dx for lp in r.per_loop])
-    row("E1", "move_forward, per loop", "+0.20 m", f"{dx:+.3f} m",
-        not r.faults and within(dx, 0.20, 0.2))
-    start("E2", "move_backward, per loop")
+    return "+0.20 m", f"{dx:+.3f} m", not r.faults and lab.within(dx, 0.20, 0.2), ""
+
+
+def _e2_backward(lab: _Lab, scratch: Path):
     r, _ = lab.run("move_backward", 3)
     dx = _mean([lp.dx for lp in r.per_loop])
-    row("E2", "move_backward, per loop", "-0.15 m", f"{dx:+.3f} m",
-        not r.faults and within(dx, -0.15, 0.2))
-    start("E3", "rotate_left / rotate_right, per loop")
+    return "-0.15 m", f"{dx:+.3f} m", not r.faults and lab.within(dx, -0.15, 0.2), ""
+
+
+def _e3_rotation(lab: _Lab, scratch: Path):
     left, _ = lab.run("rotate_left", 3)
     right, _ = lab.run("rotate_right", 3)
     yl = _mean([lp.dyaw_deg for lp in left.per_loop])
     yr = _mean([lp.dyaw_deg for lp in right.per_loop])
-    row("E3", "rotate_left / rotate_right, per loop", "+23 deg / symmetric",
-        f"{yl:+.1f} / {yr:+.1f} deg", not left.faults and not right.faults
-        and within(yl, 23, 0.2) and within(yr, -23, 0.2))
+    return ("+23 deg / symmetric", f"{yl:+.1f} / {yr:+.1f} deg",
+            not left.faults and not right.faults and lab.within(yl, 23, 0.2)
+            and lab.within(yr, -23, 0.2), "")
+
+
+def _e4_low_threshold(lab: _Lab, scratch: Path):
     # The paper halves the taught C_3 (75.8 N -> 38 N); the simulator halves its own.
-    start("E4", "move_forward with C_3 halved")
-    low = lab.threshold("move_forward", "lean_fwd") / 2 if sim else 38.0
+    low = lab.threshold("move_forward", "lean_fwd") / 2 if lab.sim else 38.0
     r, _ = lab.run("move_forward", 3, overrides={"lean_fwd": low})
     dx = max(abs(lp.dx) for lp in r.per_loop)
     note = ""
-    if sim and dx >= 0.02 and "lean_fwd" in lab.ends:
+    if lab.sim and dx >= 0.02 and "lean_fwd" in lab.ends:
         landed = lab.ends["lean_fwd"]["F_lfoot"] + lab.ends["lean_fwd"]["F_rfoot"]
         note = (f"the feet grip: they land with {landed:.0f} N, far above C_3, within one "
                 "2-degree step of the lean (the robot rocks forward off its buttocks onto "
                 "them), and that load pulls the chair")
-    row("E4", "move_forward with C_3 halved", "38 N: feet slip, no progress",
-        f"{low:.1f} N: |dx| <= {dx:.3f} m", not r.faults and dx < 0.02, note)
-    start("E5", "3 forward loops, balancer off / on")
-    if sim:
-        off, level = lab.run("move_forward", 3, balance=False, payload=BAG)
-        on, steady = lab.run("move_forward", 3, payload=BAG)
-        last_off, last_on = _mean(level[-len(level) // 3:]), _mean(steady[-len(steady) // 3:])
-        _, turn_off = lab.run("rotate_right", 2, balance=False)
-        _, turn_on = lab.run("rotate_right", 2)
-        row("E5", "3 forward loops, balancer off / on", "falls in loop 3 / roughly constant",
+    return ("38 N: feet slip, no progress", f"{low:.1f} N: |dx| <= {dx:.3f} m",
+            not r.faults and dx < 0.02, note)
+
+
+def _e5_balancer(lab: _Lab, scratch: Path):
+    paper = "falls in loop 3 / roughly constant"
+    if not lab.sim:
+        off, _ = lab.run("move_forward", 3, balance=False)
+        on, steady = lab.run("move_forward", 3)
+        fell = bool(off.faults) and off.faults[0].startswith("fall") and off.loops == 2
+        bounded = max(abs(d) for d in steady)
+        return (paper, f"{'falls in loop 3' if fell else 'no fall in loop 3'} / |d| <= "
+                f"{bounded:.2f} raw", fell and not on.faults and bounded < 0.5, "")
+    off, level = lab.run("move_forward", 3, balance=False, payload=BAG)
+    on, steady = lab.run("move_forward", 3, payload=BAG)
+    last_off, last_on = _mean(level[-len(level) // 3:]), _mean(steady[-len(steady) // 3:])
+    _, turn_off = lab.run("rotate_right", 2, balance=False)
+    _, turn_on = lab.run("rotate_right", 2)
+    return (paper,
             f"{'a fall' if off.faults else 'no fall'}, loop 3 d {last_off:+.2f} / {last_on:+.2f}",
             not off.faults and not on.faults and abs(last_on) < abs(last_off) / 2,
             "holds in part: with a 2 kg bag on the torso's left, the balancer removes the mean "
@@ -213,32 +234,37 @@ def run_all(folder: Path, backend: str, scratch: Path, progress: Progress | None
             "grow, so the robot "
             f"does not fall. rotate_right: rms d {_rms(turn_off):.2f} off / {_rms(turn_on):.2f} "
             "on (the paper: no significant difference)")
-    else:
-        off, _ = lab.run("move_forward", 3, balance=False)
-        on, steady = lab.run("move_forward", 3)
-        fell = bool(off.faults) and off.faults[0].startswith("fall") and off.loops == 2
-        bounded = max(abs(d) for d in steady)
-        row("E5", "3 forward loops, balancer off / on", "falls in loop 3 / roughly constant",
-            f"{'falls in loop 3' if fell else 'no fall in loop 3'} / |d| <= {bounded:.2f} raw",
-            fell and not on.faults and bounded < 0.5)
-    if (lab.scripts / "move_forward.yaml").is_file():
-        start("E6", "teaching vs reproduction (move_forward)")
-        profile = scratch / f"e6-{backend}.thresholds.yaml"
-        taught = lab.teach("move_forward", profile)
-        replay, _ = lab.run("move_forward", 2, thresholds=profile)
-        loop_s = replay.per_loop[-1].ticks / 5.0
-        row("E6", "teaching vs reproduction (move_forward)", "47 s -> 17 s",
-            f"{taught.duration_s:.1f} s -> {loop_s:.1f} s",
+
+
+def _e6_teaching(lab: _Lab, scratch: Path):
+    profile = scratch / f"e6-{lab.backend}.thresholds.yaml"
+    taught = lab.teach("move_forward", profile)
+    replay, _ = lab.run("move_forward", 2, thresholds=profile)
+    loop_s = replay.per_loop[-1].ticks / 5.0
+    return ("47 s -> 17 s", f"{taught.duration_s:.1f} s -> {loop_s:.1f} s",
             taught.status == "complete" and taught.duration_s >= 40
-            and loop_s < taught.duration_s / 2)
-    start("E7", "carry_bag: forward x4, rotate_right x1, forward x2")
+            and loop_s < taught.duration_s / 2, "")
+
+
+def _e7_carry_bag(lab: _Lab, scratch: Path):
     r, _ = lab.run("carry_bag")
     pose = r.final_pose
-    close = (same_order(pose.x, 1.14) and same_order(pose.y, -0.18)) if sim else \
+    close = (same_order(pose.x, 1.14) and same_order(pose.y, -0.18)) if lab.sim else \
         abs(pose.x - 1.14) <= 0.15 and abs(pose.y + 0.18) <= 0.15
-    row("E7", "carry_bag: forward x4, rotate_right x1, forward x2", "x 1.14 m, y -0.18 m, 145 s",
-        f"x {pose.x:.2f} m, y {pose.y:.2f} m, {r.duration_s:.0f} s", not r.faults and close)
-    return rows
+    return ("x 1.14 m, y -0.18 m, 145 s",
+            f"x {pose.x:.2f} m, y {pose.y:.2f} m, {r.duration_s:.0f} s", not r.faults and close,
+            "")
+
+
+EXPERIMENTS = (  # (id, what, how): the rows, in order
+    ("E1", "move_forward, per loop", _e1_forward),
+    ("E2", "move_backward, per loop", _e2_backward),
+    ("E3", "rotate_left / rotate_right, per loop", _e3_rotation),
+    ("E4", "move_forward with C_3 halved", _e4_low_threshold),
+    ("E5", "3 forward loops, balancer off / on", _e5_balancer),
+    ("E6", "teaching vs reproduction (move_forward)", _e6_teaching),
+    ("E7", "carry_bag: forward x4, rotate_right x1, forward x2", _e7_carry_bag),
+)
 
 
 def table(rows: list[dict], sim_rows: list[dict] | None = None) -> str:
