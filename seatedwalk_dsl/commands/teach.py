@@ -87,6 +87,7 @@ def default_out(motion_file: str, robot: str) -> Path:
 
 
 def run(args) -> int:
+    """Check the motion, find where to start, then teach it on the robot and save it."""
     from ..runtime.program import compile_motion
     from ..runtime.session import SessionError
     from ..runtime.teaching.teacher import Teacher, view_for
@@ -96,86 +97,113 @@ def run(args) -> int:
     moving.check_backend_args(args)
     if args.panel == "script" and not args.script:
         raise UsageError("--panel script needs --script FILE")
-
-    def check(thresholds_file, with_thresholds=True):
-        loader, program, diagnostics = options.load_program(args.file, thresholds_file,
-                                                            with_thresholds)
-        if program is None:
-            print(render([d for d in diagnostics if d.severity == "error"], "full",
-                         loader.sources, 1), file=sys.stderr)
-        return program
-
-    program = check(None, with_thresholds=False)  # the motion itself must be right
-    if program is None:
+    what = _what_to_teach(args)
+    if what is None:
         return EXIT_ERRORS
-    name = _motion_name(program, display_name(Path(args.file)), args.motion)
-    out = Path(args.out) if args.out else default_out(program.motions[name].file, args.robot)
-    try:  # a thresholds file that could not be written would lose what is taught
-        check_output(args.out or out, "thresholds file")  # the text: a trailing / counts
-        check_output(out.with_name(out.name + ".partial"), "thresholds file")
-    except OSError as err:
-        raise UsageError(f"--out: {err}") from None
-    replay: dict[str, float] = {}
-    if _known(out, name):
-        # what --out already holds for this motion, checked against it and in its units,
-        # replays the states before the first one to teach
-        checked = check(str(out))
-        if checked is None:
-            return EXIT_ERRORS
-        replay = {s.name: s.condition.threshold.value.value for s in checked.motions[name].states
-                  if s.condition.threshold.kind == "taught"
-                  and s.condition.threshold.value is not None}
-    motion = program.motions[name]
+    program, motion, out, partial, replay, (session, first, only) = what
     robot = program.robots[motion.robot]
-    partial = out.with_name(out.name + ".partial")
-    session, first, only = _where_to_start(args, motion, out, partial, replay)
-
-    units = {s.name: s.condition.sensor.unit for s in motion.states}
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
-    log = moving.open_log(args.log, Path("runs") / f"teach-{name}-{stamp}.jsonl")
-    values = dict(session)
-    by = {"script": f"script {args.script}", "web": "operator (web panel)",
-          "keys": "operator (keyboard)"}[args.panel]
-
-    def on_taught(index, taught):
-        state = motion.states[index]
-        values[state.name] = thresholds.Value(value=taught.value, unit=units[state.name],
-                                              u=taught.u, tick=taught.tick, time_s=taught.time_s,
-                                              sensors=taught.sensors)
-        thresholds.write(partial, name, _entry(values, motion, args.robot, by))
-
+    log = moving.open_log(args.log, Path("runs") / f"teach-{motion.name}-{stamp}.jsonl")
+    saved = _Saved(args, motion, partial, session)
     try:
         with moving.session_for(args, robot, config=config,
-                         realtime=args.panel != "script") as robot_session:
+                                realtime=args.panel != "script") as robot_session:
             code = compile_motion(motion, robot, robot_session.backend.sensors.names, replay,
                                   untaught_ok=True)
             view = view_for(code, motion, {n: v.value for n, v in session.items()})
             operator, closer = _operator(args, view, robot, robot_session.backend)
             robot_session.on_exit(closer)
             try:
-                log.start({"teach": name, "plan": name, "file": motion.file,
-                           "robot": motion.robot, "backend": args.robot, "panel": args.panel,
-                           "clock": "simulated" if robot_session.clock.simulated else "wall",
-                           "balance": not args.no_balance, "rates_hz": [code.rate_hz],
-                           "states": moving.states_of([(code, 1)], moving.units_of(program)),
-                           "started": datetime.now(timezone.utc).isoformat(timespec="seconds")})
+                log.start(_log_header(args, program, motion, code, robot_session))
             except OSError as err:
                 raise SessionError(f"--log: {err}") from None
             robot_session.attach(log)
-            teacher = Teacher(robot_session.engine, code, operator, view, on_taught=on_taught)
+            teacher = Teacher(robot_session.engine, code, operator, view,
+                              on_taught=saved.on_taught)
             result = robot_session.drive(teacher.teach, first, only)
             log.close({"teaching": {
                 "status": result.status, "duration_s": round(result.duration_s, 3),
                 "ticks": result.ticks, "faults": result.faults,
                 "taught": {motion.states[i].name: t.value for i, t in result.taught.items()}}})
-            return _finish(result, motion, values, units, out, partial, log.path,
-                           _entry(values, motion, args.robot, by))
+            return _finish(result, motion, saved.values, saved.units, out, partial, log.path,
+                           saved.entry())
     except SessionError as err:
         log.discard()
         raise UsageError(str(err)) from None
     except UsageError:
         log.discard()  # found before anything moved (the panel, the script)
         raise
+
+
+def _what_to_teach(args):
+    """(the program, the motion, the thresholds file, its `.partial`, the thresholds that
+    replay the states before the first one to teach, `_where_to_start`), or None when the
+    program has errors (they are printed)."""
+    program = _load(args.file, None, with_thresholds=False)  # the motion itself must be right
+    if program is None:
+        return None
+    name = _motion_name(program, display_name(Path(args.file)), args.motion)
+    out = Path(args.out) if args.out else default_out(program.motions[name].file, args.robot)
+    partial = out.with_name(out.name + ".partial")
+    try:  # a thresholds file that could not be written would lose what is taught
+        check_output(args.out or out, "thresholds file")  # the text: a trailing / counts
+        check_output(partial, "thresholds file")
+    except OSError as err:
+        raise UsageError(f"--out: {err}") from None
+    replay: dict[str, float] = {}
+    if _known(out, name):
+        # what --out already holds for this motion, checked against it and in its units,
+        # replays the states before the first one to teach
+        checked = _load(args.file, str(out))
+        if checked is None:
+            return None
+        replay = {s.name: s.condition.threshold.value.value for s in checked.motions[name].states
+                  if s.condition.threshold.kind == "taught"
+                  and s.condition.threshold.value is not None}
+    motion = program.motions[name]
+    start = _where_to_start(args, motion, out, partial, replay)
+    return program, motion, out, partial, replay, start
+
+
+def _load(file: str, thresholds_file: str | None, with_thresholds: bool = True):
+    """The checked program, or None when it has errors (printed)."""
+    loader, program, diagnostics = options.load_program(file, thresholds_file, with_thresholds)
+    if program is None:
+        print(render([d for d in diagnostics if d.severity == "error"], "full",
+                     loader.sources, 1), file=sys.stderr)
+    return program
+
+
+class _Saved:
+    """The states this session has taught: after every *next* all of them go to the
+    `.partial` file (`on_taught`); `entry` is what the thresholds file gets."""
+
+    def __init__(self, args, motion, partial: Path, session: dict[str, thresholds.Value]):
+        self.motion, self.partial, self.backend = motion, partial, args.robot
+        self.units = {s.name: s.condition.sensor.unit for s in motion.states}
+        self.values = dict(session)
+        self.by = {"script": f"script {args.script}", "web": "operator (web panel)",
+                   "keys": "operator (keyboard)"}[args.panel]
+
+    def on_taught(self, index, taught) -> None:
+        state = self.motion.states[index]
+        self.values[state.name] = thresholds.Value(
+            value=taught.value, unit=self.units[state.name], u=taught.u, tick=taught.tick,
+            time_s=taught.time_s, sensors=taught.sensors)
+        thresholds.write(self.partial, self.motion.name, self.entry())
+
+    def entry(self) -> thresholds.MotionThresholds:
+        return _entry(self.values, self.motion, self.backend, self.by)
+
+
+def _log_header(args, program, motion, code, robot_session) -> dict:
+    """The teaching log's first line: what is taught, where, how."""
+    return {"teach": motion.name, "plan": motion.name, "file": motion.file,
+            "robot": motion.robot, "backend": args.robot, "panel": args.panel,
+            "clock": "simulated" if robot_session.clock.simulated else "wall",
+            "balance": not args.no_balance, "rates_hz": [code.rate_hz],
+            "states": moving.states_of([(code, 1)], moving.units_of(program)),
+            "started": datetime.now(timezone.utc).isoformat(timespec="seconds")}
 
 
 def _where_to_start(args, motion, out: Path, partial: Path, replay: dict[str, float]):
