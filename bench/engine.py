@@ -220,11 +220,31 @@ def with_transitions(robot, motion, snaps, start):
 
 def with_py_trees(robot, motion, snaps, start):
     """As py_trees programs are written: sensor data and commands on the blackboard."""
+    states, (bj, p, i, blo, bhi) = workload(robot, motion)
+    tree, writer = _py_trees_tree(states, start)
+    stale, D = robot.safety.stale_after_s, 0.0
+    t0 = time.perf_counter()
+    for k, snap in enumerate(snaps):
+        now = k * 0.2
+        snap.time = now
+        _safety(snap, now, stale)
+        writer.values = v = snap.values
+        tree.tick()
+        d = v[2] - v[3]
+        out = p * d + i * (D + d)
+        if blo < out < bhi:
+            D += d
+        writer.cmd[bj] = min(bhi, max(blo, out))
+    return (time.perf_counter() - t0) / len(snaps) * 1e6
+
+
+def _py_trees_tree(states, start):
+    """A memory sequence of one behaviour per state, on a fresh blackboard: (the tree, the
+    driver's blackboard client, which writes the values and holds the commands)."""
     import py_trees
     from py_trees.common import Access, Status
 
     py_trees.blackboard.Blackboard.clear()
-    states, (bj, p, i, blo, bhi) = workload(robot, motion)
     writer = py_trees.blackboard.Client(name="driver")
     writer.register_key("values", access=Access.WRITE)
     writer.register_key("cmd", access=Access.WRITE)
@@ -255,21 +275,7 @@ def with_py_trees(robot, motion, snaps, start):
 
     root = py_trees.composites.Sequence("move_forward", memory=True,
                                         children=[State(k) for k in range(4)])
-    tree = py_trees.trees.BehaviourTree(root)
-    stale, D = robot.safety.stale_after_s, 0.0
-    t0 = time.perf_counter()
-    for k, snap in enumerate(snaps):
-        now = k * 0.2
-        snap.time = now
-        _safety(snap, now, stale)
-        writer.values = v = snap.values
-        tree.tick()
-        d = v[2] - v[3]
-        out = p * d + i * (D + d)
-        if blo < out < bhi:
-            D += d
-        writer.cmd[bj] = min(bhi, max(blo, out))
-    return (time.perf_counter() - t0) / len(snaps) * 1e6
+    return py_trees.trees.BehaviourTree(root), writer
 
 
 def carry_bag_ms(program, robot, runs=5):
