@@ -1,21 +1,34 @@
-"""Checks on resolved motions (limits, speeds, reachability, the balancer) and on
-sequences (their items, repeat counts, cycles, depth).
+"""Checks on resolved motions (limits, speeds, reachability, the balancer), on control
+rates, on sequences (their items, repeat counts, cycles, depth) and on a motion's entry
+in a thresholds file (where it was taught, which states it has values for).
 
 Each check appends coded diagnostics and carries on. Name and unit errors were
-reported while lowering. The sequence checks take what `loader` resolved, since
-only it knows every file: the names in a file's scope and the nesting of its
-sequences.
+reported while lowering; `thresholds.apply` reports what it finds filling in values
+(a value missing, its unit, its range). The sequence checks take what `loader`
+resolved, since only it knows every file: the names in a file's scope and the
+nesting of its sequences.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from . import ir, nodes
 from .diagnostic import Diagnostic, Span, did_you_mean, make
 from .robot import RobotDescription
 from .units import format_value
 
+if TYPE_CHECKING:  # for annotations only: `thresholds` imports this module
+    from .thresholds import Loaded, MotionThresholds
+
+# The rates the engine keeps (its lateness is measured up to 1 kHz); below 0.01 Hz a
+# tick is more than a minute and a half apart.
+MIN_RATE_HZ, MAX_RATE_HZ = 0.01, 1000.0
+RATE_HELP = (f"a rate is a positive number of Hz from {format_value(MIN_RATE_HZ)} to "
+             f"{format_value(MAX_RATE_HZ)}")
 MAX_SEQUENCE_DEPTH = 64
 # A motion runs for seconds a loop: ten thousand loops are many hours.
 MAX_REPEAT = 10_000
@@ -24,6 +37,19 @@ _CHAIN_SHOWN = 16
 
 
 # -- motions ---------------------------------------------------------------------------
+
+def rate_problem(hz: float) -> str | None:
+    """What is wrong with a control rate in Hz (a `rate` line or `--rate`), or None."""
+    if not math.isfinite(hz):
+        return "is not a finite number"
+    if hz <= 0:
+        return "is not positive"
+    if hz < MIN_RATE_HZ:
+        return f"is below the lowest rate, {format_value(MIN_RATE_HZ)} Hz"
+    if hz > MAX_RATE_HZ:
+        return f"is above the highest rate, {format_value(MAX_RATE_HZ)} Hz"
+    return None
+
 
 def _range_text(lower: float, upper: float, unit: str) -> str:
     return f"[{format_value(lower)}, {format_value(upper)}] {unit}"
@@ -306,3 +332,34 @@ def _cycle_chain(start: str, root: str, first: str, parent: dict, forward: dict,
         else:
             simple.append(name)
     return " -> ".join(simple + [start])
+
+
+# -- thresholds ------------------------------------------------------------------------
+
+def check_thresholds_entry(motion: ir.Motion, entry: MotionThresholds, loaded: Loaded,
+                           base: tuple, filename: str, declared: set[str] | None,
+                           out: list[Diagnostic]) -> None:
+    """A motion's entry in a thresholds file (`base`: its path in the YAML document): where
+    it was taught (SW706, SW704), and values for states the motion does not have (SW703)
+    or does not teach (SW707). `declared` names every state of the source."""
+    if entry.robot is not None and entry.robot != motion.robot and \
+            Path(entry.robot).name != Path(motion.robot).name:
+        out.append(make("SW706", f"thresholds were taught on robot `{entry.robot}`, the motion "
+                        f"runs on `{motion.robot}`", filename,
+                        loaded.span(*base, "robot", value=True)))
+    if entry.source_sha256 is not None and entry.source_sha256 != motion.source_sha256:
+        out.append(make("SW704", f"thresholds were taught from another version of "
+                        f"`{motion.file}` (sha256 differs)", filename,
+                        loaded.span(*base, "source_sha256", value=True),
+                        "re-teach the states you changed, or update `source_sha256` if the "
+                        "change does not affect them"))
+    by_name = {s.name: s for s in motion.states}
+    for name in entry.thresholds:
+        if name not in by_name and declared is not None and name in declared:
+            continue  # the state has errors of its own
+        if name not in by_name:
+            out.append(make("SW703", f"motion `{motion.name}` has no state `{name}`", filename,
+                            loaded.span(*base, "thresholds", name), "remove the entry"))
+        elif by_name[name].condition.threshold.kind == "fixed":
+            out.append(make("SW707", f"state `{name}` has a fixed threshold; this value is "
+                            "ignored", filename, loaded.span(*base, "thresholds", name)))

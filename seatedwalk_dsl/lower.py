@@ -3,7 +3,8 @@
 This is the scoping step: every joint, group, sensor and unit a motion names is
 looked up here, and a name that is not found becomes a diagnostic with a "did
 you mean". Checks that need resolved motions (limits, reachability) are in
-`check`; sequences are resolved by `loader`, which knows what each file uses.
+`check`, and so are a rate's bounds (`check.rate_problem`, which `--rate` shares);
+sequences are resolved by `loader`, which knows what each file uses.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import math
 from typing import Callable
 
 from . import ir, nodes, units
+from .check import RATE_HELP, rate_problem
 from .diagnostic import Diagnostic, Span, did_you_mean, make
 from .ir import trusted
 from .robot import RobotDescription, RobotError
@@ -19,13 +21,13 @@ from .units import format_value
 
 DEFAULT_ROBOT = "musashi_olegs"
 DEFAULT_RATE_HZ = 5.0
-# The rates the engine keeps (its lateness is measured up to 1 kHz); below 0.01 Hz a
-# tick is more than a minute and a half apart.
-MIN_RATE_HZ, MAX_RATE_HZ = 0.01, 1000.0
 # `within` bounds a state; a bound beyond a day is no bound.
 MAX_WITHIN_S = 86400.0
 # immutable: one serves every `C` until thresholds are applied
 _UNTAUGHT = trusted(ir.TaughtThreshold)
+# the statements a motion gives at most once, by type
+_KEYWORDS = {nodes.RobotStmt: "robot", nodes.RateStmt: "rate", nodes.BalanceStmt: "balance",
+             nodes.InitStmt: "init"}
 
 # (name, is_path) -> (key in Program.robots, description); raises LookupError
 # (unknown built-in), RobotError (invalid) or OSError (unreadable path).
@@ -180,45 +182,15 @@ class Lowering:
         reports what is wrong with them; it is None only without a robot.
         """
         before = len(self.diagnostics)
-        once: dict[type, nodes.MotionStmt] = {}
-        for stmt in node.body:
-            if isinstance(stmt, nodes.StateStmt):
-                continue
-            if type(stmt) in once:
-                self.error("SW111", f"`{_keyword(stmt)}` given twice in motion `{node.name.text}`",
-                           stmt.span, f"the first is on line {once[type(stmt)].span.line}")
-            else:
-                once[type(stmt)] = stmt
-
-        robot_stmt = once.get(nodes.RobotStmt)
-        key, robot = self.robot(robot_stmt, resolve_robot)
+        once = self.statements(node)
+        key, robot = self.robot(once.get(nodes.RobotStmt), resolve_robot)
         if robot is None:
             return None, False, None, None
         groups = self.groups(robot)
-
-        rate = DEFAULT_RATE_HZ
-        if (rate_stmt := once.get(nodes.RateStmt)) is not None:
-            value = self.quantity(rate_stmt.rate, "Hz", "SW204", "rate", "SW204")
-            problem = None if value is None else rate_problem(value)
-            if problem is not None:
-                self.error("SW204", f"rate `{_short(rate_stmt.rate.number.text)} Hz` {problem}"
-                           if value > 0 else "rate must be positive", rate_stmt.rate.span,
-                           _RATE_HELP)
-            elif value is not None:
-                rate = value
-        if self.rate_override is not None:
-            problem = rate_problem(self.rate_override)
-            if problem is None:
-                rate = self.rate_override
-            else:
-                where = rate_stmt.rate.span if rate_stmt is not None else node.name.span
-                self.error("SW204", f"--rate {format_value(self.rate_override)} Hz {problem} "
-                           f"(for motion `{node.name.text}`)", where, _RATE_HELP)
-
+        rate = self.rate(node, once.get(nodes.RateStmt))
         balancer = None
         if (balance := once.get(nodes.BalanceStmt)) is not None:
             balancer = self.balancer(balance, robot)
-
         init, p_init = self.init(once.get(nodes.InitStmt), robot, groups)
         states = self.states(node, robot, groups)
         if not any(isinstance(s, nodes.StateStmt) for s in node.body):
@@ -227,10 +199,46 @@ class Lowering:
         ok = not any(d.severity == "error" for d in self.diagnostics[before:])
         motion = trusted(
             ir.Motion, name=node.name.text, robot=key, rate_hz=float(rate), balancer=balancer,
-            init=init,
-            p_init=p_init, states=tuple(states), file=self.filename, source_sha256=self.sha256,
-            span=ir.loc(node.name.span))
+            init=init, p_init=p_init, states=tuple(states), file=self.filename,
+            source_sha256=self.sha256, span=ir.loc(node.name.span))
         return motion, ok, key, robot
+
+    def statements(self, node: nodes.Motion) -> dict[type, nodes.MotionStmt]:
+        """The motion's statements other than states, by kind: each is given at most once
+        (SW111), and the first one counts."""
+        once: dict[type, nodes.MotionStmt] = {}
+        for stmt in node.body:
+            if isinstance(stmt, nodes.StateStmt):
+                continue
+            if type(stmt) in once:
+                self.error("SW111", f"`{_KEYWORDS[type(stmt)]}` given twice in motion "
+                           f"`{node.name.text}`", stmt.span,
+                           f"the first is on line {once[type(stmt)].span.line}")
+            else:
+                once[type(stmt)] = stmt
+        return once
+
+    def rate(self, node: nodes.Motion, stmt: nodes.RateStmt | None) -> float:
+        """The motion's rate in Hz: `--rate`'s, else its `rate` line's, else the default.
+        An invalid one is reported (SW204) and passed over, so that the checks go on."""
+        rate = DEFAULT_RATE_HZ
+        if stmt is not None:
+            value = self.quantity(stmt.rate, "Hz", "SW204", "rate", "SW204")
+            problem = None if value is None else rate_problem(value)
+            if problem is not None:
+                self.error("SW204", f"rate `{_short(stmt.rate.number.text)} Hz` {problem}"
+                           if value > 0 else "rate must be positive", stmt.rate.span, RATE_HELP)
+            elif value is not None:
+                rate = value
+        if self.rate_override is not None:
+            problem = rate_problem(self.rate_override)
+            if problem is None:
+                rate = self.rate_override
+            else:
+                where = stmt.rate.span if stmt is not None else node.name.span
+                self.error("SW204", f"--rate {format_value(self.rate_override)} Hz {problem} "
+                           f"(for motion `{node.name.text}`)", where, RATE_HELP)
+        return rate
 
     def robot(self, stmt: nodes.RobotStmt | None, resolve: RobotResolver
               ) -> tuple[str | None, RobotDescription | None]:
@@ -370,31 +378,9 @@ class Lowering:
             target_span=ir.loc(stmt.target.span), step_span=ir.loc(stmt.step.span))
 
 
-_RATE_HELP = (f"a rate is a positive number of Hz from {format_value(MIN_RATE_HZ)} to "
-              f"{format_value(MAX_RATE_HZ)}")
-
-
-def rate_problem(hz: float) -> str | None:
-    """What is wrong with a control rate in Hz (a `rate` line or `--rate`), or None."""
-    if not math.isfinite(hz):
-        return "is not a finite number"
-    if hz <= 0:
-        return "is not positive"
-    if hz < MIN_RATE_HZ:
-        return f"is below the lowest rate, {format_value(MIN_RATE_HZ)} Hz"
-    if hz > MAX_RATE_HZ:
-        return f"is above the highest rate, {format_value(MAX_RATE_HZ)} Hz"
-    return None
-
-
 def _short(text: str) -> str:
     """A number as written, shortened if it is absurdly long."""
     return text if len(text) <= 24 else f"{text[:12]}…({len(text):,} characters)"
-
-
-def _keyword(stmt: nodes.MotionStmt) -> str:
-    return {nodes.RobotStmt: "robot", nodes.RateStmt: "rate", nodes.BalanceStmt: "balance",
-            nodes.InitStmt: "init"}[type(stmt)]
 
 
 def _members(members: tuple[tuple[str, int], ...]) -> tuple[ir.Member, ...]:

@@ -25,7 +25,7 @@ from typing import Annotated
 from pydantic import (AfterValidator, BaseModel, ConfigDict, StrictFloat, StrictInt,
                       ValidationError, model_validator)
 
-from . import ir, units
+from . import check, ir, units
 from .diagnostic import Diagnostic, Span, hide_content, make
 from .robot import RobotDescription
 from .source import Source, SourceError, YAMLProblem, decode, load_yaml, read_bytes, shows_content
@@ -222,51 +222,43 @@ def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, fil
     """
     taught = [s for s in motion.states if s.condition.threshold.kind == "taught"]
     severity = "error" if missing_is_error else "warning"
-    entry, base = (None, ())
+    entry, base = _entry(motion, loaded, filename, taught, severity, out)
+    if entry is None:
+        return motion
+    check.check_thresholds_entry(motion, entry, loaded, base, filename, declared, out)
+    return _fill(motion, robot, entry, loaded, base, filename, severity, out)
+
+
+def _entry(motion: ir.Motion, loaded: Loaded | None, filename: str, taught: list[ir.State],
+           severity: str, out: list[Diagnostic]) -> tuple[MotionThresholds | None, tuple]:
+    """The motion's entry in `loaded` and its YAML path; without one, the motion's taught
+    states are reported: the file is another motion's (SW706), or missing or unusable (SW701).
+    """
     if loaded is not None and loaded.doc is not None:
         entry, base = loaded.doc.for_motion(motion.name)
-        if entry is None:
-            if taught:
-                other = loaded.doc.motion or ", ".join(loaded.doc.motions or {})
-                out.append(make("SW706", f"`{filename}` holds thresholds for `{other}`, not for "
-                                f"motion `{motion.name}`", filename, loaded.span("motion"),
-                                help="teach this motion, or pass its own file with --thresholds"))
-            return motion
-    if entry is None:
-        if taught:
-            names = ", ".join(f"`{s.name}`" for s in taught)
-            why = (f"but `{filename}` cannot be used (see its error)"
-                   if loaded is not None or Path(filename).is_symlink() or Path(filename).exists()
-                   else f"but no thresholds file `{filename}`")
-            out.append(make("SW701", f"motion `{motion.name}` has taught thresholds ({names}) "
-                            f"{why}", motion.file,
-                            ir.span_of(motion.span), f"teach the motion (`sw teach "
-                            f"{motion.file}`), or write `{filename}`",
-                            severity=severity))
-        return motion
+        if entry is None and taught:
+            other = loaded.doc.motion or ", ".join(loaded.doc.motions or {})
+            out.append(make("SW706", f"`{filename}` holds thresholds for `{other}`, not for "
+                            f"motion `{motion.name}`", filename, loaded.span("motion"),
+                            help="teach this motion, or pass its own file with --thresholds"))
+        return entry, base
+    if taught:
+        names = ", ".join(f"`{s.name}`" for s in taught)
+        why = (f"but `{filename}` cannot be used (see its error)"
+               if loaded is not None or Path(filename).is_symlink() or Path(filename).exists()
+               else f"but no thresholds file `{filename}`")
+        out.append(make("SW701", f"motion `{motion.name}` has taught thresholds ({names}) "
+                        f"{why}", motion.file,
+                        ir.span_of(motion.span), f"teach the motion (`sw teach "
+                        f"{motion.file}`), or write `{filename}`",
+                        severity=severity))
+    return None, ()
 
-    if entry.robot is not None and entry.robot != motion.robot and \
-            Path(entry.robot).name != Path(motion.robot).name:
-        out.append(make("SW706", f"thresholds were taught on robot `{entry.robot}`, the motion "
-                        f"runs on `{motion.robot}`", filename,
-                        loaded.span(*base, "robot", value=True)))
-    if entry.source_sha256 is not None and entry.source_sha256 != motion.source_sha256:
-        out.append(make("SW704", f"thresholds were taught from another version of "
-                        f"`{motion.file}` (sha256 differs)", filename,
-                        loaded.span(*base, "source_sha256", value=True),
-                        "re-teach the states you changed, or update `source_sha256` if the "
-                        "change does not affect them"))
-    by_name = {s.name: s for s in motion.states}
-    for name in entry.thresholds:
-        if name not in by_name and declared is not None and name in declared:
-            continue  # the state has errors of its own
-        if name not in by_name:
-            out.append(make("SW703", f"motion `{motion.name}` has no state `{name}`", filename,
-                            loaded.span(*base, "thresholds", name), "remove the entry"))
-        elif by_name[name].condition.threshold.kind == "fixed":
-            out.append(make("SW707", f"state `{name}` has a fixed threshold; this value is "
-                            "ignored", filename, loaded.span(*base, "thresholds", name)))
 
+def _fill(motion: ir.Motion, robot: RobotDescription, entry: MotionThresholds, loaded: Loaded,
+          base: tuple, filename: str, severity: str, out: list[Diagnostic]) -> ir.Motion:
+    """The motion with each taught state's value from the entry; a state without one is
+    reported (SW701) and keeps no value."""
     states = list(motion.states)
     for i, state in enumerate(states):
         if state.condition.threshold.kind != "taught":
@@ -312,7 +304,6 @@ def _quantity(state: ir.State, value: Value, loaded: Loaded, path: tuple, filena
                             filename, loaded.span(*path, "value", value=True)))
             return None
     return ir.Quantity(value=converted, unit=sensor.unit)
-
 
 
 # -- writing (sw teach) ---------------------------------------------------------------------

@@ -161,6 +161,33 @@ def test_used_motion_takes_thresholds_next_to_its_own_file(tmp_path):
     assert program.motions["m"].states[1].condition.threshold.source == "lib/m.thresholds.yaml"
 
 
+def test_thresholds_option_serves_a_used_motion_only_if_it_has_its_entry(tmp_path):
+    """`--thresholds FILE` serves the main file's own motions, and a used motion that FILE
+    has an entry for; another used motion keeps the file beside its own `.sw` file."""
+    from pathlib import Path
+
+    files = {"main/carry.sw": 'use "../lib/m.sw"\nsequence c\n    m x2\nend\n',
+             "lib/m.sw": TAUGHT, "lib/m.thresholds.yaml": GOOD,
+             "given.yaml": GOOD.replace("75.8", "12.5")}
+    program, found = check_files(tmp_path, files, "main/carry.sw",
+                                 thresholds_file=Path("given.yaml"))
+    assert found == []
+    assert program.motions["m"].states[2].condition.threshold.source == "given.yaml"
+    (tmp_path / "given.yaml").write_text(GOOD.replace("motion: m", "motion: other"))
+    program, found = check_files(tmp_path, {}, "main/carry.sw",
+                                 thresholds_file=Path("given.yaml"))
+    assert found == []
+    assert program.motions["m"].states[2].condition.threshold.source == "lib/m.thresholds.yaml"
+
+
+def test_an_entry_for_a_state_with_errors_is_not_reported_as_unknown(tmp_path):
+    """The state's own error is reported; its entry is not also "no state" (SW703)."""
+    text = TAUGHT.replace("K-p := u step -3 deg until lK-p <= C",
+                          "K-p := u step -3 deg until lK-q <= C")
+    _, found = run(tmp_path, GOOD, text)
+    assert codes(found) == ["SW102"]
+
+
 def test_a_profile_folder_serves_every_motion(tmp_path):
     """`--thresholds motions/sim`: each motion, used ones too, takes <stem>.thresholds.yaml
     from the folder instead of from beside its own file."""
