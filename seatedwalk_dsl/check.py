@@ -11,7 +11,6 @@ nesting of its sequences.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -24,11 +23,6 @@ from .units import format_value
 if TYPE_CHECKING:  # for annotations only: `thresholds` imports this module
     from .thresholds import Loaded, MotionThresholds
 
-# The rates the engine keeps (its lateness is measured up to 1 kHz); below 0.01 Hz a
-# tick is more than a minute and a half apart.
-MIN_RATE_HZ, MAX_RATE_HZ = 0.01, 1000.0
-RATE_HELP = (f"a rate is a positive number of Hz from {format_value(MIN_RATE_HZ)} to "
-             f"{format_value(MAX_RATE_HZ)}")
 MAX_SEQUENCE_DEPTH = 64
 # A motion runs for seconds a loop: ten thousand loops are many hours.
 MAX_REPEAT = 10_000
@@ -37,19 +31,6 @@ _CHAIN_SHOWN = 16
 
 
 # -- motions ---------------------------------------------------------------------------
-
-def rate_problem(hz: float) -> str | None:
-    """What is wrong with a control rate in Hz (a `rate` line or `--rate`), or None."""
-    if not math.isfinite(hz):
-        return "is not a finite number"
-    if hz <= 0:
-        return "is not positive"
-    if hz < MIN_RATE_HZ:
-        return f"is below the lowest rate, {format_value(MIN_RATE_HZ)} Hz"
-    if hz > MAX_RATE_HZ:
-        return f"is above the highest rate, {format_value(MAX_RATE_HZ)} Hz"
-    return None
-
 
 def _range_text(lower: float, upper: float, unit: str) -> str:
     return f"[{format_value(lower)}, {format_value(upper)}] {unit}"

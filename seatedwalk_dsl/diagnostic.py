@@ -105,7 +105,9 @@ class Diagnostic:
     help: str | None = None
 
     def sort_key(self) -> tuple:
-        return (self.filename, self.span.line, self.span.column, self.code)
+        # the message too: diagnostics are deduplicated through a set, whose order of two
+        # at one place with one code would otherwise change from run to run
+        return (self.filename, self.span.line, self.span.column, self.code, self.message)
 
 
 def make(code: str, message: str, filename: str, span: Span, help: str | None = None,

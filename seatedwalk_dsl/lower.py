@@ -3,7 +3,7 @@
 This is the scoping step: every joint, group, sensor and unit a motion names is
 looked up here, and a name that is not found becomes a diagnostic with a "did
 you mean". Checks that need resolved motions (limits, reachability) are in
-`check`, and so are a rate's bounds (`check.rate_problem`, which `--rate` shares);
+`check`; a rate's bounds are `units.rate_problem` (which `--rate` shares);
 sequences are resolved by `loader`, which knows what each file uses.
 """
 
@@ -13,11 +13,10 @@ import math
 from typing import Callable
 
 from . import ir, nodes, units
-from .check import RATE_HELP, rate_problem
 from .diagnostic import Diagnostic, Span, did_you_mean, make
 from .ir import trusted
 from .robot import RobotDescription, RobotError
-from .units import format_value
+from .units import RATE_HELP, format_value, rate_problem
 
 DEFAULT_ROBOT = "musashi_olegs"
 DEFAULT_RATE_HZ = 5.0

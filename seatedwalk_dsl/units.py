@@ -54,3 +54,23 @@ def parse_quantity(text: str) -> tuple[float, str]:
 def format_value(value: float) -> str:
     """A float as a short literal: 90.0 -> '90', 51.3 -> '51.3'."""
     return f"{value:.6g}"
+
+
+# The rates the engine keeps (its lateness is measured up to 1 kHz); below 0.01 Hz a
+# tick is more than a minute and a half apart.
+MIN_RATE_HZ, MAX_RATE_HZ = 0.01, 1000.0
+RATE_HELP = (f"a rate is a positive number of Hz from {format_value(MIN_RATE_HZ)} to "
+             f"{format_value(MAX_RATE_HZ)}")
+
+
+def rate_problem(hz: float) -> str | None:
+    """What is wrong with a control rate in Hz (a `rate` line or `--rate`), or None."""
+    if not math.isfinite(hz):
+        return "is not a finite number"
+    if hz <= 0:
+        return "is not positive"
+    if hz < MIN_RATE_HZ:
+        return f"is below the lowest rate, {format_value(MIN_RATE_HZ)} Hz"
+    if hz > MAX_RATE_HZ:
+        return f"is above the highest rate, {format_value(MAX_RATE_HZ)} Hz"
+    return None

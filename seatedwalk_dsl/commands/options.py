@@ -91,7 +91,7 @@ def port(text: str) -> int:
 
 def control_rate(text: str) -> float:
     """`--rate`: a control rate in Hz, within the bounds of a `rate` line."""
-    from ..lower import rate_problem
+    from ..units import rate_problem
 
     value = rate(text)
     problem = rate_problem(value)
