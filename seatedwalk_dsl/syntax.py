@@ -1,7 +1,8 @@
 """Source text -> syntax tree (`nodes.Module`), with syntax errors as diagnostics.
 
-The grammar lives in `grammars/sw.lark`. Parsing is LALR; on an error the file is
-re-parsed block by block (a block starts at a line that begins with `motion`,
+The grammar lives in `grammars/sw.lark`. Parsing is LALR, by `lalr.Driver` on the tables
+shipped in `grammars/sw_tables.py`, the reductions being `_Build`'s methods; on an error
+the file is re-parsed block by block (a block starts at a line that begins with `motion`,
 `sequence`, `group` or `use`), and a broken motion statement by statement, so
 that one typo does not hide the errors after it.
 """
@@ -11,12 +12,10 @@ from __future__ import annotations
 import re
 from functools import lru_cache
 
-from lark import Lark, Token, Transformer
+from lark import Lark, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
-from lark.lexer import PatternStr
-from lark.parsers.lalr_analysis import Shift
 
-from . import nodes
+from . import grammars, lalr, nodes
 from .diagnostic import Diagnostic, Span, make
 from .source import Source
 
@@ -36,212 +35,6 @@ _TERMINAL_WORDS = {
     "MINUS": "`-`",
     "$END": "end of file",
 }
-
-
-class _Driver:
-    """lark's LALR tables for the grammar, run by a loop of our own with the lexer fused in.
-
-    lark builds the tables; the reductions are the `_Build` methods (`_reduction`). lark's
-    own driver feeds its parser one token at a time through a generator and several
-    calls, and makes a Token and a tree-builder call for each: together more than half
-    of `sw lint`'s time (bench/lint.py). Words are
-    classified by what the parser accepts next, the way lark's contextual lexer does:
-    `motion C` names a motion `C`, while `until F_foot <= C` is the taught threshold.
-    One regular expression scans every terminal, blanks before a token included. Errors
-    are lark's `UnexpectedToken` and `UnexpectedCharacters`; property tests check that
-    the nodes are those `_Build` makes of lark's own parse tree.
-    """
-
-    # The grammar's terminals that are regular expressions, each scanned by its own group
-    # below (REPEAT classifies a scanned NAME); every other terminal is a literal string.
-    SCANNED = frozenset({"COMMENT", "STRING", "OP", "NUMBER", "NAME", "REPEAT"})
-
-    def __init__(self, lark: Lark):
-        _check_terminals(lark, self.SCANNED)
-        by_name = {t.name: t for t in lark.terminals}
-        self.keywords: dict[str, str] = {}  # "state" -> "STATE"
-        self.symbols: dict[str, str] = {}  # ":=" -> "__ANON_0"
-        word = re.compile(by_name["NAME"].pattern.to_regexp())
-        for t in lark.terminals:
-            if isinstance(t.pattern, PatternStr):
-                table = self.keywords if word.fullmatch(t.pattern.value) else self.symbols
-                table[t.pattern.value] = t.name
-        symbols = "|".join(re.escape(s) for s in sorted(self.symbols, key=len, reverse=True))
-        self.repeat = re.compile(by_name["REPEAT"].pattern.to_regexp())
-        self.kinds = ["", "NL", "END", "COMMENT", "STRING", "OP", "NUMBER", "NAME", "SYMBOL"]
-        self.scanner = re.compile(r"[ \t\f\r]*(?:" + "|".join([
-            r"(\n[ \t\f\r\n]*)",  # line ends, blank lines and the next line's indent at once
-            r"(\Z)",
-            f"({by_name['COMMENT'].pattern.to_regexp()})",
-            f"({by_name['STRING'].pattern.to_regexp()})",
-            f"({by_name['OP'].pattern.to_regexp()})",
-            f"({by_name['NUMBER'].pattern.to_regexp()})",
-            f"({by_name['NAME'].pattern.to_regexp()})",
-            f"({symbols})",
-        ]) + ")")
-        assert self.scanner.groups == len(self.kinds) - 1, "a terminal's regexp has a group"
-        self.blanks = re.compile(r"[ \t\f\r]*")
-        self.terminals = {t.name for t in lark.terminals} | {"$END"}
-        table = lark.parser.parser._parse_table
-        self.start_states, self.end_states = table.start_states, table.end_states
-        # Per state: symbol -> (True, next state) to shift, (False, rule) to reduce, where a
-        # rule is (length, reduction, the symbol it makes).
-        build, rules, self.states = _Build(), {}, {}
-        for state, actions in table.states.items():
-            row = {}
-            for symbol, (action, arg) in actions.items():
-                symbol = str(symbol)  # lark's may be Tokens, whose == is slow in a lookup
-                if action is Shift:
-                    row[symbol] = (True, arg)
-                else:
-                    if arg not in rules:
-                        rules[arg] = (len(arg.expansion), _reduction(arg, build),
-                                      str(arg.origin.name))
-                    row[symbol] = (False, rules[arg])
-            self.states[state] = row
-
-    def parse(self, text: str, pos: int, end: int, start: str, comments: list):
-        """The nodes of `text[pos:end]` from the grammar's rule `start`; comments appended."""
-        states, keywords, symbols, kinds = self.states, self.keywords, self.symbols, self.kinds
-        repeat = self.repeat.fullmatch
-        match = self.scanner.scanner(text, pos, end).match  # each match starts where the last ended
-        state_stack, values = [self.start_states[start]], []
-        row = states[state_stack[-1]]  # the current state's actions
-        end_state = self.end_states[start]
-        line = text.count("\n", 0, pos) + 1
-        line_start = text.rfind("\n", 0, pos) + 1
-        token = None
-        while True:
-            m = match()
-            if m is None:
-                pos = self.blanks.match(text, pos, end).end()
-                raise UnexpectedCharacters(text, pos, line, pos - line_start + 1,
-                                           allowed=self.terminals & set(row))
-            index = m.lastindex
-            value = m.group(index)
-            stop = m.end()
-            if index == 1:  # newlines
-                pos = stop
-                line += value.count("\n")
-                line_start = text.rfind("\n", 0, stop) + 1
-                continue
-            if index == 2:  # end of the text: `$END`, placed on the last token (as lark does)
-                kind = "$END"
-                token = ("$END", "", *token[2:]) if token else ("$END", "", 1, 1, None, 0)
-            else:
-                begin = stop - len(value)
-                column = begin - line_start + 1
-                if index == 3:
-                    comments.append(("COMMENT", value, line, column, column + stop - begin, begin))
-                    pos = stop
-                    continue
-                kind = kinds[index]
-                if index == 7:  # a word: keyword, repeat count or name, by what the parser accepts
-                    keyword = keywords.get(value)
-                    if keyword is not None and keyword in row:
-                        kind = keyword
-                    elif "REPEAT" in row and repeat(value):
-                        kind = "REPEAT"
-                elif index == 8:
-                    kind = symbols[value]
-                token = (kind, value, line, column, column + stop - begin, begin)
-                pos = stop
-            while True:
-                try:
-                    shift, arg = row[kind]
-                except KeyError:
-                    expected = {s for s in row if s.isupper()}
-                    raise UnexpectedToken(_lark_token(token), expected) from None
-                if shift:  # never `$END`: the grammar's start rules end before it
-                    state_stack.append(arg)
-                    values.append(token)
-                    row = states[arg]
-                    break
-                size, callback, origin = arg
-                if callback is None:  # `?rule: one` passes its child up as it is
-                    state_stack.pop()
-                else:
-                    if size:
-                        children = values[-size:]
-                        del state_stack[-size:]
-                        del values[-size:]
-                    else:
-                        children = []
-                    values.append(callback(children))
-                goto = states[state_stack[-1]][origin][1]
-                if goto == end_state and kind == "$END":
-                    return values[-1]
-                state_stack.append(goto)
-                row = states[goto]
-
-
-class GrammarMismatch(RuntimeError):
-    """The grammar has a terminal the fast scanner does not scan (or the other way round):
-    an edit of `sw.lark` that needs the same edit in `_Driver`."""
-
-
-def _check_terminals(lark: Lark, scanned: frozenset) -> None:
-    """Fail at construction, never silently mis-lex: the grammar's regular-expression
-    terminals must be exactly those the scanner has groups for, and what it ignores blanks
-    and comments only."""
-    ignored = set(lark.ignore_tokens)
-    blanks = {t.name for t in lark.terminals if t.name in ignored and t.name not in scanned}
-    patterns = {t.name for t in lark.terminals
-                if not isinstance(t.pattern, PatternStr) and t.name not in blanks}
-    blank = {t.name for t in lark.terminals if t.name in blanks
-             and not re.fullmatch(t.pattern.to_regexp(), " \t\f\r\n")}
-    if patterns != scanned or blank:
-        raise GrammarMismatch(
-            f"the grammar's terminals and the fast scanner's differ: not scanned "
-            f"{sorted(patterns - scanned)}, scanned but not in the grammar "
-            f"{sorted(scanned - patterns)}, ignored and not blanks {sorted(blank)}; "
-            "update seatedwalk_dsl/syntax.py's _Driver with grammars/sw.lark")
-
-
-def _lark_token(t: tuple) -> Token:
-    """Our token `(type, value, line, column, end_column, offset)` as lark's, for errors."""
-    kind, value, line, column, end_column, offset = t
-    return Token(kind, value, offset, line, column, line, end_column, offset + len(value))
-
-
-class _Inline(list):
-    """The children of an inlined rule (`_item`, lark's `x*` helpers), spliced into the parent's."""
-
-
-def _reduction(rule, build: "_Build"):
-    """What reducing by `rule` makes of its children, as lark's tree builder would with
-    `keep_all_tokens`: inlined rules (`_name`) splice their children into the parent's,
-    `?rule` with one child is that child, every other rule is its `_Build` method."""
-    name = rule.origin.name
-    inline = name.startswith("_")
-    method = None if inline else getattr(build, name, None)
-    assert inline or method or rule.options.expand1, f"_Build has no method for `{name}`"
-    splice = frozenset(i for i, sym in enumerate(rule.expansion)
-                       if not sym.is_term and sym.name.startswith("_"))
-    single = rule.options.expand1
-    if single and len(rule.expansion) == 1 and not splice:
-        return None  # always its one child: the driver leaves it on the stack
-    if not splice and not inline and not single:
-        return method
-
-    def reduce(children):
-        if splice:
-            # a left-recursive list (`x*`) grows in place, as in lark: linear, not quadratic
-            out = children[0] if 0 in splice else _Inline()
-            for i in range(1 if 0 in splice else 0, len(children)):
-                if i in splice:
-                    out.extend(children[i])
-                else:
-                    out.append(children[i])
-        else:
-            out = _Inline(children) if inline else children
-        if inline:
-            return out
-        if single and len(out) == 1:
-            return out[0]
-        return method(out)
-
-    return reduce
 
 
 # A token is a tuple `(type, value, line, column, end_column, offset)` (tokens never span
@@ -360,13 +153,16 @@ _OPTIONS = dict(parser="lalr", maybe_placeholders=False, keep_all_tokens=True,
 
 @lru_cache(maxsize=1)
 def parser() -> Lark:
-    """The grammar and its LALR tables (run by `_driver()`)."""
+    """The grammar and its LALR tables, built by lark (`_driver()` runs them, shipped)."""
     return Lark.open_from_package("seatedwalk_dsl.grammars", "sw.lark", **_OPTIONS)
 
 
 @lru_cache(maxsize=1)
-def _driver() -> _Driver:
-    return _Driver(parser())
+def _driver() -> lalr.Driver:
+    """The fast parser on the shipped tables; on tables built from the grammar if it was
+    edited since they were made (`python -m seatedwalk_dsl.grammars` makes them anew)."""
+    tables = grammars.shipped_tables()
+    return lalr.Driver(lalr.tables_of(parser()) if tables is None else tables, _Build())
 
 
 def reference_parser() -> Lark:
@@ -391,11 +187,8 @@ def reference_nodes(text: str, lark: Lark | None = None) -> list:
 def _describe(terminal: str) -> str:
     if terminal in _TERMINAL_WORDS:
         return _TERMINAL_WORDS[terminal]
-    try:
-        pattern = parser().get_terminal(terminal).pattern
-    except KeyError:
-        return terminal
-    return f"`{pattern.value}`" if isinstance(pattern, PatternStr) else terminal
+    literal = _driver().literals.get(terminal)
+    return terminal if literal is None else f"`{literal}`"
 
 
 def _expected(allowed) -> str:

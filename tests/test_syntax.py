@@ -117,11 +117,12 @@ def test_the_fast_scanner_refuses_a_grammar_with_a_terminal_it_does_not_scan():
 
     from lark import Lark
 
-    from seatedwalk_dsl.syntax import _OPTIONS, GrammarMismatch, _Driver, parser
+    from seatedwalk_dsl.lalr import Driver, GrammarMismatch, tables_of
+    from seatedwalk_dsl.syntax import _OPTIONS, _Build, parser
 
-    _Driver(parser())  # the shipped grammar agrees
+    Driver(tables_of(parser()), _Build())  # the shipped grammar agrees
     text = resources.files("seatedwalk_dsl.grammars").joinpath("sw.lark").read_text()
     text = text.replace('use_decl: "use" STRING', 'use_decl: "use" (STRING | QUOTED)')
     text += "\nQUOTED: /'[^'\\n]*'/\n"
     with pytest.raises(GrammarMismatch, match="not scanned \\['QUOTED'\\]"):
-        _Driver(Lark(text, **_OPTIONS))
+        Driver(tables_of(Lark(text, **_OPTIONS)), _Build())
