@@ -25,11 +25,19 @@ def main() -> int:
     scan it all once more (about 40 ms of a one-file lint on the project's machine). Only
     the collection of reference cycles at exit is skipped: atexit handlers run and the
     standard streams are flushed as ever.
+
+    Pydantic's plugins are off (`PYDANTIC_DISABLE_PLUGINS=__all__`, unless the variable is
+    set): looking for them scans every installed distribution's entry points the first
+    time a model is validated, about 3 ms of each `sw lint` on the project's machine, and
+    `sw` uses none. To have them, set the variable to an empty string. Processes `sw`
+    starts inherit the setting.
     """
     import gc
+    import os
     import signal
     import sys
 
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     gc.set_threshold(100_000, 50, 100)
     held: list[int] = []
     previous = signal.signal(signal.SIGINT, lambda signum, frame: held.append(signum))
