@@ -11,12 +11,12 @@ held, the fault is recorded, and the result says so.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from itertools import count
 
 from .clock import Scheduler
 from .protocols import Backend, Pose
 from .program import JOINT, SUM, MotionCode, Plan
+from .results import LoopResult, RunResult, Transition
 
 
 class EStop(BaseException):
@@ -34,45 +34,6 @@ class SafeStop(Exception):
     def __init__(self, reason: str):
         super().__init__(reason)
         self.reason = reason
-
-
-@dataclass(slots=True)
-class Transition:
-    motion: str
-    loop: int
-    state: str
-    tick: int
-    time: float
-    s: float
-    u: float
-
-
-@dataclass(slots=True)
-class LoopResult:
-    motion: str
-    loop: int  # 1-based, per motion item
-    dx: float | None  # None without a chair pose (no odometry)
-    dy: float | None
-    dyaw_deg: float | None
-    ticks: int
-
-
-@dataclass
-class RunResult:
-    plan: str
-    ticks: int = 0
-    duration_s: float = 0.0
-    faults: list[str] = field(default_factory=list)
-    per_loop: list[LoopResult] = field(default_factory=list)
-    transitions: list[Transition] = field(default_factory=list)
-    final_pose: Pose | None = None
-    late_ticks: int = 0
-    lateness: list[float] | None = None  # seconds past each tick's deadline, if kept
-    interrupted: bool = False
-
-    @property
-    def loops(self) -> int:
-        return len(self.per_loop)
 
 
 class Engine:

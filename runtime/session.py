@@ -22,7 +22,8 @@ from pathlib import Path
 
 from .backends import BackendUnavailable, make_backend
 from .clock import MonotonicClock, SimulatedClock
-from .engine import Engine, EStop, RunResult
+from .engine import Engine, EStop
+from .results import RunResult
 from .program import Plan, ProgramError, plan as make_plan
 
 

@@ -23,7 +23,8 @@ import math
 from dataclasses import dataclass, field
 
 from ..clock import Scheduler
-from ..engine import Engine, EStop, RunResult, SafeStop
+from ..engine import Engine, EStop, SafeStop
+from ..results import RunResult
 from ..program import MotionCode
 
 # Commands an operator can give: ("u", value), ("next",), ("back",), ("stop",), ("estop",)
