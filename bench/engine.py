@@ -120,12 +120,12 @@ def workload(robot, motion):
     states = []
     for s in motion.states:
         members = [(j[m.joint], m.sign) for m in s.target.members]
-        sensor = s.condition.sensor
+        sensor = s.primary.sensor
         states.append({
             "members": members, "step": s.step.value, "lo": s.target.lower, "hi": s.target.upper,
             "joint": j[sensor.members[0].joint] if sensor.kind == "joint" else None,
-            "sum": sensor.kind == "derived", "le": s.condition.op == "<=",
-            "C": s.condition.threshold.value.value})
+            "sum": sensor.kind == "derived", "le": s.primary.op == "<=",
+            "C": s.primary.threshold.value.value})
     tr = robot.joints["T-r"]
     return states, (j["T-r"], motion.balancer.p_gain, motion.balancer.i_gain, tr.lower, tr.upper)
 

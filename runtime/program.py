@@ -85,8 +85,11 @@ def compile_motion(motion: ir.Motion, robot, sensor_names: tuple[str, ...],
     sindex = {name: i for i, name in enumerate(sensor_names)}
     overrides = overrides or {}
     states = []
+    if motion.on_exits:
+        raise ProgramError(f"`{motion.name}`: `on` exits are not run by this engine yet")
     for state in motion.states:
-        cond = state.condition
+        _runnable(motion, state)
+        cond = state.primary
         if state.name in overrides:
             threshold = overrides[state.name]
         elif cond.threshold.value is None and untaught_ok:
@@ -121,6 +124,16 @@ def compile_motion(motion: ir.Motion, robot, sensor_names: tuple[str, ...],
                                 b.i_gain, j.lower, j.upper)
     p_init = [motion.p_init[name].value for name in joints]
     return MotionCode(motion.name, motion.rate_hz, p_init, states, balancer)
+
+
+def _runnable(motion: ir.Motion, state: ir.State) -> None:
+    """The engine runs a state of one exit, one comparison, to the next state."""
+    exit_ = state.exits[0]
+    if len(state.exits) > 1 or exit_.condition.kind != "compare" or exit_.goto != "next" \
+            or exit_.dwell_ticks != 1 or state.timeout_goto is not None \
+            or state.at_limit_goto is not None:
+        raise ProgramError(f"state `{state.name}` of `{motion.name}`: branches, dwell and "
+                           f"compound conditions are not run by this engine yet")
 
 
 def plan(program: ir.Program, name: str, sensor_names: tuple[str, ...], loops: int | None = None,

@@ -57,7 +57,7 @@ def check_motion(motion: ir.Motion, robot: RobotDescription, out: list[Diagnosti
 
 def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, report,
                  rate_flag: bool) -> None:
-    target, step, cond = state.target, state.step.value, state.condition
+    target, step, cond = state.target, state.step.value, state.primary
     unit = target.unit
     if target.lower > target.upper:
         report("SW109", f"the joints of group `{target.name}` have no common range",
@@ -98,7 +98,7 @@ def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, re
 
 def _check_direction(state: ir.State, motion: ir.Motion, report) -> None:
     """Joint sensors read the commanded angle: only this state's target moves it."""
-    cond = state.condition
+    cond = state.primary
     first = cond.sensor.members[0]  # a group reads as its first member
     moved = {m.joint: m.sign for m in state.target.members}
     if first.joint not in moved:
@@ -341,6 +341,6 @@ def check_thresholds_entry(motion: ir.Motion, entry: MotionThresholds, loaded: L
         if name not in by_name:
             out.append(make("SW703", f"motion `{motion.name}` has no state `{name}`", filename,
                             loaded.span(*base, "thresholds", name), "remove the entry"))
-        elif by_name[name].condition.threshold.kind == "fixed":
+        elif by_name[name].primary.threshold.kind == "fixed":
             out.append(make("SW707", f"state `{name}` has a fixed threshold; this value is "
                             "ignored", filename, loaded.span(*base, "thresholds", name)))

@@ -140,3 +140,8 @@ def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
     folded = [c for c in pool if c.lower() == name.lower()]
     close = folded or difflib.get_close_matches(name, pool, n=1, cutoff=0.6)
     return f"did you mean `{close[0]}`?" if close else None
+
+
+def number_text(text: str) -> str:
+    """A number as written, for a message: shortened if it is absurdly long."""
+    return text if len(text) <= 24 else f"{text[:12]}…({len(text):,} characters)"

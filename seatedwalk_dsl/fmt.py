@@ -45,11 +45,12 @@ def _stmt(stmt: nodes.MotionStmt, name_width: int) -> str:
         return f"balance {stmt.kind.text}{gains}"
     if isinstance(stmt, nodes.InitStmt):
         return "init " + ", ".join(f"{a.target.text} = {_q(a.value)}" for a in stmt.assignments)
-    threshold = "C" if stmt.threshold is None else _q(stmt.threshold)
-    within = f" within {_q(stmt.within)}" if stmt.within is not None else ""
+    cond = stmt.exits[0].condition
+    threshold = "C" if cond.threshold is None else _q(cond.threshold)
+    within = f" within {_q(stmt.within.duration)}" if stmt.within is not None else ""
     label = f"{stmt.name.text}:".ljust(name_width)
     return (f"state {label} {stmt.target.text} := u step {_q(stmt.step)} "
-            f"until {stmt.sensor.text} {stmt.op.text} {threshold}{within}")
+            f"until {cond.sensor.text} {cond.op.text} {threshold}{within}")
 
 
 def _item_lines(item: nodes.Item) -> list[_Line]:

@@ -131,13 +131,47 @@ class TaughtThreshold(_IR):
 Threshold = Annotated[Union[FixedThreshold, TaughtThreshold], Field(discriminator="kind")]
 
 
-class Condition(_IR):
-    """`g_i(s_i, C_i)`: `sensor op threshold`."""
+class Comparison(_IR):
+    """`g_i(s_i, C_i)`: `sensor op threshold`, one reading compared."""
 
+    kind: Literal["compare"] = "compare"
     sensor: SensorRef
     op: Op
     threshold: Threshold
     span: Loc
+
+
+class Junction(_IR):
+    """`a and b ...` (every part holds) or `a or b ...` (one part holds); two parts or more,
+    none of them a junction of the same kind (`(a and b) and c` is `a and b and c`)."""
+
+    kind: Literal["and", "or"]
+    parts: tuple["Cond", ...] = Field(min_length=2)
+    span: Loc
+
+
+Cond = Annotated[Union[Comparison, Junction], Field(discriminator="kind")]
+
+# Where an exit leads: a state of the motion, or one of these.
+GOTO_WORDS = ("next", "loop", "stop", "fail")
+
+
+class Exit(_IR):
+    """`until COND [for D] [-> TARGET]` of a state, or `on COND [for D] -> TARGET` of a motion:
+    taken on the tick the condition has held for `dwell_ticks` ticks in a row (at least 1)."""
+
+    condition: Cond
+    dwell_s: float = Field(ge=0, description="`for`: how long the condition must hold")
+    dwell_ticks: int = Field(ge=1, description="ceil(dwell_s x rate), at least one reading")
+    goto: str = Field(description="a state of the motion, or next, loop, stop, fail")
+    span: Loc
+
+
+def comparisons(cond) -> list[Comparison]:
+    """The comparisons of a condition, in the order written."""
+    if cond.kind == "compare":
+        return [cond]
+    return [c for part in cond.parts for c in comparisons(part)]
 
 
 class State(_IR):
@@ -145,12 +179,34 @@ class State(_IR):
     index: int = Field(ge=0)
     target: Target
     step: Quantity = Field(description="Δu per tick, in the target's unit")
-    condition: Condition
+    exits: tuple[Exit, ...] = Field(min_length=1, description="`until` exits, the first that "
+                                    "holds wins")
     timeout_s: float = Field(gt=0)
     timeout_from: Literal["within", "robot"]
+    timeout_goto: str | None = Field(description="`within ... -> TARGET`; None: a fault")
+    at_limit_goto: str | None = Field(description="`at limit -> TARGET`, `fail` for a bare "
+                                      "`at limit`; None: none written")
     span: Loc
     target_span: Loc
     step_span: Loc
+
+    @property
+    def primary(self) -> Comparison:
+        """The comparison the state is taught and reported by (its `s` and `C`): the one
+        with the taught `C`, else the first exit's first."""
+        found = [c for e in self.exits for c in comparisons(e.condition)]
+        return next((c for c in found if c.threshold.kind == "taught"), found[0])
+
+    def with_taught(self, threshold: "TaughtThreshold") -> "State":
+        """The state with its taught comparisons' threshold replaced by `threshold`."""
+        def swap(cond):
+            if cond.kind == "compare":
+                taught = cond.threshold.kind == "taught"
+                return cond.model_copy(update={"threshold": threshold}) if taught else cond
+            return cond.model_copy(update={"parts": tuple(swap(p) for p in cond.parts)})
+
+        return self.model_copy(update={"exits": tuple(
+            e.model_copy(update={"condition": swap(e.condition)}) for e in self.exits)})
 
 
 class Balancer(_IR):
@@ -182,6 +238,8 @@ class Motion(_IR):
     p_init: dict[str, Quantity] = Field(
         description="the initial posture: every joint, `init` over the robot's default")
     states: tuple[State, ...]
+    on_exits: tuple[Exit, ...] = Field(description="`on COND -> TARGET`: checked every tick "
+                                       "in every state, before the state's own exits")
     file: str
     source_sha256: str
     span: Loc

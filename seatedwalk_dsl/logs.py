@@ -347,7 +347,7 @@ def _units(log: Log) -> dict[tuple[str, str], str]:
             program = None
         for motion in (program.motions.values() if program else []):
             for state in motion.states:
-                units.setdefault((motion.name, state.name), state.condition.sensor.unit)
+                units.setdefault((motion.name, state.name), state.primary.sensor.unit)
     return units
 
 

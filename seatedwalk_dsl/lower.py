@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 from typing import Callable
 
-from . import ir, nodes, units
-from .diagnostic import Diagnostic, Span, did_you_mean, make
+from . import exits, ir, nodes, units
+from .diagnostic import Diagnostic, Span, did_you_mean, make, number_text
 from .ir import trusted
 from .robot import RobotDescription, RobotError
 from .units import RATE_HELP, format_value, rate_problem
@@ -21,9 +21,9 @@ from .units import RATE_HELP, format_value, rate_problem
 DEFAULT_ROBOT = "musashi_olegs"
 DEFAULT_RATE_HZ = 5.0
 # `within` bounds a state; a bound beyond a day is no bound.
-MAX_WITHIN_S = 86400.0
 # immutable: one serves every `C` until thresholds are applied
-_UNTAUGHT = trusted(ir.TaughtThreshold)
+_GOTO_MEANS = {"next": "the next state", "loop": "the loop's end", "stop": "the motion's end",
+               "fail": "a fault"}
 # the statements a motion gives at most once, by type
 _KEYWORDS = {nodes.RobotStmt: "robot", nodes.RateStmt: "rate", nodes.BalanceStmt: "balance",
              nodes.InitStmt: "init"}
@@ -86,9 +86,9 @@ class Lowering:
             return None
         value = units.convert(q.number.value, unit, to_unit)
         if not math.isfinite(value):
-            self.error(finite_code, f"{what} `{_short(q.number.text)} {unit}` is too large to be "
-                       "a number", q.span, "the largest number is about 1.8e308; is a digit "
-                       "too many?")
+            self.error(finite_code, f"{what} `{number_text(q.number.text)} {unit}` is too "
+                       "large to be a number", q.span,
+                       "the largest number is about 1.8e308; is a digit too many?")
             return None
         return value
 
@@ -191,14 +191,19 @@ class Lowering:
         if (balance := once.get(nodes.BalanceStmt)) is not None:
             balancer = self.balancer(balance, robot)
         init, p_init = self.init(once.get(nodes.InitStmt), robot, groups)
-        states = self.states(node, robot, groups)
+        names = self.state_names(node)
+        states = self.states(node, robot, groups, rate, names)
+        on_exits = tuple(e for e in (exits.exit_of(self, stmt, robot, groups, rate, names)
+                                     for stmt in node.body if isinstance(stmt, nodes.OnStmt))
+                         if e is not None)
         if not any(isinstance(s, nodes.StateStmt) for s in node.body):
             self.error("SW110", f"motion `{node.name.text}` has no states", node.name.span,
                        "add `state NAME: TARGET := u step Q until SENSOR OP THRESHOLD`")
         ok = not any(d.severity == "error" for d in self.diagnostics[before:])
         motion = trusted(
             ir.Motion, name=node.name.text, robot=key, rate_hz=float(rate), balancer=balancer,
-            init=init, p_init=p_init, states=tuple(states), file=self.filename,
+            init=init, p_init=p_init, states=tuple(states), on_exits=on_exits,
+            file=self.filename,
             source_sha256=self.sha256, span=ir.loc(node.name.span))
         return motion, ok, key, robot
 
@@ -207,7 +212,7 @@ class Lowering:
         (SW111), and the first one counts."""
         once: dict[type, nodes.MotionStmt] = {}
         for stmt in node.body:
-            if isinstance(stmt, nodes.StateStmt):
+            if isinstance(stmt, (nodes.StateStmt, nodes.OnStmt)):
                 continue
             if type(stmt) in once:
                 self.error("SW111", f"`{_KEYWORDS[type(stmt)]}` given twice in motion "
@@ -225,7 +230,7 @@ class Lowering:
             value = self.quantity(stmt.rate, "Hz", "SW204", "rate", "SW204")
             problem = None if value is None else rate_problem(value)
             if problem is not None:
-                self.error("SW204", f"rate `{_short(stmt.rate.number.text)} Hz` {problem}"
+                self.error("SW204", f"rate `{number_text(stmt.rate.number.text)} Hz` {problem}"
                            if value > 0 else "rate must be positive", stmt.rate.span, RATE_HELP)
             elif value is not None:
                 rate = value
@@ -274,8 +279,9 @@ class Lowering:
             elif gain.name.text in gains:
                 self.error("SW207", f"gain `{gain.name.text}` given twice", gain.name.span)
             elif not math.isfinite(gain.value.value):
-                self.error("SW207", f"gain `{gain.name.text}` `{_short(gain.value.text)}` is too "
-                           "large to be a number", gain.value.span)
+                self.error("SW207", f"gain `{gain.name.text}` "
+                           f"`{number_text(gain.value.text)}` is too large to be a number",
+                           gain.value.span)
             elif gain.value.value < 0:
                 self.error("SW207", f"gain `{gain.name.text}` is negative", gain.value.span,
                            "a negative gain pushes the torso further towards the loaded side")
@@ -318,7 +324,8 @@ class Lowering:
         unit = robot.angle_unit
         return tuple(settings), {j: self.q(v, unit) for j, v in posture.items()}
 
-    def states(self, node: nodes.Motion, robot: RobotDescription, groups) -> list[ir.State]:
+    def states(self, node: nodes.Motion, robot: RobotDescription, groups, rate_hz: float,
+               names: set[str]) -> list[ir.State]:
         states: list[ir.State] = []
         seen: dict[str, nodes.StateStmt] = {}
         index = 0
@@ -331,55 +338,51 @@ class Lowering:
                            f"the first is on line {seen[stmt.name.text].span.line}")
                 continue
             seen[stmt.name.text] = stmt
-            state = self.state(stmt, index, robot, groups)
+            state = self.state(stmt, index, robot, groups, rate_hz, names)
             index += 1
             if state is not None:
                 states.append(state)
         return states
 
-    def state(self, stmt: nodes.StateStmt, index: int, robot: RobotDescription, groups
-              ) -> ir.State | None:
+    def state_names(self, node: nodes.Motion) -> set[str]:
+        """The names exits may lead to; a state may not take a word an exit means (SW122)."""
+        names = set()
+        for stmt in node.body:
+            if isinstance(stmt, nodes.StateStmt):
+                if stmt.name.text in ir.GOTO_WORDS:
+                    self.error("SW122", f"a state cannot be named `{stmt.name.text}`: `-> "
+                               f"{stmt.name.text}` means {_GOTO_MEANS[stmt.name.text]}",
+                               stmt.name.span, "choose another name")
+                names.add(stmt.name.text)
+        return names
+
+    def state(self, stmt: nodes.StateStmt, index: int, robot: RobotDescription, groups,
+              rate_hz: float, names: set[str]) -> ir.State | None:
         target = self.target(stmt.target, robot, groups)
-        sensor = self.sensor(stmt.sensor, robot, groups)
         step = self.quantity(stmt.step, robot.angle_unit, "SW202", "step") if target else None
-        threshold: ir.FixedThreshold | ir.TaughtThreshold | None = _UNTAUGHT
-        if stmt.threshold is not None:
-            threshold = None
-            if sensor is not None:
-                value = self.quantity(stmt.threshold, sensor.unit, "SW203",
-                                      f"threshold for `{sensor.name}`")
-                if value is not None:
-                    threshold = trusted(ir.FixedThreshold, value=self.q(value, sensor.unit))
+        found = [exits.exit_of(self, e, robot, groups, rate_hz, names) for e in stmt.exits]
         timeout, timeout_from = robot.safety.state_timeout_s, "robot"
+        timeout_goto, ok = None, True
         if stmt.within is not None:
-            value = self.quantity(stmt.within, "s", "SW205", "`within`", "SW205")
-            if value is not None and value <= 0:
-                self.error("SW205", "`within` must be a positive duration", stmt.within.span)
-                value = None
-            elif value is not None and value > MAX_WITHIN_S:
-                self.error("SW205", f"`within {_short(stmt.within.number.text)} "
-                           f"{stmt.within.unit.text}` is longer than a day "
-                           f"({format_value(MAX_WITHIN_S)} s)", stmt.within.span,
-                           "a state that needs longer is better split, or bounded by the "
-                           "robot's default timeout (omit `within`)")
-                value = None
-            if value is None:
-                return None
-            timeout, timeout_from = value, "within"
-        if target is None or sensor is None or step is None or threshold is None:
+            timeout = exits.duration(self, stmt.within.duration, "within", "SW205",
+                                     "a state that needs longer is better split, or bounded by "
+                                     "the robot's default timeout (omit `within`)")
+            timeout_from = "within"
+            if stmt.within.goto is not None:
+                timeout_goto = exits.target(self, stmt.within.goto, names, None)
+                ok = timeout_goto is not None
+        at_limit = None
+        if stmt.at_limit is not None:
+            at_limit = exits.target(self, stmt.at_limit.goto, names, "fail")
+            ok = ok and at_limit is not None
+        if target is None or step is None or timeout is None or None in found or not ok:
             return None
         return trusted(
             ir.State, name=stmt.name.text, index=index, target=target,
-            step=self.q(step, target.unit),
-            condition=trusted(ir.Condition, sensor=sensor, op=stmt.op.text, threshold=threshold,
-                              span=ir.loc(stmt.sensor.span.to(stmt.threshold_span))),
-            timeout_s=float(timeout), timeout_from=timeout_from, span=ir.loc(stmt.span),
-            target_span=ir.loc(stmt.target.span), step_span=ir.loc(stmt.step.span))
-
-
-def _short(text: str) -> str:
-    """A number as written, shortened if it is absurdly long."""
-    return text if len(text) <= 24 else f"{text[:12]}…({len(text):,} characters)"
+            step=self.q(step, target.unit), exits=tuple(found), timeout_s=float(timeout),
+            timeout_from=timeout_from, timeout_goto=timeout_goto, at_limit_goto=at_limit,
+            span=ir.loc(stmt.span), target_span=ir.loc(stmt.target.span),
+            step_span=ir.loc(stmt.step.span))
 
 
 def _members(members: tuple[tuple[str, int], ...]) -> tuple[ir.Member, ...]:

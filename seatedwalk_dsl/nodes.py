@@ -94,19 +94,78 @@ class InitStmt:
 
 
 @dataclass(slots=True)
-class StateStmt:
-    name: Name
-    target: Name
-    step: Quantity
+class Comparison:
+    """`SENSOR OP THRESHOLD`: one reading compared."""
+
     sensor: Name
     op: Name  # `<=` or `>=`
     threshold: Quantity | None  # None: taught (`C`)
     threshold_span: Span
-    within: Quantity | None
     span: Span
 
 
-MotionStmt = Union[RobotStmt, RateStmt, BalanceStmt, InitStmt, StateStmt]
+@dataclass(slots=True)
+class Junction:
+    """`a and b ...` or `a or b ...`: two parts or more, none a junction of the same `op`
+    (the parser flattens `(a and b) and c` into `a and b and c`)."""
+
+    op: str  # "and" or "or"
+    parts: list["Condition"]
+    span: Span
+
+
+Condition = Union[Comparison, Junction]
+
+
+@dataclass(slots=True)
+class Until:
+    """`until COND [for DURATION] [-> TARGET]`."""
+
+    condition: Condition
+    dwell: Quantity | None  # `for`
+    goto: Name | None  # None: `next`
+    span: Span
+
+
+@dataclass(slots=True)
+class Within:
+    """`within DURATION [-> TARGET]`."""
+
+    duration: Quantity
+    goto: Name | None  # None: a fault when the time is out
+    span: Span
+
+
+@dataclass(slots=True)
+class AtLimit:
+    """`at limit [-> TARGET]`."""
+
+    goto: Name | None  # None: a fault at once
+    span: Span
+
+
+@dataclass(slots=True)
+class StateStmt:
+    name: Name
+    target: Name
+    step: Quantity
+    exits: list[Until]  # one or more, in the order written
+    within: Within | None
+    at_limit: AtLimit | None
+    span: Span
+
+
+@dataclass(slots=True)
+class OnStmt:
+    """`on COND [for DURATION] -> TARGET`: a motion-level exit."""
+
+    condition: Condition
+    dwell: Quantity | None
+    goto: Name
+    span: Span
+
+
+MotionStmt = Union[RobotStmt, RateStmt, BalanceStmt, InitStmt, StateStmt, OnStmt]
 
 
 @dataclass(slots=True)

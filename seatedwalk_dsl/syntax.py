@@ -118,13 +118,15 @@ class _Build(Transformer):
         # state NAME : TARGET := u step QUANTITY until SENSOR OP THRESHOLD [within]
         threshold = children[11]  # `C` (a Name) or a Quantity
         quantity = threshold if isinstance(threshold, nodes.Quantity) else None
+        comparison = nodes.Comparison(_name(children[9]), _name(children[10]), quantity,
+                                      threshold.span, _span(children[9:12]))
+        until = nodes.Until(comparison, None, None, _span(children[8:12]))
         within = children[12] if len(children) > 12 else None
-        return nodes.StateStmt(
-            _name(children[1]), _name(children[3]), children[7], _name(children[9]),
-            _name(children[10]), quantity, threshold.span, within, _span(children))
+        return nodes.StateStmt(_name(children[1]), _name(children[3]), children[7], [until],
+                               within, None, _span(children))
 
     def within(self, children):
-        return children[1]
+        return nodes.Within(children[1], None, _span(children))
 
     def taught(self, children):
         return _name(children[0])

@@ -220,7 +220,7 @@ def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, fil
     and taught joint angles outside the limits (SW302). `declared` names every
     state of the source, for a motion whose IR lacks the states that had errors.
     """
-    taught = [s for s in motion.states if s.condition.threshold.kind == "taught"]
+    taught = [s for s in motion.states if s.primary.threshold.kind == "taught"]
     severity = "error" if missing_is_error else "warning"
     entry, base = _entry(motion, loaded, filename, taught, severity, out)
     if entry is None:
@@ -261,7 +261,7 @@ def _fill(motion: ir.Motion, robot: RobotDescription, entry: MotionThresholds, l
     reported (SW701) and keeps no value."""
     states = list(motion.states)
     for i, state in enumerate(states):
-        if state.condition.threshold.kind != "taught":
+        if state.primary.threshold.kind != "taught":
             continue
         value = entry.thresholds.get(state.name)
         path = (*base, "thresholds", state.name)
@@ -270,20 +270,18 @@ def _fill(motion: ir.Motion, robot: RobotDescription, entry: MotionThresholds, l
                 (motion.file, ir.span_of(state.span))
             out.append(make("SW701", f"state `{state.name}` has not been taught (no value in "
                             f"`{filename}`)", *where, f"teach it, or add `{state.name}: "
-                            f"{{value: ..., unit: {state.condition.sensor.unit}}}` under "
+                            f"{{value: ..., unit: {state.primary.sensor.unit}}}` under "
                             "`thresholds:`", severity=severity))
             continue
         quantity = _quantity(state, value, loaded, path, filename, robot, out)
         if quantity is not None:
-            condition = state.condition.model_copy(update={"threshold": ir.TaughtThreshold(
-                value=quantity, source=filename)})
-            states[i] = state.model_copy(update={"condition": condition})
+            states[i] = state.with_taught(ir.TaughtThreshold(value=quantity, source=filename))
     return motion.model_copy(update={"states": tuple(states)})
 
 
 def _quantity(state: ir.State, value: Value, loaded: Loaded, path: tuple, filename: str,
               robot: RobotDescription, out: list[Diagnostic]) -> ir.Quantity | None:
-    sensor = state.condition.sensor
+    sensor = state.primary.sensor
     span = loaded.span(*path, "unit", value=True)
     if value.unit not in units.UNITS:
         out.append(make("SW702", f"unknown unit `{value.unit}` for state `{state.name}`",

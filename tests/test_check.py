@@ -219,7 +219,7 @@ def test_units_are_converted_to_the_targets(check):
                                                                      "lK-p <= 0.9 rad"))
     state = program.motions["m"].states[1]
     assert state.step.unit == "deg" and state.step.value == pytest.approx(-2.8648, abs=1e-4)
-    assert state.condition.threshold.value.value == pytest.approx(51.566, abs=1e-3)
+    assert state.primary.threshold.value.value == pytest.approx(51.566, abs=1e-3)
 
 
 # -- numbers: finite and in range ------------------------------------------------------------

@@ -22,7 +22,7 @@ def test_ir_round_trips_through_json():
     state = program.motions["move_forward"].states[1]
     assert state.target.members == (ir.Member(joint="lK-p", sign=1),
                                     ir.Member(joint="rK-p", sign=1))
-    assert state.condition.threshold.value == ir.Quantity(value=51.3, unit="deg")
+    assert state.primary.threshold.value == ir.Quantity(value=51.3, unit="deg")
     assert program.motions["move_forward"].file == "motions/move_forward.sw"
     assert state.span == (11, 5, 11, 59)  # line, column, end line, end column
 
@@ -31,8 +31,8 @@ def test_schema():
     status, out, _ = sw("compile", "--emit", "schema")
     schema = json.loads(out)
     assert status == 0 and schema["title"] == "Program"
-    assert {"Motion", "State", "Sequence", "Condition", "Balancer", "RobotDescription",
-            "TaughtThreshold", "FixedThreshold"} <= set(schema["$defs"])
+    assert {"Motion", "State", "Sequence", "Exit", "Comparison", "Junction", "Balancer",
+            "RobotDescription", "TaughtThreshold", "FixedThreshold"} <= set(schema["$defs"])
     assert schema["$defs"]["State"]["additionalProperties"] is False
 
 

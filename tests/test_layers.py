@@ -20,10 +20,10 @@ from helpers import REPO
 
 # the package's modules, by layer (names as imported: `seatedwalk_dsl.X`)
 FOUNDATION = {"usage", "atomic", "paths", "source", "diagnostic", "units"}
-COMPILER = {"syntax", "lalr", "nodes", "lower", "ir", "check", "robot", "thresholds", "loader",
-            "fmt", "render", "grammars"}
-PARSER_AND_CHECKER = {"syntax", "lalr", "grammars", "nodes", "lower", "check", "loader", "fmt",
-                      "render"}
+COMPILER = {"syntax", "lalr", "nodes", "lower", "exits", "ir", "check", "robot", "thresholds",
+            "loader", "fmt", "render", "grammars"}
+PARSER_AND_CHECKER = {"syntax", "lalr", "grammars", "nodes", "lower", "exits", "check", "loader",
+                      "fmt", "render"}
 # on top: the commands, the teaching panels (operators), the log reports
 TOP = {"commands", "panel", "logs", "report", "plots", "__main__"}
 # what drives or is a robot: protocols, clock, data files, backends, boards

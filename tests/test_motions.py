@@ -72,11 +72,11 @@ def test_lint_and_fmt_of_the_folder():
 @pytest.mark.parametrize("name", sorted(TABLE))
 def test_motion_is_the_papers(name, programs):
     motion = programs[name][0].motions[name]
-    got = [(s.target.name, s.condition.sensor.name, s.condition.op, s.step.value,
-            s.condition.threshold.value.value, s.condition.threshold.value.unit)
+    got = [(s.target.name, s.primary.sensor.name, s.primary.op, s.step.value,
+            s.primary.threshold.value.value, s.primary.threshold.value.unit)
            for s in motion.states]
     assert got == TABLE[name]
-    assert all(s.condition.threshold.kind == "taught" for s in motion.states)
+    assert all(s.primary.threshold.kind == "taught" for s in motion.states)
     assert motion.rate_hz == 5.0
     gains = (motion.balancer.p_gain, motion.balancer.i_gain)
     assert gains == ((5.0, 0.3) if name.startswith("move") else (5.0, 0.03))
@@ -90,7 +90,7 @@ def test_carry_bag_sequence(programs):
     assert [(i.name, i.kind, i.repeat) for i in sequence.items] == [
         ("move_forward", "motion", 4), ("rotate_right", "motion", 1), ("move_forward", "motion", 2)]
     # used motions take the thresholds next to the file that defines them
-    sources = {m.name: m.states[0].condition.threshold.source for m in program.motions.values()}
+    sources = {m.name: m.states[0].primary.threshold.source for m in program.motions.values()}
     assert sources == {"move_forward": "motions/move_forward.thresholds.yaml",
                        "rotate_right": "motions/rotate_right.thresholds.yaml"}
 

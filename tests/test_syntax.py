@@ -25,14 +25,19 @@ def test_state_statement():
                       " within 60 s\nend\n")
     (state,) = motion.body
     assert isinstance(state, nodes.StateStmt)
-    assert (state.name.text, state.target.text, state.sensor.text, state.op.text) == (
+    (until,) = state.exits
+    cond = until.condition
+    assert (until.dwell, until.goto, state.at_limit) == (None, None, None)
+    assert (state.name.text, state.target.text, cond.sensor.text, cond.op.text) == (
         "lean_back", "T-p", "F_foot", "<=")
     assert (state.step.number.text, state.step.number.value, state.step.unit.text) == (
         "-2", -2.0, "deg")
-    assert state.threshold is None  # taught
-    assert (state.within.number.value, state.within.unit.text) == (60.0, "s")
+    assert cond.threshold is None  # taught
+    duration = state.within.duration
+    assert (duration.number.value, duration.unit.text, state.within.goto) == (60.0, "s", None)
     assert (state.span.line, state.span.column, state.span.end_column) == (2, 2, 69)
-    assert (state.threshold_span.column, state.threshold_span.end_column) == (56, 57)
+    assert (cond.threshold_span.column, cond.threshold_span.end_column) == (56, 57)
+    assert (cond.span.column, cond.span.end_column) == (46, 57)
 
 
 def test_header_statements_and_hyphenated_names():
@@ -45,7 +50,8 @@ def test_header_statements_and_hyphenated_names():
     assert [(g.name.text, g.value.value) for g in balance.gains] == [("p", 5.0), ("i", 0.3)]
     assert [(a.target.text, a.value.number.value) for a in init.assignments] == [
         ("T-p", 0.0), ("lK-p", 90.0), ("H-p", -90.0)]
-    assert state.threshold.unit.text == "N" and state.threshold.number.value == 38.0
+    threshold = state.exits[0].condition.threshold
+    assert threshold.unit.text == "N" and threshold.number.value == 38.0
     assert state.step.number.text == "+1.5e0"
 
 

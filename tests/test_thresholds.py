@@ -39,16 +39,16 @@ def run(tmp_path, thresholds: str | None, text: str = TAUGHT, **kw):
 def test_values_are_applied(tmp_path):
     program, found = run(tmp_path, GOOD)
     assert found == []
-    values = [s.condition.threshold.value.value for s in program.motions["m"].states]
+    values = [s.primary.threshold.value.value for s in program.motions["m"].states]
     assert values == [0.0, 51.3, 75.8, 90.0]
-    assert program.motions["m"].states[0].condition.threshold.source == "m.thresholds.yaml"
+    assert program.motions["m"].states[0].primary.threshold.source == "m.thresholds.yaml"
 
 
 def test_rad_is_converted(tmp_path):
     program, found = run(tmp_path, GOOD.replace("{value: 51.3, unit: deg}",
                                                 "{value: 0.9, unit: rad}"))
     assert found == []
-    assert (program.motions["m"].states[1].condition.threshold.value.value
+    assert (program.motions["m"].states[1].primary.threshold.value.value
             == pytest.approx(51.566, 1e-4))
 
 
@@ -126,7 +126,7 @@ def test_value_for_a_fixed_threshold_is_ignored(tmp_path):
     text = TAUGHT.replace("lK-p <= C", "lK-p <= 51.3 deg")
     program, found = run(tmp_path, GOOD.replace("{value: 51.3", "{value: 40.0"), text)
     assert codes(found) == ["SW707"]
-    assert program.motions["m"].states[1].condition.threshold.value.value == 51.3
+    assert program.motions["m"].states[1].primary.threshold.value.value == 51.3
 
 
 def test_taught_joint_threshold_outside_limits(tmp_path):
@@ -141,7 +141,7 @@ def test_several_motions_in_one_file(tmp_path):
     multi = f"robot: musashi_olegs\nmotions:\n  m:\n{indented}\n  n:\n{indented}\n"
     program, found = run(tmp_path, multi, text)
     assert found == [], found
-    assert program.motions["n"].states[2].condition.threshold.value.value == 75.8
+    assert program.motions["n"].states[2].primary.threshold.value.value == 75.8
 
 
 def test_thresholds_option_picks_another_profile(tmp_path):
@@ -150,7 +150,7 @@ def test_thresholds_option_picks_another_profile(tmp_path):
 
     program, found = run(tmp_path, GOOD, thresholds_file=Path("sim.yaml"))
     assert found == []
-    assert program.motions["m"].states[2].condition.threshold.value.value == 12.5
+    assert program.motions["m"].states[2].primary.threshold.value.value == 12.5
 
 
 def test_used_motion_takes_thresholds_next_to_its_own_file(tmp_path):
@@ -158,7 +158,7 @@ def test_used_motion_takes_thresholds_next_to_its_own_file(tmp_path):
              "lib/m.sw": TAUGHT, "lib/m.thresholds.yaml": GOOD}
     program, found = check_files(tmp_path, files, "main/carry.sw")
     assert found == []
-    assert program.motions["m"].states[1].condition.threshold.source == "lib/m.thresholds.yaml"
+    assert program.motions["m"].states[1].primary.threshold.source == "lib/m.thresholds.yaml"
 
 
 def test_thresholds_option_serves_a_used_motion_only_if_it_has_its_entry(tmp_path):
@@ -172,12 +172,12 @@ def test_thresholds_option_serves_a_used_motion_only_if_it_has_its_entry(tmp_pat
     program, found = check_files(tmp_path, files, "main/carry.sw",
                                  thresholds_file=Path("given.yaml"))
     assert found == []
-    assert program.motions["m"].states[2].condition.threshold.source == "given.yaml"
+    assert program.motions["m"].states[2].primary.threshold.source == "given.yaml"
     (tmp_path / "given.yaml").write_text(GOOD.replace("motion: m", "motion: other"))
     program, found = check_files(tmp_path, {}, "main/carry.sw",
                                  thresholds_file=Path("given.yaml"))
     assert found == []
-    assert program.motions["m"].states[2].condition.threshold.source == "lib/m.thresholds.yaml"
+    assert program.motions["m"].states[2].primary.threshold.source == "lib/m.thresholds.yaml"
 
 
 def test_an_entry_for_a_state_with_errors_is_not_reported_as_unknown(tmp_path):
@@ -199,8 +199,8 @@ def test_a_profile_folder_serves_every_motion(tmp_path):
     program, found = check_files(tmp_path, files, "main/carry.sw", thresholds_file=Path("sim"))
     assert found == []
     state = program.motions["m"].states[2]
-    assert state.condition.threshold.value.value == 12.5
-    assert state.condition.threshold.source == "sim/m.thresholds.yaml"
+    assert state.primary.threshold.value.value == 12.5
+    assert state.primary.threshold.source == "sim/m.thresholds.yaml"
     (tmp_path / "sim" / "m.thresholds.yaml").unlink()
     program, found = check_files(tmp_path, {}, "main/carry.sw", thresholds_file=Path("sim"),
                                  missing_is_error=True)

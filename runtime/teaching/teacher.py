@@ -212,8 +212,8 @@ def view_for(motion: MotionCode, ir_motion, taught: dict[str, float]) -> View:
     states = []
     for code, state in zip(motion.states, ir_motion.states):
         states.append({
-            "name": state.name, "target": state.target.name, "sensor": state.condition.sensor.name,
-            "op": state.condition.op, "unit": state.condition.sensor.unit,
+            "name": state.name, "target": state.target.name, "sensor": state.primary.sensor.name,
+            "op": state.primary.op, "unit": state.primary.sensor.unit,
             "target_unit": state.target.unit, "lower": state.target.lower,
             "upper": state.target.upper, "step": state.step.value,
             "taught": taught.get(state.name)})

@@ -65,7 +65,7 @@ class _Lab:
 
     def threshold(self, name: str, state: str) -> float:
         motion = self.program(name).motions[name]
-        return next(s.condition.threshold.value.value for s in motion.states if s.name == state)
+        return next(s.primary.threshold.value.value for s in motion.states if s.name == state)
 
     def run(self, name: str, loops: int | None = None, balance: bool = True, overrides=None,
             thresholds: Path | None = None, payload: dict | None = None):
@@ -115,7 +115,7 @@ class _Lab:
         except SessionError as err:
             raise UsageError(str(err)) from None
         values = {motion.states[i].name: thresholds.Value(value=t.value,
-                                                          unit=motion.states[i].condition.sensor.unit)
+                                                          unit=motion.states[i].primary.sensor.unit)
                   for i, t in result.taught.items()}
         thresholds.write(out, name, thresholds.MotionThresholds(robot=motion.robot,
                                                                 thresholds=values))

@@ -65,7 +65,7 @@ def units_of(program) -> dict[tuple[str, str], tuple[str, str]]:
     for motion in program.motions.values():
         angle = program.robots[motion.robot].angle_unit
         for state in motion.states:
-            sensor = state.condition.sensor
+            sensor = state.primary.sensor
             out[motion.name, state.name] = (
                 angle, angle if sensor.kind in ("joint", "group") else sensor.unit)
     return out

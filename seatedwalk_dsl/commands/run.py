@@ -69,9 +69,9 @@ def overrides_for(program, target: str, sets: list[str]) -> dict[str, float]:
                   for s in m.states if s.name == state_name]
         if not states:
             raise UsageError(f"--set {text}: no state `{name}` in `{target}`")
-        sensor_unit = states[0].condition.sensor.unit
+        sensor_unit = states[0].primary.sensor.unit
         if not units.compatible(unit, sensor_unit):
-            raise UsageError(f"--set {text}: `{states[0].condition.sensor.name}` is in "
+            raise UsageError(f"--set {text}: `{states[0].primary.sensor.name}` is in "
                              f"{sensor_unit}, not {unit}")
         converted = units.convert(value, unit, sensor_unit)
         if not math.isfinite(converted):
@@ -83,7 +83,7 @@ def overrides_for(program, target: str, sets: list[str]) -> dict[str, float]:
 
 def _within_limits(program, state, value: float, text: str) -> None:
     """A threshold on a joint (or a group) must be an angle the joint can reach (SW302)."""
-    sensor = state.condition.sensor
+    sensor = state.primary.sensor
     if sensor.kind not in ("joint", "group") or not sensor.members:
         return
     member = sensor.members[0]
@@ -98,8 +98,8 @@ def _within_limits(program, state, value: float, text: str) -> None:
 def missing_thresholds(program, plan_items, overrides) -> list[str]:
     names = {m.name for m in plan_items}
     return [f"{m.name}.{s.name}" for m in program.motions.values() if m.name in names
-            for s in m.states if s.condition.threshold.kind == "taught"
-            and s.condition.threshold.value is None and s.name not in overrides]
+            for s in m.states if s.primary.threshold.kind == "taught"
+            and s.primary.threshold.value is None and s.name not in overrides]
 
 
 def _teach_hint(program, missing: list[str], robot: str) -> str:

@@ -157,9 +157,9 @@ def _what_to_teach(args):
         checked = _load(args.file, str(out))
         if checked is None:
             return None
-        replay = {s.name: s.condition.threshold.value.value for s in checked.motions[name].states
-                  if s.condition.threshold.kind == "taught"
-                  and s.condition.threshold.value is not None}
+        replay = {s.name: s.primary.threshold.value.value for s in checked.motions[name].states
+                  if s.primary.threshold.kind == "taught"
+                  and s.primary.threshold.value is not None}
     motion = program.motions[name]
     start = _where_to_start(args, motion, out, partial, replay)
     return program, motion, out, partial, replay, start
@@ -180,7 +180,7 @@ class _Saved:
 
     def __init__(self, args, motion, partial: Path, session: dict[str, thresholds.Value]):
         self.motion, self.partial, self.backend = motion, partial, args.robot
-        self.units = {s.name: s.condition.sensor.unit for s in motion.states}
+        self.units = {s.name: s.primary.sensor.unit for s in motion.states}
         self.values = dict(session)
         self.by = {"script": f"script {args.script}", "web": "operator (web panel)",
                    "keys": "operator (keyboard)"}[args.panel]
@@ -235,7 +235,7 @@ def _where_to_start(args, motion, out: Path, partial: Path, replay: dict[str, fl
     else:
         session, first, only = {}, 0, None
     for before in names[:first]:
-        taught = motion.states[names.index(before)].condition.threshold.kind == "taught"
+        taught = motion.states[names.index(before)].primary.threshold.kind == "taught"
         if before not in replay and taught:
             raise UsageError(f"state `{before}` comes before `{names[first]}` and has no "
                              f"threshold to replay it with; teach the whole motion first")
@@ -260,7 +260,7 @@ def _finish(result, motion, values, units, out: Path, partial: Path, log_path: P
             print(printable(f"  the values it replaced are kept in {display_name(kept)}"))
         for i, t in sorted(result.taught.items()):
             state = motion.states[i]
-            print(f"  {state.name}: {state.condition.sensor.name} {state.condition.op} "
+            print(f"  {state.name}: {state.primary.sensor.name} {state.primary.op} "
                   f"{t.value:.4g} {units[state.name]}")
         print(printable(f"  log: {display_name(log_path)}"))
         return EXIT_OK
