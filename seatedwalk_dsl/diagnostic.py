@@ -37,6 +37,8 @@ CODES: dict[str, tuple[Severity, str]] = {
     "SW110": ("error", "motion without states"),
     "SW111": ("error", "statement given twice"),
     "SW112": ("error", "name reads as a repeat count"),
+    "SW121": ("error", "unknown exit target"),
+    "SW122": ("error", "state named like an exit target"),
     # units
     "SW201": ("error", "quantity without a unit"),
     "SW202": ("error", "step unit does not match the target"),
@@ -46,6 +48,7 @@ CODES: dict[str, tuple[Severity, str]] = {
     "SW206": ("error", "init unit does not match the joint"),
     "SW207": ("error", "invalid balancer gains"),
     "SW208": ("error", "number too large"),
+    "SW209": ("error", "invalid dwell (`for`)"),
     # joint limits and speeds
     "SW301": ("error", "initial posture outside joint limits"),
     "SW302": ("error", "threshold outside joint limits"),
@@ -54,6 +57,12 @@ CODES: dict[str, tuple[Severity, str]] = {
     "SW401": ("error", "zero step"),
     "SW402": ("error", "step moves the sensor away from the threshold"),
     "SW403": ("error", "condition on a joint the state does not move"),
+    # where exits lead
+    "SW404": ("warning", "state never entered"),
+    "SW405": ("error", "a loop that can never end"),
+    "SW406": ("error", "dwell not shorter than the state's time bound"),
+    "SW407": ("error", "taught `C` compared more than once in a state"),
+    "SW408": ("error", "taught `C` in an `on` exit"),
     # sequences
     "SW501": ("error", "sequence cycle"),
     "SW502": ("error", "repeat count out of range"),

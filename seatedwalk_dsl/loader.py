@@ -214,6 +214,8 @@ class Loader:
         before = len(out)
         check.check_motion(motion, robot, out, self.rate_hz is not None and
                            motion.rate_hz == self.rate_hz)
+        if ok:
+            check.check_flow(motion, out)
         if ok and not has_errors(out[before:]):
             unit.motions[motion.name] = motion
 

@@ -128,7 +128,8 @@ def test_nothing_below_the_commands_imports_one():
 
 @pytest.mark.parametrize("layer", sorted(FOUNDATION | COMPILER - {"grammars"}))
 def test_every_module_named_in_the_contract_exists(layer):
-    assert (REPO / "seatedwalk_dsl" / f"{layer}.py").is_file()
+    path = REPO / "seatedwalk_dsl" / layer
+    assert path.with_suffix(".py").is_file() or (path / "__init__.py").is_file()
 
 
 @pytest.mark.parametrize("layer", sorted(DRIVERS))

@@ -1,27 +1,11 @@
-"""Checks on resolved motions (limits, speeds, reachability, the balancer), on control
-rates, on sequences (their items, repeat counts, cycles, depth) and on a motion's entry
-in a thresholds file (where it was taught, which states it has values for).
-
-Each check appends coded diagnostics and carries on. Name and unit errors were
-reported while lowering; `thresholds.apply` reports what it finds filling in values
-(a value missing, its unit, its range). The sequence checks take what `loader`
-resolved, since only it knows every file: the names in a file's scope and the
-nesting of its sequences.
-"""
+"""Checks on sequences: their items, repeat counts, cycles and depth."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from pathlib import Path
-from typing import TYPE_CHECKING
 
-from . import ir, nodes
-from .diagnostic import Diagnostic, Span, did_you_mean, make
-from .robot import RobotDescription
-from .units import format_value
-
-if TYPE_CHECKING:  # for annotations only: `thresholds` imports this module
-    from .thresholds import Loaded, MotionThresholds
+from .. import nodes
+from ..diagnostic import Diagnostic, Span, did_you_mean, make
 
 MAX_SEQUENCE_DEPTH = 64
 # A motion runs for seconds a loop: ten thousand loops are many hours.
@@ -29,98 +13,6 @@ MAX_REPEAT = 10_000
 # A cycle longer than this is shown by its ends and its length.
 _CHAIN_SHOWN = 16
 
-
-# -- motions ---------------------------------------------------------------------------
-
-def _range_text(lower: float, upper: float, unit: str) -> str:
-    return f"[{format_value(lower)}, {format_value(upper)}] {unit}"
-
-
-def check_motion(motion: ir.Motion, robot: RobotDescription, out: list[Diagnostic],
-                 rate_flag: bool = False) -> None:
-    """Append the motion's problems to `out`. `rate_flag`: its rate is `--rate`'s, and
-    the messages the rate causes say so."""
-    def report(code: str, message: str, where: ir.Loc, help: str | None = None) -> None:
-        out.append(make(code, message, motion.file, ir.span_of(where), help))
-
-    unit = robot.angle_unit
-    for setting in motion.init:
-        target = setting.target
-        if not target.lower <= setting.value <= target.upper:
-            report("SW301", f"`{target.name} = {format_value(setting.value)} {unit}` is outside "
-                   f"the joint limits {_range_text(target.lower, target.upper, unit)}",
-                   setting.span)
-
-    for state in motion.states:
-        _check_state(state, motion, robot, report, rate_flag)
-
-
-def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, report,
-                 rate_flag: bool) -> None:
-    target, step, cond = state.target, state.step.value, state.primary
-    unit = target.unit
-    if target.lower > target.upper:
-        report("SW109", f"the joints of group `{target.name}` have no common range",
-               state.target_span)
-    if step == 0:
-        report("SW401", f"state `{state.name}` has a zero step: `u` never moves", state.step_span,
-               "give `step` a non-zero value")
-    speed = abs(step) * motion.rate_hz
-    for member in target.members:
-        joint = robot.joints[member.joint]
-        if speed > joint.max_speed:
-            at = "--rate " if rate_flag else ""
-            report("SW303", f"step {format_value(step)} {unit} at "
-                   f"{at}{format_value(motion.rate_hz)} "
-                   f"Hz is {format_value(speed)} {unit}/s, above `{member.joint}`'s maximum speed "
-                   f"{format_value(joint.max_speed)} {unit}/s", state.step_span,
-                   f"use a smaller step or a lower {at.strip() or 'rate'}")
-            break
-
-    balancer = motion.balancer
-    if balancer and any(m.joint == balancer.joint for m in target.members):
-        report("SW601", f"state `{state.name}` drives `{balancer.joint}`, which the buttock "
-               "balancer controls", state.target_span,
-               "remove the `balance` line, or drive another joint in this state")
-
-    sensor = cond.sensor
-    threshold = cond.threshold
-    if sensor.kind in ("joint", "group") and isinstance(threshold, ir.FixedThreshold):
-        lower, upper = robot.u_range((m.joint, m.sign) for m in sensor.members)
-        value = threshold.value.value
-        if not lower <= value <= upper:
-            report("SW302", f"threshold {format_value(value)} {unit} for `{sensor.name}` is "
-                   f"outside its joint limits {_range_text(lower, upper, unit)}", cond.span,
-                   "the commanded angle can never reach it")
-    if sensor.kind in ("joint", "group") and step != 0:
-        _check_direction(state, motion, report)
-
-
-def _check_direction(state: ir.State, motion: ir.Motion, report) -> None:
-    """Joint sensors read the commanded angle: only this state's target moves it."""
-    cond = state.primary
-    first = cond.sensor.members[0]  # a group reads as its first member
-    moved = {m.joint: m.sign for m in state.target.members}
-    if first.joint not in moved:
-        if motion.balancer and first.joint == motion.balancer.joint:
-            return  # the balancer moves it
-        report("SW403", f"condition on `{cond.sensor.name}`, which state `{state.name}` does "
-               f"not move: it is true on entry or never", cond.span,
-               f"step `{cond.sensor.name}` itself, or use a sensor that `{state.target.name}` "
-               "changes")
-        return
-    rate = first.sign * moved[first.joint] * state.step.value  # sensor change per tick
-    away = (cond.op == "<=" and rate > 0) or (cond.op == ">=" and rate < 0)
-    if away:
-        direction = "rises" if rate > 0 else "falls"
-        report("SW402", f"`{cond.sensor.name}` {direction} with every step of "
-               f"`{state.target.name}` ({state.step.value:+g} {state.step.unit}), so "
-               f"`{cond.sensor.name} {cond.op} ...` can only hold on entry", cond.span,
-               f"flip the sign of the step, or the condition to "
-               f"`{'>=' if cond.op == '<=' else '<='}`")
-
-
-# -- sequences -------------------------------------------------------------------------
 
 def check_sequence(node: nodes.Sequence, scope: Mapping[str, tuple], filename: str,
                    out: list[Diagnostic]) -> bool:
@@ -313,34 +205,3 @@ def _cycle_chain(start: str, root: str, first: str, parent: dict, forward: dict,
         else:
             simple.append(name)
     return " -> ".join(simple + [start])
-
-
-# -- thresholds ------------------------------------------------------------------------
-
-def check_thresholds_entry(motion: ir.Motion, entry: MotionThresholds, loaded: Loaded,
-                           base: tuple, filename: str, declared: set[str] | None,
-                           out: list[Diagnostic]) -> None:
-    """A motion's entry in a thresholds file (`base`: its path in the YAML document): where
-    it was taught (SW706, SW704), and values for states the motion does not have (SW703)
-    or does not teach (SW707). `declared` names every state of the source."""
-    if entry.robot is not None and entry.robot != motion.robot and \
-            Path(entry.robot).name != Path(motion.robot).name:
-        out.append(make("SW706", f"thresholds were taught on robot `{entry.robot}`, the motion "
-                        f"runs on `{motion.robot}`", filename,
-                        loaded.span(*base, "robot", value=True)))
-    if entry.source_sha256 is not None and entry.source_sha256 != motion.source_sha256:
-        out.append(make("SW704", f"thresholds were taught from another version of "
-                        f"`{motion.file}` (sha256 differs)", filename,
-                        loaded.span(*base, "source_sha256", value=True),
-                        "re-teach the states you changed, or update `source_sha256` if the "
-                        "change does not affect them"))
-    by_name = {s.name: s for s in motion.states}
-    for name in entry.thresholds:
-        if name not in by_name and declared is not None and name in declared:
-            continue  # the state has errors of its own
-        if name not in by_name:
-            out.append(make("SW703", f"motion `{motion.name}` has no state `{name}`", filename,
-                            loaded.span(*base, "thresholds", name), "remove the entry"))
-        elif by_name[name].primary.threshold.kind == "fixed":
-            out.append(make("SW707", f"state `{name}` has a fixed threshold; this value is "
-                            "ignored", filename, loaded.span(*base, "thresholds", name)))
