@@ -13,10 +13,13 @@ from __future__ import annotations
 import math
 from itertools import count
 
+from . import exits
 from .clock import Scheduler
 from .protocols import Backend, Pose
 from .program import JOINT, SUM, MotionCode, Plan
-from .results import LoopResult, RunResult, Transition
+from .results import RunResult, SafeStop
+
+__all__ = ["Engine", "EStop", "SafeStop"]
 
 
 class EStop(BaseException):
@@ -25,15 +28,6 @@ class EStop(BaseException):
     A BaseException, like KeyboardInterrupt, so that no handler for driver errors
     can swallow it.
     """
-
-
-class SafeStop(Exception):
-    """A fault found by a step: the run stops safely, holding its posture (`reason` says
-    why). Raised by the engine's steps and by what composes them (teaching)."""
-
-    def __init__(self, reason: str):
-        super().__init__(reason)
-        self.reason = reason
 
 
 class Engine:
@@ -168,8 +162,9 @@ class Engine:
         cmd[b.joint] = out
         return d, out
 
-    def record(self, motion, state, loop, u, s, c, values, cmd, bal, fault=None) -> None:
-        """Tell the listeners what this tick did."""
+    def record(self, motion, state, loop, u, s, c, values, cmd, bal, fault=None,
+               exit_=None) -> None:
+        """Tell the listeners what this tick did (`exit_`: the exit a transition tick took)."""
         if not self.listeners:
             return
         pose = self.pose()
@@ -187,6 +182,8 @@ class Engine:
                 "fault": fault,
                 **({"health": self._health} if self._health else {}),
             }
+            if exit_ is not None:
+                record["exit"] = exit_
             for listener in self.listeners:
                 listener(record)
         except Exception as err:  # a full disk: stop while the posture can still be held
@@ -242,25 +239,34 @@ class Engine:
 
     def states(self, motion: MotionCode, loops: int, cmd: list[float], scheduler: Scheduler,
                result: RunResult, stop_before: int | None = None):
-        """The states, looped; with `stop_before`, only the states before that index, once.
+        """The states, looped; with `stop_before`, only the states before that index, once,
+        each by its primary comparison alone (teaching replays them so).
 
-        Written for speed: `_until` runs a state's ticks with what they need in local
-        variables and `sensor_value` and `balance_step` inlined (a test pins them together);
-        the tick that finds the condition holds, once a state, ends here with the reference
-        steps. Returns the last snapshot's values (teaching carries on from them).
+        Written for speed: `_until` runs a state of the paper's kind (`StateCode.fast`) with
+        what its ticks need in local variables and `sensor_value` and `balance_step`
+        inlined (a test pins them together), `exits.until` every other state; the tick on
+        which an exit fires ends here with the reference steps. Returns the last snapshot's
+        values (teaching carries on from them).
         """
         balancer = motion.balancer if self.balance else None
         gains = None if balancer is None else (
             balancer.left, balancer.right, balancer.joint, balancer.p_gain, balancer.i_gain,
             balancer.lower, balancer.upper)
-        progress = _Progress(self, motion, loops, result, stop_before)
-        state, loop = motion.states[0], 1
+        progress = exits.Progress(self, motion, loops, result, stop_before)
+        state, loop, wait = motion.states[0], 1, scheduler.wait
         u = state.first_sign * cmd[state.first]
         while True:
-            now, values, s, u = self._until(motion, state, loop, u, cmd, scheduler.wait, gains)
-            # the condition holds: a transition, no step; the record shows the state it ran
+            if state.fast or stop_before is not None:
+                now, values, s, u = self._until(motion, state, loop, u, cmd, wait, gains)
+                fired = state.exits[0] if state.fast else exits.replay_exit(state)
+            else:
+                now, values, s, u, fired = exits.until(self, motion, state, loop, u, cmd, wait,
+                                                       gains, progress.start)
+            # an exit fired: a transition, no step; the record shows the state it ran
             ran, ran_loop, ran_u = state, loop, u
-            state, loop, finished = progress.advance(state, s, u, now)
+            state, loop, finished, taken = progress.take(state, fired, s, u, now)
+            if taken["to"] == "fail":
+                exits.fail(self, motion, ran, ran_loop, u, values, cmd, fired, taken)
             u = state.first_sign * cmd[state.first]  # u starts at the target's command
             bal = self.balance_step(motion, values, cmd) if gains else None
             try:
@@ -270,7 +276,7 @@ class Engine:
                                   err) from err
             if self.listeners:
                 self.record(motion.name, ran.name, ran_loop, ran_u, s, ran.threshold, values,
-                            cmd, bal)
+                            cmd, bal, None, taken)
             self.tick += 1
             if finished:
                 return values
@@ -354,45 +360,3 @@ class Engine:
             except SafeStop:
                 pass  # the timeout is the fault to report
         raise SafeStop(reason)
-
-
-class _Progress:
-    """Where `Engine.states` is in a motion: the state's index, the loop, and the chair's
-    pose and the tick the loop started at (for its `LoopResult`)."""
-
-    __slots__ = ("engine", "motion", "loops", "result", "stop_before", "index", "loop",
-                 "pose0", "start")
-
-    def __init__(self, engine: Engine, motion: MotionCode, loops: int, result: RunResult,
-                 stop_before: int | None):
-        self.engine, self.motion, self.loops = engine, motion, loops
-        self.result, self.stop_before = result, stop_before
-        self.index, self.loop = 0, 1
-        self.pose0, self.start = engine.pose(), engine.tick
-
-    def advance(self, state, s: float, u: float, now: float):
-        """`state`'s condition holds on this tick: the transition is noted, and after the
-        last state the loop. (the next state, its loop, whether this tick is the last)."""
-        motion, tick = self.motion, self.engine.tick
-        self.result.transitions.append(Transition(motion.name, self.loop, state.name, tick,
-                                                  now, s, u))
-        finished = False
-        self.index += 1
-        if self.index == len(motion.states):
-            finished = self._loop_done(tick)
-        if self.index == self.stop_before:
-            finished = True
-        return motion.states[self.index], self.loop, finished
-
-    def _loop_done(self, tick: int) -> bool:
-        """The loop's result, read before this tick's write moves the chair; whether it was
-        the last loop."""
-        pose0, pose1 = self.pose0, self.engine.pose()
-        moved = (pose1.x - pose0.x, pose1.y - pose0.y, pose1.yaw_deg - pose0.yaw_deg) \
-            if pose1 is not None and pose0 is not None else (None, None, None)
-        self.result.per_loop.append(LoopResult(self.motion.name, self.loop, *moved,
-                                               tick + 1 - self.start))
-        self.pose0, self.start = pose1, tick + 1
-        finished = self.loop == self.loops
-        self.index, self.loop = 0, self.loop + 1
-        return finished

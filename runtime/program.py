@@ -2,18 +2,26 @@
 
 Joints are indices into the robot's joint order, sensors indices into the
 backend's sensor order, every quantity a float in the unit the engine works in
-(the robot's angle unit, the sensor's own unit, ticks). A sequence becomes a
-plan: the motions to run, in order, with their loop counts.
+(the robot's angle unit, the sensor's own unit, ticks). A condition is a tuple,
+`(kind, sources, le, threshold)` for a comparison and `(AND or OR, parts)` for a
+junction, compiled once into a test the tick calls (`test(values, cmd) -> bool`).
+An exit leads to a state's place in the motion or to NEXT, LOOP, STOP, FAIL. A
+sequence becomes a plan: the motions to run, in order, with their loop counts.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 from seatedwalk_dsl import ir
+from seatedwalk_dsl.units import format_value
 
-SENSOR, SUM, JOINT = 0, 1, 2  # how a condition reads its value
+SENSOR, SUM, JOINT = 0, 1, 2  # how a comparison reads its value
+AND, OR = 3, 4  # a junction of conditions
+NEXT, LOOP, STOP, FAIL = -1, -2, -3, -4  # where an exit leads, beside a state's place
+WORDS = {NEXT: "next", LOOP: "loop", STOP: "stop", FAIL: "fail"}
 # Nested repeats multiply (x10000 at each of 64 levels is legal): a plan is unrolled, so
 # bound it where days of running end, long before memory does.
 MAX_PLAN_ITEMS = 100_000
@@ -21,6 +29,20 @@ MAX_PLAN_ITEMS = 100_000
 
 class ProgramError(Exception):
     """The IR cannot run as it is (a taught threshold without a value, an unknown sensor)."""
+
+
+@dataclass(slots=True)
+class ExitCode:
+    """One way out of a state: an `until` or `on` exit, the time bound (`within`) or
+    `at limit`."""
+
+    by: str  # "until", "on", "within", "at limit"
+    index: int | None  # its place among the state's `until` or the motion's `on` exits
+    goto: int  # a state's place in the motion, or NEXT, LOOP, STOP, FAIL
+    text: str  # as written, for a fault: "until F_lfoot >= 30 N for 0.4 s"
+    condition: tuple | None = None  # until, on: the condition's table
+    test: Callable[[list[float], list[float]], bool] | None = None  # the condition compiled
+    dwell: int | None = None  # until, on: readings in a row the condition must hold
 
 
 @dataclass(slots=True)
@@ -34,12 +56,21 @@ class StateCode:
     step: float
     lower: float
     upper: float
+    # the primary comparison (`ir.State.primary`): the state's `s` and `C`, what the fast
+    # path and teaching run
     sensor: str
     kind: int  # SENSOR, SUM or JOINT
     sources: tuple[tuple[int, float], ...]  # SENSOR: ((i, 1),); SUM: parts; JOINT: ((joint, sign),)
     le: bool  # the condition is `<=`
     threshold: float
     timeout_ticks: int
+    exits: tuple[ExitCode, ...] = ()  # the state's `until` exits, in order
+    checks: tuple[ExitCode, ...] = ()  # the motion's `on` exits, then `exits`: a tick's order
+    tests: tuple[tuple[int, Callable, int], ...] = ()  # (place in checks, test, dwell)
+    timeout_exit: ExitCode | None = None  # `within ... -> T`; None: a timeout is a fault
+    at_limit_exit: ExitCode | None = None  # `at limit [-> T]`
+    primary_exit: int = 0  # the exit that holds the primary comparison
+    fast: bool = True  # one comparison to the next state and nothing else: `Engine._until`
 
 
 @dataclass(slots=True)
@@ -60,6 +91,10 @@ class MotionCode:
     p_init: list[float]  # every joint, robot order
     states: list[StateCode]
     balancer: BalancerCode | None
+    on_exits: tuple[ExitCode, ...] = ()
+    # a motion whose exits can lead back: its loop's bound in ticks (every state's longest
+    # stay, its time bound and the tick that leaves it); None: it cannot cycle
+    loop_ticks: int | None = None
 
 
 @dataclass(slots=True)
@@ -76,64 +111,178 @@ def compile_motion(motion: ir.Motion, robot, sensor_names: tuple[str, ...],
                    untaught_ok: bool = False) -> MotionCode:
     """Bind a motion to a robot's joints and a backend's sensor order.
 
-    `overrides` replaces thresholds by state name (`sw run --set`), already in
-    the sensor's unit. With `untaught_ok` (teaching) a state without a value
-    gets NaN, which no condition ever meets.
+    `overrides` replaces a state's taught `C` by state name (`sw run --set`), already in
+    the sensor's unit (in a state without one, its primary comparison's threshold). With
+    `untaught_ok` (teaching) a `C` without a value is NaN, which no condition ever meets.
     """
-    joints = list(robot.joints)
-    jindex = {name: i for i, name in enumerate(joints)}
-    sindex = {name: i for i, name in enumerate(sensor_names)}
-    overrides = overrides or {}
-    states = []
-    if motion.on_exits:
-        raise ProgramError(f"`{motion.name}`: `on` exits are not run by this engine yet")
-    for state in motion.states:
-        _runnable(motion, state)
-        cond = state.primary
-        if state.name in overrides:
-            threshold = overrides[state.name]
-        elif cond.threshold.value is None and untaught_ok:
-            threshold = math.nan
-        elif cond.threshold.value is None:
-            raise ProgramError(f"state `{state.name}` of `{motion.name}` has no taught threshold")
-        else:
-            threshold = cond.threshold.value.value
-        sensor = cond.sensor
-        if sensor.kind in ("joint", "group"):
-            first = sensor.members[0]
-            kind, sources = JOINT, ((jindex[first.joint], float(first.sign)),)
-        else:
-            names = sensor.parts if sensor.kind == "derived" else (sensor.name,)
-            missing = [n for n in names if n not in sindex]
-            if missing:
-                raise ProgramError(f"the backend has no sensor {', '.join(missing)}")
-            kind = SUM if sensor.kind == "derived" else SENSOR
-            sources = tuple((sindex[n], 1.0) for n in names)
-        members = tuple((jindex[m.joint], float(m.sign)) for m in state.target.members)
-        states.append(StateCode(
-            name=state.name, index=state.index, target=state.target.name, members=members,
-            first=members[0][0], first_sign=members[0][1], step=state.step.value,
-            lower=state.target.lower, upper=state.target.upper, sensor=sensor.name, kind=kind,
-            sources=sources, le=cond.op == "<=", threshold=threshold,
-            timeout_ticks=max(1, math.ceil(state.timeout_s * motion.rate_hz - 1e-9))))
+    binding = _Binding(motion, robot, sensor_names, overrides or {}, untaught_ok)
+    on_exits = tuple(binding.exit(e, "on", k, None) for k, e in enumerate(motion.on_exits))
+    cycles = _cycles(motion)
+    states = [binding.state(state, on_exits, cycles) for state in motion.states]
     balancer = None
     if motion.balancer is not None:
         b = motion.balancer
         j = robot.joints[b.joint]
-        balancer = BalancerCode(jindex[b.joint], sindex[b.left], sindex[b.right], b.p_gain,
-                                b.i_gain, j.lower, j.upper)
-    p_init = [motion.p_init[name].value for name in joints]
-    return MotionCode(motion.name, motion.rate_hz, p_init, states, balancer)
+        balancer = BalancerCode(binding.jindex[b.joint], binding.sindex[b.left],
+                                binding.sindex[b.right], b.p_gain, b.i_gain, j.lower, j.upper)
+    p_init = [motion.p_init[name].value for name in robot.joints]
+    loop_ticks = sum(s.timeout_ticks + 1 for s in states) if cycles else None
+    return MotionCode(motion.name, motion.rate_hz, p_init, states, balancer, on_exits,
+                      loop_ticks)
 
 
-def _runnable(motion: ir.Motion, state: ir.State) -> None:
-    """The engine runs a state of one exit, one comparison, to the next state."""
-    exit_ = state.exits[0]
-    if len(state.exits) > 1 or exit_.condition.kind != "compare" or exit_.goto != "next" \
-            or exit_.dwell_ticks != 1 or state.timeout_goto is not None \
-            or state.at_limit_goto is not None:
-        raise ProgramError(f"state `{state.name}` of `{motion.name}`: branches, dwell and "
-                           f"compound conditions are not run by this engine yet")
+def _cycles(motion: ir.Motion) -> bool:
+    """Whether an exit can lead back to a state already run in the loop: an `on` exit to a
+    state, or a state's exit to itself or one before it."""
+    place = {state.name: i for i, state in enumerate(motion.states)}
+    if any(e.goto in place for e in motion.on_exits):
+        return True
+    return any(place.get(goto, math.inf) <= i for i, state in enumerate(motion.states)
+               for goto in (*(e.goto for e in state.exits), state.timeout_goto,
+                            state.at_limit_goto))
+
+
+def _fast(state: ir.State, motion: ir.Motion, cycles: bool) -> bool:
+    """What the fast path runs: one comparison to the next state, at once, in a motion
+    without `on` exits that cannot cycle."""
+    (only, *more) = state.exits
+    return not (more or cycles or motion.on_exits) and only.condition.kind == "compare" \
+        and only.goto == "next" and only.dwell_ticks == 1 and state.timeout_goto is None \
+        and state.at_limit_goto is None
+
+
+class _Binding:
+    """A motion bound to a robot's joints and a backend's sensors: the parts of its tables."""
+
+    def __init__(self, motion, robot, sensor_names, overrides, untaught_ok):
+        self.motion, self.overrides, self.untaught_ok = motion, overrides, untaught_ok
+        self.jindex = {name: i for i, name in enumerate(robot.joints)}
+        self.sindex = {name: i for i, name in enumerate(sensor_names)}
+        self.place = {state.name: i for i, state in enumerate(motion.states)}
+        self.state_ir: ir.State | None = None  # the state whose conditions are compiled
+
+    def state(self, state: ir.State, on_exits, cycles: bool) -> StateCode:
+        self.state_ir = state
+        primary = state.primary
+        kind, sources, le, threshold = self.condition(primary)
+        exits = tuple(self.exit(e, "until", k, state) for k, e in enumerate(state.exits))
+        checks = on_exits + exits
+        members = tuple((self.jindex[m.joint], float(m.sign)) for m in state.target.members)
+        return StateCode(
+            name=state.name, index=state.index, target=state.target.name, members=members,
+            first=members[0][0], first_sign=members[0][1], step=state.step.value,
+            lower=state.target.lower, upper=state.target.upper, sensor=primary.sensor.name,
+            kind=kind, sources=sources, le=le, threshold=threshold,
+            timeout_ticks=max(1, math.ceil(state.timeout_s * self.motion.rate_hz - 1e-9)),
+            exits=exits, checks=checks,
+            tests=tuple((k, e.test, e.dwell) for k, e in enumerate(checks)),
+            timeout_exit=self._bound(state, "within", state.timeout_goto),
+            at_limit_exit=self._bound(state, "at limit", state.at_limit_goto),
+            primary_exit=next(k for k, e in enumerate(state.exits)
+                              if any(c is primary for c in ir.comparisons(e.condition))),
+            fast=_fast(state, self.motion, cycles))
+
+    def exit(self, exit_: ir.Exit, by: str, index: int, state: ir.State | None) -> ExitCode:
+        self.state_ir = state
+        condition = self.condition(exit_.condition)
+        dwell = f" for {format_value(exit_.dwell_s)} s" if exit_.dwell_s else ""
+        return ExitCode(by, index, self.goto(exit_.goto),
+                        f"{by} {_text(exit_.condition)}{dwell}", condition, _test(condition),
+                        exit_.dwell_ticks)
+
+    def _bound(self, state: ir.State, by: str, goto: str | None) -> ExitCode | None:
+        if goto is None:
+            return None
+        text = f"within {format_value(state.timeout_s)} s" if by == "within" else by
+        return ExitCode(by, None, self.goto(goto), text)
+
+    def goto(self, name: str) -> int:
+        return self.place[name] if name in self.place else \
+            next(code for code, word in WORDS.items() if word == name)
+
+    def condition(self, cond) -> tuple:
+        """A condition's table: `(kind, sources, le, threshold)` or `(AND|OR, parts)`."""
+        if cond.kind != "compare":
+            return (AND if cond.kind == "and" else OR,
+                    tuple(self.condition(part) for part in cond.parts))
+        kind, sources = self.reading(cond.sensor)
+        return kind, sources, cond.op == "<=", self.threshold(cond)
+
+    def reading(self, sensor: ir.SensorRef) -> tuple[int, tuple[tuple[int, float], ...]]:
+        if sensor.kind in ("joint", "group"):
+            first = sensor.members[0]  # a group reads as its first member, times its sign
+            return JOINT, ((self.jindex[first.joint], float(first.sign)),)
+        names = sensor.parts if sensor.kind == "derived" else (sensor.name,)
+        missing = [n for n in names if n not in self.sindex]
+        if missing:
+            raise ProgramError(f"the backend has no sensor {', '.join(missing)}")
+        return SUM if sensor.kind == "derived" else SENSOR, \
+            tuple((self.sindex[n], 1.0) for n in names)
+
+    def threshold(self, cond: ir.Comparison) -> float:
+        """A comparison's threshold: `--set` for the state's taught `C` (or, in a state
+        without one, its primary comparison), else the value it has."""
+        state, taught = self.state_ir, cond.threshold.kind == "taught"
+        if state is not None and state.name in self.overrides and (
+                taught or cond is state.primary):
+            return self.overrides[state.name]
+        if cond.threshold.value is not None:
+            return cond.threshold.value.value
+        if self.untaught_ok:
+            return math.nan
+        where = f"state `{state.name}`" if state is not None else "an `on` exit"
+        raise ProgramError(f"{where} of `{self.motion.name}` has no taught threshold")
+
+
+def _text(cond, nested: bool = False) -> str:
+    """A condition as written: `F_lfoot >= 30 N`, `C` for a taught threshold."""
+    if cond.kind == "compare":
+        t = cond.threshold
+        value = "C" if t.kind == "taught" else f"{format_value(t.value.value)} {t.value.unit}"
+        return f"{cond.sensor.name} {cond.op} {value}"
+    text = f" {cond.kind} ".join(_text(part, True) for part in cond.parts)
+    return f"({text})" if nested else text
+
+
+def _test(node: tuple) -> Callable[[list[float], list[float]], bool]:
+    """A condition's table compiled into `test(values, cmd)`: one closure a comparison,
+    one a junction, each reading what it needs from its own cells."""
+    if node[0] in (AND, OR):
+        parts = tuple(_test(part) for part in node[1])
+        return _every(parts) if node[0] == AND else _some(parts)
+    kind, sources, le, t = node
+    if kind == JOINT:
+        ((j, sign),) = sources
+        return (lambda v, c: sign * c[j] <= t) if le else (lambda v, c: sign * c[j] >= t)
+    if kind == SUM and len(sources) == 2:
+        (a, _), (b, _) = sources
+        return (lambda v, c: v[a] + v[b] <= t) if le else (lambda v, c: v[a] + v[b] >= t)
+    if kind == SUM:
+        parts = tuple(i for i, _ in sources)
+        return (lambda v, c: _sum(v, parts) <= t) if le else (lambda v, c: _sum(v, parts) >= t)
+    i = sources[0][0]
+    return (lambda v, c: v[i] <= t) if le else (lambda v, c: v[i] >= t)
+
+
+def _sum(values: list[float], parts: tuple[int, ...]) -> float:
+    s = 0.0  # added in order, as the fast path does
+    for i in parts:
+        s += values[i]
+    return s
+
+
+def _every(parts):
+    if len(parts) == 2:
+        a, b = parts
+        return lambda v, c: a(v, c) and b(v, c)
+    return lambda v, c: all(p(v, c) for p in parts)
+
+
+def _some(parts):
+    if len(parts) == 2:
+        a, b = parts
+        return lambda v, c: a(v, c) or b(v, c)
+    return lambda v, c: any(p(v, c) for p in parts)
 
 
 def plan(program: ir.Program, name: str, sensor_names: tuple[str, ...], loops: int | None = None,

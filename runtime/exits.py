@@ -1,0 +1,170 @@
+"""The general path of the engine, and where an exit leads (docs/language.md, "A tick").
+
+`Engine._until` runs the states of the paper's kind (one comparison to the next state)
+fast; `until` here runs every other one: several exits, compound conditions, dwell, exits
+to a named state, `loop`, `stop` or `fail`, `within ... -> T`, `at limit`, the motion's `on`
+exits, and every state of a motion whose exits can lead back (its loop is bounded). A
+tick, after the snapshot and the safety checks: the loop's bound; the `on` exits, then the
+state's, in order, each counting the readings in a row its condition held (the first that
+reaches its dwell fires); the time bound; `at limit`; else the step. `Progress` takes the
+exit that fired where it leads.
+"""
+
+from __future__ import annotations
+
+import math
+from itertools import count
+
+from .program import LOOP, NEXT, STOP, WORDS, ExitCode, MotionCode
+from .results import LoopResult, RunResult, SafeStop, Transition
+
+
+def until(engine, motion, state, loop, u, cmd, wait, gains, loop_start):
+    """A state's ticks until an exit fires: (time, values, s, u, the exit)."""
+    read, write = engine.backend.sensors.read, engine.backend.actuators.write
+    stale, inf, listeners, bal, s = engine.stale_after, math.inf, engine.listeners, None, None
+    tests, checks, counts = state.tests, state.checks, [0] * len(state.tests)
+    lower, upper, step, members, timeout = (state.lower, state.upper, state.step,
+                                            state.members, state.timeout_ticks)
+    at_limit, bound = state.at_limit_exit, motion.loop_ticks
+    limit = (lambda u: u >= upper) if step > 0 else (lambda u: u <= lower)  # u stepped into it
+    if gains:
+        b_left, b_right, b_joint, b_p, b_i, b_lo, b_hi = gains
+    for in_state in count(1):  # the ticks that step are counted, for the time bound
+        now = wait()
+        try:
+            snap = read()
+        except Exception as err:  # a driver that fails is a fault, never a crash
+            raise engine._fault(motion, state, loop, u, cmd, "sensor read", err) from err
+        values, engine._health = snap.values, snap.health
+        if not -inf < sum(values) < inf or snap.fault is not None or now - snap.time > stale:
+            engine._refuse(snap, now, motion, state, loop, u, cmd)
+        if bound is not None and engine.tick - loop_start >= bound:
+            _too_long(engine, motion, state, loop, u, values, cmd)
+        for k, test, dwell in tests:  # each exit's readings in a row; the first to dwell fires
+            if not test(values, cmd):
+                counts[k] = 0
+            elif dwell == 1 or counts[k] + 1 == dwell:
+                return now, values, engine.sensor_value(state, values, cmd), u, checks[k]
+            else:
+                counts[k] += 1
+        if in_state > timeout or at_limit is not None and limit(u):
+            return _bounded(engine, motion, state, loop, u, values, cmd, now, in_state)
+        if listeners:
+            s = engine.sensor_value(state, values, cmd)  # before the step moves a joint's s
+        was, u = u, u + step  # the record shows the u the tick started from
+        u = upper if u > upper else lower if u < lower else u
+        for j, sign in members:
+            cmd[j] = sign * u
+        if gains:  # `balance_step`, inlined
+            d = values[b_left] - values[b_right]
+            integral = engine.integral + d
+            out = b_p * d + b_i * integral
+            if out > b_hi:
+                out = b_hi
+            elif out < b_lo:
+                out = b_lo
+            else:
+                engine.integral = integral  # anti-windup: D only grows while out is free
+            cmd[b_joint] = out
+            bal = (d, out)
+        try:
+            write(cmd)
+        except Exception as err:
+            raise engine._fault(motion, state, loop, was, cmd, "actuator write", err) from err
+        if listeners:
+            engine.record(motion.name, state.name, loop, was, s, state.threshold, values, cmd,
+                          bal)
+        engine.tick += 1
+
+
+def _bounded(engine, motion, state, loop, u, values, cmd, now, in_state):
+    """The time bound is over, or u is at its limit: the exit that leads on, or the fault of
+    a time bound without a target (`Engine._timeout`)."""
+    s = engine.sensor_value(state, values, cmd)
+    if in_state <= state.timeout_ticks:
+        return now, values, s, u, state.at_limit_exit
+    if state.timeout_exit is None:
+        engine._timeout(motion, state, loop, u, s, values, cmd)
+    return now, values, s, u, state.timeout_exit
+
+
+def _too_long(engine, motion, state, loop, u, values, cmd) -> None:
+    reason = (f"loop of `{motion.name}` longer than its states' time bounds: "
+              f"{motion.loop_ticks} ticks")
+    _fault_tick(engine, motion, state, loop, u, values, cmd, reason)
+    raise SafeStop(reason)
+
+
+def _fault_tick(engine, motion, state, loop, u, values, cmd, reason, exit_=None) -> None:
+    """A fault found on a tick whose snapshot is known: the tick is logged with it."""
+    if engine.listeners:
+        try:
+            engine.record(motion.name, state.name, loop, u,
+                          engine.sensor_value(state, values, cmd), state.threshold, values,
+                          cmd, None, reason, exit_)
+        except SafeStop:
+            pass  # the fault being reported is the one that matters
+
+
+def fail(engine, motion, state, loop, u, values, cmd, fired: ExitCode, exit_: dict):
+    """An exit to `fail`: a safe stop naming the state and the exit; the tick is logged."""
+    if fired.by == "on":
+        reason = f"exit `{fired.text}` of `{motion.name}` leads to fail in state `{state.name}`"
+    else:
+        reason = f"exit `{fired.text}` of state `{state.name}` of `{motion.name}` leads to fail"
+    _fault_tick(engine, motion, state, loop, u, values, cmd, reason, exit_)
+    raise SafeStop(reason)
+
+
+def replay_exit(state) -> ExitCode:
+    """Teaching replays a state by its primary comparison alone, to the next state."""
+    return ExitCode("until", state.primary_exit, NEXT, "", dwell=1)
+
+
+class Progress:
+    """Where `Engine.states` is in a motion: the state's place, the loop, and the chair's
+    pose and the tick the loop started at (for its `LoopResult`)."""
+
+    __slots__ = ("engine", "motion", "loops", "result", "stop_before", "index", "loop",
+                 "pose0", "start")
+
+    def __init__(self, engine, motion: MotionCode, loops: int, result: RunResult,
+                 stop_before: int | None):
+        self.engine, self.motion, self.loops = engine, motion, loops
+        self.result, self.stop_before = result, stop_before
+        self.index, self.loop = 0, 1
+        self.pose0, self.start = engine.pose(), engine.tick
+
+    def take(self, state, fired: ExitCode, s: float, u: float, now: float):
+        """`fired` fired in `state` on this tick: the transition is noted, and where it leads
+        taken (a state; the loop's end; the motion's end). (the state now, its loop, whether
+        this tick is the motion's last, the record's `exit`)."""
+        motion, tick, goto = self.motion, self.engine.tick, fired.goto
+        if goto == NEXT:
+            goto = self.index + 1 if self.index + 1 < len(motion.states) else LOOP
+        to = motion.states[goto].name if goto >= 0 else WORDS[goto]
+        taken = Transition(motion.name, self.loop, state.name, tick, now, s, u, fired.by,
+                           fired.index, to, fired.dwell)
+        self.result.transitions.append(taken)
+        finished = goto == STOP
+        if goto >= 0:
+            self.index = goto
+        elif goto == LOOP:
+            finished = self._loop_done(tick)
+        if self.index == self.stop_before:
+            finished = True
+        return motion.states[self.index], self.loop, finished, taken.exit()
+
+    def _loop_done(self, tick: int) -> bool:
+        """The loop's result, read before this tick's write moves the chair; whether it was
+        the last loop."""
+        pose0, pose1 = self.pose0, self.engine.pose()
+        moved = (pose1.x - pose0.x, pose1.y - pose0.y, pose1.yaw_deg - pose0.yaw_deg) \
+            if pose1 is not None and pose0 is not None else (None, None, None)
+        self.result.per_loop.append(LoopResult(self.motion.name, self.loop, *moved,
+                                               tick + 1 - self.start))
+        self.pose0, self.start = pose1, tick + 1
+        finished = self.loop == self.loops
+        self.index, self.loop = 0, self.loop + 1
+        return finished
