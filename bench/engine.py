@@ -13,6 +13,12 @@ ticks run through:
 - `py_trees_us_per_tick`: a `py_trees` memory sequence of one behaviour per state,
   sharing sensor values and commands through the blackboard as py_trees programs do.
 
+The second edition's workload (`second_edition`: move_forward with a dwell, a branch,
+a compound condition and a guard `on` exit, which the engine's general path runs) is
+timed the same way, beside the same logic as a hand-written loop: `vs_paper` is its
+engine cost per tick over the paper workload's (target at most 1.5), `vs_plain` over
+the hand-written loop's (target at most 1.2), both measured in this run.
+
 Also: the engine time of a whole mock `carry_bag` run (mock physics included), and
 the lateness of ticks on the wall clock at 5, 100 and 1000 Hz (p50, p99, missed).
 
@@ -80,15 +86,15 @@ class Replay:
         pass
 
 
-def record(program, robot, loops):
-    """Snapshots of a mock move_forward run, and its tick count."""
+def record(program, robot, loops, name="move_forward"):
+    """Snapshots of a mock run of `name`, its tick count and its plan."""
     from seatedwalk_dsl.runtime.session import Session
 
     with Session(robot, "mock") as session:
         snaps = []
         read = session.backend.sensors.read
         session.backend.sensors.read = lambda: snaps.append(read()) or snaps[-1]
-        p = session.plan(program, "move_forward", loops)
+        p = session.plan(program, name, loops)
         result = session.run(p)
     assert not result.faults, result.faults
     return snaps, result.ticks, p
@@ -278,6 +284,26 @@ def _py_trees_tree(states, start):
     return py_trees.trees.BehaviourTree(root), writer
 
 
+def second_edition_bench(program, robot, loops, paper_us):
+    """The second edition's workload through the engine and by hand (see the docstring)."""
+    import second_edition
+
+    program = second_edition.paddle(program)
+    snaps, ticks, p = record(program, robot, loops, "paddle")
+    engine_us = time_engine(program, robot, snaps, p)
+    motion, start = program.motions["paddle"], [j.default for j in robot.joints.values()]
+    plain_us = min(second_edition.plain(robot, motion, snaps, start)[0] for _ in range(5))
+    return {
+        "workload": (f"paddle x{loops} (move_forward with a dwell, a branch, an and, a guard "
+                     f"on exit), balancer and safety checks, {ticks} replayed ticks"),
+        "engine_us_per_tick": round(engine_us, 3), "plain_us_per_tick": round(plain_us, 3),
+        "vs_paper": round(engine_us / paper_us, 2), "vs_plain": round(engine_us / plain_us, 2),
+        "targets": {"vs_paper": 1.5, "vs_plain": 1.2},
+        "meets": {"vs_paper": engine_us / paper_us <= 1.5,
+                  "vs_plain": engine_us / plain_us <= 1.2},
+    }
+
+
 def carry_bag_ms(program, robot, runs=5):
     from seatedwalk_dsl.runtime.session import Session
 
@@ -326,6 +352,7 @@ def main() -> None:
     plain_us = min(plain(robot, motion, snaps, start) for _ in range(5))
     transitions_us = min(with_transitions(robot, motion, snaps, start) for _ in range(3))
     py_trees_us = min(with_py_trees(robot, motion, snaps, start) for _ in range(3))
+    second = second_edition_bench(program, robot, args.loops, engine_us)
     carry_ms, carry_ticks = carry_bag_ms(program, robot)
     result = {
         "bench": "engine",
@@ -338,6 +365,7 @@ def main() -> None:
         "engine_vs_plain": round(engine_us / plain_us, 2),
         "transitions_vs_engine": round(transitions_us / engine_us, 1),
         "py_trees_vs_engine": round(py_trees_us / engine_us, 1),
+        "second_edition": second,
         "carry_bag_mock_ms": round(carry_ms, 2),
         "carry_bag_ticks": carry_ticks,
         "lateness": {f"{rate}_hz": lateness(program, robot, snaps, rate, args.seconds)

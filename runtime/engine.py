@@ -265,7 +265,7 @@ class Engine:
             # an exit fired: a transition, no step; the record shows the state it ran
             ran, ran_loop, ran_u = state, loop, u
             state, loop, finished, taken = progress.take(state, fired, s, u, now)
-            if taken["to"] == "fail":
+            if taken.to == "fail":
                 exits.fail(self, motion, ran, ran_loop, u, values, cmd, fired, taken)
             u = state.first_sign * cmd[state.first]  # u starts at the target's command
             bal = self.balance_step(motion, values, cmd) if gains else None
@@ -276,7 +276,7 @@ class Engine:
                                   err) from err
             if self.listeners:
                 self.record(motion.name, ran.name, ran_loop, ran_u, s, ran.threshold, values,
-                            cmd, bal, None, taken)
+                            cmd, bal, None, taken.exit())
             self.tick += 1
             if finished:
                 return values

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from itertools import count
+from sys import maxsize
 
 from .program import LOOP, NEXT, STOP, WORDS, ExitCode, MotionCode
 from .results import LoopResult, RunResult, SafeStop, Transition
@@ -26,8 +27,11 @@ def until(engine, motion, state, loop, u, cmd, wait, gains, loop_start):
     tests, checks, counts = state.tests, state.checks, [0] * len(state.tests)
     lower, upper, step, members, timeout = (state.lower, state.upper, state.step,
                                             state.members, state.timeout_ticks)
-    at_limit, bound = state.at_limit_exit, motion.loop_ticks
+    at_limit = state.at_limit_exit
     limit = (lambda u: u >= upper) if step > 0 else (lambda u: u <= lower)  # u stepped into it
+    # the loop's bound as this state's ticks: past it, the loop is longer than its bound
+    loop_left = maxsize if motion.loop_ticks is None else \
+        motion.loop_ticks - (engine.tick - loop_start)
     if gains:
         b_left, b_right, b_joint, b_p, b_i, b_lo, b_hi = gains
     for in_state in count(1):  # the ticks that step are counted, for the time bound
@@ -39,7 +43,7 @@ def until(engine, motion, state, loop, u, cmd, wait, gains, loop_start):
         values, engine._health = snap.values, snap.health
         if not -inf < sum(values) < inf or snap.fault is not None or now - snap.time > stale:
             engine._refuse(snap, now, motion, state, loop, u, cmd)
-        if bound is not None and engine.tick - loop_start >= bound:
+        if in_state > loop_left:
             _too_long(engine, motion, state, loop, u, values, cmd)
         for k, test, dwell in tests:  # each exit's readings in a row; the first to dwell fires
             if not test(values, cmd):
@@ -107,13 +111,13 @@ def _fault_tick(engine, motion, state, loop, u, values, cmd, reason, exit_=None)
             pass  # the fault being reported is the one that matters
 
 
-def fail(engine, motion, state, loop, u, values, cmd, fired: ExitCode, exit_: dict):
+def fail(engine, motion, state, loop, u, values, cmd, fired: ExitCode, taken: Transition):
     """An exit to `fail`: a safe stop naming the state and the exit; the tick is logged."""
     if fired.by == "on":
         reason = f"exit `{fired.text}` of `{motion.name}` leads to fail in state `{state.name}`"
     else:
         reason = f"exit `{fired.text}` of state `{state.name}` of `{motion.name}` leads to fail"
-    _fault_tick(engine, motion, state, loop, u, values, cmd, reason, exit_)
+    _fault_tick(engine, motion, state, loop, u, values, cmd, reason, taken.exit())
     raise SafeStop(reason)
 
 
@@ -139,7 +143,7 @@ class Progress:
     def take(self, state, fired: ExitCode, s: float, u: float, now: float):
         """`fired` fired in `state` on this tick: the transition is noted, and where it leads
         taken (a state; the loop's end; the motion's end). (the state now, its loop, whether
-        this tick is the motion's last, the record's `exit`)."""
+        this tick is the motion's last, the transition)."""
         motion, tick, goto = self.motion, self.engine.tick, fired.goto
         if goto == NEXT:
             goto = self.index + 1 if self.index + 1 < len(motion.states) else LOOP
@@ -154,7 +158,7 @@ class Progress:
             finished = self._loop_done(tick)
         if self.index == self.stop_before:
             finished = True
-        return motion.states[self.index], self.loop, finished, taken.exit()
+        return motion.states[self.index], self.loop, finished, taken
 
     def _loop_done(self, tick: int) -> bool:
         """The loop's result, read before this tick's write moves the chair; whether it was

@@ -245,44 +245,28 @@ def _text(cond, nested: bool = False) -> str:
 
 
 def _test(node: tuple) -> Callable[[list[float], list[float]], bool]:
-    """A condition's table compiled into `test(values, cmd)`: one closure a comparison,
-    one a junction, each reading what it needs from its own cells."""
+    """A condition's table compiled into one function, `test(values, cmd)`: the tick calls
+    it for every exit, so a compound condition is one call too, not one a part. Its source
+    is made of the table's indices and operators alone (never a file's text), with the
+    thresholds bound by name (a NaN has no literal)."""
+    thresholds: dict[str, float] = {}
+    source = _source(node, thresholds)
+    return eval(f"lambda v, c: {source}", {"__builtins__": {}, **thresholds})
+
+
+def _source(node: tuple, thresholds: dict[str, float]) -> str:
     if node[0] in (AND, OR):
-        parts = tuple(_test(part) for part in node[1])
-        return _every(parts) if node[0] == AND else _some(parts)
-    kind, sources, le, t = node
-    if kind == JOINT:
+        word = " and " if node[0] == AND else " or "
+        return f"({word.join(_source(part, thresholds) for part in node[1])})"
+    kind, sources, le, threshold = node
+    name = f"t{len(thresholds)}"
+    thresholds[name] = threshold
+    if kind == JOINT:  # a joint's command times its sign, as `Engine.sensor_value` reads it
         ((j, sign),) = sources
-        return (lambda v, c: sign * c[j] <= t) if le else (lambda v, c: sign * c[j] >= t)
-    if kind == SUM and len(sources) == 2:
-        (a, _), (b, _) = sources
-        return (lambda v, c: v[a] + v[b] <= t) if le else (lambda v, c: v[a] + v[b] >= t)
-    if kind == SUM:
-        parts = tuple(i for i, _ in sources)
-        return (lambda v, c: _sum(v, parts) <= t) if le else (lambda v, c: _sum(v, parts) >= t)
-    i = sources[0][0]
-    return (lambda v, c: v[i] <= t) if le else (lambda v, c: v[i] >= t)
-
-
-def _sum(values: list[float], parts: tuple[int, ...]) -> float:
-    s = 0.0  # added in order, as the fast path does
-    for i in parts:
-        s += values[i]
-    return s
-
-
-def _every(parts):
-    if len(parts) == 2:
-        a, b = parts
-        return lambda v, c: a(v, c) and b(v, c)
-    return lambda v, c: all(p(v, c) for p in parts)
-
-
-def _some(parts):
-    if len(parts) == 2:
-        a, b = parts
-        return lambda v, c: a(v, c) or b(v, c)
-    return lambda v, c: any(p(v, c) for p in parts)
+        value = f"{'-' if sign < 0 else ''}c[{int(j)}]"
+    else:  # one sensor, or a derived sensor's parts added in order
+        value = " + ".join(f"v[{int(i)}]" for i, _ in sources)
+    return f"({value} {'<=' if le else '>='} {name})"
 
 
 def plan(program: ir.Program, name: str, sensor_names: tuple[str, ...], loops: int | None = None,

@@ -14,6 +14,7 @@ import pytest
 import yaml
 
 from helpers import MOTIONS, REPO, check_files, sw
+from seatedwalk_dsl import ir
 from seatedwalk_dsl.runtime.clock import SimulatedClock
 from seatedwalk_dsl.runtime.engine import Engine
 from seatedwalk_dsl.runtime.backends.mock import MockRobot
@@ -48,13 +49,16 @@ class Operator:
         return [command] if command else []
 
 
-def teacher(tmp_path, plan, text=TEACH):
+def teacher(tmp_path, plan, text=TEACH, edit=None, replay=None):
+    """A teacher of `m` (`edit(motion)` its IR, `replay` the thresholds of states replayed)
+    on the mock, its operator playing `plan`: (teacher, operator, saved, mock)."""
     program, found = check_files(tmp_path, {"m.sw": text}, "m.sw")
     motion = program.motions["m"]
+    motion = edit(motion) if edit else motion
     robot = program.robots[motion.robot]
     clock = SimulatedClock()
     mock = MockRobot(robot, clock)
-    code = compile_motion(motion, robot, mock.sensors.names, untaught_ok=True)
+    code = compile_motion(motion, robot, mock.sensors.names, replay, untaught_ok=True)
     view = view_for(code, motion, {})
     taught = []
     operator = Operator(plan)
@@ -75,6 +79,58 @@ def test_next_captures_the_sensor_value_with_provenance(tmp_path):
     # u moves towards the operator's value at the safe joint speed (10 deg/s = 2 deg a tick)
     us = [u for index, u, _, _ in op.views if index == 0]
     assert us[:8] == [0.0, -2.0, -4.0, -6.0, -8.0, -10.0, -12.0, -14.0]
+
+
+def _second_edition(motion):
+    """TEACH's motion with exits that would end each state at once, were they evaluated:
+    lean and knee also leave when the feet bear 0 N or more (to fail, to up), knee's taught
+    comparison is one of an `and` with a dwell, and an `on` exit fails when they do."""
+    span = (1, 1, 1, 2)
+    foot = motion.states[0].primary.sensor
+    always = ir.Comparison(sensor=foot, op=">=", span=span, threshold=ir.FixedThreshold(
+        value=ir.Quantity(value=0.0, unit="N")))
+
+    def leave(goto, cond=always, dwell=1):
+        return ir.Exit(condition=cond, dwell_s=dwell / 5 if dwell > 1 else 0.0,
+                       dwell_ticks=dwell, goto=goto, span=span)
+
+    lean, knee, up = motion.states
+    knee_and = ir.Junction(kind="and", parts=(knee.primary, always), span=span)
+    states = (lean.model_copy(update={"exits": (*lean.exits, leave("fail"))}),
+              knee.model_copy(update={"exits": (leave("next", knee_and, 2), leave("up"))}),
+              up)
+    return motion.model_copy(update={"states": states, "on_exits": (leave("fail"),)})
+
+
+def test_teaching_records_the_primary_comparison_and_evaluates_no_other_exit(tmp_path):
+    plan = [(0, ("u", -14)), (10, ("next",)), (11, ("u", 40)), (40, ("next",)), (41, ("u", 10)),
+            (60, ("next",))]
+    t, op, saved, _ = teacher(tmp_path, plan, edit=_second_edition)
+    result = t.teach()
+    assert result.status == "complete" and result.faults == [] and [i for i, _ in saved] == [
+        0, 1, 2]
+    assert (result.taught[0].value, result.taught[0].u) == (0.0, -14.0)
+    assert result.taught[1].value == result.taught[1].u == 40.0  # lK-p, from inside the `and`
+    assert t.view.states[1]["sensor"] == "lK-p" and t.view.states[1]["op"] == "<="
+    plain, op_plain, _, _ = teacher(tmp_path, plan)
+    assert plain.teach().taught == result.taught and op_plain.views == op.views
+
+
+def test_replay_runs_each_state_by_its_primary_comparison_to_the_next(tmp_path):
+    """Re-teaching `up`: lean and knee are replayed with their thresholds, in file order;
+    their other exits and the `on` exit (which hold from the start) are not evaluated."""
+    replay = {"lean": 0.0, "knee": 40.0}
+    heard = {}
+    for name, edit in (("second", _second_edition), ("part one", None)):
+        t, _, saved, _ = teacher(tmp_path, [(0, ("u", 10)), (19, ("next",))], edit=edit,
+                                 replay=replay)
+        records = heard[name] = []
+        t.engine.attach(records.append)
+        result = t.teach(only=2)
+        assert result.status == "complete" and [i for i, _ in saved] == [2]
+    states = [r["state"] for r in heard["second"]]
+    assert states.index("knee") > states.index("lean") > 0 and states[-1] == "up"
+    assert heard["second"] == heard["part one"]
 
 
 def test_slider_is_clamped_to_the_targets_limits(tmp_path):
