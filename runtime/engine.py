@@ -2,10 +2,11 @@
 
 Everything it depends on is passed in: the robot description, the backend
 (sensors, actuators, chair pose), the clock; listeners are attached. One tick:
-one snapshot; safety; at most one transition; the step with clamping; the
-buttock balancer; one write of every joint; one record to the listeners. A fault
-is a safe stop: stepping stops, the last commanded posture is written again and
-held, the fault is recorded, and the result says so.
+one snapshot; safety; the exits, of which at most one fires (a transition: no
+step), in the order `exits` gives; else the step with clamping; the buttock
+balancer; one write of every joint; one record to the listeners. A fault is a
+safe stop: stepping stops, the last commanded posture is written again and held,
+the fault is recorded, and the result says so.
 """
 
 from __future__ import annotations

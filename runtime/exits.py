@@ -27,11 +27,9 @@ def until(engine, motion, state, loop, u, cmd, wait, gains, loop_start):
     tests, checks, counts = state.tests, state.checks, [0] * len(state.tests)
     lower, upper, step, members, timeout = (state.lower, state.upper, state.step,
                                             state.members, state.timeout_ticks)
-    at_limit = state.at_limit_exit
-    limit = (lambda u: u >= upper) if step > 0 else (lambda u: u <= lower)  # u stepped into it
-    # the loop's bound as this state's ticks: past it, the loop is longer than its bound
-    loop_left = maxsize if motion.loop_ticks is None else \
-        motion.loop_ticks - (engine.tick - loop_start)
+    at_limit, limit, loop_left = state.at_limit_exit, _at_limit(state), maxsize
+    if motion.loop_ticks is not None:  # the loop's bound in this state's ticks
+        loop_left = motion.loop_ticks - (engine.tick - loop_start)
     if gains:
         b_left, b_right, b_joint, b_p, b_i, b_lo, b_hi = gains
     for in_state in count(1):  # the ticks that step are counted, for the time bound
@@ -80,6 +78,13 @@ def until(engine, motion, state, loop, u, cmd, wait, gains, loop_start):
             engine.record(motion.name, state.name, loop, was, s, state.threshold, values, cmd,
                           bal)
         engine.tick += 1
+
+
+def _at_limit(state):
+    """Whether `u` is at the limit the state's step runs into (the step is clamped)."""
+    if state.step > 0:
+        return lambda u, upper=state.upper: u >= upper
+    return lambda u, lower=state.lower: u <= lower
 
 
 def _bounded(engine, motion, state, loop, u, values, cmd, now, in_state):

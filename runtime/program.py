@@ -22,6 +22,7 @@ SENSOR, SUM, JOINT = 0, 1, 2  # how a comparison reads its value
 AND, OR = 3, 4  # a junction of conditions
 NEXT, LOOP, STOP, FAIL = -1, -2, -3, -4  # where an exit leads, beside a state's place
 WORDS = {NEXT: "next", LOOP: "loop", STOP: "stop", FAIL: "fail"}
+_GOTO = {word: code for code, word in WORDS.items()}
 # Nested repeats multiply (x10000 at each of 64 levels is legal): a plan is unrolled, so
 # bound it where days of running end, long before memory does.
 MAX_PLAN_ITEMS = 100_000
@@ -159,12 +160,10 @@ class _Binding:
         self.jindex = {name: i for i, name in enumerate(robot.joints)}
         self.sindex = {name: i for i, name in enumerate(sensor_names)}
         self.place = {state.name: i for i, state in enumerate(motion.states)}
-        self.state_ir: ir.State | None = None  # the state whose conditions are compiled
 
     def state(self, state: ir.State, on_exits, cycles: bool) -> StateCode:
-        self.state_ir = state
         primary = state.primary
-        kind, sources, le, threshold = self.condition(primary)
+        kind, sources, le, threshold = self.condition(primary, state)
         exits = tuple(self.exit(e, "until", k, state) for k, e in enumerate(state.exits))
         checks = on_exits + exits
         members = tuple((self.jindex[m.joint], float(m.sign)) for m in state.target.members)
@@ -183,8 +182,8 @@ class _Binding:
             fast=_fast(state, self.motion, cycles))
 
     def exit(self, exit_: ir.Exit, by: str, index: int, state: ir.State | None) -> ExitCode:
-        self.state_ir = state
-        condition = self.condition(exit_.condition)
+        """An `until` exit of `state`, or an `on` exit of the motion (`state` None)."""
+        condition = self.condition(exit_.condition, state)
         dwell = f" for {format_value(exit_.dwell_s)} s" if exit_.dwell_s else ""
         return ExitCode(by, index, self.goto(exit_.goto),
                         f"{by} {_text(exit_.condition)}{dwell}", condition, _test(condition),
@@ -197,16 +196,18 @@ class _Binding:
         return ExitCode(by, None, self.goto(goto), text)
 
     def goto(self, name: str) -> int:
-        return self.place[name] if name in self.place else \
-            next(code for code, word in WORDS.items() if word == name)
+        code = self.place.get(name, _GOTO.get(name))
+        if code is None:
+            raise ProgramError(f"`{self.motion.name}` has no state `{name}` to go to")
+        return code
 
-    def condition(self, cond) -> tuple:
+    def condition(self, cond, state: ir.State | None) -> tuple:
         """A condition's table: `(kind, sources, le, threshold)` or `(AND|OR, parts)`."""
         if cond.kind != "compare":
             return (AND if cond.kind == "and" else OR,
-                    tuple(self.condition(part) for part in cond.parts))
+                    tuple(self.condition(part, state) for part in cond.parts))
         kind, sources = self.reading(cond.sensor)
-        return kind, sources, cond.op == "<=", self.threshold(cond)
+        return kind, sources, cond.op == "<=", self.threshold(cond, state)
 
     def reading(self, sensor: ir.SensorRef) -> tuple[int, tuple[tuple[int, float], ...]]:
         if sensor.kind in ("joint", "group"):
@@ -219,10 +220,10 @@ class _Binding:
         return SUM if sensor.kind == "derived" else SENSOR, \
             tuple((self.sindex[n], 1.0) for n in names)
 
-    def threshold(self, cond: ir.Comparison) -> float:
+    def threshold(self, cond: ir.Comparison, state: ir.State | None) -> float:
         """A comparison's threshold: `--set` for the state's taught `C` (or, in a state
         without one, its primary comparison), else the value it has."""
-        state, taught = self.state_ir, cond.threshold.kind == "taught"
+        taught = cond.threshold.kind == "taught"
         if state is not None and state.name in self.overrides and (
                 taught or cond is state.primary):
             return self.overrides[state.name]

@@ -103,6 +103,11 @@ def test_steps_transitions_and_loops(tmp_path):
     assert [(t.state, t.tick) for t in result.transitions] == [
         ("extend", 4), ("bend", 8), ("extend", 12), ("bend", 16)]
     assert len(records) == result.ticks == len(backend.writes) == 17
+    # a transition tick's record says which exit fired and where it led; no other tick's does
+    assert [(r["tick"], r["exit"]) for r in records if "exit" in r][:2] == [
+        (4, {"by": "until", "index": 0, "to": "bend", "dwell": 1}),
+        (8, {"by": "until", "index": 0, "to": "loop", "dwell": 1})]
+    assert [t.to for t in result.transitions] == ["bend", "loop"] * 2
 
 
 def test_group_members_follow_u_mirrored(tmp_path):
@@ -317,10 +322,12 @@ def test_hold_that_cannot_be_written_is_reported_too(tmp_path):
                              "could not write the hold posture: port vanished"]
 
 
-def test_the_ticks_fast_path_is_the_reference_steps():
-    """`states` inlines the sensor value and the balancer for speed: over three mock loops
-    of move_forward (balancer on), every tick's `s` and balancer output are exactly what
-    the reference steps `sensor_value` and `balance_step` give for that tick's inputs."""
+@pytest.mark.parametrize("path", ["fast", "general"])
+def test_the_ticks_fast_path_is_the_reference_steps(path):
+    """`states` inlines the sensor value and the balancer for speed, on the fast path and
+    the general one: over three mock loops of move_forward (balancer on), every tick's `s`
+    and balancer output are exactly what the reference steps `sensor_value` and
+    `balance_step` give for that tick's inputs."""
     from helpers import MOTIONS
     from seatedwalk_dsl.loader import Loader
     from seatedwalk_dsl.runtime.backends.mock import MockRobot
@@ -333,6 +340,8 @@ def test_the_ticks_fast_path_is_the_reference_steps():
     records: list[dict] = []
     engine.attach(records.append)
     plan = make_plan(program, "move_forward", mock.sensors.names, 3)
+    for state in plan.items[0][0].states:
+        state.fast = path == "fast"
     assert engine.run(plan).loops == 3
     motion = plan.items[0][0]
     states = {s.name: s for s in motion.states}
