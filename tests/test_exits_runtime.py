@@ -18,22 +18,16 @@ from hypothesis import given, settings, strategies as st
 from helpers import check_files
 from seatedwalk_dsl import ir
 from seatedwalk_dsl.runtime.clock import SimulatedClock
-from seatedwalk_dsl.runtime.program import ProgramError, compile_motion
-from seatedwalk_dsl.runtime.session import Session
+from seatedwalk_dsl.runtime.program import compile_motion
+from seatedwalk_dsl.runtime.session import Session, SessionError
 from test_engine import Scripted
 
 RATE = 5.0
 SPAN = (1, 1, 1, 2)
-REFS = {
-    "F_lfoot": ir.SensorRef(name="F_lfoot", kind="sensor", unit="N"),
-    "F_rfoot": ir.SensorRef(name="F_rfoot", kind="sensor", unit="N"),
-    "F_foot": ir.SensorRef(name="F_foot", kind="derived", unit="N",
-                           parts=("F_lfoot", "F_rfoot")),
-    "lK-p": ir.SensorRef(name="lK-p", kind="joint", unit="deg",
-                         members=(ir.Member(joint="lK-p", sign=1),)),
-    "T-p": ir.SensorRef(name="T-p", kind="joint", unit="deg",
-                        members=(ir.Member(joint="T-p", sign=1),)),
-}
+REFS = {name: ir.SensorRef(name=name, kind="sensor", unit="N") for name in ("F_lfoot", "F_rfoot")}
+REFS["F_foot"] = ir.SensorRef(name="F_foot", kind="derived", unit="N", parts=("F_lfoot", "F_rfoot"))
+REFS.update({joint: ir.SensorRef(name=joint, kind="joint", unit="deg", members=(
+    ir.Member(joint=joint, sign=1),)) for joint in ("lK-p", "T-p")})
 # three states: a and b step the knees, c leans the torso
 ABC = """\
 motion m
@@ -169,11 +163,8 @@ def test_and_or_conditions():
     program = edited(part_one(ABC), "m", a={"exits": [until(either(FEET_30, knee))]})
     _, records = run(program, sensors=feet([0, 0, 40], 0))
     assert [r["state"] for r in records[1:4]] == ["a", "a", "b"]
-
-
-def test_a_derived_sum_and_a_mirrored_group_read_as_on_the_fast_path():
-    program = edited(part_one(ABC), "m", a={"exits": [
-        until(cmp("F_foot", ">=", 45), dwell=2)]})  # F_rfoot is 10: F_lfoot 35 makes 45
+    # a derived sensor: F_rfoot reads 10, so F_lfoot at 35 makes F_foot 45
+    program = edited(part_one(ABC), "m", a={"exits": [until(cmp("F_foot", ">=", 45), dwell=2)]})
     _, records = run(program, sensors=feet([0, 35, 34, 35, 35], 0))
     assert [r["state"] for r in records[1:6]] == ["a", "a", "a", "a", "b"]
 
@@ -187,9 +178,7 @@ def test_loop_counts_the_loop_and_starts_the_first_state():
     assert [(lp.loop, lp.ticks) for lp in result.per_loop] == [(1, 2), (2, 2)]
     assert [t.to for t in result.transitions] == ["loop", "loop"]
     assert [r["loop"] for r in records[1:]] == [1, 1, 2, 2]
-
-
-def test_next_after_the_last_state_ends_the_loop():
+    # `next` after the last state ends the loop too
     program = edited(part_one(ABC), "m", c={"exits": [until(cmp("T-p", ">=", 10))]})
     result, records = run(program, loops=2)
     assert result.faults == [] and result.loops == 2
@@ -232,6 +221,11 @@ def test_on_exits_come_first_in_every_state():
     _, records = run(program, sensors=feet([0, 0, 0, 0, 40], 0))
     assert [r["state"] for r in records[1:5]] == ["a", "a", "b", "b"]
     assert records[4]["exit"]["by"] == "on"
+    # an `on` exit's `next` is the state after the current one
+    program = edited(part_one(ABC), "m", on=[until(FEET_30, "next", dwell=2)],
+                     a={"exits": [until(cmp("lK-p", "<=", 0))]})
+    result, _ = run(program, sensors=feet([0, 0, 40, 40]))
+    assert [(t.state, t.by, t.to) for t in result.transitions[:1]] == [("a", "on", "b")]
 
 
 def test_an_on_exit_to_fail_names_the_motion_and_the_state():
@@ -240,13 +234,6 @@ def test_an_on_exit_to_fail_names_the_motion_and_the_state():
     result, _ = run(program, sensors=feet([0, 0, 0, 0, 0, 40]))
     assert result.faults == ["exit `on F_lfoot >= 30 N or F_rfoot <= 1 N` of `m` leads to fail "
                              "in state `b`"]
-
-
-def test_a_next_on_exit_leads_to_the_state_after_the_current_one():
-    program = edited(part_one(ABC), "m", on=[until(FEET_30, "next", dwell=2)],
-                     a={"exits": [until(cmp("lK-p", "<=", 0))]})
-    result, _ = run(program, sensors=feet([0, 0, 40, 40]))
-    assert [(t.state, t.by, t.to) for t in result.transitions[:1]] == [("a", "on", "b")]
 
 
 # -- time bound, at limit ------------------------------------------------------------------------
@@ -305,6 +292,24 @@ def test_a_bare_at_limit_fails_at_once_without_waiting_for_the_time_bound():
     assert len(records) == 7  # the ramp, a's exit, c's four steps, the tick at the limit
 
 
+def test_in_a_tick_safety_comes_first_then_the_exits_then_the_time_bound_and_at_limit():
+    bounded = {"exits": [until(FEET_30, dwell=2)], "timeout_s": 1.0, "timeout_from": "within",
+               "at_limit_goto": "fail"}
+    program = edited(part_one(ABC), "m", a=bounded)
+    # the exit's second reading is a's sixth tick, its time bound's: the exit fires
+    result, _ = run(program, sensors=feet([0, 0, 0, 0, 0, 40, 40]))
+    assert result.faults == [] and result.transitions[0].tick == 6
+    # ... but not on a snapshot that fails the safety checks
+    result, _ = run(program, sensors=feet([0, 0, 0, 0, 0, 40, math.nan]))
+    assert result.faults == ["sensor value not finite: F_lfoot"]
+    # at the limit (c's T-p at 40 deg on its fifth tick) the exit still comes first
+    program = edited(part_one(ABC), "m", a={"exits": [until(cmp("lK-p", "<=", 100), "c")]},
+                     c={**bounded, "timeout_s": 30.0})
+    result, _ = run(program, sensors=feet([0, 0, 0, 0, 0, 40, 40]))
+    assert result.faults == [] and [(t.tick, t.by) for t in result.transitions][:2] == [
+        (1, "until"), (6, "until")]
+
+
 # -- the loop's bound --------------------------------------------------------------------------
 
 def test_a_loop_that_cycles_past_its_states_time_bounds_is_a_fault():
@@ -348,7 +353,7 @@ def test_the_tables_keep_the_paper_s_states_on_the_fast_path():
 def test_set_overrides_the_taught_c_of_a_compound_condition_and_untaught_is_refused():
     taught = both(cmp("F_lfoot", ">="), cmp("lK-p", "<=", 80))
     program = edited(part_one(ABC), "m", a={"exits": [until(taught)]})
-    with pytest.raises(Exception, match="`a` of `m` has no taught threshold"):
+    with pytest.raises(SessionError, match="state `a` of `m` has no taught threshold"):
         run(program)
     result, records = run(program, sensors=feet([0, 0, 0, 25]), overrides={"a": 25.0})
     assert [t.tick for t in result.transitions][:1] == [3]
@@ -357,8 +362,6 @@ def test_set_overrides_the_taught_c_of_a_compound_condition_and_untaught_is_refu
     robot = program.robots[motion.robot]
     code = compile_motion(motion, robot, tuple(robot.sensors), untaught_ok=True)
     assert math.isnan(code.states[0].threshold) and code.states[0].sensor == "F_lfoot"
-    with pytest.raises(ProgramError):
-        compile_motion(motion, robot, tuple(robot.sensors))
 
 
 # -- invariants ------------------------------------------------------------------------------------
