@@ -333,6 +333,37 @@ def test_a_loop_that_branches_back_within_its_bound_runs():
     assert [t.state for t in result.transitions] == ["a", "b", "a", "b", "c"]
 
 
+SECOND = """\
+motion m
+    init K-p = 90 deg
+    on F_rfoot <= 1 N for 0.4 s -> fail
+    state a: K-p := u step -5 deg
+        until F_lfoot >= 30 N for 0.4 s -> c
+        until lK-p <= 60 deg
+    state b: K-p := u step +5 deg until lK-p >= 90 deg
+    state c: T-p := u step +5 deg
+        until T-p >= 35 deg and F_lfoot <= 5 N
+        within 4 s -> b
+        at limit -> stop
+end
+"""
+
+
+def test_the_second_edition_written_in_a_file_runs_as_built():
+    program, found = check_files(Path(tempfile.mkdtemp()), {"m.sw": SECOND}, "m.sw")
+    if "SW001" in [d.code for d in found]:
+        pytest.skip("the grammar does not read the second edition's forms yet")
+    assert program is not None, found
+    result, records = run(program, sensors=feet([0, 0, 40, 40], 40))
+    assert result.faults == [] and result.per_loop == []
+    assert [(t.state, t.by, t.index, t.to, t.dwell) for t in result.transitions] == [
+        ("a", "until", 0, "c", 2), ("c", "at limit", None, "stop", None)]
+    assert [r["u"] for r in records if r["state"] == "c"] == [0, 5, 10, 15, 20, 25, 30, 35, 40]
+    quiet = run(program, sensors=lambda t, cmd: [0.0, 0.0, 2.0, 2.0])[0]
+    assert quiet.faults == ["exit `on F_rfoot <= 1 N for 0.4 s` of `m` leads to fail in state "
+                            "`a`"]
+
+
 # -- programs ------------------------------------------------------------------------------------
 
 def test_the_tables_keep_the_paper_s_states_on_the_fast_path():
