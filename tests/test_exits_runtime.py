@@ -3,7 +3,8 @@ in order, compound conditions, dwell, exits to a state, `next`, `loop`, `stop`, 
 `within ... -> T`, `at limit`, the motion's `on` exits, and the loop's bound.
 
 Until the grammar has the new forms, the IR is built here: a part-one file compiled by the
-loader, its states' exits replaced by validated IR models."""
+loader, its states' exits replaced by validated IR models (one test reads a file written in
+the new forms, once the grammar does)."""
 
 from __future__ import annotations
 
