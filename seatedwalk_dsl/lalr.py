@@ -142,13 +142,15 @@ class Driver:
         """The nodes of `text[pos:end]` from the grammar's rule `start`; comments appended."""
         states, keywords, kinds = self.states, self.keywords, self.kinds
         repeat, match = self.repeat.fullmatch, self.scanner.scanner(text, pos, end).match
+        first = _first
         stack, values, end_state = [self.start_states[start]], [], self.end_states[start]
         row = states[stack[-1]]  # the current state's actions
         line, line_start, token = text.count("\n", 0, pos) + 1, text.rfind("\n", 0, pos) + 1, None
         while True:
             m = match()  # each match starts where the last one ended
             if m is None:
-                raise self._unexpected_character(text, pos, end, line, line_start, row)
+                raise self._unexpected_character(text, pos, end, line, line_start, stack,
+                                                 end_state)
             index = m.lastindex
             value, pos = m.group(index), m.end()
             if index == 1:  # newlines
@@ -173,31 +175,56 @@ class Driver:
                 try:
                     shift, arg = row[kind]
                 except KeyError:
-                    raise UnexpectedToken(lark_token(token), _expected(row)) from None
+                    raise UnexpectedToken(lark_token(token),
+                                          self._acceptable(stack, end_state)) from None
                 if shift:  # never `$END`: the grammar's start rules end before it
                     stack.append(arg)
                     values.append(token)
                     row = states[arg]
                     break
                 size, reduction, origin = arg
-                cut = len(values) - size  # the stack holds one state more than there are values
-                children = values[cut:]
-                del values[cut:], stack[cut + 1:]
-                values.append(reduction(children))
-                goto = states[stack[-1]][origin][1]
+                if reduction is first:  # a unit rule (`?rule`): the value stays as it is
+                    goto = stack[-1] = states[stack[-2]][origin][1]
+                else:
+                    cut = len(values) - size  # the stack holds one state more than values
+                    children = values[cut:]
+                    del values[cut:], stack[cut + 1:]
+                    values.append(reduction(children))
+                    goto = states[stack[-1]][origin][1]
+                    stack.append(goto)
                 if goto == end_state and kind == "$END":
                     return values[-1]
-                stack.append(goto)
                 row = states[goto]
 
-    def _unexpected_character(self, text, pos, end, line, line_start, row) -> Exception:
+    def _unexpected_character(self, text, pos, end, line, line_start, stack, end_state
+                              ) -> Exception:
         pos = self.blanks.match(text, pos, end).end()
         return UnexpectedCharacters(text, pos, line, pos - line_start + 1,
-                                    allowed=self.terminals & set(row))
+                                    allowed=self._acceptable(stack, end_state) & self.terminals)
 
+    def _acceptable(self, stack: list, end_state: int) -> set[str]:
+        """The terminals that may come next. Not every terminal of the state's row: LALR
+        merges states, so a row also reduces on terminals that the stack below rules out
+        (`,` after a state's threshold); each is tried on a copy of the stack."""
+        if stack[-1] == end_state:  # the start rule is complete: only the end may follow
+            return {"$END"}
+        return {kind for kind in self.states[stack[-1]]
+                if kind.isupper() and self._shifts(list(stack), kind, end_state)}
 
-def _expected(row: dict) -> set[str]:
-    return {s for s in row if s.isupper()}
+    def _shifts(self, stack: list, kind: str, end_state: int) -> bool:
+        while True:
+            action = self.states[stack[-1]].get(kind)
+            if action is None:
+                return False
+            shift, arg = action
+            if shift:
+                return True
+            size, _, origin = arg
+            del stack[len(stack) - size:]
+            goto = self.states[stack[-1]][origin][1]
+            if goto == end_state and kind == "$END":
+                return True
+            stack.append(goto)
 
 
 def _end_token(last: tuple | None) -> tuple:

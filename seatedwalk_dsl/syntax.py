@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 from functools import lru_cache
+from typing import NamedTuple
 
 from lark import Lark, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
@@ -20,7 +21,9 @@ from .diagnostic import Diagnostic, Span, make
 from .source import Source
 
 _BLOCK_START = re.compile(r"^[ \t]*(motion|sequence|group|use)(?![A-Za-z0-9_-])", re.M)
-_STMT_START = re.compile(r"^[ \t]*(robot|rate|balance|init|state|end)(?![A-Za-z0-9_-])", re.M)
+# `until`, `within` and `at` lines continue a state: they are not statement starts.
+_STMT_START = re.compile(r"^[ \t]*(robot|rate|balance|init|state|on|end)(?![A-Za-z0-9_-])",
+                         re.M)
 
 # A repeat count of more than 18 digits is taken as this: larger than any limit.
 HUGE_REPEAT = 10 ** 18
@@ -33,8 +36,15 @@ _TERMINAL_WORDS = {
     "OP": "`<=` or `>=`",
     "REPEAT": "a repeat count (`x2`)",
     "MINUS": "`-`",
+    "AT": "`at limit`",
     "$END": "end of file",
 }
+# The keywords that start a motion's statements: all expected at once, they read as one.
+_STATEMENTS = frozenset({"ROBOT", "RATE", "BALANCE", "INIT", "STATE", "ON"})
+_A_STATEMENT = "a statement"
+# Words listed last, in the order they may be written (the rest come first, sorted).
+_LAST = ["`and`", "`or`", "`for`", "`->`", "`until`", "`within`", "`at limit`", _A_STATEMENT,
+         "`end`"]
 
 
 # A token is a tuple `(type, value, line, column, end_column, offset)` (tokens never span
@@ -42,8 +52,13 @@ _TERMINAL_WORDS = {
 # faster than lark's Token. A node is one of `nodes`, with a `span`.
 
 
+_tuple_new = tuple.__new__  # `_tuple_new(Span, (...))`: twice as fast as `Span(...)`
+
+
 def _pos(node) -> Span:
-    return Span(node[2], node[3], node[2], node[4]) if type(node) is tuple else node.span
+    if type(node) is tuple:
+        return _tuple_new(Span, (node[2], node[3], node[2], node[4]))
+    return node.span
 
 
 def _span(children) -> Span:
@@ -54,17 +69,47 @@ def _span(children) -> Span:
     else:
         line, column = first.span.line, first.span.column
     if type(last) is tuple:
-        return Span(line, column, last[2], last[4])
+        return _tuple_new(Span, (line, column, last[2], last[4]))
     end = last.span
-    return Span(line, column, end.end_line, end.end_column)
+    return _tuple_new(Span, (line, column, end.end_line, end.end_column))
 
 
 def _name(token: tuple) -> nodes.Name:
-    return nodes.Name(token[1], Span(token[2], token[3], token[2], token[4]))
+    return nodes.Name(token[1], _tuple_new(Span, (token[2], token[3], token[2], token[4])))
 
 
 def _number(token: tuple) -> nodes.Number:
     return nodes.Number(token[1], float(token[1]), _pos(token))
+
+
+class _Group(NamedTuple):
+    """A parenthesised condition while it is built: the span of its text with the
+    parentheses, which the enclosing node's span includes and the condition's own does not."""
+
+    node: nodes.Comparison | nodes.Junction
+    span: Span
+
+
+def _ungroup(node):
+    return node.node if type(node) is _Group else node
+
+
+def _junction(op: str, children) -> nodes.Junction:
+    """`a op b op ...`: parts of the same `op` (parenthesised) are flattened into it."""
+    parts = []
+    for part in children[::2]:
+        node = _ungroup(part)
+        if type(node) is nodes.Junction and node.op == op:
+            parts.extend(node.parts)
+        else:
+            parts.append(node)
+    return nodes.Junction(op, parts, _span(children))
+
+
+def _dwell_goto(children) -> tuple[nodes.Quantity | None, nodes.Name | None]:
+    """The `for D` and `-> TARGET` of an `until` or `on` exit, either left out."""
+    rest = {type(c): c for c in children[2:]}
+    return rest.get(nodes.Quantity), rest.get(nodes.Name)
 
 
 class _Build(Transformer):
@@ -115,18 +160,48 @@ class _Build(Transformer):
         return nodes.Assignment(_name(children[0]), children[2], _span(children))
 
     def state_stmt(self, children):
-        # state NAME : TARGET := u step QUANTITY until SENSOR OP THRESHOLD [within]
-        threshold = children[11]  # `C` (a Name) or a Quantity
-        quantity = threshold if isinstance(threshold, nodes.Quantity) else None
-        comparison = nodes.Comparison(_name(children[9]), _name(children[10]), quantity,
-                                      threshold.span, _span(children[9:12]))
-        until = nodes.Until(comparison, None, None, _span(children[8:12]))
-        within = children[12] if len(children) > 12 else None
-        return nodes.StateStmt(_name(children[1]), _name(children[3]), children[7], [until],
-                               within, None, _span(children))
+        # state NAME : TARGET := u step QUANTITY, then its exits: until..., within, at limit
+        exits = [c for c in children[8:] if type(c) is nodes.Until]
+        rest = {type(c): c for c in children[8 + len(exits):]}  # `within`, `at limit`
+        return nodes.StateStmt(_name(children[1]), _name(children[3]), children[7], exits,
+                               rest.get(nodes.Within), rest.get(nodes.AtLimit), _span(children))
+
+    def until(self, children):
+        dwell, goto = _dwell_goto(children) if len(children) > 2 else (None, None)
+        return nodes.Until(_ungroup(children[1]), dwell, goto, _span(children))
 
     def within(self, children):
-        return nodes.Within(children[1], None, _span(children))
+        goto = children[2] if len(children) > 2 else None
+        return nodes.Within(children[1], goto, _span(children))
+
+    def at_limit(self, children):
+        goto = children[2] if len(children) > 2 else None
+        return nodes.AtLimit(goto, _span(children))
+
+    def on_stmt(self, children):
+        dwell, goto = _dwell_goto(children)
+        return nodes.OnStmt(_ungroup(children[1]), dwell, goto, _span(children))
+
+    def dwell(self, children):
+        return children[1]  # its span ends where `for D`'s does: enough for the exit's
+
+    def goto(self, children):
+        return _name(children[1])
+
+    def disjunction(self, children):
+        return _junction("or", children)
+
+    def conjunction(self, children):
+        return _junction("and", children)
+
+    def group(self, children):
+        return _Group(_ungroup(children[1]), _span(children))
+
+    def comparison(self, children):
+        threshold = children[2]  # `C` (a Name) or a Quantity
+        quantity = threshold if type(threshold) is nodes.Quantity else None
+        return nodes.Comparison(_name(children[0]), _name(children[1]), quantity,
+                                threshold.span, _span(children))
 
     def taught(self, children):
         return _name(children[0])
@@ -194,12 +269,18 @@ def _describe(terminal: str) -> str:
 
 
 def _expected(allowed) -> str:
-    words = sorted({_describe(t) for t in allowed})
-    if len(words) == 1:
-        return words[0]
-    if len(words) > 6:
-        return "one of " + ", ".join(words[:6]) + ", ..."
-    return "one of " + ", ".join(words)
+    allowed = set(allowed)
+    words = set()
+    if _STATEMENTS <= allowed:
+        allowed -= _STATEMENTS
+        words.add(_A_STATEMENT)
+    words |= {_describe(t) for t in allowed}
+    words = sorted(words, key=lambda w: (_LAST.index(w) if w in _LAST else -1, w))
+    if len(words) > 10:
+        words[9:] = ["..."]
+    if len(words) <= 2:
+        return " or ".join(words)
+    return "one of " + ", ".join(words[:-1]) + " or " + words[-1]
 
 
 def _syntax_error(err: UnexpectedInput, source: Source, chunk: tuple[int, int],
@@ -227,6 +308,8 @@ def _syntax_error(err: UnexpectedInput, source: Source, chunk: tuple[int, int],
             hint = "a state's control is written `TARGET := u`"
         elif token.type == "NAME" and "a number" in message:
             hint = "quantities are a number and a unit, e.g. `-2 deg`"
+        elif _A_STATEMENT in message:
+            hint = _STATEMENT_HINT
         return make("SW001", message, source.name, span, hint)
     assert isinstance(err, UnexpectedCharacters)
     char = source.text[err.pos_in_stream]
@@ -235,6 +318,10 @@ def _syntax_error(err: UnexpectedInput, source: Source, chunk: tuple[int, int],
     if err.allowed:
         message += f"; expected {_expected(err.allowed)}"
     return make("SW001", message, source.name, Span.point(err.line, err.column))
+
+
+_STATEMENT_HINT = ("a statement starts with `state`, `on`, `init`, `rate`, `robot` or "
+                   "`balance`; the motion ends with `end`")
 
 
 def _chunks(text: str, pattern: re.Pattern, start: int, end: int) -> list[tuple[int, int]]:
@@ -269,19 +356,33 @@ def _recover(source: Source, module: nodes.Module, diagnostics: list[Diagnostic]
         if text[chunk[0]:chunk[1]].lstrip().startswith("motion"):
             header_end = text.find("\n", chunk[0])
             body = (header_end + 1 if header_end >= 0 else chunk[1], chunk[1])
-            for stmt in _chunks(text, _STMT_START, *body):
-                piece = text[stmt[0]:stmt[1]].lstrip()
-                if not piece or piece.startswith(("end", "#")):
-                    continue
-                try:
-                    _parse(text, stmt, "motion_stmt")
-                except UnexpectedInput as err:
-                    found.append(_syntax_error(err, source, stmt, None))
+            found += _statement_errors(source, body)
         lines = set()
         for diag in sorted(found, key=Diagnostic.sort_key):
             if diag.span.line not in lines:  # one syntax error per line is enough
                 lines.add(diag.span.line)
                 diagnostics.append(diag)
+
+
+def _statement_errors(source: Source, body: tuple[int, int]) -> list[Diagnostic]:
+    """The syntax errors of a broken motion's body, parsed statement by statement."""
+    text, found = source.text, []
+    for start, end in _chunks(text, _STMT_START, *body):
+        piece = text[start:end].lstrip()
+        if not piece or piece.startswith(("end", "#")):
+            continue
+        while True:
+            try:
+                _parse(text, (start, end), "motion_stmt")
+            except UnexpectedToken as err:
+                if err.expected == {"$END"} and start < err.token.start_pos:
+                    start = err.token.start_pos  # a statement ended, another begins on its line
+                    continue
+                found.append(_syntax_error(err, source, (start, end), None))
+            except UnexpectedInput as err:
+                found.append(_syntax_error(err, source, (start, end), None))
+            break
+    return found
 
 
 def parse(source: Source) -> tuple[nodes.Module, list[Diagnostic]]:
