@@ -17,7 +17,7 @@ The second edition's workload (`second_edition`: move_forward with a dwell, a br
 a compound condition and a guard `on` exit, which the engine's general path runs) is
 timed the same way, beside the same logic as a hand-written loop: `vs_paper` is its
 engine cost per tick over the paper workload's (target at most 1.5), `vs_plain` over
-the hand-written loop's (target at most 1.2), both measured in this run.
+the hand-written loop's (target at most 1.2), the three timed in turn in this run.
 
 Also: the engine time of a whole mock `carry_bag` run (mock physics included), and
 the lateness of ticks on the wall clock at 5, 100 and 1000 Hz (p50, p99, missed).
@@ -284,19 +284,25 @@ def _py_trees_tree(states, start):
     return py_trees.trees.BehaviourTree(root), writer
 
 
-def second_edition_bench(program, robot, loops, paper_us):
-    """The second edition's workload through the engine and by hand (see the docstring)."""
+def second_edition_bench(program, robot, loops, paper, rounds=7):
+    """The second edition's workload through the engine and by hand (see the docstring).
+    `paper` is the paper workload's (snapshots, plan): its engine time is taken again in
+    turn with the other two, so that the ratios compare times of the same moments."""
     import second_edition
 
-    program = second_edition.paddle(program)
-    snaps, ticks, p = record(program, robot, loops, "paddle")
-    engine_us = time_engine(program, robot, snaps, p)
-    motion, start = program.motions["paddle"], [j.default for j in robot.joints.values()]
-    plain_us = min(second_edition.plain(robot, motion, snaps, start)[0] for _ in range(5))
+    second = second_edition.paddle(program)
+    snaps, ticks, p = record(second, robot, loops, "paddle")
+    motion, start = second.motions["paddle"], [j.default for j in robot.joints.values()]
+    paper_us = engine_us = plain_us = math.inf
+    for _ in range(rounds):
+        paper_us = min(paper_us, time_engine(program, robot, *paper, runs=1))
+        engine_us = min(engine_us, time_engine(second, robot, snaps, p, runs=1))
+        plain_us = min(plain_us, second_edition.plain(robot, motion, snaps, start)[0])
     return {
         "workload": (f"paddle x{loops} (move_forward with a dwell, a branch, an and, a guard "
                      f"on exit), balancer and safety checks, {ticks} replayed ticks"),
         "engine_us_per_tick": round(engine_us, 3), "plain_us_per_tick": round(plain_us, 3),
+        "paper_engine_us_per_tick": round(paper_us, 3),
         "vs_paper": round(engine_us / paper_us, 2), "vs_plain": round(engine_us / plain_us, 2),
         "targets": {"vs_paper": 1.5, "vs_plain": 1.2},
         "meets": {"vs_paper": engine_us / paper_us <= 1.5,
@@ -352,7 +358,7 @@ def main() -> None:
     plain_us = min(plain(robot, motion, snaps, start) for _ in range(5))
     transitions_us = min(with_transitions(robot, motion, snaps, start) for _ in range(3))
     py_trees_us = min(with_py_trees(robot, motion, snaps, start) for _ in range(3))
-    second = second_edition_bench(program, robot, args.loops, engine_us)
+    second = second_edition_bench(program, robot, args.loops, (snaps, p))
     carry_ms, carry_ticks = carry_bag_ms(program, robot)
     result = {
         "bench": "engine",
