@@ -29,6 +29,8 @@ class _Line:
     block_start: bool = False  # a top-level item: forced blank line before it
     opens: bool = False  # a block header: no blank line directly after it
     closes: bool = False  # `end`: no blank line directly before it
+    tight: bool = False  # a state's exit clause: no blank line before it or its comments
+    shares_last: bool = False  # the next line starts on `last`: a comment there is the next's
 
 
 def _q(q: nodes.Quantity) -> str:
@@ -45,12 +47,62 @@ def _stmt(stmt: nodes.MotionStmt, name_width: int) -> str:
         return f"balance {stmt.kind.text}{gains}"
     if isinstance(stmt, nodes.InitStmt):
         return "init " + ", ".join(f"{a.target.text} = {_q(a.value)}" for a in stmt.assignments)
-    cond = stmt.exits[0].condition
-    threshold = "C" if cond.threshold is None else _q(cond.threshold)
-    within = f" within {_q(stmt.within.duration)}" if stmt.within is not None else ""
+    if isinstance(stmt, nodes.OnStmt):
+        return f"on {_exit(stmt)} -> {stmt.goto.text}"
+    return _header(stmt, name_width) + " " + " ".join(text for text, _, _ in _clauses(stmt))
+
+
+def _header(stmt: nodes.StateStmt, name_width: int) -> str:
     label = f"{stmt.name.text}:".ljust(name_width)
-    return (f"state {label} {stmt.target.text} := u step {_q(stmt.step)} "
-            f"until {cond.sensor.text} {cond.op.text} {threshold}{within}")
+    return f"state {label} {stmt.target.text} := u step {_q(stmt.step)}"
+
+
+def _one_line(stmt: nodes.StateStmt) -> bool:
+    """Part one's form: one `until`, nothing leads elsewhere, no `at limit`."""
+    return (len(stmt.exits) == 1 and stmt.exits[0].goto is None and stmt.at_limit is None
+            and (stmt.within is None or stmt.within.goto is None))
+
+
+def _clauses(stmt: nodes.StateStmt) -> list[tuple[str, nodes.Name | None, object]]:
+    """A state's exit clauses in the canonical order: each up to its `->`, its target, and
+    its node."""
+    clauses = [(f"until {_exit(e)}", e.goto, e) for e in stmt.exits]
+    if stmt.within is not None:
+        clauses.append((f"within {_q(stmt.within.duration)}", stmt.within.goto, stmt.within))
+    if stmt.at_limit is not None:
+        clauses.append(("at limit", stmt.at_limit.goto, stmt.at_limit))
+    return clauses
+
+
+def _exit(node: nodes.Until | nodes.OnStmt) -> str:
+    dwell = f" for {_q(node.dwell)}" if node.dwell is not None else ""
+    return _cond(node.condition) + dwell
+
+
+def _cond(cond: nodes.Condition, within: str | None = None) -> str:
+    """With the fewest parentheses: only an `or` inside an `and` needs them."""
+    if isinstance(cond, nodes.Comparison):
+        threshold = "C" if cond.threshold is None else _q(cond.threshold)
+        return f"{cond.sensor.text} {cond.op.text} {threshold}"
+    text = f" {cond.op} ".join(_cond(part, cond.op) for part in cond.parts)
+    return f"({text})" if within == "and" and cond.op == "or" else text
+
+
+def _state_lines(stmt: nodes.StateStmt, name_width: int) -> list[_Line]:
+    """A state on several lines: its header, then each clause, the `->`s aligned."""
+    span, indent = stmt.span, INDENT * 2
+    lines = [_Line(INDENT + _header(stmt, name_width), span.line, stmt.step.span.end_line,
+                   INDENT)]
+    clauses = _clauses(stmt)
+    width = max((len(text) for text, goto, _ in clauses if goto is not None), default=0)
+    for text, goto, node in clauses:
+        if goto is not None:
+            text = f"{text.ljust(width)} -> {goto.text}"
+        lines.append(_Line(indent + text, node.span.line, node.span.end_line, indent,
+                           tight=True))
+    for line, after in zip(lines, lines[1:]):
+        line.shares_last = after.first == line.last
+    return lines
 
 
 def _item_lines(item: nodes.Item) -> list[_Line]:
@@ -69,6 +121,9 @@ def _item_lines(item: nodes.Item) -> list[_Line]:
         width = max((len(s.name.text) + 1 for s in item.body if isinstance(s, nodes.StateStmt)),
                     default=0)
         for stmt in item.body:
+            if isinstance(stmt, nodes.StateStmt) and not _one_line(stmt):
+                lines += _state_lines(stmt, width)
+                continue
             lines.append(_Line(INDENT + _stmt(stmt, width), stmt.span.line, stmt.span.end_line,
                                INDENT))
     else:
@@ -114,15 +169,15 @@ def format_module(module: nodes.Module, source: Source) -> str:
             # the statement's own blank line goes before the comments moved above it
             anchor = line.first if inside else comment.line
             emit(line.indent + comment.text.rstrip(), anchor,
-                 line.block_start and first_of_item, not was_inside)
+                 line.block_start and first_of_item, not (was_inside or line.tight))
             first_of_item = False
             prev = _Line("", comment.line, comment.line, line.indent)
         comment = None
-        if ci < len(comments) and comments[ci].line == line.last:
+        if ci < len(comments) and comments[ci].line == line.last and not line.shares_last:
             comment = comments[ci].text.rstrip()
             ci += 1
         emit(line.text, line.first, line.block_start and first_of_item,
-             not (line.closes or inside))
+             not (line.closes or inside or line.tight))
         if comment is not None:
             trailing[len(out) - 1] = (len(line.text), comment)
         prev = line
