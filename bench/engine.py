@@ -13,8 +13,8 @@ ticks run through:
 - `py_trees_us_per_tick`: a `py_trees` memory sequence of one behaviour per state,
   sharing sensor values and commands through the blackboard as py_trees programs do.
 
-The second edition's workload (`second_edition`: move_forward with a dwell, a branch,
-a compound condition and a guard `on` exit, which the engine's general path runs) is
+The second edition's workload (`paddle.sw`: move_forward with a dwell, a branch, a
+compound condition and a guard `on` exit, which the engine's general path runs) is
 timed the same way, beside the same logic as a hand-written loop: `vs_paper` is its
 engine cost per tick over the paper workload's (target at most 1.5), `vs_plain` over
 the hand-written loop's (target at most 1.2), the three timed in turn in this run.
@@ -290,7 +290,7 @@ def second_edition_bench(program, robot, loops, paper, rounds=7):
     turn with the other two, so that the ratios compare times of the same moments."""
     import second_edition
 
-    second = second_edition.paddle(program)
+    second = second_edition.load()
     snaps, ticks, p = record(second, robot, loops, "paddle")
     motion, start = second.motions["paddle"], [j.default for j in robot.joints.values()]
     paper_us = engine_us = plain_us = math.inf

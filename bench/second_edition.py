@@ -1,60 +1,37 @@
-"""The second edition's workload for bench/engine.py: the paper's move_forward with what the
-general path runs, and the same logic hand-written in plain Python.
+"""The second edition's workload for bench/engine.py: `paddle.sw` beside this file, and the
+same logic hand-written in plain Python.
 
-`paddle` is move_forward (its taught thresholds, the balancer) with:
+`paddle` is move_forward (its thresholds as the paper taught them, written fixed, the
+balancer) with:
 
-- a dwell: lean_back holds `F_foot <= C for 0.4 s` (two readings);
+- a dwell: lean_back waits for `F_foot <= 0 N for 0.4 s` (two readings);
 - a branch: extend also leaves for lean_back when the feet take weight again
-  (`until F_foot >= 60 N -> lean_back`), which makes the loop one that can cycle (bounded);
-- a compound condition: lean_fwd waits for `F_foot >= C and lK-p <= 60 deg`;
+  (`until F_foot >= 60 N -> lean_back`), which makes its loop one that can cycle (bounded);
+- a compound condition: lean_fwd waits for `F_foot >= 75.8 N and T-p >= 0 deg`;
 - a guard: `on F_lhip <= 0.05 raw and F_rhip <= 0.05 raw for 0.4 s -> fail` (the robot
   left the seat), checked in every state before its own exits.
-
-Until the grammar reads these forms the motion is built in the IR from move_forward's.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 
 from seatedwalk_dsl import ir
+from seatedwalk_dsl.loader import Loader
 
-SPAN = (1, 1, 1, 2)
-BRANCH_N, KNEE_DEG, SEAT_RAW = 60.0, 60.0, 0.05
-
-
-def _cmp(sensor: ir.SensorRef, op: str, value: float) -> ir.Comparison:
-    return ir.Comparison(sensor=sensor, op=op, span=SPAN, threshold=ir.FixedThreshold(
-        value=ir.Quantity(value=value, unit=sensor.unit)))
-
-
-def _exit(cond, rate_hz: float, goto: str = "next", dwell: int = 1) -> ir.Exit:
-    return ir.Exit(condition=cond, dwell_s=0.0 if dwell == 1 else dwell / rate_hz,
-                   dwell_ticks=dwell, goto=goto, span=SPAN)
+PADDLE = Path(__file__).resolve().parent / "paddle.sw"
+# paddle.sw's thresholds, as the hand-written loop has them: the paper's four, then those
+# of the branch, the compound condition and the guard
+C = (0.0, 51.3, 75.8, 90.0)
+BRANCH_N, UPRIGHT_DEG, SEAT_RAW = 60.0, 0.0, 0.05
 
 
-def _and(*parts) -> ir.Junction:
-    return ir.Junction(kind="and", parts=parts, span=SPAN)
-
-
-def paddle(program: ir.Program) -> ir.Program:
-    """`program` with the motion `paddle` beside move_forward."""
-    m = program.motions["move_forward"]
-    rate = m.rate_hz
-    lean_back, extend, lean_fwd, bend_knees = m.states
-    foot, knee = lean_back.primary.sensor, extend.primary.sensor
-    hips = [ir.SensorRef(name=n, kind="sensor", unit="raw") for n in ("F_lhip", "F_rhip")]
-    states = (
-        lean_back.model_copy(update={"exits": (_exit(lean_back.primary, rate, dwell=2),)}),
-        extend.model_copy(update={"exits": (
-            extend.exits[0], _exit(_cmp(foot, ">=", BRANCH_N), rate, "lean_back"))}),
-        lean_fwd.model_copy(update={"exits": (
-            _exit(_and(lean_fwd.primary, _cmp(knee, "<=", KNEE_DEG)), rate),)}),
-        bend_knees)
-    guard = _exit(_and(*(_cmp(h, "<=", SEAT_RAW) for h in hips)), rate, "fail", dwell=2)
-    motion = m.model_copy(update={"name": "paddle", "states": states, "on_exits": (guard,)})
-    return program.model_copy(update={"motions": {**program.motions, "paddle": motion}})
+def load() -> ir.Program:
+    program, found = Loader().program(PADDLE)
+    assert program is not None, [str(d) for d in found]
+    return program
 
 
 def _safety(snap, now, stale):
@@ -69,14 +46,12 @@ def tables(robot, motion: ir.Motion):
     """What the hand-written loop reads: one dict a state, its exits as (condition, dwell,
     where to) with the conditions written as Python expressions."""
     j = {n: i for i, n in enumerate(robot.joints)}
-    knee = j["lK-p"]
-    c = [s.primary.threshold.value.value for s in motion.states]
+    knee, torso = j["lK-p"], j["T-p"]
     exits = [
-        [(lambda v, cmd, c0=c[0]: v[0] + v[1] <= c0, 2, 1)],
-        [(lambda v, cmd, c1=c[1]: cmd[knee] <= c1, 1, 2),
-         (lambda v, cmd: v[0] + v[1] >= BRANCH_N, 1, 0)],
-        [(lambda v, cmd, c2=c[2]: v[0] + v[1] >= c2 and cmd[knee] <= KNEE_DEG, 1, 3)],
-        [(lambda v, cmd, c3=c[3]: cmd[knee] >= c3, 1, 4)],
+        [(lambda v, cmd: v[0] + v[1] <= C[0], 2, 1)],
+        [(lambda v, cmd: cmd[knee] <= C[1], 1, 2), (lambda v, cmd: v[0] + v[1] >= BRANCH_N, 1, 0)],
+        [(lambda v, cmd: v[0] + v[1] >= C[2] and cmd[torso] >= UPRIGHT_DEG, 1, 3)],
+        [(lambda v, cmd: cmd[knee] >= C[3], 1, 4)],
     ]
     states = []
     for s, out in zip(motion.states, exits):
