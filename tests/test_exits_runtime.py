@@ -2,9 +2,9 @@
 in order, compound conditions, dwell, exits to a state, `next`, `loop`, `stop`, `fail`,
 `within ... -> T`, `at limit`, the motion's `on` exits, and the loop's bound.
 
-Until the grammar has the new forms, the IR is built here: a part-one file compiled by the
-loader, its states' exits replaced by validated IR models (one test reads a file written in
-the new forms, once the grammar does)."""
+Most cases build their IR here (a part-one file compiled by the loader, its states' exits
+replaced by validated IR models), so that each is exactly the case meant, the checker's
+refusals aside: the engine runs what the IR says. One test reads a file in the new forms."""
 
 from __future__ import annotations
 
@@ -352,8 +352,6 @@ end
 
 def test_the_second_edition_written_in_a_file_runs_as_built():
     program, found = check_files(Path(tempfile.mkdtemp()), {"m.sw": SECOND}, "m.sw")
-    if "SW001" in [d.code for d in found]:
-        pytest.skip("the grammar does not read the second edition's forms yet")
     assert program is not None, found
     result, records = run(program, sensors=feet([0, 0, 40, 40], 40))
     assert result.faults == [] and result.per_loop == []
