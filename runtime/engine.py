@@ -262,7 +262,7 @@ class Engine:
                 fired = state.exits[0] if state.fast else exits.replay_exit(state)
             else:
                 now, values, s, u, fired = exits.until(self, motion, state, loop, u, cmd, wait,
-                                                       gains, progress.start)
+                                                       gains, progress)
             # an exit fired: a transition, no step; the record shows the state it ran
             ran, ran_loop, ran_u = state, loop, u
             state, loop, finished, taken = progress.take(state, fired, s, u, now)

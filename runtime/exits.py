@@ -20,16 +20,18 @@ from .program import LOOP, NEXT, STOP, WORDS, ExitCode, MotionCode
 from .results import LoopResult, RunResult, SafeStop, Transition
 
 
-def until(engine, motion, state, loop, u, cmd, wait, gains, loop_start):
-    """A state's ticks until an exit fires: (time, values, s, u, the exit)."""
+def until(engine, motion, state, loop, u, cmd, wait, gains, progress):
+    """A state's ticks until an exit fires: (time, values, s, u, the exit). The `on` exits'
+    counts go on from state to state (a guard's dwell is the motion's, not a state's)."""
     read, write = engine.backend.sensors.read, engine.backend.actuators.write
     stale, inf, listeners, bal, s = engine.stale_after, math.inf, engine.listeners, None, None
-    tests, checks, counts = state.tests, state.checks, [0] * len(state.tests)
+    tests, checks, on_counts = state.tests, state.checks, progress.on_counts
+    counts = on_counts + [0] * (len(tests) - len(on_counts))
     lower, upper, step, members, timeout = (state.lower, state.upper, state.step,
                                             state.members, state.timeout_ticks)
     at_limit, limit, loop_left = state.at_limit_exit, _at_limit(state), maxsize
     if motion.loop_ticks is not None:  # the loop's bound in this state's ticks
-        loop_left = motion.loop_ticks - (engine.tick - loop_start)
+        loop_left = motion.loop_ticks - (engine.tick - progress.start)
     if gains:
         b_left, b_right, b_joint, b_p, b_i, b_lo, b_hi = gains
     for in_state in count(1):  # the ticks that step are counted, for the time bound
@@ -47,10 +49,13 @@ def until(engine, motion, state, loop, u, cmd, wait, gains, loop_start):
             if not test(values, cmd):
                 counts[k] = 0
             elif dwell == 1 or counts[k] + 1 == dwell:
+                counts[k] = 0
+                on_counts[:] = counts[:len(on_counts)]
                 return now, values, engine.sensor_value(state, values, cmd), u, checks[k]
             else:
                 counts[k] += 1
         if in_state > timeout or at_limit is not None and limit(u):
+            on_counts[:] = counts[:len(on_counts)]
             return _bounded(engine, motion, state, loop, u, values, cmd, now, in_state)
         if listeners:
             s = engine.sensor_value(state, values, cmd)  # before the step moves a joint's s
@@ -136,7 +141,7 @@ class Progress:
     pose and the tick the loop started at (for its `LoopResult`)."""
 
     __slots__ = ("engine", "motion", "loops", "result", "stop_before", "index", "loop",
-                 "pose0", "start")
+                 "pose0", "start", "on_counts")
 
     def __init__(self, engine, motion: MotionCode, loops: int, result: RunResult,
                  stop_before: int | None):
@@ -144,6 +149,7 @@ class Progress:
         self.result, self.stop_before = result, stop_before
         self.index, self.loop = 0, 1
         self.pose0, self.start = engine.pose(), engine.tick
+        self.on_counts = [0] * len(motion.on_exits)  # the `on` exits' readings in a row
 
     def take(self, state, fired: ExitCode, s: float, u: float, now: float):
         """`fired` fired in `state` on this tick: the transition is noted, and where it leads

@@ -32,6 +32,11 @@ TICK_SCHEMA = {
         "sensors": {"type": "object", "additionalProperties": {"type": ["number", "null"]}},
         "balancer": {"type": ["object", "null"]}, "pose": {"type": ["object", "null"]},
         "fault": {"type": ["string", "null"]},
+        "exit": {"type": "object", "description": "on a transition tick: the exit that fired",
+                 "properties": {"by": {"enum": ["until", "on", "within", "at limit"]},
+                                "index": {"type": ["integer", "null"]},
+                                "to": {"type": "string"},
+                                "dwell": {"type": ["integer", "null"]}}},
     },
 }
 

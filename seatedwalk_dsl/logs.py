@@ -308,6 +308,18 @@ TICK_FIELDS = {"time": is_number, "item": lambda v: isinstance(v, int) and v >= 
                "fault": lambda v: v is None or isinstance(v, str)}
 
 
+# On a transition tick: which exit fired, where it led, its readings in a row (a log of the
+# first edition has none).
+EXIT_BY = ("until", "on", "within", "at limit")
+
+
+def _exit(v) -> bool:
+    return isinstance(v, dict) and set(v) == {"by", "index", "to", "dwell"} \
+        and v["by"] in EXIT_BY and isinstance(v["to"], str) \
+        and all(v[k] is None or (isinstance(v[k], int) and not isinstance(v[k], bool)
+                                 and v[k] >= 0) for k in ("index", "dwell"))
+
+
 def _tick(record: dict, name: str, number: int) -> dict:
     """The fields a report reads, checked (a board's health is left out: it is large)."""
     for key, ok in TICK_FIELDS.items():
@@ -316,7 +328,13 @@ def _tick(record: dict, name: str, number: int) -> dict:
         if not ok(record[key]):
             raise LogError(f"{name}:{number}: {NOT_A_LOG}: a tick whose `{key}` is not what "
                            f"the telemetry writes ({_type(record[key])})")
-    return {key: record[key] for key in TICK_FIELDS}
+    tick = {key: record[key] for key in TICK_FIELDS}
+    if "exit" in record:
+        if not _exit(record["exit"]):
+            raise LogError(f"{name}:{number}: {NOT_A_LOG}: a tick whose `exit` is not what "
+                           f"the telemetry writes ({_type(record['exit'])})")
+        tick["exit"] = record["exit"]
+    return tick
 
 
 # -- loading -----------------------------------------------------------------------------

@@ -98,9 +98,11 @@ def loops(log: Log) -> list[Loop]:
         later = next((t for t in ticks[before + len(group) + 1:]), None)
         complete = (later is not None
                     and (later["item"], later["loop"]) > (first["item"], first["loop"]))
+        if "exit" in last:  # the log says where the last exit led: only `loop` ends a loop
+            complete = last["exit"]["to"] == "loop"
         out.append(Loop(first["item"], first["motion"], first["loop"], *moved, len(group),
                         first["time"], last["time"], complete, last["state"], end))
-    if out and not out[-1].complete:
+    if out and not out[-1].complete and "exit" not in groups[-1][1][-1]:
         done = sum(r.complete for r in out)
         counted = log.summary.get("loops") if log.summary else None
         if isinstance(counted, int) and not isinstance(counted, bool):
@@ -176,6 +178,33 @@ def compare(teach_log: Log, run_log: Log) -> str:
             f"({num(loop_s / taught_s, '.2f')} of the teaching time)")
 
 
+def _branches(log: Log) -> list[str]:
+    """The exits taken other than a state's first `until` to the next state: where the run
+    branched, a time bound or a limit led on, or a guard (`on`) fired."""
+    order = {m: [e.get("name") for e in entries if isinstance(e, dict)]
+             for m, entries in (log.run.get("states") or {}).items() if isinstance(entries, list)}
+    taken: dict[tuple, int] = {}
+    for tick in log.ticks:
+        exit_ = tick.get("exit")
+        if exit_ is None:
+            continue
+        names = order.get(tick["motion"], [])
+        i = names.index(tick["state"]) if tick["state"] in names else len(names)
+        plain = names[i + 1] if i + 1 < len(names) else "loop"
+        if exit_["by"] == "until" and exit_["index"] == 0 and exit_["to"] == plain:
+            continue
+        what = exit_["by"] + (f" #{exit_['index'] + 1}" if exit_["index"] is not None else "")
+        key = (tick["motion"], tick["state"], what, exit_["to"])
+        taken[key] = taken.get(key, 0) + 1
+    if not taken:
+        return []
+    lines = ["", " exits taken besides each state's first `until` to the next state:"]
+    for (motion, state, what, to), n in sorted(taken.items()):
+        lines.append(f"   {shown(motion)}.{shown(state)}: {shown(what)} -> {shown(to)}"
+                     f"  x{n}")
+    return lines
+
+
 def table(log: Log) -> str:
     """The per-loop table of a run: displacement (when the pose is known), ticks, time."""
     everything = loops(log)
@@ -200,7 +229,7 @@ def table(log: Log) -> str:
         lines.append(" " + "  ".join(cells))
     if not rows:
         lines.append(" (no complete loop)")
-    lines += _per_motion(log, rows)
+    lines += _per_motion(log, rows) + _branches(log)
     cut = everything[-1] if everything and not everything[-1].complete else None
     if cut:
         lines.append(f" not a loop: {shown(cut.motion)} loop {cut.loop} stopped in "

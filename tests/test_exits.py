@@ -1,0 +1,96 @@
+"""The second edition's exits end to end, as a user meets them: written in a file, checked,
+formatted, run on the mock by `sw run`, read back by `sw report`.
+
+The engine's semantics, case by case, are in test_exits_runtime.py; here, the pipeline."""
+
+from __future__ import annotations
+
+import json
+
+from helpers import sw
+
+# A paddle whose plant branches back to lift whenever the hip reaches -60 deg before the
+# foot is loaded: on the mock it always does, so the loop cycles until its bound stops it.
+PADDLE = """\
+motion paddle
+    rate 10 Hz
+    init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg, H-r = 0 deg
+    on F_lhip >= 900 raw for 0.4 s -> fail
+    state lift:    lH-p := u step -2 deg until F_lfoot <= 0 N for 0.4 s within 30 s
+    state plant:   lH-p := u step +2 deg
+        until F_lfoot >= 30 N for 0.2 s  # the foot is down
+        until lH-p >= -60 deg -> lift
+        within 20 s           -> retract
+        at limit              -> stop
+    state pull:    lK-p := u step +2 deg
+        until (lK-p >= 88 deg or F_lfoot >= 30 N) and F_rfoot >= 0 N -> loop
+    state retract: lH-p := u step -1 deg until lH-p <= -90 deg
+end
+"""
+
+# A guard that holds all along, for longer than either state lasts (5 ticks at 5 Hz; each
+# state 4): it fires only if its count goes on from state to state.
+GUARDED = """\
+motion guarded
+    init K-p = 90 deg
+    on F_lhip >= 0 raw for 1 s -> stop
+    state a: K-p := u step -10 deg until lK-p <= 60 deg
+    state b: K-p := u step +10 deg until lK-p >= 90 deg
+end
+"""
+
+
+def test_the_canonical_form_of_exits_is_kept(tmp_path):
+    (tmp_path / "paddle.sw").write_text(PADDLE)
+    assert sw("lint", "paddle.sw", cwd=tmp_path)[0] == 0
+    status, out, _ = sw("fmt", "paddle.sw", cwd=tmp_path)
+    assert status == 0 and out == PADDLE
+    assert sw("fmt", "--check", "paddle.sw", cwd=tmp_path)[0] == 0
+
+
+def test_a_branch_that_cycles_is_stopped_by_the_loop_bound_and_reported(tmp_path):
+    (tmp_path / "paddle.sw").write_text(PADDLE)
+    status, out, err = sw("run", "paddle.sw", "--loops", "3", "--json", "--log", "p.jsonl",
+                          cwd=tmp_path)
+    result = json.loads(out)
+    assert status == 1 and result["loops"] == 0, err
+    assert result["faults"] == ["loop of `paddle` longer than its states' time bounds: "
+                                "1704 ticks"]
+    ticks = [json.loads(line) for line in (tmp_path / "p.jsonl").read_text().splitlines()[1:-1]]
+    branches = [t for t in ticks if t.get("exit", {}).get("to") == "lift"]
+    assert branches and all(t["state"] == "plant" for t in branches)
+    assert {(t["exit"]["by"], t["exit"]["index"]) for t in branches} == {("until", 1)}
+    status, report, _ = sw("report", "p.jsonl", cwd=tmp_path)
+    assert status == 0 and f"paddle.plant: until #2 -> lift  x{len(branches)}" in report
+    assert "(no complete loop)" in report
+
+
+def test_a_guard_counts_its_dwell_across_states_and_stop_ends_the_motion(tmp_path):
+    (tmp_path / "g.sw").write_text(GUARDED)
+    status, out, err = sw("run", "g.sw", "--loops", "3", "--json", "--log", "g.jsonl",
+                          cwd=tmp_path)
+    result = json.loads(out)
+    assert status == 0 and result["faults"] == [] and result["loops"] == 0, err
+    ticks = [json.loads(line) for line in (tmp_path / "g.jsonl").read_text().splitlines()[1:-1]]
+    fired = [t for t in ticks if "exit" in t and t["exit"]["by"] == "on"]
+    assert [(t["state"], t["exit"]) for t in fired] == [
+        ("b", {"by": "on", "index": 0, "to": "stop", "dwell": 5})]
+    status, report, _ = sw("report", "g.jsonl", cwd=tmp_path)
+    assert "guarded.b: on #1 -> stop  x1" in report and "(no complete loop)" in report
+
+
+def test_a_log_whose_exit_is_not_what_the_engine_writes_is_refused(tmp_path):
+    (tmp_path / "g.sw").write_text(GUARDED)
+    sw("run", "g.sw", "--log", "g.jsonl", cwd=tmp_path)
+    lines = (tmp_path / "g.jsonl").read_text().splitlines()
+    number = next(i for i, line in enumerate(lines) if '"exit"' in line)
+    for bad in ({"by": "jump", "index": 0, "to": "b", "dwell": 1},
+                {"by": "on", "index": -1, "to": "b", "dwell": 1},
+                {"by": "on", "index": 0, "to": "b", "dwell": True}, ["on"]):
+        record = json.loads(lines[number])
+        record["exit"] = bad
+        (tmp_path / "bad.jsonl").write_text("\n".join(
+            lines[:number] + [json.dumps(record)] + lines[number + 1:]) + "\n")
+        status, _, err = sw("report", "bad.jsonl", cwd=tmp_path)
+        assert status == 1 and f"bad.jsonl:{number + 1}: not a log written by sw run" in err \
+            and "`exit`" in err, bad
