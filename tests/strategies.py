@@ -1,9 +1,14 @@
 """Hypothesis strategies: valid `.sw` programs written in many ways, and mutations.
 
-A generated program is valid by construction (names, units, limits and step
-directions fit the built-in robot), but spacing, line breaks, comments and
-unit spellings vary, so that the parser, the checker and `fmt` see the forms
-users write.
+A generated program is valid by construction: names, units and limits fit the built-in
+robot; every comparison on a joint lies ahead of its state's step; a state compares with
+the taught `C` once at most, and an `on` exit never; a `for` is shorter than its state's
+time bound (`within`, else the robot's); `->` leads to a state of the motion or to
+`next`, `loop`, `stop`, `fail`, and each state's first exit leads forward (to `next`, a
+later state, `loop` or `stop`), so that every motion can end. Spacing, line breaks,
+comments, parentheses and unit spellings vary, so that the parser, the checker and `fmt`
+see the forms users write; so do the exits (several `until`, `for`, `->`, `within ->`,
+`at limit`, conditions with `and`, `or` and parentheses, `on` statements).
 """
 
 from __future__ import annotations
@@ -17,13 +22,18 @@ from seatedwalk_dsl.robot import builtin
 
 ROBOT = builtin("musashi_olegs")
 KEYWORDS = {"motion", "end", "robot", "rate", "balance", "init", "state", "step", "until",
-            "within", "group", "use", "sequence", "u", "C"}
+            "within", "group", "use", "sequence", "u", "C", "for", "and", "or", "on", "at",
+            "limit"}
+GOTO_WORDS = ["next", "loop", "stop", "fail"]  # a state may not take one (SW122)
 FORCES = {"F_foot": "N", "F_lfoot": "N", "F_rfoot": "N", "F_lhip": "raw", "F_rhip": "raw"}
 TARGETS = ["T-p", "T-y", "K-p", "lK-p", "rK-p", "H-p", "lH-p", "rH-p", "H-r", "lH-y", "rK-y"]
 
 # not keywords, and not `x2`-like: those read as repeat counts in a sequence (SW112)
 names = st.from_regex(r"[a-z][a-z0-9_]{0,8}", fullmatch=True).filter(
-    lambda n: n not in KEYWORDS and not re.fullmatch(r"x[0-9]+", n))
+    lambda n: n not in KEYWORDS and n not in GOTO_WORDS and not re.fullmatch(r"x[0-9]+", n))
+# the new keywords name states too: they are keywords only where the grammar takes them
+state_names = st.one_of(names, names, names,
+                        st.sampled_from(["on", "for", "and", "or", "at", "limit"]))
 comment_text = st.text(alphabet=string.ascii_letters + string.digits + " _-.,:=<>()'\"#é—",
                        max_size=30)
 
@@ -62,35 +72,127 @@ def quantity(draw, value_text: str, unit: str) -> str:
 
 
 @st.composite
-def state_line(draw, name: str, groups: dict, balance: bool) -> str:
-    targets = TARGETS + list(groups) + ([] if balance else ["T-r"])
-    target = draw(st.sampled_from(targets))
-    mem = members(target, groups)
-    lower, upper = ROBOT.u_range(mem)
-    step_text, step = draw(number(0.5, 5.0, signed=True).filter(lambda t: t[1] != 0))
-    if draw(st.booleans()):
-        step_text, step = "-" + step_text.lstrip("+"), -step
-    q = draw(quantity(step_text, "deg"))
+def comparison(draw, target: str, mem, step: float, taught: list[bool]) -> str:
+    """`SENSOR OP THRESHOLD` that can come true while the state steps: a force, either way,
+    or the target's own (first) joint, ahead of the step. `C` while `taught[0]` (used up)."""
     if draw(st.booleans()):  # a force sensor: any direction
         sensor = draw(st.sampled_from(sorted(FORCES)))
         op = draw(st.sampled_from(["<=", ">="]))
-        top = 4.0 if FORCES[sensor] == "raw" else 100.0
-        threshold = ("C" if draw(st.booleans())
-                     else draw(quantity(draw(number(0, top))[0], FORCES[sensor])))
+        unit, lo, hi = FORCES[sensor], 0, 4.0 if FORCES[sensor] == "raw" else 100.0
     else:  # the target's own (first) joint: the condition must lie ahead of the step
         joint, sign = mem[0]
         sensor = target if draw(st.booleans()) or target not in ROBOT.joints else joint
         op = ">=" if step > 0 else "<="
-        lo, hi = ROBOT.u_range(((joint, sign),)) if sensor == joint else (lower, upper)
+        unit, (lo, hi) = "deg", ROBOT.u_range(((joint, sign),) if sensor == joint else mem)
         if sensor == joint and sign < 0:
             op = "<=" if op == ">=" else ">="
-        threshold = "C" if draw(st.booleans()) else draw(quantity(draw(number(lo, hi))[0], "deg"))
-    within = ""
-    if draw(st.booleans()):
-        within = f" within {draw(quantity(draw(number(1, 120))[0], 's'))}"
+    threshold = "C" if taught[0] and draw(st.booleans()) else None
+    taught[0] = taught[0] and threshold is None
+    threshold = threshold or draw(quantity(draw(number(lo, hi))[0], unit))
     g = lambda: draw(gap())  # noqa: E731
-    return (f"state{g()}{name}:{g()}{target}{g()}:={g()}u{g()}step{g()}{q}{g()}until{g()}"
-            f"{sensor}{g()}{op}{g()}{threshold}{within}")
+    return f"{sensor}{g()}{op}{g()}{threshold}"
+
+
+@st.composite
+def on_comparison(draw) -> str:
+    """A comparison of an `on` exit: a force or a joint against a fixed quantity (no state
+    teaches an `on` exit's `C`)."""
+    if draw(st.booleans()):
+        sensor = draw(st.sampled_from(sorted(FORCES)))
+        unit, lo, hi = FORCES[sensor], 0, 4.0 if FORCES[sensor] == "raw" else 100.0
+    else:
+        sensor = draw(st.sampled_from(sorted(ROBOT.joints)))
+        unit, lo, hi = "deg", ROBOT.joints[sensor].lower, ROBOT.joints[sensor].upper
+    op = draw(st.sampled_from(["<=", ">="]))
+    return f"{sensor} {op} {draw(quantity(draw(number(lo, hi))[0], unit))}"
+
+
+@st.composite
+def condition(draw, leaf: st.SearchStrategy[str], depth: int = 0) -> tuple[str, str]:
+    """Comparisons of `leaf` joined by `and` and `or`, and the operator that joins it at the
+    top ("" if none does): an `or` inside an `and` is parenthesised, any part sometimes."""
+    if depth >= 2 or draw(st.integers(0, 2)) > 0:
+        text, top = draw(leaf), ""
+    else:
+        top = draw(st.sampled_from(["and", "or"]))
+        parts = []
+        for _ in range(draw(st.integers(2, 3))):
+            part, inner = draw(condition(leaf, depth + 1))
+            if (inner == "or" and top == "and") or draw(st.integers(0, 4)) == 0:
+                part = draw(parenthesised(part))
+            parts.append(part)
+        text = parts[0]
+        for part in parts[1:]:
+            text += f"{draw(gap(newline_ok=True))}{top}{draw(gap(newline_ok=True))}{part}"
+    if draw(st.integers(0, 6)) == 0:
+        text, top = draw(parenthesised(text)), ""
+    return text, top
+
+
+@st.composite
+def parenthesised(draw, text: str) -> str:
+    inside = draw(st.sampled_from(["", " "]))
+    return f"({inside}{text}{inside})"
+
+
+@st.composite
+def goto(draw, targets: list[str | None]) -> str:
+    """` -> TARGET` (spaced or not), or nothing for None."""
+    target = draw(st.sampled_from(targets))
+    if target is None:
+        return ""
+    return f"{draw(st.sampled_from(['', ' ', '  ']))}->{draw(st.sampled_from(['', ' ']))}{target}"
+
+
+@st.composite
+def clause_gap(draw) -> str:
+    """Between a state's clauses: a space, line breaks, comments."""
+    return draw(st.sampled_from([" ", "\n        ", "\n    ", "\n\n        ",
+                                 f"  # {draw(comment_text)}\n        ",
+                                 f"\n        # {draw(comment_text)}\n        "]))
+
+
+@st.composite
+def state_line(draw, index: int, states: list[str], groups: dict, balance: bool) -> str:
+    """A state: part one's form (one `until`, maybe `within`) or, half the time, the second
+    edition's exits."""
+    targets = TARGETS + list(groups) + ([] if balance else ["T-r"])
+    target = draw(st.sampled_from(targets))
+    mem = members(target, groups)
+    step_text, step = draw(number(0.5, 5.0, signed=True).filter(lambda t: t[1] != 0))
+    if draw(st.booleans()):
+        step_text, step = "-" + step_text.lstrip("+"), -step
+    g = lambda: draw(gap())  # noqa: E731
+    text = (f"state{g()}{states[index]}:{g()}{target}{g()}:={g()}u{g()}step{g()}"
+            f"{draw(quantity(step_text, 'deg'))}")
+    within = draw(number(1, 120)) if draw(st.booleans()) else None
+    bound = within[1] if within else ROBOT.safety.state_timeout_s
+    second, leaf = draw(st.booleans()), comparison(target, mem, step, [True])
+    anywhere = [None, *states, *GOTO_WORDS]
+    for i in range(draw(st.integers(1, 3)) if second else 1):
+        clause = f"until{g()}{draw(condition(leaf))[0] if second else draw(leaf)}"
+        if second and draw(st.booleans()):
+            dwell = draw(number(0.1, min(bound, 30) * 0.9))[0]
+            clause += f"{g()}for{g()}{draw(quantity(dwell, 's'))}"
+        if second:  # the first exit leads forward: the motion can end
+            forward = [None, "next", "loop", "stop", *states[index + 1:]]
+            clause += draw(goto(anywhere if i else forward))
+        text += draw(clause_gap()) + clause
+    if within:
+        text += f"{draw(clause_gap())}within{g()}{draw(quantity(within[0], 's'))}"
+        text += draw(goto(anywhere)) if second else ""
+    if second and draw(st.booleans()):
+        text += f"{draw(clause_gap())}at{g()}limit{draw(goto(anywhere))}"
+    return text
+
+
+@st.composite
+def on_line(draw, states: list[str]) -> str:
+    """`on COND [for D] -> TARGET`, the target any."""
+    text = f"on {draw(condition(on_comparison()))[0]}"
+    if draw(st.booleans()):
+        text += f" for {draw(quantity(draw(number(0.1, 30))[0], 's'))}"
+    return text + draw(goto([*states, *GOTO_WORDS]))
 
 
 @st.composite
@@ -111,8 +213,11 @@ def motion(draw, name: str, groups: dict) -> str:
             j = ROBOT.joints[joint]
             parts.append(f"{joint} = {draw(quantity(draw(number(j.lower, j.upper))[0], 'deg'))}")
         lines.append("init " + ("," + draw(gap(newline_ok=True))).join(parts))
-    states = draw(st.lists(names, min_size=1, max_size=6, unique=True))
-    lines += [draw(state_line(s, groups, balance)) for s in states]
+    states = draw(st.lists(state_names, min_size=1, max_size=6, unique=True))
+    body = [draw(state_line(i, states, groups, balance)) for i in range(len(states))]
+    for _ in range(draw(st.integers(0, 2))):
+        body.insert(draw(st.integers(0, len(body))), draw(on_line(states)))
+    lines += body
     lines.append("end")
     return "\n".join(draw(decorate(line)) for line in lines)
 
@@ -151,7 +256,8 @@ def mutated(draw) -> str:
         i = draw(st.integers(0, len(text)))
         j = draw(st.integers(i, min(len(text), i + 12)))
         edit = draw(st.sampled_from(["delete", "insert", "duplicate", "replace"]))
-        junk = draw(st.text(alphabet=":=-+<>,.#\"xC0123 \n\tmotionendstate\u00e9\x00", max_size=6))
+        junk = draw(st.text(alphabet=":=-+<>,.#\"xC0123 \n\tmotionendstate()afr\u00e9\x00",
+                            max_size=6))
         if edit == "delete":
             text = text[:i] + text[j:]
         elif edit == "insert":

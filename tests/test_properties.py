@@ -42,6 +42,19 @@ def fmt(text: str) -> str:
     return format_module(module, Source("p.sw", text))
 
 
+def shape(text: str):
+    """The nodes of `text` as plain data without their spans: what `fmt` must keep."""
+    def plain(node):
+        if isinstance(node, list):
+            return [plain(n) for n in node]
+        if hasattr(node, "__dataclass_fields__"):
+            return (type(node).__name__, *(plain(getattr(node, f)) for f in
+                                           node.__dataclass_fields__ if not f.endswith("span")))
+        return node
+
+    return plain(syntax.parse(Source("p.sw", text))[0].items)
+
+
 def comments(text: str) -> Counter:
     module, _ = syntax.parse(Source("p.sw", text))
     return Counter(c.text.rstrip() for c in module.comments)
@@ -63,6 +76,7 @@ def test_fmt_round_trip(text):
     once = fmt(text)
     assert fmt(once) == once  # idempotent
     assert comments(once) == comments(text)  # every comment kept
+    assert shape(once) == shape(text)  # the same nodes, spans aside
     before, _, _ = compile_text(text)
     after, _, _ = compile_text(once)
     assert ir.comparable(before) == ir.comparable(after)
@@ -94,7 +108,8 @@ def test_parser_agrees_with_larks(text):
 def _glued_keyword(text: str) -> bool:
     import re
 
-    keywords = "motion|end|robot|rate|balance|init|state|step|until|within|group|use|sequence"
+    keywords = ("motion|end|robot|rate|balance|init|state|step|until|within|group|use|sequence"
+                "|for|and|or|on|at|limit")
     return re.search(rf"(?<![A-Za-z0-9_-])({keywords}|u|C)[A-Za-z0-9_]", text) is not None
 
 
