@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
-from lark.exceptions import UnexpectedInput
+from lark.exceptions import UnexpectedInput, UnexpectedToken
 
 from seatedwalk_dsl import ir, syntax
 from seatedwalk_dsl.loader import Loader
@@ -103,6 +103,26 @@ def test_parser_agrees_with_larks(text):
     else:
         assert expected is not None, text
         assert module.items == expected, text
+
+
+@SETTINGS
+@given(mutated())
+@pytest.mark.slow
+def test_what_a_syntax_error_expects_is_what_larks_parser_accepts(text):
+    """The terminals an error lists are those that can come next (lark's `accepts()`), not
+    every terminal of the LALR row (which also reduces on some that cannot)."""
+    try:
+        syntax._driver().parse(text, 0, len(text), "start", [])
+        return
+    except UnexpectedToken as err:
+        ours = err
+    except UnexpectedInput:
+        return
+    try:
+        _reference.parse(text, start="start")
+    except UnexpectedToken as err:
+        if err.token.start_pos == ours.token.start_pos:  # else a glued keyword (below)
+            assert set(ours.expected) == err.interactive_parser.accepts(), text
 
 
 def _glued_keyword(text: str) -> bool:
