@@ -63,7 +63,10 @@ def _one_line(stmt: nodes.StateStmt) -> bool:
             and (stmt.within is None or stmt.within.goto is None))
 
 
-def _clauses(stmt: nodes.StateStmt) -> list[tuple[str, nodes.Name | None, object]]:
+_Clause = tuple[str, nodes.Name | None, nodes.Until | nodes.Within | nodes.AtLimit]
+
+
+def _clauses(stmt: nodes.StateStmt) -> list[_Clause]:
     """A state's exit clauses in the canonical order: each up to its `->`, its target, and
     its node."""
     clauses = [(f"until {_exit(e)}", e.goto, e) for e in stmt.exits]
@@ -79,13 +82,13 @@ def _exit(node: nodes.Until | nodes.OnStmt) -> str:
     return _cond(node.condition) + dwell
 
 
-def _cond(cond: nodes.Condition, within: str | None = None) -> str:
+def _cond(cond: nodes.Condition, parent: str | None = None) -> str:
     """With the fewest parentheses: only an `or` inside an `and` needs them."""
     if isinstance(cond, nodes.Comparison):
         threshold = "C" if cond.threshold is None else _q(cond.threshold)
         return f"{cond.sensor.text} {cond.op.text} {threshold}"
     text = f" {cond.op} ".join(_cond(part, cond.op) for part in cond.parts)
-    return f"({text})" if within == "and" and cond.op == "or" else text
+    return f"({text})" if parent == "and" and cond.op == "or" else text
 
 
 def _state_lines(stmt: nodes.StateStmt, name_width: int) -> list[_Line]:

@@ -212,6 +212,8 @@ class Driver:
                 if kind.isupper() and self._shifts(list(stack), kind, end_state)}
 
     def _shifts(self, stack: list, kind: str, end_state: int) -> bool:
+        """Whether `kind` is shifted (or ends the parse) after the reductions it causes on
+        `stack`, which this changes."""
         while True:
             action = self.states[stack[-1]].get(kind)
             if action is None:

@@ -267,3 +267,17 @@ def mutated(draw) -> str:
         else:
             text = text[:i] + junk + text[j:]
     return text
+
+
+@st.composite
+def unitless(draw) -> str:
+    """A valid program with some quantities' units left out (SW201), so that a number is
+    followed by a word that may be a unit or a keyword (`5 for`, `5 and`, `5 at limit`)."""
+    text = draw(program())
+    units = list(re.finditer(r"(?<=[0-9.])[ \t]*(deg|Hz|raw|N|s)(?![A-Za-z0-9_-])", text))
+    if not units:
+        return text
+    chosen = draw(st.lists(st.sampled_from(range(len(units))), min_size=1, unique=True))
+    for m in sorted((units[i] for i in chosen), key=lambda m: m.start(), reverse=True):
+        text = text[:m.start()] + text[m.end():]
+    return text

@@ -16,7 +16,7 @@ from seatedwalk_dsl.loader import Loader
 from seatedwalk_dsl.fmt import format_module
 from seatedwalk_dsl.render import render
 from seatedwalk_dsl.source import Source
-from strategies import mutated, program
+from strategies import mutated, program, unitless
 
 # In CI (CI=true) the examples are the same every run, so a submission's result does not
 # depend on luck; locally they are new each run, and SW_EXAMPLES=2000 explores further.
@@ -83,7 +83,7 @@ def test_fmt_round_trip(text):
 
 
 @SETTINGS
-@given(st.one_of(program(), mutated()))
+@given(st.one_of(program(), mutated(), unitless()))
 @pytest.mark.slow
 def test_parser_agrees_with_larks(text):
     """Our driver and lexer give the nodes (positions included) that `_Build` makes of
