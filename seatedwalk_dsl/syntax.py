@@ -170,13 +170,12 @@ class _Build(Transformer):
         dwell, goto = _dwell_goto(children) if len(children) > 2 else (None, None)
         return nodes.Until(_ungroup(children[1]), dwell, goto, _span(children))
 
-    def within(self, children):
-        goto = children[2] if len(children) > 2 else None
-        return nodes.Within(children[1], goto, _span(children))
+    def within(self, children):  # within D [-> TARGET]
+        return nodes.Within(children[1], children[2] if len(children) > 2 else None,
+                            _span(children))
 
-    def at_limit(self, children):
-        goto = children[2] if len(children) > 2 else None
-        return nodes.AtLimit(goto, _span(children))
+    def at_limit(self, children):  # at limit [-> TARGET]
+        return nodes.AtLimit(children[2] if len(children) > 2 else None, _span(children))
 
     def on_stmt(self, children):
         dwell, goto = _dwell_goto(children)
@@ -309,7 +308,8 @@ def _syntax_error(err: UnexpectedInput, source: Source, chunk: tuple[int, int],
         elif token.type == "NAME" and "a number" in message:
             hint = "quantities are a number and a unit, e.g. `-2 deg`"
         elif _A_STATEMENT in message:
-            hint = _STATEMENT_HINT
+            hint = ("a statement starts with `state`, `on`, `init`, `rate`, `robot` or "
+                    "`balance`; the motion ends with `end`")
         return make("SW001", message, source.name, span, hint)
     assert isinstance(err, UnexpectedCharacters)
     char = source.text[err.pos_in_stream]
@@ -318,10 +318,6 @@ def _syntax_error(err: UnexpectedInput, source: Source, chunk: tuple[int, int],
     if err.allowed:
         message += f"; expected {_expected(err.allowed)}"
     return make("SW001", message, source.name, Span.point(err.line, err.column))
-
-
-_STATEMENT_HINT = ("a statement starts with `state`, `on`, `init`, `rate`, `robot` or "
-                   "`balance`; the motion ends with `end`")
 
 
 def _chunks(text: str, pattern: re.Pattern, start: int, end: int) -> list[tuple[int, int]]:
@@ -378,6 +374,9 @@ def _statement_errors(source: Source, body: tuple[int, int]) -> list[Diagnostic]
                 if err.expected == {"$END"} and start < err.token.start_pos:
                     start = err.token.start_pos  # a statement ended, another begins on its line
                     continue
+                expected = set(err.expected) - {"$END"}
+                if "$END" in err.expected or _STATEMENTS <= expected:  # the motion goes on
+                    err.expected = expected | _STATEMENTS | {"END"}  # or ends
                 found.append(_syntax_error(err, source, (start, end), None))
             except UnexpectedInput as err:
                 found.append(_syntax_error(err, source, (start, end), None))

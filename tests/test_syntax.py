@@ -273,3 +273,13 @@ def test_recovery_splits_at_on_and_keeps_exit_lines_with_their_state():
     found = errors(text)
     assert [(d.span.line, d.message.split(";")[0]) for d in found] == [
         (4, "unexpected `=`"), (5, "unexpected `=`")]
+
+
+def test_recovery_parses_on_after_a_statement_that_ends_mid_line():
+    """The statement after one that ends mid-line is parsed from there; a statement may be
+    followed by another or by `end`."""
+    text = ("motion m\n state s: T-p := u step 1 deg until F_foot >= C on F_foot >= 1 N = x\n"
+            " init T-p = 5 deg and\nend\n")
+    assert [(d.span.line, d.message) for d in errors(text)] == [
+        (2, "unexpected `=`; expected one of `and`, `or`, `for` or `->`"),
+        (3, "unexpected `and`; expected one of `,`, a statement or `end`")]
