@@ -351,9 +351,12 @@ class Engine:
 
     def _timeout(self, motion, state, loop, u, s, values, cmd) -> None:
         at_limit = u <= state.lower or u >= state.upper
+        waiting = f"waiting for {'<=' if state.le else '>='} {state.threshold:g}"
+        if len(state.exits) > 1:  # every exit it waited for, not only the reported one
+            waiting += "; exits " + ", ".join(f"`{e.text}`" for e in state.exits)
         reason = (f"{'limit reached before condition' if at_limit else 'state timeout'}: state "
                   f"`{state.name}` of `{motion.name}` (u = {u:g}, {state.sensor} = {s:g}, "
-                  f"waiting for {'<=' if state.le else '>='} {state.threshold:g})")
+                  f"{waiting})")
         if self.listeners:
             try:
                 self.record(motion.name, state.name, loop, u, s, state.threshold, values, cmd,

@@ -94,3 +94,19 @@ def test_a_log_whose_exit_is_not_what_the_engine_writes_is_refused(tmp_path):
         status, _, err = sw("report", "bad.jsonl", cwd=tmp_path)
         assert status == 1 and f"bad.jsonl:{number + 1}: not a log written by sw run" in err \
             and "`exit`" in err, bad
+
+
+def test_a_state_that_times_out_names_every_exit_it_waited_for(tmp_path):
+    (tmp_path / "t.sw").write_text("""\
+motion t
+    init K-p = 90 deg
+    state wait: K-p := u step -1 deg
+        until F_lfoot >= 400 N
+        until lK-p <= 10 deg for 0.4 s -> stop
+        within 2 s
+end
+""")
+    status, out, _ = sw("run", "t.sw", "--json", "--log", "t.jsonl", cwd=tmp_path)
+    (fault,) = json.loads(out)["faults"]
+    assert status == 1 and fault.startswith("state timeout: state `wait` of `t`")
+    assert "exits `until F_lfoot >= 400 N`, `until lK-p <= 10 deg for 0.4 s`" in fault
