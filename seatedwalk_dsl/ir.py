@@ -65,7 +65,7 @@ def _layout(cls: type[_IR]) -> tuple[tuple[str, ...], frozenset, dict]:
     for name, info in fields.items():
         if not info.is_required():
             assert info.default_factory is None, name
-            assert isinstance(info.default, (str, tuple, type(None))), name
+            assert isinstance(info.default, (str, float, tuple, type(None))), name
             defaults[name] = info.default  # immutable: shared, as model_construct's copy would be
     return tuple(fields), frozenset(fields), defaults
 
@@ -106,13 +106,25 @@ class Target(_IR):
 
 
 class SensorRef(_IR):
-    """What a condition reads (`s_i`). Joints and groups read the commanded angle."""
+    """What a condition reads (`s_i`). Joints and groups read the commanded angle; a
+    `computed` reading is an expression of others (`sensor NAME = EXPR`, `abs(...)`)."""
 
-    name: str
-    kind: Literal["sensor", "derived", "joint", "group"]
+    name: str = Field(description="as written: a name, or an expression's text")
+    kind: Literal["sensor", "derived", "joint", "group", "computed"]
     unit: Unit
     parts: tuple[str, ...] = Field((), description="summed sensors of a derived sensor")
     members: tuple[Member, ...] = Field((), description="joints of a joint or group sensor")
+    expr: "Expr | None" = Field(None, description="a computed reading's expression")
+
+
+class Expr(_IR):
+    """A computed reading: `sum` adds `coeffs[i] x args[i]`; `abs` is |args[0]|. A leaf is
+    a sensor, a derived sensor, a joint or a group (never a computed one: those are
+    expanded)."""
+
+    op: Literal["sum", "abs"]
+    coeffs: tuple[float, ...]
+    args: tuple[Union[SensorRef, "Expr"], ...] = Field(min_length=1)
 
 
 class FixedThreshold(_IR):
@@ -121,11 +133,24 @@ class FixedThreshold(_IR):
 
 
 class TaughtThreshold(_IR):
-    """`C`: taught by the operator; `value` is None until it has been."""
+    """`C` or `C_name`, taught by the operator, in an expression `scale x C + offset`;
+    `value` (the reading taught) is None until it has been."""
 
     kind: Literal["taught"] = "taught"
+    name: str = Field("C", description="`C`, keyed by the state's name, or `C_name`, keyed "
+                      "`STATE.C_name`")
+    scale: float = Field(1.0, description="`k * C`")
+    offset: float = Field(0.0, description="`C + P`, `C - P`, in the sensor's unit")
     value: Quantity | None = None
     source: str | None = Field(None, description="thresholds file the value came from")
+
+    def key(self, state: str) -> str:
+        """Its key in a thresholds file: `STATE` for `C`, `STATE.C_name` for the others."""
+        return state if self.name == "C" else f"{state}.{self.name}"
+
+    def effective(self, taught: float) -> float:
+        """The threshold a reading is compared with, for a taught reading `taught`."""
+        return self.scale * taught + self.offset
 
 
 Threshold = Annotated[Union[FixedThreshold, TaughtThreshold], Field(discriminator="kind")]
@@ -174,13 +199,53 @@ def comparisons(cond) -> list[Comparison]:
     return [c for part in cond.parts for c in comparisons(part)]
 
 
+class Drive(_IR):
+    """One more target of a state (`T1 := u step Q1, T2 := u step Q2`): stepped by its own
+    Δu on the same tick as the first."""
+
+    target: Target
+    step: Quantity
+    target_span: Loc
+    step_span: Loc
+
+
+class InitSetting(_IR):
+    """One `TARGET = QUANTITY` of `init` or `go`, as written (value in the target's unit)."""
+
+    target: Target
+    value: float
+    span: Loc
+
+
+class Go(_IR):
+    """`go J = Q, ... [in D] [-> T]`: a posture state; it moves every target linearly from
+    where it is to `posture` and exits to `goto` when it arrives."""
+
+    posture: tuple[InitSetting, ...] = Field(min_length=1)
+    duration_s: float | None = Field(description="`in`; None: at the robot's safe speed")
+    goto: str
+    span: Loc
+
+
+class Param(_IR):
+    """A motion parameter `P = Q`: the value this motion is lowered with, and its default."""
+
+    name: str
+    value: Quantity
+    default: Quantity
+    span: Loc
+
+
 class State(_IR):
     name: str
     index: int = Field(ge=0)
-    target: Target
-    step: Quantity = Field(description="Δu per tick, in the target's unit")
-    exits: tuple[Exit, ...] = Field(min_length=1, description="`until` exits, the first that "
-                                    "holds wins")
+    target: Target = Field(description="the first target: the one `u` and teaching follow; "
+                           "a posture state's first")
+    step: Quantity = Field(description="Δu per tick, in the target's unit (0 for `go`)")
+    also: tuple[Drive, ...] = Field((), description="further targets, stepped with the first")
+    go: Go | None = Field(None, description="a posture state")
+    exits: tuple[Exit, ...] = Field(description="`until` exits, the first that holds wins "
+                                    "(at least one, but a posture state may have none)")
     timeout_s: float = Field(gt=0)
     timeout_from: Literal["within", "robot"]
     timeout_goto: str | None = Field(description="`within ... -> TARGET`; None: a fault")
@@ -191,18 +256,41 @@ class State(_IR):
     step_span: Loc
 
     @property
-    def primary(self) -> Comparison:
-        """The comparison the state is taught and reported by (its `s` and `C`): the one
-        with the taught `C`, else the first exit's first."""
+    def primary(self) -> Comparison | None:
+        """The comparison the state is taught and reported by (its `s` and `C`): the first
+        with a taught `C`, else the first exit's first; None for a posture state without
+        exits."""
         found = [c for e in self.exits for c in comparisons(e.condition)]
-        return next((c for c in found if c.threshold.kind == "taught"), found[0])
+        return next((c for c in found if c.threshold.kind == "taught"), found[0] if found
+                    else None)
 
-    def with_taught(self, threshold: "TaughtThreshold") -> "State":
-        """The state with its taught comparisons' threshold replaced by `threshold`."""
+    @property
+    def drives(self) -> tuple[tuple[Target, Quantity], ...]:
+        """Every target with its step, the first first."""
+        return ((self.target, self.step), *((d.target, d.step) for d in self.also))
+
+    def taught(self) -> dict[str, Comparison]:
+        """The taught values of the state by key (`STATE`, `STATE.C_name`): the first
+        comparison that names each."""
+        found: dict[str, Comparison] = {}
+        for e in self.exits:
+            for c in comparisons(e.condition):
+                if c.threshold.kind == "taught":
+                    found.setdefault(c.threshold.key(self.name), c)
+        return found
+
+    def with_taught(self, values: "dict[str, TaughtThreshold | Quantity]") -> "State":
+        """The state with the taught values of `values` (by key) filled in: a Quantity
+        keeps each comparison's own scale and offset, a TaughtThreshold replaces it."""
         def swap(cond):
             if cond.kind == "compare":
-                taught = cond.threshold.kind == "taught"
-                return cond.model_copy(update={"threshold": threshold}) if taught else cond
+                t = cond.threshold
+                new = values.get(t.key(self.name)) if t.kind == "taught" else None
+                if new is None:
+                    return cond
+                if isinstance(new, Quantity):
+                    new = t.model_copy(update={"value": new})
+                return cond.model_copy(update={"threshold": new})
             return cond.model_copy(update={"parts": tuple(swap(p) for p in cond.parts)})
 
         return self.model_copy(update={"exits": tuple(
@@ -221,16 +309,10 @@ class Balancer(_IR):
     span: Loc
 
 
-class InitSetting(_IR):
-    """One `TARGET = QUANTITY` of `init`, as written (value in the target's unit)."""
-
-    target: Target
-    value: float
-    span: Loc
-
-
 class Motion(_IR):
     name: str
+    params: tuple[Param, ...] = Field((), description="`motion NAME(P = Q, ...)`, with the "
+                                      "values this motion was lowered with")
     robot: str = Field(description="key into Program.robots")
     rate_hz: float = Field(gt=0)
     balancer: Balancer | None
@@ -245,9 +327,19 @@ class Motion(_IR):
     span: Loc
 
 
-class SequenceItem(_IR):
+class Argument(_IR):
+    """`P = Q` passed to a motion in a sequence."""
+
     name: str
+    value: Quantity
+    span: Loc
+
+
+class SequenceItem(_IR):
+    name: str = Field(description="the key into Program.motions or .sequences: a motion "
+                      "given arguments is its own motion, `NAME(P = Q, ...)`")
     kind: Literal["motion", "sequence"]
+    args: tuple[Argument, ...] = ()
     repeat: int = Field(ge=1, description="loops of a motion, runs of a sequence")
     span: Loc
 
@@ -260,7 +352,9 @@ class Sequence(_IR):
 
 
 class Program(_IR):
-    """Everything one file brings into scope: its own motions and sequences and those it uses."""
+    """Everything one file brings into scope: its own motions and sequences and those it uses.
+    A motion run with arguments (by a sequence, or `--param`) is lowered with them: it is
+    in `motions` under `NAME(P = Q, ...)`."""
 
     file: str
     motions: dict[str, Motion]
@@ -280,3 +374,6 @@ def comparable(program: Program) -> dict:
         return value
 
     return strip(program.model_dump())
+
+
+SensorRef.model_rebuild()

@@ -201,7 +201,7 @@ class Lowering:
                        "add `state NAME: TARGET := u step Q until SENSOR OP THRESHOLD`")
         ok = not any(d.severity == "error" for d in self.diagnostics[before:])
         motion = trusted(
-            ir.Motion, name=node.name.text, robot=key, rate_hz=float(rate), balancer=balancer,
+            ir.Motion, name=node.name.text, params=(), robot=key, rate_hz=float(rate), balancer=balancer,
             init=init, p_init=p_init, states=tuple(states), on_exits=on_exits,
             file=self.filename,
             source_sha256=self.sha256, span=ir.loc(node.name.span))

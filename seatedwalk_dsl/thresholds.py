@@ -275,7 +275,9 @@ def _fill(motion: ir.Motion, robot: RobotDescription, entry: MotionThresholds, l
             continue
         quantity = _quantity(state, value, loaded, path, filename, robot, out)
         if quantity is not None:
-            states[i] = state.with_taught(ir.TaughtThreshold(value=quantity, source=filename))
+            taught = state.primary.threshold
+            states[i] = state.with_taught({taught.key(state.name): taught.model_copy(
+                update={"value": quantity, "source": filename})})
     return motion.model_copy(update={"states": tuple(states)})
 
 
