@@ -1,15 +1,20 @@
-"""Lowering a state's exits and a motion's `on` exits: conditions, dwell, where they lead.
+"""Lowering a state's exits and a motion's `on` exits: conditions, readings, dwell, where
+they lead.
 
-A condition is comparisons joined by `and` and `or`; each comparison resolves its sensor and
-its threshold (a quantity in the sensor's unit, or the taught `C`). `for DURATION` becomes a
-number of ticks at the motion's rate (at least one reading). An exit leads to a state of the
-motion or to `next`, `loop`, `stop`, `fail` (`ir.GOTO_WORDS`); an unknown one is SW121.
+A condition is comparisons joined by `and` and `or`; each comparison resolves its reading (a
+sensor, a joint, or an expression of them: `sensor NAME = EXPR`, `abs()`, `k *`, `+`, `-`,
+all of one unit) and its threshold (a quantity or a parameter in the reading's unit, or a
+taught value `C`, `C_name`, `k * C`, `C + P`, `C - P`). `for DURATION` becomes a number of
+ticks at the motion's rate (at least one reading). An exit leads to a state of the motion
+or to `next`, `loop`, `stop`, `fail` (`ir.GOTO_WORDS`); an unknown one is SW121.
 """
 
 from __future__ import annotations
 
 import math
 from typing import TYPE_CHECKING
+
+import re
 
 from . import ir, nodes
 from .diagnostic import did_you_mean, number_text
@@ -21,6 +26,7 @@ if TYPE_CHECKING:
     from .robot import RobotDescription
 
 _UNTAUGHT = trusted(ir.TaughtThreshold)
+_TAUGHT_NAME = re.compile(r"C_[A-Za-z0-9_]+")
 # A dwell or a time bound longer than a day is a mistake (a state is seconds long).
 MAX_DURATION_S = 86400.0
 
@@ -39,11 +45,12 @@ def condition(low: Lowering, cond: nodes.Condition, robot: RobotDescription, gro
 
 def comparison(low: Lowering, cmp: nodes.Comparison, robot: RobotDescription, groups
                ) -> ir.Comparison | None:
-    sensor = low.sensor(cmp.sensor, robot, groups)
-    threshold = _UNTAUGHT
-    if cmp.threshold is not None:
-        threshold = None
-        if sensor is not None:
+    sensor = reading(low, cmp.sensor, robot, groups)
+    threshold = None
+    if sensor is not None:
+        if type(cmp.threshold) is nodes.Taught:
+            threshold = taught(low, cmp.threshold, sensor)
+        else:
             value = low.quantity(cmp.threshold, sensor.unit, "SW203",
                                  f"threshold for `{sensor.name}`")
             if value is not None:
@@ -52,6 +59,85 @@ def comparison(low: Lowering, cmp: nodes.Comparison, robot: RobotDescription, gr
         return None
     return trusted(ir.Comparison, sensor=sensor, op=cmp.op.text, threshold=threshold,
                    span=ir.loc(cmp.span))
+
+
+def taught(low: Lowering, node: nodes.Taught, sensor: ir.SensorRef
+           ) -> ir.TaughtThreshold | None:
+    """`C`, `C_name`, `k * C`, `C + P`, `C - P`, or None after SW212 (or a unit error)."""
+    name = node.name.text
+    if name != "C" and not _TAUGHT_NAME.fullmatch(name):
+        low.error("SW212", f"`{name}` is no taught value's name", node.name.span,
+                  "a taught value is `C`, or `C_` and a name: `C_load`")
+        return None
+    if name == "C" and node.scale is None and node.offset is None:
+        return _UNTAUGHT
+    scale, offset = 1.0, 0.0
+    if node.scale is not None:
+        scale = node.scale.value
+        if not (math.isfinite(scale) and scale > 0):
+            low.error("SW212", f"`{number_text(node.scale.text)} * {name}`: the factor must be "
+                      "a positive number", node.scale.span,
+                      "a factor of 0 or less would turn the taught value into another condition")
+            return None
+    if node.offset is not None:
+        value = low.quantity(node.offset, sensor.unit, "SW203", f"`{name} {node.sign} ...` "
+                             f"for `{sensor.name}`")
+        if value is None:
+            return None
+        offset = value if node.sign == "+" else -value
+    return trusted(ir.TaughtThreshold, name=name, scale=float(scale), offset=float(offset))
+
+
+def reading(low: Lowering, node: nodes.Expr, robot: RobotDescription, groups
+            ) -> ir.SensorRef | None:
+    """What a comparison reads: a sensor, a joint, a motion's `sensor`, or an expression."""
+    if type(node) is nodes.Name:
+        found = low.computed.get(node.text)
+        return found if found is not None else low.sensor(node, robot, groups)
+    expr, unit = _expr(low, node, robot, groups)
+    if expr is None:
+        return None
+    return trusted(ir.SensorRef, name=nodes.reading_text(node), kind="computed", unit=unit,
+                   expr=expr)
+
+
+def _expr(low: Lowering, node: nodes.Expr, robot: RobotDescription, groups
+          ) -> tuple[ir.Expr | ir.SensorRef | None, str | None]:
+    """An expression's IR (a leaf: its SensorRef; a motion's `sensor`: its expression) and
+    its unit, or (None, None) after a diagnostic; every part is lowered, so that each
+    mistake is reported."""
+    if type(node) is nodes.Name:
+        ref = reading(low, node, robot, groups)
+        if ref is None:
+            return None, None
+        return (ref.expr if ref.kind == "computed" else ref), ref.unit
+    if type(node) is nodes.Abs:
+        arg, unit = _expr(low, node.arg, robot, groups)
+        return (None, None) if arg is None else \
+            (trusted(ir.Expr, op="abs", coeffs=(1.0,), args=(arg,)), unit)
+    if type(node) is nodes.Scaled:
+        arg, unit = _expr(low, node.arg, robot, groups)
+        k = node.factor.value
+        if not math.isfinite(k) or k == 0:
+            low.error("SW211", f"`{number_text(node.factor.text)} * ...`: the factor must be a "
+                      "finite number other than 0", node.factor.span)
+            return None, None
+        return (None, None) if arg is None else \
+            (trusted(ir.Expr, op="sum", coeffs=(float(k),), args=(arg,)), unit)
+    parts = [(sign, *_expr(low, term, robot, groups), term) for sign, term in node.terms]
+    if any(arg is None for _, arg, _, _ in parts):
+        return None, None
+    first_unit = parts[0][2]
+    for sign, _, unit, term in parts[1:]:
+        if unit != first_unit:
+            low.error("SW211", f"`{nodes.reading_text(node)}` adds `{first_unit}` and "
+                      f"`{unit}`: a reading is in one unit", term.span,
+                      "add or subtract readings of one unit only (forces with forces, "
+                      "buttock sensors with buttock sensors)")
+            return None, None
+    coeffs = tuple(1.0 if sign == "+" else -1.0 for sign, _, _, _ in parts)
+    return trusted(ir.Expr, op="sum", coeffs=coeffs, args=tuple(a for _, a, _, _ in parts)), \
+        first_unit
 
 
 def duration(low: Lowering, q: nodes.Quantity, keyword: str, code: str, help: str
@@ -63,8 +149,8 @@ def duration(low: Lowering, q: nodes.Quantity, keyword: str, code: str, help: st
         low.error(code, f"`{keyword}` must be a positive duration", q.span)
         return None
     if value is not None and value > MAX_DURATION_S:
-        low.error(code, f"`{keyword} {number_text(q.number.text)} {q.unit.text}` is longer "
-                  f"than a day ({format_value(MAX_DURATION_S)} s)", q.span, help)
+        low.error(code, f"`{keyword} {nodes.value_text(q)}` is longer than a day "
+                  f"({format_value(MAX_DURATION_S)} s)", q.span, help)
         return None
     return value
 

@@ -33,8 +33,7 @@ class _Line:
     shares_last: bool = False  # the next line starts on `last`: a comment there is the next's
 
 
-def _q(q: nodes.Quantity) -> str:
-    return q.number.text if q.unit is None else f"{q.number.text} {q.unit.text}"
+_q = nodes.value_text  # a quantity or a parameter, as written
 
 
 def _stmt(stmt: nodes.MotionStmt, name_width: int) -> str:
@@ -49,18 +48,30 @@ def _stmt(stmt: nodes.MotionStmt, name_width: int) -> str:
         return "init " + ", ".join(f"{a.target.text} = {_q(a.value)}" for a in stmt.assignments)
     if isinstance(stmt, nodes.OnStmt):
         return f"on {_exit(stmt)} -> {stmt.goto.text}"
-    return _header(stmt, name_width) + " " + " ".join(text for text, _, _ in _clauses(stmt))
+    if isinstance(stmt, nodes.SensorStmt):
+        return f"sensor {stmt.name.text} = {nodes.reading_text(stmt.expr)}"
+    clauses = " ".join(text if goto is None else f"{text} -> {goto.text}"
+                       for text, goto, _ in _clauses(stmt))
+    return _header(stmt, name_width) + (" " + clauses if clauses else "")
 
 
 def _header(stmt: nodes.StateStmt, name_width: int) -> str:
     label = f"{stmt.name.text}:".ljust(name_width)
-    return f"state {label} {stmt.target.text} := u step {_q(stmt.step)}"
+    if stmt.go is not None:
+        go = stmt.go
+        posture = ", ".join(f"{a.target.text} = {_q(a.value)}" for a in go.assignments)
+        duration = f" in {_q(go.duration)}" if go.duration is not None else ""
+        goto = f" -> {go.goto.text}" if go.goto is not None else ""
+        return f"state {label} go {posture}{duration}{goto}"
+    drives = ", ".join(f"{d.target.text} := u step {_q(d.step)}" for d in stmt.drives)
+    return f"state {label} {drives}"
 
 
 def _one_line(stmt: nodes.StateStmt) -> bool:
-    """Part one's form: one `until`, nothing leads elsewhere, no `at limit`."""
-    return (len(stmt.exits) == 1 and stmt.exits[0].goto is None and stmt.at_limit is None
-            and (stmt.within is None or stmt.within.goto is None))
+    """Part one's form: at most one `until`, nothing else leads elsewhere, no `at limit`
+    (a posture state's own `->` is part of its `go`)."""
+    return (len(stmt.exits) <= 1 and all(e.goto is None for e in stmt.exits)
+            and stmt.at_limit is None and (stmt.within is None or stmt.within.goto is None))
 
 
 _Clause = tuple[str, nodes.Name | None, nodes.Until | nodes.Within | nodes.AtLimit]
@@ -85,8 +96,8 @@ def _exit(node: nodes.Until | nodes.OnStmt) -> str:
 def _cond(cond: nodes.Condition, parent: str | None = None) -> str:
     """With the fewest parentheses: only an `or` inside an `and` needs them."""
     if isinstance(cond, nodes.Comparison):
-        threshold = "C" if cond.threshold is None else _q(cond.threshold)
-        return f"{cond.sensor.text} {cond.op.text} {threshold}"
+        return (f"{nodes.reading_text(cond.sensor)} {cond.op.text} "
+                f"{nodes.threshold_text(cond.threshold)}")
     text = f" {cond.op} ".join(_cond(part, cond.op) for part in cond.parts)
     return f"({text})" if parent == "and" and cond.op == "or" else text
 
@@ -94,7 +105,7 @@ def _cond(cond: nodes.Condition, parent: str | None = None) -> str:
 def _state_lines(stmt: nodes.StateStmt, name_width: int) -> list[_Line]:
     """A state on several lines: its header, then each clause, the `->`s aligned."""
     span, indent = stmt.span, INDENT * 2
-    lines = [_Line(INDENT + _header(stmt, name_width), span.line, stmt.step.span.end_line,
+    lines = [_Line(INDENT + _header(stmt, name_width), span.line, stmt.head_end.end_line,
                    INDENT)]
     clauses = _clauses(stmt)
     width = max((len(text) for text, goto, _ in clauses if goto is not None), default=0)
@@ -118,7 +129,11 @@ def _item_lines(item: nodes.Item) -> list[_Line]:
                       block_start=True)]
     name = item.name
     keyword = "motion" if isinstance(item, nodes.Motion) else "sequence"
-    lines = [_Line(f"{keyword} {name.text}", span.line, name.span.end_line, "",
+    params = ""
+    if isinstance(item, nodes.Motion) and item.params:
+        params = "(" + ", ".join(f"{p.name.text} = {_q(p.default)}" for p in item.params) + ")"
+    head_end = item.params[-1].span.end_line if params else name.span.end_line
+    lines = [_Line(f"{keyword} {name.text}{params}", span.line, head_end, "",
                    block_start=True, opens=True)]
     if isinstance(item, nodes.Motion):
         width = max((len(s.name.text) + 1 for s in item.body if isinstance(s, nodes.StateStmt)),
@@ -132,7 +147,9 @@ def _item_lines(item: nodes.Item) -> list[_Line]:
     else:
         for seq_item in item.items:
             repeat = f" {seq_item.repeat_text}" if seq_item.repeat is not None else ""
-            lines.append(_Line(f"{INDENT}{seq_item.name.text}{repeat}", seq_item.span.line,
+            args = "" if not seq_item.args else "(" + ", ".join(
+                f"{a.name.text} = {_q(a.value)}" for a in seq_item.args) + ")"
+            lines.append(_Line(f"{INDENT}{seq_item.name.text}{args}{repeat}", seq_item.span.line,
                                seq_item.span.end_line, INDENT))
     lines.append(_Line("end", span.end_line, span.end_line, INDENT, closes=True))
     return lines

@@ -118,6 +118,7 @@ class Driver:
         symbols = sorted((s for s in named if s not in self.keywords), key=len,
                          reverse=True)  # the longest first: `:=` before `:`
         self.repeat = re.compile(regexp["REPEAT"])
+        self.signs = {s: named[s] for s in "+-" if s in named}  # PLUS, MINUS
         # the terminal that each group of the scanner scans (a word's is classified later)
         self.kinds = ["", "NL", "$END", "COMMENT", "STRING", "OP", "NUMBER", "NAME",
                       *(named[s] for s in symbols)]
@@ -166,6 +167,13 @@ class Driver:
                     comments.append(("COMMENT", value, line, column, column + pos - begin, begin))
                     continue
                 kind = kinds[index]
+                if index == 6 and kind not in row and value[0] in "+-":
+                    # `C -2 N`: where a number cannot stand, its sign is the operator (as
+                    # lark's contextual lexer reads it), and the scan resumes after it
+                    sign = self.signs.get(value[0])
+                    if sign in row:
+                        kind, value, pos = sign, value[0], begin + 1
+                        match = self.scanner.scanner(text, pos, end).match
                 if index == 7:  # a word: keyword, repeat count or name, by what the parser accepts
                     kind = keywords.get(value)
                     if kind not in row:

@@ -50,6 +50,9 @@ class Lowering:
         self._targets: dict[tuple[int, str], ir.Target] = {}
         self._sensors: dict[tuple[int, str], ir.SensorRef] = {}
         self._quantities: dict[tuple[float, str], ir.Quantity] = {}
+        # the motion being lowered: its parameters (name -> (value, unit)) and readings
+        self.params: dict[str, tuple[float, str]] = {}
+        self.computed: dict[str, ir.SensorRef] = {}
 
     # -- helpers ---------------------------------------------------------------
 
@@ -68,8 +71,10 @@ class Lowering:
         """The value of `q` in `to_unit`, or None after a diagnostic.
 
         A number too large for a float (`1e309`, or `1e308 rad` in deg) is reported
-        with `finite_code`.
+        with `finite_code`. A parameter (`nodes.Ref`) stands for its value.
         """
+        if type(q) is nodes.Ref:
+            return self.parameter(q, to_unit, code, what)
         if q.unit is None:
             self.error("SW201", f"{what} has no unit: `{q.number.text}`", q.span,
                        f"write `{q.number.text} {to_unit}`")
@@ -91,6 +96,84 @@ class Lowering:
                        "the largest number is about 1.8e308; is a digit too many?")
             return None
         return value
+
+    def parameter(self, ref: nodes.Ref, to_unit: str, code: str, what: str) -> float | None:
+        """A parameter's value in `to_unit`, or None after SW123 (unknown) or `code`."""
+        name = ref.name.text
+        found = self.params.get(name)
+        if found is None:
+            if name == "C" or name.startswith("C_"):
+                help = f"a taught value stands only as a threshold: `until SENSOR >= {name}`"
+            else:
+                help = did_you_mean(name, self.params) or (
+                    f"declare it: `motion NAME({name} = ...)`" if not self.params else
+                    f"the parameters are {', '.join(f'`{p}`' for p in self.params)}")
+            self.error("SW123", f"unknown parameter `{name}`", ref.span, help)
+            return None
+        value, unit = found
+        if not units.compatible(unit, to_unit):
+            self.error(code, f"{what} is parameter `{name}`, in `{unit}`, but must be in "
+                       f"`{to_unit}`", ref.span)
+            return None
+        return units.convert(value, unit, to_unit)
+
+    def declare(self, node: nodes.Motion, args: dict[str, float]) -> tuple[ir.Param, ...]:
+        """The motion's parameters (`self.params`: name -> (value, unit)), each with the
+        value of `args` (in the unit of its default) or its default."""
+        self.params = {}
+        declared = []
+        for param in node.params:
+            name = param.name.text
+            if name in self.params:
+                self.error("SW113", f"parameter `{name}` is declared twice", param.name.span)
+                continue
+            if name == "C" or name.startswith("C_"):
+                self.error("SW113", f"a parameter cannot be named `{name}`: it is a taught "
+                           "value's name", param.name.span, "choose another name")
+                continue
+            if param.default.unit is None:
+                self.error("SW201", f"parameter `{name}` has no unit: "
+                           f"`{param.default.number.text}`", param.default.span,
+                           "a parameter's default says its unit: `knee = 60 deg`")
+                continue
+            unit = param.default.unit.text
+            if unit not in units.UNITS:
+                self.error("SW105", f"unknown unit `{unit}`", param.default.unit.span,
+                           did_you_mean(unit, units.UNITS))
+                continue
+            default = param.default.number.value
+            if not math.isfinite(default):
+                self.error("SW208", f"parameter `{name}`'s default is too large to be a number",
+                           param.default.span)
+                continue
+            value = args.get(name, default)
+            self.params[name] = (value, unit)
+            declared.append(trusted(ir.Param, name=name, value=self.q(value, unit),
+                                    default=self.q(default, unit),
+                                    span=ir.loc(param.span)))
+        return tuple(declared)
+
+    def sensors(self, node: nodes.Motion, robot: RobotDescription, groups) -> None:
+        """The motion's `sensor NAME = EXPR` readings, in order (one may use those before
+        it), into `self.computed`."""
+        self.computed = {}
+        for stmt in node.body:
+            if not isinstance(stmt, nodes.SensorStmt):
+                continue
+            name = stmt.name.text
+            clash = ("a sensor" if name in robot.sensors or name in robot.derived else
+                     "a joint" if name in robot.joints else "a group" if name in groups else
+                     "a reading of this motion" if name in self.computed else None)
+            if clash:
+                self.error("SW114", f"`sensor {name}` has the name of {clash}", stmt.name.span,
+                           "choose another name")
+                continue
+            ref = exits.reading(self, stmt.expr, robot, groups)
+            if ref is not None:
+                self.computed[name] = ref.model_copy(update={"name": name}) \
+                    if ref.kind == "computed" else trusted(
+                        ir.SensorRef, name=name, kind="computed", unit=ref.unit,
+                        expr=trusted(ir.Expr, op="sum", coeffs=(1.0,), args=(ref,)))
 
     # -- names -----------------------------------------------------------------
 
@@ -173,19 +256,23 @@ class Lowering:
 
     # -- statements ------------------------------------------------------------
 
-    def motion(self, node: nodes.Motion, resolve_robot: RobotResolver
+    def motion(self, node: nodes.Motion, resolve_robot: RobotResolver,
+               args: dict[str, float] | None = None
                ) -> tuple[ir.Motion | None, bool, str | None, RobotDescription | None]:
-        """The motion's IR, whether it lowered without errors, and its robot.
+        """The motion's IR, whether it lowered without errors, and its robot; `args` are
+        parameter values (in the unit of each default) instead of the defaults.
 
         With errors the IR holds the parts that did lower, so that `check` still
         reports what is wrong with them; it is None only without a robot.
         """
         before = len(self.diagnostics)
+        params = self.declare(node, args or {})
         once = self.statements(node)
         key, robot = self.robot(once.get(nodes.RobotStmt), resolve_robot)
         if robot is None:
             return None, False, None, None
         groups = self.groups(robot)
+        self.sensors(node, robot, groups)
         rate = self.rate(node, once.get(nodes.RateStmt))
         balancer = None
         if (balance := once.get(nodes.BalanceStmt)) is not None:
@@ -201,7 +288,7 @@ class Lowering:
                        "add `state NAME: TARGET := u step Q until SENSOR OP THRESHOLD`")
         ok = not any(d.severity == "error" for d in self.diagnostics[before:])
         motion = trusted(
-            ir.Motion, name=node.name.text, params=(), robot=key, rate_hz=float(rate), balancer=balancer,
+            ir.Motion, name=node.name.text, params=params, robot=key, rate_hz=float(rate), balancer=balancer,
             init=init, p_init=p_init, states=tuple(states), on_exits=on_exits,
             file=self.filename,
             source_sha256=self.sha256, span=ir.loc(node.name.span))
@@ -212,7 +299,7 @@ class Lowering:
         (SW111), and the first one counts."""
         once: dict[type, nodes.MotionStmt] = {}
         for stmt in node.body:
-            if isinstance(stmt, (nodes.StateStmt, nodes.OnStmt)):
+            if isinstance(stmt, (nodes.StateStmt, nodes.OnStmt, nodes.SensorStmt)):
                 continue
             if type(stmt) in once:
                 self.error("SW111", f"`{_KEYWORDS[type(stmt)]}` given twice in motion "
@@ -303,26 +390,39 @@ class Lowering:
     def init(self, stmt: nodes.InitStmt | None, robot: RobotDescription, groups
              ) -> tuple[tuple[ir.InitSetting, ...], dict[str, ir.Quantity]]:
         posture = {name: joint.default for name, joint in robot.joints.items()}
-        settings = []
+        settings = self.posture(stmt.assignments if stmt else (), "init", robot, groups)
+        for setting in settings:
+            for member in setting.target.members:
+                posture[member.joint] = member.sign * setting.value
+        unit = robot.angle_unit
+        return settings, {j: self.q(v, unit) for j, v in posture.items()}
+
+    def posture(self, assignments, keyword: str, robot: RobotDescription, groups
+                ) -> tuple[ir.InitSetting, ...] | None:
+        """`J = Q, ...` of `init` or `go`; None if one did not lower. A joint set twice
+        (directly or through a group) is SW111 (`init`) or SW115 (`go`)."""
+        settings, ok = [], True
         set_by: dict[str, nodes.Assignment] = {}
-        for assign in stmt.assignments if stmt else ():
+        what = "initial value" if keyword == "init" else "posture value"
+        for assign in assignments:
             target = self.target(assign.target, robot, groups)
             value = self.quantity(assign.value, robot.angle_unit, "SW206",
-                                  f"initial value of `{assign.target.text}`")
+                                  f"{what} of `{assign.target.text}`")
             if target is None or value is None:
+                ok = False
                 continue
             for member in target.members:
                 if member.joint in set_by:
                     first = set_by[member.joint]
-                    self.error("SW111", f"`init` sets `{member.joint}` twice", assign.target.span,
+                    self.error("SW111" if keyword == "init" else "SW115",
+                               f"`{keyword}` sets `{member.joint}` twice", assign.target.span,
                                f"`{first.target.text}` already sets it on line {first.span.line}")
+                    ok = False
                     break
                 set_by[member.joint] = assign
-                posture[member.joint] = member.sign * value
             settings.append(trusted(ir.InitSetting, target=target, value=float(value),
                                     span=ir.loc(assign.span)))
-        unit = robot.angle_unit
-        return tuple(settings), {j: self.q(v, unit) for j, v in posture.items()}
+        return tuple(settings) if ok or keyword == "init" else None
 
     def states(self, node: nodes.Motion, robot: RobotDescription, groups, rate_hz: float,
                names: set[str]) -> list[ir.State]:
@@ -358,8 +458,8 @@ class Lowering:
 
     def state(self, stmt: nodes.StateStmt, index: int, robot: RobotDescription, groups,
               rate_hz: float, names: set[str]) -> ir.State | None:
-        target = self.target(stmt.target, robot, groups)
-        step = self.quantity(stmt.step, robot.angle_unit, "SW202", "step") if target else None
+        drives = self.drives(stmt, robot, groups)
+        go = self.go(stmt.go, robot, groups, names) if stmt.go is not None else None
         found = [exits.exit_of(self, e, robot, groups, rate_hz, names) for e in stmt.exits]
         timeout, timeout_from = robot.safety.state_timeout_s, "robot"
         timeout_goto, ok = None, True
@@ -375,14 +475,56 @@ class Lowering:
         if stmt.at_limit is not None:
             at_limit = exits.target(self, stmt.at_limit.goto, names, "fail")
             ok = ok and at_limit is not None
-        if target is None or step is None or timeout is None or None in found or not ok:
+        if stmt.go is not None:
+            drives = None if go is None else [
+                trusted(ir.Drive, target=s.target, step=self.q(0.0, s.target.unit),
+                        target_span=s.span, step_span=s.span) for s in go.posture]
+        if not drives or timeout is None or None in found or not ok:
             return None
+        first, *also = drives
         return trusted(
-            ir.State, name=stmt.name.text, index=index, target=target,
-            step=self.q(step, target.unit), exits=tuple(found), timeout_s=float(timeout),
+            ir.State, name=stmt.name.text, index=index, target=first.target, step=first.step,
+            also=tuple(also), go=go, exits=tuple(found), timeout_s=float(timeout),
             timeout_from=timeout_from, timeout_goto=timeout_goto, at_limit_goto=at_limit,
-            span=ir.loc(stmt.span), target_span=ir.loc(stmt.target.span),
-            step_span=ir.loc(stmt.step.span))
+            span=ir.loc(stmt.span), target_span=first.target_span, step_span=first.step_span)
+
+    def drives(self, stmt: nodes.StateStmt, robot: RobotDescription, groups
+               ) -> list[ir.Drive] | None:
+        """`T := u step Q, ...`: each target with its step; a joint that two targets move
+        is SW115."""
+        drives, moved, ok = [], {}, True
+        for drive in stmt.drives:
+            target = self.target(drive.target, robot, groups)
+            step = self.quantity(drive.step, robot.angle_unit, "SW202", "step") \
+                if target else None
+            if target is None or step is None:
+                ok = False
+                continue
+            for member in target.members:
+                if member.joint in moved:
+                    self.error("SW115", f"state `{stmt.name.text}` moves `{member.joint}` twice",
+                               drive.target.span, f"`{moved[member.joint]}` already moves it: "
+                               "a joint takes one step a tick")
+                    ok = False
+                    break
+                moved[member.joint] = drive.target.text
+            drives.append(trusted(ir.Drive, target=target, step=self.q(step, target.unit),
+                                  target_span=ir.loc(drive.target.span),
+                                  step_span=ir.loc(drive.step.span)))
+        return drives if ok else None
+
+    def go(self, node: nodes.Go, robot: RobotDescription, groups, names: set[str]
+           ) -> ir.Go | None:
+        posture = self.posture(node.assignments, "go", robot, groups)
+        duration = None
+        if node.duration is not None:
+            duration = exits.duration(self, node.duration, "in", "SW205",
+                                      "a posture that takes longer is better reached in steps")
+        goto = exits.target(self, node.goto, names, "next")
+        if posture is None or goto is None or (node.duration is not None and duration is None):
+            return None
+        return trusted(ir.Go, posture=posture, duration_s=None if duration is None
+                       else float(duration), goto=goto, span=ir.loc(node.span))
 
 
 def _members(members: tuple[tuple[str, int], ...]) -> tuple[ir.Member, ...]:

@@ -33,6 +33,17 @@ class Quantity:
 
 
 @dataclass(slots=True)
+class Ref:
+    """A motion parameter's name where a quantity stands (`step knee`)."""
+
+    name: Name
+    span: Span
+
+
+Value = Union[Quantity, Ref]
+
+
+@dataclass(slots=True)
 class Use:
     path: str
     path_span: Span
@@ -83,7 +94,65 @@ class BalanceStmt:
 @dataclass(slots=True)
 class Assignment:
     target: Name
-    value: Quantity
+    value: Value
+    span: Span
+
+
+@dataclass(slots=True)
+class Param:
+    """`P = Q` in `motion NAME(P = Q, ...)`: a parameter and its default."""
+
+    name: Name
+    default: Quantity
+    span: Span
+
+
+@dataclass(slots=True)
+class Sum:
+    """`a + b - c`: readings added and subtracted, in the order written."""
+
+    terms: list[tuple[str, "Expr"]]  # (sign "+" or "-", term); the first's sign is "+"
+    span: Span
+
+
+@dataclass(slots=True)
+class Scaled:
+    """`k * reading`."""
+
+    factor: Number
+    arg: "Expr"
+    span: Span
+
+
+@dataclass(slots=True)
+class Abs:
+    """`abs(EXPR)`."""
+
+    arg: "Expr"
+    span: Span
+
+
+# A reading: a sensor's (or joint's, or a derived sensor's) name, or an expression of them.
+Expr = Union[Name, Sum, Scaled, Abs]
+
+
+@dataclass(slots=True)
+class SensorStmt:
+    """`sensor NAME = EXPR`: a reading computed from others on the same snapshot."""
+
+    name: Name
+    expr: Expr
+    span: Span
+
+
+@dataclass(slots=True)
+class Taught:
+    """A taught threshold: `C`, `C_name`, `k * C`, `C + P`, `C - P`."""
+
+    name: Name  # `C` or `C_name`
+    scale: Number | None  # `k *`
+    sign: str | None  # "+" or "-" before `offset`
+    offset: Value | None
     span: Span
 
 
@@ -95,11 +164,11 @@ class InitStmt:
 
 @dataclass(slots=True)
 class Comparison:
-    """`SENSOR OP THRESHOLD`: one reading compared."""
+    """`READING OP THRESHOLD`: one reading compared."""
 
-    sensor: Name
+    sensor: Expr
     op: Name  # `<=` or `>=`
-    threshold: Quantity | None  # None: taught (`C`)
+    threshold: Value | Taught
     threshold_span: Span
     span: Span
 
@@ -145,14 +214,43 @@ class AtLimit:
 
 
 @dataclass(slots=True)
+class Drive:
+    """`TARGET := u step Q`: one target of a state."""
+
+    target: Name
+    step: Value
+    span: Span
+
+
+@dataclass(slots=True)
+class Go:
+    """`go J = Q, ... [in D] [-> TARGET]`: a posture state's move."""
+
+    assignments: list[Assignment]
+    duration: Value | None  # `in`; None: at the robot's safe speed
+    goto: Name | None  # None: `next`
+    span: Span
+
+
+@dataclass(slots=True)
 class StateStmt:
     name: Name
-    target: Name
-    step: Quantity
-    exits: list[Until]  # one or more, in the order written
+    drives: list[Drive]  # one or more; none for a posture state
+    go: Go | None
+    exits: list[Until]  # one or more, in the order written; a posture state may have none
     within: Within | None
     at_limit: AtLimit | None
     span: Span
+
+    @property
+    def target(self) -> Name:
+        """The first target (a posture state's first posture target)."""
+        return self.drives[0].target if self.drives else self.go.assignments[0].target
+
+    @property
+    def head_end(self) -> Span:
+        """The span of what the state's first line ends with (its drives, or its `go`)."""
+        return self.drives[-1].span if self.drives else self.go.span
 
 
 @dataclass(slots=True)
@@ -165,13 +263,23 @@ class OnStmt:
     span: Span
 
 
-MotionStmt = Union[RobotStmt, RateStmt, BalanceStmt, InitStmt, StateStmt, OnStmt]
+MotionStmt = Union[RobotStmt, RateStmt, BalanceStmt, InitStmt, StateStmt, OnStmt, SensorStmt]
 
 
 @dataclass(slots=True)
 class Motion:
     name: Name
     body: list[MotionStmt]
+    span: Span
+    params: list[Param] = field(default_factory=list)
+
+
+@dataclass(slots=True)
+class Arg:
+    """`P = Q` passed to a motion in a sequence."""
+
+    name: Name
+    value: Value
     span: Span
 
 
@@ -184,6 +292,7 @@ class SeqItem:
     # as written (`x2`, `x02`); `repeat` is capped at `syntax.HUGE_REPEAT` for counts of
     # more digits than that: they are out of range whatever they are
     repeat_text: str | None = None
+    args: list[Arg] = field(default_factory=list)  # `NAME(P = Q, ...)`
 
 
 @dataclass(slots=True)
@@ -210,3 +319,34 @@ class Module:
     # Blocks that did not parse: their names are known (so a sequence naming
     # them is not also told "unknown motion") but they have no content.
     broken: dict[str, Span] = field(default_factory=dict)
+
+
+def value_text(value: Value) -> str:
+    """A quantity or a parameter as written (`-2 deg`, `knee`)."""
+    if type(value) is Ref:
+        return value.name.text
+    return value.number.text + ("" if value.unit is None else f" {value.unit.text}")
+
+
+def reading_text(expr: Expr) -> str:
+    """A reading as written, in canonical spacing: `abs(F_lhip - F_rhip)`, `2 * F_foot`."""
+    if type(expr) is Name:
+        return expr.text
+    if type(expr) is Abs:
+        return f"abs({reading_text(expr.arg)})"
+    if type(expr) is Scaled:
+        return f"{expr.factor.text} * {reading_text(expr.arg)}"
+    (_, first), *rest = expr.terms
+    return " ".join([reading_text(first), *(f"{sign} {reading_text(t)}" for sign, t in rest)])
+
+
+def threshold_text(threshold: "Value | Taught") -> str:
+    """A threshold as written: `30 N`, `knee`, `C`, `0.8 * C`, `C_load + 2 N`."""
+    if type(threshold) is not Taught:
+        return value_text(threshold)
+    text = threshold.name.text
+    if threshold.scale is not None:
+        text = f"{threshold.scale.text} * {text}"
+    if threshold.offset is not None:
+        text = f"{text} {threshold.sign} {value_text(threshold.offset)}"
+    return text

@@ -22,8 +22,8 @@ from .source import Source
 
 _BLOCK_START = re.compile(r"^[ \t]*(motion|sequence|group|use)(?![A-Za-z0-9_-])", re.M)
 # `until`, `within` and `at` lines continue a state: they are not statement starts.
-_STMT_START = re.compile(r"^[ \t]*(robot|rate|balance|init|state|on|end)(?![A-Za-z0-9_-])",
-                         re.M)
+_STMT_START = re.compile(r"^[ \t]*(robot|rate|balance|init|state|on|sensor|end)"
+                         r"(?![A-Za-z0-9_-])", re.M)
 
 # A repeat count of more than 18 digits is taken as this: larger than any limit.
 HUGE_REPEAT = 10 ** 18
@@ -36,11 +36,12 @@ _TERMINAL_WORDS = {
     "OP": "`<=` or `>=`",
     "REPEAT": "a repeat count (`x2`)",
     "MINUS": "`-`",
+    "PLUS": "`+`",
     "AT": "`at limit`",
     "$END": "end of file",
 }
 # The keywords that start a motion's statements: all expected at once, they read as one.
-_STATEMENTS = frozenset({"ROBOT", "RATE", "BALANCE", "INIT", "STATE", "ON"})
+_STATEMENTS = frozenset({"ROBOT", "RATE", "BALANCE", "INIT", "STATE", "ON", "SENSOR"})
 _A_STATEMENT = "a statement"
 # Words listed last, in the order they may be written (the rest come first, sorted).
 _LAST = ["`and`", "`or`", "`for`", "`->`", "`until`", "`within`", "`at limit`", _A_STATEMENT,
@@ -106,10 +107,42 @@ def _junction(op: str, children) -> nodes.Junction:
     return nodes.Junction(op, parts, _span(children))
 
 
-def _dwell_goto(children) -> tuple[nodes.Quantity | None, nodes.Name | None]:
+def is_taught(name: str) -> bool:
+    """`C` and `C_name` are taught values wherever a threshold stands."""
+    return name == "C" or name.startswith("C_")
+
+
+def _reading(node) -> nodes.Expr:
+    """A reading as the parser hands it: a bare NAME token is a sensor's name."""
+    return _name(node) if type(node) is tuple else node
+
+
+def _dwell_goto(children) -> tuple[nodes.Value | None, nodes.Name | None]:
     """The `for D` and `-> TARGET` of an `until` or `on` exit, either left out."""
-    rest = {type(c): c for c in children[2:]}
-    return rest.get(nodes.Quantity), rest.get(nodes.Name)
+    dwell = goto = None
+    for c in children[2:]:
+        if type(c) is nodes.Name:
+            goto = c
+        else:
+            dwell = c
+    return dwell, goto
+
+
+class _In(NamedTuple):
+    """`in D` of a `go` while it is built."""
+
+    value: nodes.Value
+    span: Span
+
+
+class _Listed(list):
+    """`(P = Q, ...)` while it is built: the items, and the span with the parentheses."""
+
+    __slots__ = ("span",)
+
+    def __init__(self, items, span: Span):
+        super().__init__(items)
+        self.span = span
 
 
 class _Build(Transformer):
@@ -135,7 +168,15 @@ class _Build(Transformer):
         return nodes.Member(_name(children[-1]), len(children) == 2, _span(children))
 
     def motion(self, children):
-        return nodes.Motion(_name(children[1]), children[2:-1], _span(children))
+        params = children[2] if type(children[2]) is _Listed else None
+        body = children[3 if params is not None else 2:-1]
+        return nodes.Motion(_name(children[1]), body, _span(children), params or [])
+
+    def params(self, children):  # ( P = Q, ... )
+        return _Listed(children[1:-1:2], _span(children))
+
+    def param(self, children):
+        return nodes.Param(_name(children[0]), children[2], _span(children))
 
     def robot_stmt(self, children):
         token = children[1]
@@ -160,11 +201,52 @@ class _Build(Transformer):
         return nodes.Assignment(_name(children[0]), children[2], _span(children))
 
     def state_stmt(self, children):
-        # state NAME : TARGET := u step QUANTITY, then its exits: until..., within, at limit
-        exits = [c for c in children[8:] if type(c) is nodes.Until]
-        rest = {type(c): c for c in children[8 + len(exits):]}  # `within`, `at limit`
-        return nodes.StateStmt(_name(children[1]), _name(children[3]), children[7], exits,
-                               rest.get(nodes.Within), rest.get(nodes.AtLimit), _span(children))
+        # state NAME : DRIVE, DRIVE... (or GO), then its exits: until..., within, at limit
+        rest = children[3:]
+        drives = [c for c in rest if type(c) is nodes.Drive]
+        go = rest[0] if type(rest[0]) is nodes.Go else None
+        exits = [c for c in rest if type(c) is nodes.Until]
+        last = {type(c): c for c in rest[-2:]}  # `within`, `at limit`
+        return nodes.StateStmt(_name(children[1]), drives, go, exits, last.get(nodes.Within),
+                               last.get(nodes.AtLimit), _span(children))
+
+    def drive(self, children):  # TARGET := u step VALUE
+        return nodes.Drive(_name(children[0]), children[4], _span(children))
+
+    def go(self, children):  # go ASSIGNMENT, ... [in D] [-> TARGET]
+        assignments = [c for c in children[1:] if type(c) is nodes.Assignment]
+        duration = next((c.value for c in children if type(c) is _In), None)
+        goto = children[-1] if type(children[-1]) is nodes.Name else None
+        return nodes.Go(assignments, duration, goto, _span(children))
+
+    def go_in(self, children):
+        return _In(children[1], _span(children))
+
+    def sensor_stmt(self, children):  # sensor NAME = EXPR
+        return nodes.SensorStmt(_name(children[1]), _reading(children[3]), _span(children))
+
+    def sum(self, children):  # EXPR (+|-) TERM: a left-leaning chain, flattened
+        first = _reading(children[0])
+        terms = first.terms if type(first) is nodes.Sum else [("+", first)]
+        return nodes.Sum([*terms, (children[1][1], _reading(children[2]))], _span(children))
+
+    def scaled_reading(self, children):  # NUMBER * READING
+        return nodes.Scaled(_number(children[0]), _reading(children[2]), _span(children))
+
+    def magnitude(self, children):  # abs ( EXPR )
+        return nodes.Abs(_reading(children[2]), _span(children))
+
+    def scaled(self, children):  # NUMBER * C
+        return nodes.Taught(_name(children[2]), _number(children[0]), None, None,
+                            _span(children))
+
+    def offset(self, children):  # C (+|-) VALUE
+        return nodes.Taught(_name(children[0]), None, children[1][1], children[2],
+                            _span(children))
+
+    def ref(self, children):
+        name = _name(children[0])
+        return nodes.Ref(name, name.span)
 
     def until(self, children):
         dwell, goto = _dwell_goto(children) if len(children) > 2 else (None, None)
@@ -197,13 +279,11 @@ class _Build(Transformer):
         return _Group(_ungroup(children[1]), _span(children))
 
     def comparison(self, children):
-        threshold = children[2]  # `C` (a Name) or a Quantity
-        quantity = threshold if type(threshold) is nodes.Quantity else None
-        return nodes.Comparison(_name(children[0]), _name(children[1]), quantity,
+        threshold = children[2]  # a Quantity, a Ref (a parameter, or `C`...) or a Taught
+        if type(threshold) is nodes.Ref and is_taught(threshold.name.text):
+            threshold = nodes.Taught(threshold.name, None, None, None, threshold.span)
+        return nodes.Comparison(_reading(children[0]), _name(children[1]), threshold,
                                 threshold.span, _span(children))
-
-    def taught(self, children):
-        return _name(children[0])
 
     def quantity(self, children):
         unit = _name(children[1]) if len(children) == 2 else None
@@ -214,13 +294,20 @@ class _Build(Transformer):
 
     def seq_item(self, children):
         name = _name(children[0])
-        if len(children) == 2:
-            repeat = children[1]
+        args = list(children[1]) if len(children) > 1 and type(children[1]) is _Listed else []
+        if len(children) > 1 and type(children[-1]) is tuple:
+            repeat = children[-1]
             digits = repeat[1][1:]
             # int() refuses more than 4,300 digits, and takes quadratic time to get there
             count = int(digits) if len(digits) <= 18 else HUGE_REPEAT
-            return nodes.SeqItem(name, count, _pos(repeat), _span(children), repeat[1])
-        return nodes.SeqItem(name, None, None, _span(children))
+            return nodes.SeqItem(name, count, _pos(repeat), _span(children), repeat[1], args)
+        return nodes.SeqItem(name, None, None, _span(children), None, args)
+
+    def args(self, children):  # ( P = Q, ... )
+        return _Listed(children[1:-1:2], _span(children))
+
+    def arg(self, children):
+        return nodes.Arg(_name(children[0]), children[2], _span(children))
 
 
 _OPTIONS = dict(parser="lalr", maybe_placeholders=False, keep_all_tokens=True,
@@ -273,6 +360,9 @@ def _expected(allowed) -> str:
     if _STATEMENTS <= allowed:
         allowed -= _STATEMENTS
         words.add(_A_STATEMENT)
+    if "OP" in allowed:  # the two comparisons read as two words among the others
+        allowed.discard("OP")
+        words |= {"`<=`", "`>=`"}
     words |= {_describe(t) for t in allowed}
     words = sorted(words, key=lambda w: (_LAST.index(w) if w in _LAST else -1, w))
     if len(words) > 10:

@@ -31,9 +31,10 @@ def test_state_statement():
     assert (until.dwell, until.goto, state.at_limit) == (None, None, None)
     assert (state.name.text, state.target.text, cond.sensor.text, cond.op.text) == (
         "lean_back", "T-p", "F_foot", "<=")
-    assert (state.step.number.text, state.step.number.value, state.step.unit.text) == (
+    step = state.drives[0].step
+    assert (step.number.text, step.number.value, step.unit.text) == (
         "-2", -2.0, "deg")
-    assert cond.threshold is None  # taught
+    assert type(cond.threshold) is nodes.Taught and cond.threshold.name.text == "C"
     duration = state.within.duration
     assert (duration.number.value, duration.unit.text, state.within.goto) == (60.0, "s", None)
     assert (state.span.line, state.span.column, state.span.end_column) == (2, 2, 69)
@@ -53,7 +54,7 @@ def test_header_statements_and_hyphenated_names():
         ("T-p", 0.0), ("lK-p", 90.0), ("H-p", -90.0)]
     threshold = state.exits[0].condition.threshold
     assert threshold.unit.text == "N" and threshold.number.value == 38.0
-    assert state.step.number.text == "+1.5e0"
+    assert state.drives[0].step.number.text == "+1.5e0"
 
 
 def test_groups_uses_sequences():
@@ -91,10 +92,12 @@ def test_comments_are_collected():
 @pytest.mark.parametrize("text, message, line, column", [
     ("motion m\n state s: T-p = u step 1 deg until F_foot >= C\nend\n",
      "unexpected `=`; expected `:=`", 2, 15),
+    # `until` where a quantity or a parameter may stand is a parameter's name (as lark's
+    # contextual lexer reads it): the error is at what follows
     ("motion m\n state s: T-p := u step until F_foot >= C\nend\n",
-     "unexpected `until`; expected a number", 2, 25),
+     "unexpected `F_foot`; expected `,` or `until`", 2, 31),
     ("motion m\n state s: T-p := u step 1 deg until F_foot => C\nend\n",
-     "unexpected `=`; expected `<=` or `>=`", 2, 44),
+     "unexpected `=`; expected one of `+`, `-`, `<=` or `>=`", 2, 44),
     ("motion m\n state s: T-p := u step 1 deg until F_foot >= C\n",
      "unexpected end of file; expected a statement or `end`", 2, 48),
     ("motion m\n rate 5 Hz\nmotion n\n rate 5 Hz\nend\n", "unexpected `motion`", 3, 1),
@@ -120,8 +123,9 @@ def test_syntax_errors(text, message, line, column):
      "unexpected `edge`; expected `limit`"),
     ("state s: T-p := u step 1 deg until F_foot >= C ->", "unexpected `end`; expected a name"),
     ("state s: T-p := u step 1 deg until (F_foot >= C", "unexpected `end`; expected `)`"),
-    ("state s: T-p := u step 1 deg until", "unexpected `end`; expected `(` or a name"),
-    ("state s: T-p := u step 1 deg", "unexpected `end`; expected `until`"),
+    ("state s: T-p := u step 1 deg until",
+     "unexpected `end`; expected one of `(`, `abs`, a name or a number"),
+    ("state s: T-p := u step 1 deg", "unexpected `end`; expected `,` or `until`"),
     ("on F_foot >= 5 N", "unexpected `end`; expected `for` or `->`"),
     ("on F_foot >= 5 N for 1 s", "unexpected `end`; expected `->`"),
 ])
@@ -189,7 +193,8 @@ def test_exits_of_a_state():
     assert (until.dwell.unit.text, until.goto, lift.within.duration.number.value) == ("s", None,
                                                                                      30.0)
     first, branch = plant.exits
-    assert (first.dwell.number.text, first.goto, first.condition.threshold) == ("0.2", None, None)
+    assert (first.dwell.number.text, first.goto, first.condition.threshold.name.text) == (
+        "0.2", None, "C")
     assert branch.goto.text == "lift" and branch.goto.span == Span(6, 34, 6, 38)
     assert (branch.span.line, branch.span.column, branch.span.end_column) == (6, 9, 38)
     assert plant.within.goto.text == "retract" and plant.at_limit.goto.text == "stop"
@@ -261,7 +266,7 @@ def test_a_keyword_wins_over_a_unit_where_both_may_come():
                       " >= 2 at limit\nend\n")
     s, t = motion.body
     assert s.exits[0].condition.threshold.unit is None and s.exits[0].dwell.number.value == 1
-    assert t.step.unit is None and t.exits[0].condition.op == "or" and t.at_limit is not None
+    assert t.drives[0].step.unit is None and t.exits[0].condition.op == "or" and t.at_limit is not None
     (d,) = errors("motion m\n state s: T-p := u step 1 deg until F_foot >= 5 on\nend\n")
     assert d.message.startswith("unexpected `end`")  # `on` began a statement
 

@@ -35,38 +35,70 @@ def check_motion(motion: ir.Motion, robot: RobotDescription, out: list[Diagnosti
 
 def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, report,
                  rate_flag: bool) -> None:
-    target, step = state.target, state.step.value
-    unit = target.unit
-    if target.lower > target.upper:
-        report("SW109", f"the joints of group `{target.name}` have no common range",
-               state.target_span)
-    if step == 0:
-        report("SW401", f"state `{state.name}` has a zero step: `u` never moves", state.step_span,
-               "give `step` a non-zero value")
-    speed = abs(step) * motion.rate_hz
-    for member in target.members:
-        joint = robot.joints[member.joint]
-        if speed > joint.max_speed:
-            at = "--rate " if rate_flag else ""
-            report("SW303", f"step {format_value(step)} {unit} at "
-                   f"{at}{format_value(motion.rate_hz)} "
-                   f"Hz is {format_value(speed)} {unit}/s, above `{member.joint}`'s maximum speed "
-                   f"{format_value(joint.max_speed)} {unit}/s", state.step_span,
-                   f"use a smaller step or a lower {at.strip() or 'rate'}")
-            break
-
-    balancer = motion.balancer
-    if balancer and any(m.joint == balancer.joint for m in target.members):
-        report("SW601", f"state `{state.name}` drives `{balancer.joint}`, which the buttock "
-               "balancer controls", state.target_span,
-               "remove the `balance` line, or drive another joint in this state")
+    unit = state.target.unit
+    spans = [(state.target_span, state.step_span),
+             *((d.target_span, d.step_span) for d in state.also)]
+    for (target, step), (target_span, step_span) in zip(state.drives, spans):
+        if target.lower > target.upper:
+            report("SW109", f"the joints of group `{target.name}` have no common range",
+                   target_span)
+        if state.go is None:
+            if step.value == 0:
+                report("SW401", f"state `{state.name}` has a zero step: `{target.name}` never "
+                       "moves", step_span, "give `step` a non-zero value")
+            _check_speed(target, abs(step.value) * motion.rate_hz, motion, robot, report,
+                         rate_flag, step_span, f"step {format_value(step.value)} {unit} at "
+                         f"{'--rate ' if rate_flag else ''}{format_value(motion.rate_hz)} Hz")
+        balancer = motion.balancer
+        if balancer and any(m.joint == balancer.joint for m in target.members):
+            report("SW601", f"state `{state.name}` drives `{balancer.joint}`, which the buttock "
+                   "balancer controls", target_span,
+                   "remove the `balance` line, or drive another joint in this state")
+    if state.go is not None:
+        _check_go(state, motion, robot, report, rate_flag)
 
     for exit_ in state.exits:
         for cmp in ir.comparisons(exit_.condition):
             _check_limits(cmp, robot, unit, report)
-        if step != 0:
+        if state.go is None and all(step.value != 0 for _, step in state.drives):
             _check_reachable(exit_.condition, state, motion, report)
     _check_exits(state, report)
+
+
+def _check_speed(target: ir.Target, speed: float, motion: ir.Motion, robot: RobotDescription,
+                 report, rate_flag: bool, where: ir.Loc, what: str) -> None:
+    """SW303: `speed` (the target's u per second) above a member joint's maximum speed."""
+    unit = target.unit
+    for member in target.members:
+        joint = robot.joints[member.joint]
+        if speed > joint.max_speed:
+            at = "--rate" if rate_flag else "rate"
+            help = (f"use a smaller step or a lower {at}" if what.startswith("step") else
+                    "give `in` a longer duration, or leave it out: the robot's safe speed")
+            report("SW303", f"{what} is {format_value(speed)} {unit}/s, above "
+                   f"`{member.joint}`'s maximum speed {format_value(joint.max_speed)} {unit}/s",
+                   where, help)
+            return
+
+
+def _check_go(state: ir.State, motion: ir.Motion, robot: RobotDescription, report,
+              rate_flag: bool) -> None:
+    """A posture within the joint limits (SW301); `in D` no faster than the joints allow
+    from anywhere within their limits (SW303: where the state is entered is not known)."""
+    go = state.go
+    for setting in go.posture:
+        target, unit = setting.target, setting.target.unit
+        if not target.lower <= setting.value <= target.upper:
+            report("SW301", f"`go {target.name} = {format_value(setting.value)} {unit}` is "
+                   f"outside the joint limits {_range_text(target.lower, target.upper, unit)}",
+                   setting.span)
+            continue
+        if go.duration_s is not None:
+            distance = max(setting.value - target.lower, target.upper - setting.value)
+            _check_speed(target, distance / go.duration_s, motion, robot, report, rate_flag,
+                         setting.span, f"`go {target.name} = {format_value(setting.value)} "
+                         f"{unit} in {format_value(go.duration_s)} s` from its limit "
+                         f"({format_value(distance)} {unit} away)")
 
 
 def _check_limits(cmp: ir.Comparison, robot: RobotDescription, unit: str, report) -> None:
@@ -110,19 +142,24 @@ def _direction(cmp: ir.Comparison, state: ir.State, motion: ir.Motion) -> tuple 
     if cmp.sensor.kind not in ("joint", "group"):
         return None  # a force: the step cannot tell
     first = cmp.sensor.members[0]  # a group reads as its first member
-    moved = {m.joint: m.sign for m in state.target.members}
+    # each moved joint: (the target that moves it, its change per tick)
+    moved = {m.joint: (target, m.sign * step.value)
+             for target, step in state.drives for m in target.members}
     name = cmp.sensor.name
     if first.joint not in moved:
         if motion.balancer and first.joint == motion.balancer.joint:
             return None  # the balancer moves it
+        targets = " or ".join(f"`{t.name}`" for t, _ in state.drives)
         return ("SW403", f"condition on `{name}`, which state `{state.name}` does not move: "
                 f"it is true on entry or never", cmp.span,
-                f"step `{name}` itself, or use a sensor that `{state.target.name}` changes")
-    rate = first.sign * moved[first.joint] * state.step.value  # sensor change per tick
+                f"step `{name}` itself, or use a sensor that {targets} changes")
+    target, per_tick = moved[first.joint]
+    rate = first.sign * per_tick  # sensor change per tick
     if (cmp.op == "<=" and rate > 0) or (cmp.op == ">=" and rate < 0):
         direction = "rises" if rate > 0 else "falls"
-        return ("SW402", f"`{name}` {direction} with every step of `{state.target.name}` "
-                f"({state.step.value:+g} {state.step.unit}), so `{name} {cmp.op} ...` can only "
+        step = next(step for t, step in state.drives if t is target)
+        return ("SW402", f"`{name}` {direction} with every step of `{target.name}` "
+                f"({step.value:+g} {step.unit}), so `{name} {cmp.op} ...` can only "
                 f"hold on entry", cmp.span, f"flip the sign of the step, or the condition to "
                 f"`{'>=' if cmp.op == '<=' else '<='}`")
     return None
@@ -137,12 +174,18 @@ def _check_exits(state: ir.State, report) -> None:
                    f"state `{state.name}`'s time bound ({bound}, {format_value(state.timeout_s)} "
                    f"s): the time runs out first", exit_.span,
                    "shorten `for`, or give the state a longer `within`")
-    taught = [c for e in state.exits for c in ir.comparisons(e.condition)
-              if c.threshold.kind == "taught"]
-    for extra in taught[1:]:
-        report("SW407", f"state `{state.name}` compares with the taught `C` more than once: "
-               f"one value is taught per state", extra.span,
-               "compare with a fixed quantity here, or split the state in two")
+    first = state.taught()
+    for e in state.exits:
+        for c in ir.comparisons(e.condition):
+            if c.threshold.kind != "taught":
+                continue
+            name, one = c.threshold.name, first[c.threshold.key(state.name)]
+            if c.sensor.name != one.sensor.name:
+                report("SW407", f"state `{state.name}` compares `{one.sensor.name}` and "
+                       f"`{c.sensor.name}` with the same taught `{name}`: one taught value "
+                       "is one reading's", c.span,
+                       "name another taught value here (`C_reach`), or compare with a "
+                       "fixed quantity")
 
 
 def check_flow(motion: ir.Motion, out: list[Diagnostic]) -> None:
@@ -168,8 +211,9 @@ def check_flow(motion: ir.Motion, out: list[Diagnostic]) -> None:
     for exit_ in motion.on_exits:
         for cmp in ir.comparisons(exit_.condition):
             if cmp.threshold.kind == "taught":
-                report("SW408", "an `on` exit cannot compare with the taught `C`: no state "
-                       "teaches it", cmp.span, "compare with a fixed quantity")
+                report("SW408", f"an `on` exit cannot compare with the taught "
+                       f"`{cmp.threshold.name}`: no state teaches it", cmp.span,
+                       "compare with a fixed quantity or a parameter")
 
 
 def _reach(motion: ir.Motion) -> tuple[set[int], bool]:
@@ -187,7 +231,9 @@ def _reach(motion: ir.Motion) -> tuple[set[int], bool]:
             continue
         reached.add(i)
         state = by_index[i]
-        for goto in [e.goto for e in state.exits] + [state.timeout_goto, state.at_limit_goto]:
+        arrive = [state.go.goto] if state.go is not None else []
+        for goto in [e.goto for e in state.exits] + [state.timeout_goto, state.at_limit_goto,
+                                                     *arrive]:
             if goto in ("loop", "stop") or (goto == "next" and i == last):
                 ends = True
             elif goto == "next":
