@@ -212,38 +212,40 @@ def _clip(span: Span, source: Source) -> Span:
 def apply(motion: ir.Motion, robot: RobotDescription, loaded: Loaded | None, filename: str,
           missing_is_error: bool, out: list[Diagnostic],
           declared: set[str] | None = None) -> ir.Motion:
-    """The motion with its taught thresholds filled in from `loaded`.
+    """The motion with its taught thresholds filled in from `loaded`: every taught value of
+    every state, by its key (`STATE` for `C`, `STATE.C_name` for a named one).
 
-    Reports states without a value (SW701: a warning for lint, an error for run),
-    wrong units (SW702), states that no longer exist (SW703), a stale hash (SW704),
-    a file for another motion or robot (SW706), values for fixed thresholds (SW707)
-    and taught joint angles outside the limits (SW302). `declared` names every
-    state of the source, for a motion whose IR lacks the states that had errors.
+    Reports taught values without one (SW701: a warning for lint, an error for run),
+    wrong units (SW702), keys no state has (SW703), a stale hash (SW704), a file for
+    another motion or robot (SW706), values for fixed thresholds (SW707), keys that are
+    not keys (SW705) and taught joint angles outside the limits (SW302). `declared`
+    names every state of the source, for a motion whose IR lacks the states that had
+    errors.
     """
-    taught = [s for s in motion.states if s.primary.threshold.kind == "taught"]
+    keys = [key for s in motion.states for key in s.taught()]
     severity = "error" if missing_is_error else "warning"
-    entry, base = _entry(motion, loaded, filename, taught, severity, out)
+    entry, base = _entry(motion, loaded, filename, keys, severity, out)
     if entry is None:
         return motion
     check.check_thresholds_entry(motion, entry, loaded, base, filename, declared, out)
     return _fill(motion, robot, entry, loaded, base, filename, severity, out)
 
 
-def _entry(motion: ir.Motion, loaded: Loaded | None, filename: str, taught: list[ir.State],
+def _entry(motion: ir.Motion, loaded: Loaded | None, filename: str, keys: list[str],
            severity: str, out: list[Diagnostic]) -> tuple[MotionThresholds | None, tuple]:
     """The motion's entry in `loaded` and its YAML path; without one, the motion's taught
-    states are reported: the file is another motion's (SW706), or missing or unusable (SW701).
+    values are reported: the file is another motion's (SW706), or missing or unusable (SW701).
     """
     if loaded is not None and loaded.doc is not None:
         entry, base = loaded.doc.for_motion(motion.name)
-        if entry is None and taught:
+        if entry is None and keys:
             other = loaded.doc.motion or ", ".join(loaded.doc.motions or {})
             out.append(make("SW706", f"`{filename}` holds thresholds for `{other}`, not for "
                             f"motion `{motion.name}`", filename, loaded.span("motion"),
                             help="teach this motion, or pass its own file with --thresholds"))
         return entry, base
-    if taught:
-        names = ", ".join(f"`{s.name}`" for s in taught)
+    if keys:
+        names = ", ".join(f"`{k}`" for k in keys)
         why = (f"but `{filename}` cannot be used (see its error)"
                if loaded is not None or Path(filename).is_symlink() or Path(filename).exists()
                else f"but no thresholds file `{filename}`")
@@ -257,41 +259,75 @@ def _entry(motion: ir.Motion, loaded: Loaded | None, filename: str, taught: list
 
 def _fill(motion: ir.Motion, robot: RobotDescription, entry: MotionThresholds, loaded: Loaded,
           base: tuple, filename: str, severity: str, out: list[Diagnostic]) -> ir.Motion:
-    """The motion with each taught state's value from the entry; a state without one is
+    """The motion with each taught value from the entry; a taught value without one is
     reported (SW701) and keeps no value."""
     states = list(motion.states)
     for i, state in enumerate(states):
-        if state.primary.threshold.kind != "taught":
-            continue
-        value = entry.thresholds.get(state.name)
-        path = (*base, "thresholds", state.name)
-        if value is None or value.value is None:
-            where = (filename, loaded.span(*path)) if value is not None else \
-                (motion.file, ir.span_of(state.span))
-            out.append(make("SW701", f"state `{state.name}` has not been taught (no value in "
-                            f"`{filename}`)", *where, f"teach it, or add `{state.name}: "
-                            f"{{value: ..., unit: {state.primary.sensor.unit}}}` under "
-                            "`thresholds:`", severity=severity))
-            continue
-        quantity = _quantity(state, value, loaded, path, filename, robot, out)
-        if quantity is not None:
-            taught = state.primary.threshold
-            states[i] = state.with_taught({taught.key(state.name): taught.model_copy(
-                update={"value": quantity, "source": filename})})
+        found: dict[str, ir.Quantity] = {}
+        for key, comparison in state.taught().items():
+            value = entry.thresholds.get(key)
+            path = (*base, "thresholds", key)
+            if value is None or value.value is None:
+                out.append(_untaught(state, key, comparison, value, loaded, path, filename,
+                                     motion.file, severity))
+                continue
+            quantity = _quantity(key, comparison, value, loaded, path, filename, robot, out)
+            if quantity is not None:
+                found[key] = quantity
+        if found:
+            states[i] = _taught(state, found, filename)
     return motion.model_copy(update={"states": tuple(states)})
 
 
-def _quantity(state: ir.State, value: Value, loaded: Loaded, path: tuple, filename: str,
-              robot: RobotDescription, out: list[Diagnostic]) -> ir.Quantity | None:
-    sensor = state.primary.sensor
+def _taught(state: ir.State, values: dict[str, ir.Quantity], source: str) -> ir.State:
+    """`state` with the taught values of `values` (by key) and the file they came from
+    filled in; each comparison keeps its own scale and offset (`0.8 * C`, `C + 2 N`)."""
+    def swap(cond):
+        if cond.kind == "compare":
+            t = cond.threshold
+            value = values.get(t.key(state.name)) if t.kind == "taught" else None
+            if value is None:
+                return cond
+            return cond.model_copy(update={"threshold": t.model_copy(
+                update={"value": value, "source": source})})
+        return cond.model_copy(update={"parts": tuple(swap(p) for p in cond.parts)})
+
+    return state.model_copy(update={"exits": tuple(
+        e.model_copy(update={"condition": swap(e.condition)}) for e in state.exits)})
+
+
+def _untaught(state: ir.State, key: str, comparison: ir.Comparison, value: Value | None,
+              loaded: Loaded, path: tuple, filename: str, motion_file: str,
+              severity: str) -> Diagnostic:
+    """SW701: a taught value the file has no number for: at its `null`, or where the
+    state (for `C`) or the comparison (for `C_name`) is written."""
+    if value is not None:
+        where = (filename, loaded.span(*path))
+    else:
+        where = (motion_file, ir.span_of(state.span if key == state.name else comparison.span))
+    what = f"state `{state.name}`" if key == state.name else f"`{key}`"
+    return make("SW701", f"{what} has not been taught (no value in `{filename}`)", *where,
+                f"teach it, or add `{key}: {{value: ..., unit: {comparison.sensor.unit}}}` "
+                "under `thresholds:`", severity=severity)
+
+
+def _quantity(key: str, comparison: ir.Comparison, value: Value, loaded: Loaded, path: tuple,
+              filename: str, robot: RobotDescription, out: list[Diagnostic]
+              ) -> ir.Quantity | None:
+    """A taught value in the unit of the sensor its comparison reads, or None after a
+    diagnostic (SW702 a unit, SW302 a joint angle outside the limits)."""
+    sensor = comparison.sensor
     span = loaded.span(*path, "unit", value=True)
+    state, dot, name = key.partition(".")
+    what = f"state `{state}`" if not dot else f"`{key}`"
     if value.unit not in units.UNITS:
-        out.append(make("SW702", f"unknown unit `{value.unit}` for state `{state.name}`",
+        out.append(make("SW702", f"unknown unit `{value.unit}` for {what}",
                         filename, span, f"`{sensor.name}` is in {sensor.unit}"))
         return None
     if not units.compatible(value.unit, sensor.unit):
-        out.append(make("SW702", f"threshold of state `{state.name}` is in `{value.unit}`, but "
-                        f"`{sensor.name}` is in `{sensor.unit}`", filename, span,
+        owner = f"threshold of state `{state}`" if not dot else f"threshold `{key}`"
+        out.append(make("SW702", f"{owner} is in `{value.unit}`, but `{sensor.name}` is in "
+                        f"`{sensor.unit}`", filename, span,
                         f"write `unit: {sensor.unit}` if the number is right"))
         return None
     converted = units.convert(value.value, value.unit, sensor.unit)

@@ -345,3 +345,146 @@ def test_duplicate_keys_in_a_robot_description():
 def test_source_sha256_is_64_hex_digits(sha, ok):
     problems = _parse_problems(f"motion: m\nsource_sha256: {sha}\nthresholds: {{}}\n")
     assert (problems == []) == ok, problems
+
+
+# -- named taught values: `STATE.C_name` beside `STATE` ---------------------------------------
+
+def _named(motion):
+    """TAUGHT's motion with, in lean_back, a second exit `until lK-p <= C_knee -> extend`, and
+    in lean_fwd a scaled named value `until F_foot >= 0.8 * C_load`; bend_knees fixed."""
+    from seatedwalk_dsl import ir
+
+    lean, extend, fwd, bend = motion.states
+    knee = extend.primary.sensor
+    span = (20, 5, 20, 30)
+
+    def until(sensor, op, threshold, goto="next"):
+        return ir.Exit(condition=ir.Comparison(sensor=sensor, op=op, threshold=threshold,
+                                               span=span),
+                       dwell_s=0.0, dwell_ticks=1, goto=goto, span=span)
+
+    lean = lean.model_copy(update={"exits": (*lean.exits, until(
+        knee, "<=", ir.TaughtThreshold(name="C_knee"), "extend"))})
+    fwd = fwd.model_copy(update={"exits": (until(
+        fwd.primary.sensor, ">=", ir.TaughtThreshold(name="C_load", scale=0.8)),)})
+    bend = bend.model_copy(update={"exits": (until(bend.primary.sensor, ">=", ir.FixedThreshold(
+        value=ir.Quantity(value=90.0, unit="deg"))),)})
+    return motion.model_copy(update={"states": (lean, extend, fwd, bend)})
+
+
+NAMED = """\
+motion: m
+robot: musashi_olegs
+thresholds:
+  lean_back:  {value: 0.0,  unit: N}
+  lean_back.C_knee: {value: 60.0, unit: deg}
+  extend:     {value: 51.3, unit: deg}
+  lean_fwd.C_load: {value: 70.0, unit: N}
+"""
+
+
+def apply_named(tmp_path, text: str, missing_is_error: bool = False):
+    """`text` applied to `_named`'s motion: (motion, diagnostics)."""
+    from seatedwalk_dsl import source, thresholds
+
+    program, found = run(tmp_path, None, with_thresholds=False)
+    assert found == []
+    motion = _named(program.motions["m"])
+    out: list = []
+    loaded = thresholds.parse(source.Source("m.thresholds.yaml", text), out)
+    motion = thresholds.apply(motion, program.robots[motion.robot], loaded, "m.thresholds.yaml",
+                              missing_is_error, out)
+    return motion, out
+
+
+def test_named_values_are_applied_beside_the_states_own(tmp_path):
+    motion, found = apply_named(tmp_path, NAMED)
+    assert found == []
+    lean, _, fwd, _ = motion.states
+    assert {k: c.threshold.value.value for k, c in lean.taught().items()} == {
+        "lean_back": 0.0, "lean_back.C_knee": 60.0}
+    load = fwd.taught()["lean_fwd.C_load"].threshold
+    assert load.value.value == 70.0 and load.effective(load.value.value) == 56.0  # 0.8 * C
+    assert load.source == "m.thresholds.yaml" and load.scale == 0.8
+    rad = apply_named(tmp_path, NAMED.replace("{value: 60.0, unit: deg}",
+                                              "{value: 1.0, unit: rad}"))[0]
+    assert rad.states[0].taught()["lean_back.C_knee"].threshold.value.value == pytest.approx(
+        57.2958, 1e-4)
+
+
+@pytest.mark.parametrize("edit, code, line, words", [
+    (("  lean_back.C_knee: {value: 60.0, unit: deg}\n", ""), "SW701", 20,
+     "`lean_back.C_knee` has not been taught (no value in `m.thresholds.yaml`)"),
+    (("{value: 60.0, unit: deg}", "{value: null, unit: deg}"), "SW701", 5,
+     "`lean_back.C_knee` has not been taught"),
+    (("{value: 60.0, unit: deg}", "{value: 60.0, unit: N}"), "SW702", 5,
+     "threshold `lean_back.C_knee` is in `N`, but `lK-p` is in `deg`"),
+    (("{value: 60.0, unit: deg}", "{value: 160.0, unit: deg}"), "SW302", 5,
+     "taught threshold 160 deg for `lK-p` is outside its joint limits"),
+    (("lean_back.C_knee:", "lean_back.C_kne:"), "SW703", 5,
+     "state `lean_back` has no taught value `C_kne`"),
+    (("lean_back.C_knee:", "lean_bak.C_knee:"), "SW703", 5,
+     "motion `m` has no state `lean_bak` (key `lean_bak.C_knee`)"),
+    (("  extend:", "  extend.C_x: {value: 1.0, unit: deg}\n  extend:"), "SW703", 6,
+     "state `extend` has no taught value `C_x`"),
+    (("lean_fwd.C_load:", "lean_fwd:"), "SW703", 7, "state `lean_fwd` has no `C`"),
+    (("  extend:", "  bend_knees.C_top: {value: 1.0, unit: deg}\n  extend:"), "SW707", 6,
+     "state `bend_knees` has fixed thresholds only; `bend_knees.C_top` is ignored"),
+    (("  extend:", "  lean_back.: {value: 1.0, unit: N}\n  extend:"), "SW705", 6,
+     "`lean_back.` names no taught value after the `.`"),
+    (("  extend:", "  lean_back.C_: {value: 1.0, unit: N}\n  extend:"), "SW705", 6,
+     "`lean_back.C_`: `C_` needs a name (`C_load`)"),
+    (("  extend:", "  lean_back.foo: {value: 1.0, unit: N}\n  extend:"), "SW705", 6,
+     "`lean_back.foo`: `foo` is not a taught value's name (`C` or `C_name`)"),
+    (("  extend:", "  lean_back.C: {value: 1.0, unit: N}\n  extend:"), "SW705", 6,
+     "a state's own `C` is keyed by the state's name, `lean_back`"),
+    (("  extend:", "  .C_load: {value: 1.0, unit: N}\n  extend:"), "SW705", 6,
+     "`.C_load` names no state"),
+])
+def test_named_values_problems(tmp_path, edit, code, line, words):
+    """Each problem with a named value: its code, where it is (the YAML key, or for a value
+    the file lacks the comparison in the `.sw` file), and a message naming the key."""
+    motion, found = apply_named(tmp_path, NAMED.replace(*edit))
+    (d,) = [d for d in found if d.code == code]
+    assert codes(found).count("SW701") == len(found) - (code != "SW701")  # a renamed key
+    assert (d.code, d.span.line) == (code, line) and words in d.message, d
+    if code == "SW701" and line == 20:
+        assert d.filename == "m.sw" and "lean_back.C_knee: {value: ..., unit: deg}" in d.help
+    if words.startswith("state `lean_back` has no taught"):
+        assert d.help == "did you mean `lean_back.C_knee`?"
+    if "lean_bak" in words:
+        assert d.help == "did you mean `lean_back.C_knee`?"
+    if code == "SW705":
+        assert "STATE.C_name" in d.help and d.severity == "error"
+
+
+def test_no_file_names_every_taught_key(tmp_path):
+    from seatedwalk_dsl import thresholds
+
+    program, _ = run(tmp_path, None, with_thresholds=False)
+    motion = _named(program.motions["m"])
+    out: list = []
+    thresholds.apply(motion, program.robots["musashi_olegs"], None, "m.thresholds.yaml", True,
+                     out)
+    (d,) = out
+    assert d.code == "SW701" and d.severity == "error"
+    assert "(`lean_back`, `lean_back.C_knee`, `extend`, `lean_fwd.C_load`)" in d.message
+
+
+def test_writing_keeps_named_values_and_backs_up_a_changed_one(tmp_path):
+    """A teaching session's file holds `STATE` and `STATE.C_name`; a write that changes a
+    named value keeps the file as it was, one that adds one makes no backup."""
+    from seatedwalk_dsl import thresholds
+
+    path = tmp_path / "m.thresholds.yaml"
+    assert thresholds.write(path, "m", entry(lean_back=0.0, **{"lean_back.C_knee": 1.0})) is None
+    text = path.read_text()
+    assert "lean_back.C_knee: {value: 1.0, unit: N}" in text
+    assert thresholds.write(path, "m", entry(**{"lean_back": 0.0, "lean_back.C_knee": 1.0,
+                                                "lean_fwd.C_load": 2.0})) is None
+    kept = thresholds.write(path, "m", entry(**{"lean_back": 0.0, "lean_back.C_knee": 3.0,
+                                                "lean_fwd.C_load": 2.0}))
+    assert kept is not None and "lean_back.C_knee: {value: 1.0" in kept.read_text()
+    back = thresholds.entries(thresholds.read_file(path))["m"].thresholds
+    assert list(back) == ["lean_back", "lean_back.C_knee", "lean_fwd.C_load"]
+    assert back["lean_back.C_knee"].value == 3.0
