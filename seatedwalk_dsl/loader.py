@@ -12,6 +12,9 @@ checked, but its diagnostics say only what they are about and where, never what 
 
 `Loader(rate_hz=...)` is `--rate`: every motion's rate, set before the checks, so
 that SW204 and SW303 see it and every duration in the IR stays a duration.
+`Loader(params=...)` is `--param`: the value of every motion's parameter of that name.
+A sequence item that passes arguments (`paddle_left(knee = 55 deg) x2`) is a motion of its
+own, lowered and checked with them: `NAME(P = Q, ...)` in `Program.motions`.
 """
 
 from __future__ import annotations
@@ -21,8 +24,8 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import check, ir, nodes, robot as robots, thresholds
-from .diagnostic import Diagnostic, Span, has_errors, hide_content, make
+from . import check, ir, nodes, robot as robots, thresholds, units
+from .diagnostic import Diagnostic, Span, did_you_mean, has_errors, hide_content, make
 from .lower import Lowering
 from .paths import display_name
 from .robot import RobotDescription
@@ -44,6 +47,11 @@ class FileUnit:
     motions: dict[str, ir.Motion] = field(default_factory=dict)  # those without errors
     lowered: dict[str, ir.Motion] = field(default_factory=dict)  # all that have an IR
     state_names: dict[str, set[str]] = field(default_factory=dict)  # as written, per motion
+    nodes_of: dict[str, nodes.Motion] = field(default_factory=dict)  # own motions, as written
+    lowering: Lowering | None = None
+    # motions its sequences give arguments: key `NAME(P = Q)` -> (the motion's name, the
+    # file that defines it, the motion lowered with them, or None if that had errors)
+    instances: dict[str, tuple[str, "FileUnit", ir.Motion | None]] = field(default_factory=dict)
     defined: dict[str, tuple[str, Span]] = field(default_factory=dict)  # name -> (kind, span)
     sequences: dict[str, ir.Sequence] = field(default_factory=dict)  # those without errors
     # every own sequence's sub-sequences, errors or not, for the cycle check
@@ -55,9 +63,12 @@ class FileUnit:
 
 
 class Loader:
-    def __init__(self, rate_hz: float | None = None) -> None:
-        """`rate_hz`: `--rate`, every motion's rate instead of its own (None: their own)."""
+    def __init__(self, rate_hz: float | None = None,
+                 params: dict[str, tuple[float, str]] | None = None) -> None:
+        """`rate_hz`: `--rate`, every motion's rate instead of its own (None: their own).
+        `params`: `--param`, name -> (value, unit), for every motion with that parameter."""
         self.rate_hz = rate_hz
+        self.params = params or {}
         self.units: dict[Path, FileUnit] = {}
         self.sources: dict[str, Source] = {}  # those whose content diagnostics may show
         self.hidden: set[str] = set()  # display names of files whose content is not shown
@@ -164,8 +175,8 @@ class Loader:
         """Define every motion and sequence name, in file order (so that SW108 is on the
         later one), and lower and check each motion."""
         resolve = self._robot_resolver(unit)
-        lowering = Lowering(unit.name, thresholds.sha256(unit.source.text), groups,
-                            unit.diagnostics, self.rate_hz)
+        lowering = unit.lowering = Lowering(unit.name, thresholds.sha256(unit.source.text),
+                                            groups, unit.diagnostics, self.rate_hz)
         for item in unit.module.items:
             if isinstance(item, (nodes.Motion, nodes.Sequence)):
                 if not self._define(unit, item):
@@ -203,22 +214,56 @@ class Loader:
         return True
 
     def _motion(self, unit: FileUnit, item: nodes.Motion, lowering: Lowering, resolve) -> None:
-        motion, ok, key, robot = lowering.motion(item, resolve)
+        unit.nodes_of[item.name.text] = item
+        motion, ok = self._checked(unit, item, self._cli_args(unit, item), unit.diagnostics,
+                                   resolve)
         if motion is None:
             return  # no robot: nothing to check it against
-        unit.robots[key] = robot
         unit.lowered[motion.name] = motion
         unit.state_names[motion.name] = {
             s.name.text for s in item.body if isinstance(s, nodes.StateStmt)}
-        out = unit.diagnostics
+        if ok:
+            unit.motions[motion.name] = motion
+
+    def _checked(self, unit: FileUnit, item: nodes.Motion, args: dict[str, float],
+                 out: list[Diagnostic], resolve=None) -> tuple[ir.Motion | None, bool]:
+        """A motion of `unit` lowered with `args` and checked into `out`: (its IR, whether
+        it has no errors)."""
+        lowering = unit.lowering
+        saved, lowering.diagnostics = lowering.diagnostics, out
         before = len(out)
+        try:
+            motion, ok, key, robot = lowering.motion(item, resolve or
+                                                     self._robot_resolver(unit), args)
+        finally:
+            lowering.diagnostics = saved
+        if motion is None:
+            return None, False
+        unit.robots[key] = robot
         check.check_motion(motion, robot, out, self.rate_hz is not None and
                            motion.rate_hz == self.rate_hz)
         if ok:
             check.check_flow(motion, out)
-        if ok and not has_errors(out[before:]):
-            unit.motions[motion.name] = motion
+        return motion, ok and not has_errors(out[before:])
 
+    def _cli_args(self, unit: FileUnit, item: nodes.Motion) -> dict[str, float]:
+        """`--param` values for the motion's parameters, in each default's unit; one in a
+        unit the parameter cannot take is SW210, at the parameter."""
+        args = {}
+        for param in item.params:
+            given = self.params.get(param.name.text)
+            unit_text = param.default.unit.text if param.default.unit else None
+            if given is None or unit_text not in units.UNITS:
+                continue
+            value, given_unit = given
+            if not units.compatible(given_unit, unit_text):
+                unit.diagnostics.append(make(
+                    "SW210", f"--param {param.name.text}={units.format_value(value)}"
+                    f"{given_unit}: parameter `{param.name.text}` of `{item.name.text}` is in "
+                    f"`{unit_text}`", unit.name, param.span))
+                continue
+            args[param.name.text] = units.convert(value, given_unit, unit_text)
+        return args
     def _scope(self, unit: FileUnit) -> None:
         """Names the file can refer to: its own, then those its `use`s bring in."""
         scope = {name: (kind, unit) for name, (kind, _) in unit.defined.items()}
@@ -243,8 +288,92 @@ class Loader:
                 unit.nesting[item.name.text] = (
                     [i.name.text for i in item.items
                      if unit.scope.get(i.name.text, ("",))[0] == "sequence"], item.name.span)
-                if check.check_sequence(item, unit.scope, unit.name, unit.diagnostics):
-                    unit.sequences[item.name.text] = _sequence(unit, item)
+                ok = check.check_sequence(item, unit.scope, unit.name, unit.diagnostics)
+                keys = [self._instance(unit, i) for i in item.items]
+                if ok and None not in keys:
+                    unit.sequences[item.name.text] = _sequence(unit, item, keys)
+
+    def _instance(self, unit: FileUnit, item: nodes.SeqItem) -> str | None:
+        """The key in `Program.motions` or `.sequences` that a sequence item runs: its name,
+        or for a motion given arguments `NAME(P = Q, ...)`, lowered and checked with them
+        (SW123: unknown parameter; SW210: an argument's unit; SW505: the motion has errors
+        with them). None after a diagnostic."""
+        name = item.name.text
+        if not item.args:
+            return name
+        kind, owner = unit.scope.get(name, ("", None))
+        def error(code, message, span, help=None):
+            unit.diagnostics.append(make(code, message, unit.name, span, help))
+        if kind != "motion":
+            if kind == "sequence":
+                error("SW123", f"`{name}` is a sequence: it takes no arguments", item.args[0].span)
+            return None  # unknown or broken: reported already
+        node = owner.nodes_of.get(name)
+        if node is None:
+            return None  # its robot did not resolve: reported already
+        declared = {p.name.text: p for p in node.params}
+        args = {n: v for n, v in self._cli_args(owner, node).items()}
+        given, ok = {}, True
+        for arg in item.args:
+            param = declared.get(arg.name.text)
+            if param is None or arg.name.text in given:
+                why = "is given twice" if param is not None else "is not a parameter of " \
+                    f"`{name}`"
+                error("SW123", f"`{arg.name.text}` {why}", arg.name.span,
+                      None if param is not None else did_you_mean(arg.name.text, declared)
+                      or (f"its parameters are {', '.join(f'`{p}`' for p in declared)}"
+                          if declared else f"`{name}` has no parameters"))
+                ok = False
+                continue
+            given[arg.name.text] = arg
+            value = self._argument(unit, arg, param, name)
+            if value is None:
+                ok = False
+            else:
+                args[arg.name.text] = value
+        if not ok:
+            return None
+        key = f"{name}(" + ", ".join(f"{a.name.text} = {nodes.value_text(a.value)}"
+                                     for a in item.args) + ")"
+        if key not in unit.instances:
+            out: list[Diagnostic] = []
+            motion, clean = self._checked(owner, node, args, out)
+            errors = [d for d in out if d.severity == "error"]
+            if errors:
+                first = errors[0]
+                where = "" if first.filename != unit.name else f" (line {first.span.line})"
+                error("SW505", f"with {key.removeprefix(name)[1:-1]}, motion `{name}` has "
+                      f"errors: {first.message}{where}", item.span,
+                      f"{len(errors)} error{'s' if len(errors) > 1 else ''}; see "
+                      f"`{owner.name}` line {first.span.line}" if first.filename != unit.name
+                      else None)
+            unit.instances[key] = (name, owner, motion if clean else None)
+        return key if unit.instances[key][2] is not None else None
+
+    def _argument(self, unit: FileUnit, arg: nodes.Arg, param: nodes.Param, motion: str
+                  ) -> float | None:
+        """An argument's value in its parameter's unit, or None after a diagnostic."""
+        want = param.default.unit.text if param.default.unit else None
+        if want not in units.UNITS:
+            return None  # the declaration's error is reported
+        if type(arg.value) is nodes.Ref:
+            unit.diagnostics.append(make("SW123", f"`{arg.value.name.text}`: a sequence has no "
+                                         "parameters to pass on", unit.name, arg.value.span,
+                                         f"give a quantity: `{arg.name.text} = "
+                                         f"{nodes.value_text(param.default)}`"))
+            return None
+        q = arg.value
+        if q.unit is None or q.unit.text not in units.UNITS or \
+                not units.compatible(q.unit.text, want):
+            got = "has no unit" if q.unit is None else f"is in `{q.unit.text}`"
+            unit.diagnostics.append(make("SW210", f"argument `{arg.name.text} = "
+                                         f"{nodes.value_text(q)}` {got}, but parameter "
+                                         f"`{arg.name.text}` of `{motion}` is in `{want}`",
+                                         unit.name, q.span,
+                                         f"write `{q.number.text} {want}`" if q.unit is None
+                                         else did_you_mean(q.unit.text, units.UNITS)))
+            return None
+        return units.convert(q.number.value, q.unit.text, want)
 
     def sequences_in_scope(self, unit: FileUnit) -> dict[str, ir.Sequence]:
         return {name: owner.sequences[name] for name, (kind, owner) in unit.scope.items()
@@ -282,6 +411,15 @@ class Loader:
                                           owner.state_names[name])
             if name in owner.motions:
                 motions[name], robots_used[motion.robot] = motion, robot
+        for u in _closure(unit):
+            for key, (name, owner, motion) in u.instances.items():
+                if motion is not None and key not in motions:
+                    robot = owner.robots[motion.robot]
+                    if with_thresholds:
+                        loaded, shown = files.of(name, owner)
+                        motion = thresholds.apply(motion, robot, loaded, shown,
+                                                  missing_is_error, out, owner.state_names[name])
+                    motions[key], robots_used[motion.robot] = motion, robot
         hidden = self.hidden
         diagnostics = _dedupe([hide_content(d) if d.filename in hidden else d for d in out])
         if has_errors(diagnostics):
@@ -366,11 +504,15 @@ def _closure(unit: FileUnit) -> list[FileUnit]:
     return order
 
 
-def _sequence(unit: FileUnit, node: nodes.Sequence) -> ir.Sequence:
-    """The IR of a sequence `check.check_sequence` passed: each item names one in scope."""
-    items = tuple(ir.SequenceItem(name=item.name.text, kind=unit.scope[item.name.text][0],
-                                  repeat=item.repeat or 1, span=ir.loc(item.span))
-                  for item in node.items)
+def _sequence(unit: FileUnit, node: nodes.Sequence, keys: list[str]) -> ir.Sequence:
+    """The IR of a sequence `check.check_sequence` passed: each item names one in scope
+    (`keys`: what each runs, a motion given arguments by its own key)."""
+    items = tuple(ir.SequenceItem(
+        name=key, kind=unit.scope[item.name.text][0], repeat=item.repeat or 1,
+        args=tuple(ir.Argument(name=a.name.text, value=ir.Quantity(
+            value=a.value.number.value, unit=a.value.unit.text), span=ir.loc(a.span))
+            for a in item.args), span=ir.loc(item.span))
+        for item, key in zip(node.items, keys))
     return ir.Sequence(name=node.name.text, items=items, file=unit.name,
                        span=ir.loc(node.name.span))
 

@@ -288,10 +288,10 @@ class Lowering:
                        "add `state NAME: TARGET := u step Q until SENSOR OP THRESHOLD`")
         ok = not any(d.severity == "error" for d in self.diagnostics[before:])
         motion = trusted(
-            ir.Motion, name=node.name.text, params=params, robot=key, rate_hz=float(rate), balancer=balancer,
-            init=init, p_init=p_init, states=tuple(states), on_exits=on_exits,
-            file=self.filename,
-            source_sha256=self.sha256, span=ir.loc(node.name.span))
+            ir.Motion, name=node.name.text, params=params, robot=key, rate_hz=float(rate),
+            balancer=balancer, init=init, p_init=p_init, states=tuple(states),
+            on_exits=on_exits, file=self.filename, source_sha256=self.sha256,
+            span=ir.loc(node.name.span))
         return motion, ok, key, robot
 
     def statements(self, node: nodes.Motion) -> dict[type, nodes.MotionStmt]:

@@ -266,7 +266,8 @@ def test_a_keyword_wins_over_a_unit_where_both_may_come():
                       " >= 2 at limit\nend\n")
     s, t = motion.body
     assert s.exits[0].condition.threshold.unit is None and s.exits[0].dwell.number.value == 1
-    assert t.drives[0].step.unit is None and t.exits[0].condition.op == "or" and t.at_limit is not None
+    assert t.drives[0].step.unit is None and t.exits[0].condition.op == "or"
+    assert t.at_limit is not None
     (d,) = errors("motion m\n state s: T-p := u step 1 deg until F_foot >= 5 on\nend\n")
     assert d.message.startswith("unexpected `end`")  # `on` began a statement
 

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import sys
 from pathlib import Path
 
+from .. import units
 from ..loader import Loader
 from ..paths import input_path
 from ..render import printable
@@ -30,20 +32,58 @@ def motion_files(paths: list[str]) -> list[Path]:
     return files
 
 
+def add_param(parser) -> None:
+    """`--param NAME=QUANTITY`, for the commands that run a motion."""
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=QUANTITY",
+                        help="a motion parameter's value instead of its default, e.g. "
+                        "--param knee=55deg (repeatable; every motion with a parameter of "
+                        "that name takes it; a sequence's own arguments win)")
+
+
+def params_of(texts: list[str]) -> dict[str, tuple[float, str]]:
+    """`--param NAME=QUANTITY`s as name -> (value, unit)."""
+    found: dict[str, tuple[float, str]] = {}
+    for text in texts:
+        name, sep, quantity = text.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise UsageError(f"--param {text}: write NAME=QUANTITY, e.g. knee=55deg")
+        try:
+            value, unit = units.parse_quantity(quantity.strip())
+        except ValueError as err:
+            raise UsageError(f"--param {text}: {err}") from None
+        if not math.isfinite(value):
+            raise UsageError(f"--param {text}: not a finite quantity")
+        if name in found:
+            raise UsageError(f"--param {name} is given twice")
+        found[name] = (value, unit)
+    return found
+
+
 def load_program(file: str, thresholds: str | None, with_thresholds: bool = True,
-                 rate_hz: float | None = None):
+                 rate_hz: float | None = None, params: list[str] | None = None):
     """Check `file` as `sw compile` and `sw run` do: (loader, program or None, diagnostics).
 
     `rate_hz` (`--rate`) is every motion's rate instead of its own, checked as a `rate`
-    line is (SW204, SW303) and compiled in: durations stay durations.
+    line is (SW204, SW303) and compiled in: durations stay durations. `params`
+    (`--param NAME=QUANTITY`) set the parameters of that name of every motion; one that
+    no motion of the file declares is a usage error.
     """
     path = input_path("the motion file", file)
-    loader = Loader(rate_hz=rate_hz)
+    given = params_of(params or [])
+    loader = Loader(rate_hz=rate_hz, params=given)
     try:
         program, diagnostics = loader.program(path, Path(thresholds) if thresholds else None,
                                                 with_thresholds=with_thresholds)
     except OSError as err:
         raise UsageError(f"cannot read {path}: {err.strerror or err}") from None
+    declared = {p.name for u in loader.units.values() for m in u.lowered.values()
+                for p in m.params}
+    for name in given:
+        if name not in declared:
+            raise UsageError(f"--param {name}: no motion of {file} has a parameter `{name}`"
+                             + (f" (parameters: {', '.join(sorted(declared))})" if declared
+                                else ""))
     return loader, program, diagnostics
 
 
