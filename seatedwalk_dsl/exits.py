@@ -55,6 +55,10 @@ def comparison(low: Lowering, cmp: nodes.Comparison, robot: RobotDescription, gr
                                  f"threshold for `{sensor.name}`")
             if value is not None:
                 threshold = trusted(ir.FixedThreshold, value=low.q(value, sensor.unit))
+                if sensor.kind in ("joint", "group"):
+                    low.within_limits(cmp.threshold, value, *robot.u_range(
+                        (m.joint, m.sign) for m in sensor.members), f"`{sensor.name}`",
+                        cmp.span)
     if sensor is None or threshold is None:
         return None
     return trusted(ir.Comparison, sensor=sensor, op=cmp.op.text, threshold=threshold,

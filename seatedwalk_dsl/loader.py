@@ -309,8 +309,8 @@ class Loader:
                 error("SW123", f"`{name}` is a sequence: it takes no arguments", item.args[0].span)
             return None  # unknown or broken: reported already
         node = owner.nodes_of.get(name)
-        if node is None:
-            return None  # its robot did not resolve: reported already
+        if node is None or name not in owner.motions:
+            return None  # the motion has errors of its own: reported already
         declared = {p.name.text: p for p in node.params}
         args = {n: v for n, v in self._cli_args(owner, node).items()}
         given, ok = {}, True
@@ -371,6 +371,7 @@ class Loader:
                                          f"`{arg.name.text}` of `{motion}` is in `{want}`",
                                          unit.name, q.span,
                                          f"write `{q.number.text} {want}`" if q.unit is None
+                                         else None if q.unit.text in units.UNITS
                                          else did_you_mean(q.unit.text, units.UNITS)))
             return None
         return units.convert(q.number.value, q.unit.text, want)

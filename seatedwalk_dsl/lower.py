@@ -52,6 +52,7 @@ class Lowering:
         self._quantities: dict[tuple[float, str], ir.Quantity] = {}
         # the motion being lowered: its parameters (name -> (value, unit)) and readings
         self.params: dict[str, tuple[float, str]] = {}
+        self._declared: dict[str, tuple[nodes.Param, bool]] = {}  # name -> (node, given)
         self.computed: dict[str, ir.SensorRef] = {}
 
     # -- helpers ---------------------------------------------------------------
@@ -117,10 +118,26 @@ class Lowering:
             return None
         return units.convert(value, unit, to_unit)
 
+    def within_limits(self, value: nodes.Value, angle: float, lower: float, upper: float,
+                      what: str, use: Span) -> None:
+        """SW409: a parameter's value (its default, or the one given) outside the limits of
+        the joint angle it stands for; reported at the parameter."""
+        if type(value) is not nodes.Ref or value.name.text not in self._declared or \
+                lower <= angle <= upper:
+            return
+        param, given = self._declared[value.name.text]
+        shown = f"{format_value(self.params[value.name.text][0])} " \
+            f"{self.params[value.name.text][1]}"
+        self.error("SW409", f"parameter `{param.name.text}` = {shown} "
+                   f"({'as given' if given else 'its default'}) is outside the limits of "
+                   f"{what} [{format_value(lower)}, {format_value(upper)}], where it stands on "
+                   f"line {use.line}", param.span,
+                   "give it a value within the limits")
+
     def declare(self, node: nodes.Motion, args: dict[str, float]) -> tuple[ir.Param, ...]:
         """The motion's parameters (`self.params`: name -> (value, unit)), each with the
         value of `args` (in the unit of its default) or its default."""
-        self.params = {}
+        self.params, self._declared = {}, {}
         declared = []
         for param in node.params:
             name = param.name.text
@@ -148,6 +165,7 @@ class Lowering:
                 continue
             value = args.get(name, default)
             self.params[name] = (value, unit)
+            self._declared[name] = (param, name in args)
             declared.append(trusted(ir.Param, name=name, value=self.q(value, unit),
                                     default=self.q(default, unit),
                                     span=ir.loc(param.span)))
@@ -411,6 +429,8 @@ class Lowering:
             if target is None or value is None:
                 ok = False
                 continue
+            self.within_limits(assign.value, value, target.lower, target.upper,
+                               f"`{target.name}`", assign.span)
             for member in target.members:
                 if member.joint in set_by:
                     first = set_by[member.joint]

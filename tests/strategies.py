@@ -8,7 +8,11 @@ time bound (`within`, else the robot's); `->` leads to a state of the motion or 
 later state, `loop` or `stop`), so that every motion can end. Spacing, line breaks,
 comments, parentheses and unit spellings vary, so that the parser, the checker and `fmt`
 see the forms users write; so do the exits (several `until`, `for`, `->`, `within ->`,
-`at limit`, conditions with `and`, `or` and parentheses, `on` statements).
+`at limit`, conditions with `and`, `or` and parentheses, `on` statements) and the rest of
+the second edition: parameters (declared with defaults, standing for a threshold, a step
+or a dwell, passed by sequences), `sensor NAME = EXPR` readings with `abs()`, `k *`, `+`,
+`-`, taught values `C_name`, `k * C`, `C + P`, a second target in a state, and `go`
+posture states (slow enough from anywhere within the joint limits).
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from seatedwalk_dsl.robot import builtin
 ROBOT = builtin("musashi_olegs")
 KEYWORDS = {"motion", "end", "robot", "rate", "balance", "init", "state", "step", "until",
             "within", "group", "use", "sequence", "u", "C", "for", "and", "or", "on", "at",
-            "limit"}
+            "limit", "go", "in", "sensor", "abs"}
 GOTO_WORDS = ["next", "loop", "stop", "fail"]  # a state may not take one (SW122)
 FORCES = {"F_foot": "N", "F_lfoot": "N", "F_rfoot": "N", "F_lhip": "raw", "F_rhip": "raw"}
 TARGETS = ["T-p", "T-y", "K-p", "lK-p", "rK-p", "H-p", "lH-p", "rH-p", "H-r", "lH-y", "rK-y"]
@@ -33,7 +37,13 @@ names = st.from_regex(r"[a-z][a-z0-9_]{0,8}", fullmatch=True).filter(
     lambda n: n not in KEYWORDS and n not in GOTO_WORDS and not re.fullmatch(r"x[0-9]+", n))
 # the new keywords name states too: they are keywords only where the grammar takes them
 state_names = st.one_of(names, names, names,
-                        st.sampled_from(["on", "for", "and", "or", "at", "limit"]))
+                        st.sampled_from(["on", "for", "and", "or", "at", "limit", "go", "in",
+                                         "sensor", "abs"]))
+# A motion's parameters, when it has them: a force threshold, a step size, a dwell.
+PARAMS = {"load": ("N", 0.0, 100.0), "stride": ("deg", 0.5, 5.0), "hold": ("s", 0.1, 0.5)}
+# `sensor` readings a motion may define, in raw units (buttock) or newtons (feet)
+READINGS = {"imbalance": ("F_lhip - F_rhip", "raw"), "spread": ("abs(F_lhip - F_rhip)", "raw"),
+            "feet": ("F_lfoot + F_rfoot", "N"), "half": ("0.5 * F_foot", "N")}
 comment_text = st.text(alphabet=string.ascii_letters + string.digits + " _-.,:=<>()'\"#é—",
                        max_size=30)
 
@@ -72,13 +82,42 @@ def quantity(draw, value_text: str, unit: str) -> str:
 
 
 @st.composite
-def comparison(draw, target: str, mem, step: float, taught: list[bool]) -> str:
-    """`SENSOR OP THRESHOLD` that can come true while the state steps: a force, either way,
-    or the target's own (first) joint, ahead of the step. `C` while `taught[0]` (used up)."""
-    if draw(st.booleans()):  # a force sensor: any direction
-        sensor = draw(st.sampled_from(sorted(FORCES)))
+def comparison(draw, target: str, mem, step: float, taught: list, extra: dict | None = None
+               ) -> str:
+    """`SENSOR OP THRESHOLD` that can come true while the state steps: a force (or a
+    reading of the motion's), either way, or the target's own (first) joint, ahead of the
+    step. A taught value while `taught[0]` (used up); `taught[1]`: the names taken, each
+    by one sensor. `extra`: the motion's parameters and readings."""
+    extra = extra or {"params": {}, "readings": {}}
+    if extra.get("forces_only") or draw(st.booleans()):  # a force sensor: any direction
+        forces = {**FORCES, **{n: u for n, (_, u) in extra["readings"].items()}}
+        sensor = draw(st.sampled_from(sorted(forces)))
+        if draw(st.integers(0, 5)) == 0:
+            sensor = f"abs({sensor})"
         op = draw(st.sampled_from(["<=", ">="]))
-        unit, lo, hi = FORCES[sensor], 0, 4.0 if FORCES[sensor] == "raw" else 100.0
+        unit = forces[sensor.removeprefix("abs(").removesuffix(")")]
+        lo, hi = 0, 4.0 if unit == "raw" else 100.0
+        g = lambda: draw(gap())  # noqa: E731
+        if taught[0] and draw(st.booleans()):  # a taught value, maybe named, scaled, shifted
+            taught[0] -= 1
+            # one name per sensor: the one this sensor has, else one no sensor has
+            mine = [n for n, other in taught[1].items() if other == sensor]
+            free = [n for n in ("C", "C_load", "C_reach") if n not in taught[1]]
+            name = mine[0] if mine else draw(st.sampled_from(free))
+            taught[1][name] = sensor
+            form = draw(st.integers(0, 3))
+            if form == 1:
+                name = f"{draw(number(0.5, 2))[0]}{g()}*{g()}{name}"
+            elif form == 2:
+                params = [p for p, (u, _, _) in extra["params"].items() if u == unit]
+                offset = draw(st.sampled_from(params)) if params and draw(st.booleans()) \
+                    else draw(quantity(draw(number(0, 5))[0], unit))
+                name = f"{name}{g()}{draw(st.sampled_from(['+', '-']))}{g()}{offset}"
+            return f"{sensor}{g()}{op}{g()}{name}"
+        params = [p for p, (u, _, _) in extra["params"].items() if u == unit]
+        if params and draw(st.booleans()):
+            return f"{sensor}{g()}{op}{g()}{draw(st.sampled_from(params))}"
+        return f"{sensor}{g()}{op}{g()}{draw(quantity(draw(number(lo, hi))[0], unit))}"
     else:  # the target's own (first) joint: the condition must lie ahead of the step
         joint, sign = mem[0]
         sensor = target if draw(st.booleans()) or target not in ROBOT.joints else joint
@@ -86,8 +125,9 @@ def comparison(draw, target: str, mem, step: float, taught: list[bool]) -> str:
         unit, (lo, hi) = "deg", ROBOT.u_range(((joint, sign),) if sensor == joint else mem)
         if sensor == joint and sign < 0:
             op = "<=" if op == ">=" else ">="
-    threshold = "C" if taught[0] and draw(st.booleans()) else None
-    taught[0] = taught[0] and threshold is None
+    threshold = None
+    if taught[0] and draw(st.booleans()) and taught[1].get("C", sensor) == sensor:
+        threshold, taught[0], taught[1]["C"] = "C", taught[0] - 1, sensor
     threshold = threshold or draw(quantity(draw(number(lo, hi))[0], unit))
     g = lambda: draw(gap())  # noqa: E731
     return f"{sensor}{g()}{op}{g()}{threshold}"
@@ -152,10 +192,16 @@ def clause_gap(draw) -> str:
                                  f"\n        # {draw(comment_text)}\n        "]))
 
 
+def _disjoint(a, b) -> bool:
+    return not {j for j, _ in a} & {j for j, _ in b}
+
+
 @st.composite
-def state_line(draw, index: int, states: list[str], groups: dict, balance: bool) -> str:
+def state_line(draw, index: int, states: list[str], groups: dict, balance: bool,
+               extra: dict | None = None) -> str:
     """A state: part one's form (one `until`, maybe `within`) or, half the time, the second
-    edition's exits."""
+    edition's: exits, a second target, a parameter as the step, or a `go` posture."""
+    extra = extra or {"params": {}, "readings": {}}
     targets = TARGETS + list(groups) + ([] if balance else ["T-r"])
     target = draw(st.sampled_from(targets))
     mem = members(target, groups)
@@ -163,25 +209,53 @@ def state_line(draw, index: int, states: list[str], groups: dict, balance: bool)
     if draw(st.booleans()):
         step_text, step = "-" + step_text.lstrip("+"), -step
     g = lambda: draw(gap())  # noqa: E731
-    text = (f"state{g()}{states[index]}:{g()}{target}{g()}:={g()}u{g()}step{g()}"
-            f"{draw(quantity(step_text, 'deg'))}")
+    second = draw(st.booleans())
+    step_written = draw(quantity(step_text, 'deg'))
+    if second and "stride" in extra["params"] and draw(st.booleans()):
+        step_written, step = "stride", extra["params"]["stride"][1]
+    head = f"{target}{g()}:={g()}u{g()}step{g()}{step_written}"
+    posture = second and draw(st.integers(0, 4)) == 0
+    if second and not posture and draw(st.booleans()):  # a second target, its own step
+        other = draw(st.sampled_from(targets))
+        if _disjoint(members(other, groups), mem):
+            other_step = draw(number(0.5, 5.0, signed=True).filter(lambda t: t[1] != 0))[0]
+            head += f",{draw(gap(newline_ok=True))}{other}{g()}:={g()}u{g()}step{g()}" \
+                f"{draw(quantity(other_step, 'deg'))}"
+    if posture:  # `go`: slow enough from anywhere within the limits (SW303)
+        chosen = draw(st.lists(st.sampled_from(sorted(ROBOT.joints)), min_size=1, max_size=3,
+                               unique=True))
+        if balance:
+            chosen = [j for j in chosen if j != "T-r"] or ["T-p"]
+        settings = ", ".join(f"{j} = {draw(quantity(draw(number(ROBOT.joints[j].lower, ROBOT.joints[j].upper))[0], 'deg'))}"  # noqa: E501
+                             for j in chosen)
+        head = f"go{g()}{settings}"
+        if draw(st.booleans()):
+            head += f"{g()}in{g()}{draw(quantity(draw(number(6, 20))[0], 's'))}"
+        head += draw(goto([None, "next", "loop", "stop", *states[index + 1:]]))
+    text = f"state{g()}{states[index]}:{g()}{head}"
     within = draw(number(1, 120)) if draw(st.booleans()) else None
     bound = within[1] if within else ROBOT.safety.state_timeout_s
-    second, leaf = draw(st.booleans()), comparison(target, mem, step, [True])
+    leaf = comparison(target, mem, step, [2, {}], extra)
+    if posture:  # a posture state's exits read forces only: its joints move every way
+        leaf = comparison("", (), 0, [0, {}], {**extra, "forces_only": True})
     anywhere = [None, *states, *GOTO_WORDS]
-    for i in range(draw(st.integers(1, 3)) if second else 1):
+    count = draw(st.integers(0 if posture else 1, 3)) if second else 1
+    for i in range(count):
         clause = f"until{g()}{draw(condition(leaf))[0] if second else draw(leaf)}"
         if second and draw(st.booleans()):
-            dwell = draw(number(0.1, min(bound, 30) * 0.9))[0]
-            clause += f"{g()}for{g()}{draw(quantity(dwell, 's'))}"
+            if "hold" in extra["params"] and bound > 1 and draw(st.booleans()):
+                clause += f"{g()}for{g()}hold"
+            else:
+                dwell = draw(number(0.1, min(bound, 30) * 0.9))[0]
+                clause += f"{g()}for{g()}{draw(quantity(dwell, 's'))}"
         if second:  # the first exit leads forward: the motion can end
             forward = [None, "next", "loop", "stop", *states[index + 1:]]
-            clause += draw(goto(anywhere if i else forward))
+            clause += draw(goto(anywhere if i or posture else forward))
         text += draw(clause_gap()) + clause
     if within:
         text += f"{draw(clause_gap())}within{g()}{draw(quantity(within[0], 's'))}"
         text += draw(goto(anywhere)) if second else ""
-    if second and draw(st.booleans()):
+    if second and not posture and draw(st.booleans()):
         text += f"{draw(clause_gap())}at{g()}limit{draw(goto(anywhere))}"
     return text
 
@@ -197,7 +271,18 @@ def on_line(draw, states: list[str]) -> str:
 
 @st.composite
 def motion(draw, name: str, groups: dict) -> str:
-    lines = [f"motion {name}"]
+    extra = {"params": {}, "readings": {}}
+    header = f"motion {name}"
+    if draw(st.booleans()):  # parameters, with their defaults
+        chosen = draw(st.lists(st.sampled_from(sorted(PARAMS)), min_size=1, unique=True))
+        written = []
+        for param in chosen:
+            unit, lo, hi = PARAMS[param]
+            text, value = draw(number(lo, hi))
+            extra["params"][param] = (unit, value, text)
+            written.append(f"{param}{draw(gap())}={draw(gap())}{draw(quantity(text, unit))}")
+        header += "(" + ("," + draw(gap(newline_ok=True))).join(written) + ")"
+    lines = [header]
     if draw(st.booleans()):
         lines.append("robot musashi_olegs")
     if draw(st.booleans()):
@@ -213,8 +298,12 @@ def motion(draw, name: str, groups: dict) -> str:
             j = ROBOT.joints[joint]
             parts.append(f"{joint} = {draw(quantity(draw(number(j.lower, j.upper))[0], 'deg'))}")
         lines.append("init " + ("," + draw(gap(newline_ok=True))).join(parts))
+    for reading in draw(st.lists(st.sampled_from(sorted(READINGS)), max_size=2, unique=True)):
+        expr, unit = READINGS[reading]
+        extra["readings"][reading] = (expr, unit)
+        lines.append(f"sensor {reading} = {expr}")
     states = draw(st.lists(state_names, min_size=1, max_size=6, unique=True))
-    body = [draw(state_line(i, states, groups, balance)) for i in range(len(states))]
+    body = [draw(state_line(i, states, groups, balance, extra)) for i in range(len(states))]
     for _ in range(draw(st.integers(0, 2))):
         body.insert(draw(st.integers(0, len(body))), draw(on_line(states)))
     lines += body
@@ -240,12 +329,27 @@ def program(draw) -> str:
         parts.append("group HR = lH-r, -rH-r")
     motion_names = draw(st.lists(names, min_size=1, max_size=3, unique=True))
     parts += [draw(motion(name, groups)) for name in motion_names]
+    params = {name: dict(re.findall(r"(load|stride|hold)[ \t]*=[ \t]*[0-9.+-]+[ \t]*"
+                                    r"(N|deg|s)", text.split("\n")[0]))
+              for name, text in zip(motion_names, parts[-len(motion_names):])}
     if draw(st.booleans()):
         items = draw(st.lists(st.sampled_from(motion_names), min_size=1, max_size=4))
         seq_name = draw(names.filter(lambda n: n not in motion_names))
-        body = "\n".join(f"    {i}" + draw(st.sampled_from(["", " x1", " x3"])) for i in items)
+        body = "\n".join(f"    {i}{draw(arguments(params[i]))}"
+                         + draw(st.sampled_from(["", " x1", " x3"])) for i in items)
         parts.append(f"sequence {seq_name}\n{body}\nend")
     return "\n\n".join(parts) + "\n"
+
+
+@st.composite
+def arguments(draw, params: dict[str, str]) -> str:
+    """`(P = Q, ...)` for some of a motion's parameters (name -> unit), or nothing."""
+    chosen = [p for p in sorted(params) if draw(st.booleans())]
+    if not chosen:
+        return ""
+    return "(" + ", ".join(
+        f"{p} = {draw(quantity(draw(number(*PARAMS[p][1:]))[0], params[p]))}"
+        for p in chosen) + ")"
 
 
 @st.composite

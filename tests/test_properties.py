@@ -45,7 +45,7 @@ def fmt(text: str) -> str:
 def shape(text: str):
     """The nodes of `text` as plain data without their spans: what `fmt` must keep."""
     def plain(node):
-        if isinstance(node, list):
+        if isinstance(node, (list, tuple)) and not hasattr(node, "_fields"):
             return [plain(n) for n in node]
         if hasattr(node, "__dataclass_fields__"):
             return (type(node).__name__, *(plain(getattr(node, f)) for f in
