@@ -309,8 +309,8 @@ class Loader:
                 error("SW123", f"`{name}` is a sequence: it takes no arguments", item.args[0].span)
             return None  # unknown or broken: reported already
         node = owner.nodes_of.get(name)
-        if node is None or name not in owner.motions:
-            return None  # the motion has errors of its own: reported already
+        if node is None:
+            return None  # its robot did not resolve: reported already
         declared = {p.name.text: p for p in node.params}
         args = {n: v for n, v in self._cli_args(owner, node).items()}
         given, ok = {}, True
@@ -331,8 +331,8 @@ class Loader:
                 ok = False
             else:
                 args[arg.name.text] = value
-        if not ok:
-            return None
+        if not ok or name not in owner.motions:
+            return None  # the motion's own errors are reported where it is
         key = f"{name}(" + ", ".join(f"{a.name.text} = {nodes.value_text(a.value)}"
                                      for a in item.args) + ")"
         if key not in unit.instances:

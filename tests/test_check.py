@@ -80,10 +80,22 @@ CASES = {
     "SW111": ({"m.sw": edit("rate 5 Hz", "rate 5 Hz\n    rate 10 Hz")}, {"m.sw": MOTION}),
     "SW112": ({"m.sw": MOTION.replace("motion m", "motion x2")},
               {"m.sw": MOTION.replace("motion m", "motion x2b")}),
+    "SW113": ({"m.sw": edit("motion m", "motion m(load = 5 N, load = 6 N)")},
+              {"m.sw": edit("motion m", "motion m(load = 5 N, lift = 6 N)")}),
+    "SW114": ({"m.sw": edit("    state lean_back:", "    sensor F_foot = F_lfoot\n"
+                            "    state lean_back:")},
+              {"m.sw": edit("    state lean_back:", "    sensor left = F_lfoot\n"
+                            "    state lean_back:")}),
+    "SW115": ({"m.sw": edit("K-p := u step -3 deg", "K-p := u step -3 deg, lK-p := u step 1 deg")},
+              {"m.sw": edit("K-p := u step -3 deg", "K-p := u step -3 deg, T-y := u step 1 deg")}),
     "SW121": ({"m.sw": edit("until F_foot <= 0 N", "until F_foot <= 0 N -> extnd")},
               {"m.sw": edit("until F_foot <= 0 N", "until F_foot <= 0 N -> extend")}),
     "SW122": ({"m.sw": edit("state extend:    ", "state next:      ")},
               {"m.sw": edit("state extend:    ", "state nxt:       ")}),
+    "SW123": ({"m.sw": edit("motion m", "motion m(knee = 50 deg)").replace(
+        "lK-p <= 51.3 deg", "lK-p <= kne")},
+              {"m.sw": edit("motion m", "motion m(knee = 50 deg)").replace(
+                  "lK-p <= 51.3 deg", "lK-p <= knee")}),
     "SW201": ({"m.sw": edit("step -3 deg", "step -3")}, {"m.sw": MOTION}),
     "SW202": ({"m.sw": edit("step -3 deg", "step -3 N")},
               {"m.sw": edit("step -3 deg", "step -0.05 rad")}),
@@ -99,6 +111,16 @@ CASES = {
               {"m.sw": edit("step -3 deg", "step -3e0 deg")}),
     "SW209": ({"m.sw": edit("until F_foot <= 0 N", "until F_foot <= 0 N for 0.4 Hz")},
               {"m.sw": edit("until F_foot <= 0 N", "until F_foot <= 0 N for 0.4 s")}),
+    "SW210": ({"m.sw": edit("motion m", "motion m(knee = 50 deg)") +
+               "sequence s\n    m(knee = 50 N) x2\nend\n"},
+              {"m.sw": edit("motion m", "motion m(knee = 50 deg)") +
+               "sequence s\n    m(knee = 0.8 rad) x2\nend\n"}),
+    "SW211": ({"m.sw": edit("    state lean_back:", "    sensor mix = F_lfoot - F_lhip\n"
+                            "    state lean_back:")},
+              {"m.sw": edit("    state lean_back:", "    sensor mix = F_lhip - F_rhip\n"
+                            "    state lean_back:")}),
+    "SW212": ({"m.sw": edit("F_foot >= 75.8 N", "F_foot >= 0 * C")},
+              {"m.sw": edit("F_foot >= 75.8 N", "F_foot >= 0.9 * C")}),
     "SW301": ({"m.sw": edit("K-p = 90 deg", "K-p = 200 deg")},
               {"m.sw": edit("K-p = 90 deg", "K-p = 100 deg")}),
     "SW302": ({"m.sw": edit("lK-p <= 51.3 deg", "lK-p <= -10 deg")}, {"m.sw": MOTION}),
@@ -120,11 +142,15 @@ CASES = {
     "SW406": ({"m.sw": edit("lK-p >= 90 deg within", "lK-p >= 90 deg for 60 s within")},
               {"m.sw": edit("lK-p >= 90 deg within", "lK-p >= 90 deg for 1 s within")}),
     "SW407": ({"m.sw": edit("until F_foot <= 0 N", "until F_foot <= C until T-p <= C")},
-              {"m.sw": edit("until F_foot <= 0 N", "until F_foot <= C until T-p <= -30 deg")}),
+              {"m.sw": edit("until F_foot <= 0 N", "until F_foot <= C until T-p <= C_lean")}),
     "SW408": ({"m.sw": edit("    state lean_back:", "    on F_lhip >= C -> fail\n"
                             "    state lean_back:")},
               {"m.sw": edit("    state lean_back:", "    on F_lhip >= 3 raw -> fail\n"
                             "    state lean_back:")}),
+    "SW409": ({"m.sw": edit("motion m", "motion m(knee = 150 deg)").replace(
+        "K-p = 90 deg", "K-p = knee")},
+              {"m.sw": edit("motion m", "motion m(knee = 100 deg)").replace(
+                  "K-p = 90 deg", "K-p = knee")}),
     "SW501": ({"m.sw": MOTION + "sequence a\n    b x1\nend\nsequence b\n    a x1\nend\n"},
               {"m.sw": MOTION + "sequence a\n    b x1\nend\nsequence b\n    m x1\nend\n"}),
     "SW502": ({"m.sw": MOTION + "sequence s\n    m x0\nend\n"},
@@ -132,6 +158,10 @@ CASES = {
     "SW503": ({"m.sw": MOTION + "sequence s\nend\n"},
               {"m.sw": MOTION + "sequence s\n    m x1\nend\n"}),
     "SW504": ({"m.sw": nested(70)}, {"m.sw": nested(20)}),
+    "SW505": ({"m.sw": edit("motion m", "motion m(knee = 50 deg)").replace(
+        "lK-p <= 51.3 deg", "lK-p <= knee") + "sequence s\n    m(knee = 200 deg)\nend\n"},
+              {"m.sw": edit("motion m", "motion m(knee = 50 deg)").replace(
+                  "lK-p <= 51.3 deg", "lK-p <= knee") + "sequence s\n    m(knee = 45 deg)\nend\n"}),
     "SW601": ({"m.sw": edit("T-p := u step -2 deg", "T-r := u step -2 deg")},
               {"m.sw": edit("T-p := u step -2 deg", "T-r := u step -2 deg").replace(
                   "    balance buttock p 5.0 i 0.3\n", "")}),

@@ -24,6 +24,17 @@ def test_golden_diagnostics(fmt):
     assert out == path.read_text(encoding="utf-8")
 
 
+def test_golden_diagnostics_of_the_second_edition():
+    """Parameters, readings, taught names, several targets, postures, arguments: each
+    mistake reported once, where it was made, with a "did you mean" where one fits."""
+    status, out, err = sw("lint", "second.sw", cwd=GOLDEN)
+    assert status == 1 and err == ""
+    path = GOLDEN / "second.full.txt"
+    if os.environ.get("SW_UPDATE_GOLDEN"):
+        path.write_text(out, encoding="utf-8")
+    assert out == path.read_text(encoding="utf-8")
+
+
 def test_json_shape_is_the_specs():
     _, out, _ = sw("lint", "--format", "json", "errors.sw", cwd=GOLDEN)
     found = json.loads(out)
