@@ -66,8 +66,10 @@ def test_exit_status_warnings_only(tmp_path):
 
 
 def test_clean_exit_and_summary():
-    status, out, _ = sw("lint", "motions")
-    assert status == 0 and out.strip() == "All checks passed (5 files checked)."
+    status, out, _ = sw("lint", "motions")  # the paper's motions and the examples
+    count = len(list((REPO / "motions").rglob("*.sw")))
+    assert count >= 5
+    assert status == 0 and out.strip() == f"All checks passed ({count} files checked)."
 
 
 def test_directories_and_files_together(tmp_path):
