@@ -99,7 +99,7 @@ def test_lowered_ir_is_what_validation_builds():
     from seatedwalk_dsl import ir
     from seatedwalk_dsl.loader import Loader
 
-    motions = sorted((REPO / "motions").glob("*.sw"))
+    motions = sorted((REPO / "motions").rglob("*.sw"))  # the examples too
     assert motions
     for path in motions:
         for loader in (Loader(), Loader(rate_hz=10)):
