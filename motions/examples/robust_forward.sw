@@ -1,0 +1,30 @@
+# motions/examples/robust_forward.sw — move_forward (motions/move_forward.sw) made robust
+# to sensor noise and to a landing foot's impact: dwell on its force exits, a guard on the
+# buttock imbalance. Each value below is chosen from a measurement, given beside it.
+motion robust_forward
+    robot musashi_olegs
+    rate 5 Hz
+    balance buttock p 5.0 i 0.3
+    init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg, H-r = 0 deg
+
+    # Guard: the imbalance F_lhip - F_rhip. With the balancer it stays within 0.23 raw
+    # (mock, 10 loops, seeds 1-5); without it the body creeps 0.70 raw a loop and the mock
+    # falls at 1.7 raw in loop 3. 1.0 raw is four times what the balancer lets through and
+    # one loop of creep short of the fall; a safe stop there, not a fall. (Until derived
+    # sensors parse, one side's sum past its seated 1.9 raw by 0.5 raw stands for it.)
+    # The dwell: the imbalance moves 0.02 raw a tick at most, so 0.4 s (2 readings)
+    # costs nothing and ignores a one-reading transient of the FSRs.
+    on F_lhip >= 2.4 raw or F_rhip >= 2.4 raw for 0.4 s -> fail
+
+    # Feet off: with the feet in the air the loadcells read 0.4 +- 0.4 N (mock, noise
+    # clamped at 0), so `F_foot <= 0 N` holds on one reading in four; C is taught below
+    # 2 N (three times that noise) and must hold on 2 readings in a row (0.4 s).
+    state lean_back:  T-p := u step -2 deg until F_foot <= C for 0.4 s
+    state extend:     K-p := u step -3 deg until lK-p <= C
+    # Feet loaded: in the simulator the feet land with an impact that reads 115-119 N for
+    # one 5 Hz reading, then 44-46 N (the taught C is 81 N): move_forward takes it for the
+    # load in half its loops. Two readings in a row reject a one-reading transient; each
+    # reading more costs one more 2 deg of lean (about 6 N on the feet).
+    state lean_fwd:   T-p := u step +2 deg until F_foot >= C for 0.4 s
+    state bend_knees: K-p := u step +1 deg until lK-p >= C within 60 s
+end
