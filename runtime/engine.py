@@ -17,7 +17,7 @@ from itertools import count
 from . import exits
 from .clock import Scheduler
 from .protocols import Backend, Pose
-from .program import JOINT, SUM, MotionCode, Plan
+from .program import JOINT, NOTHING, SUM, MotionCode, Plan
 from .results import RunResult, SafeStop
 
 __all__ = ["Engine", "EStop", "SafeStop"]
@@ -138,8 +138,11 @@ class Engine:
             raise SafeStop(f"sensor value not finite: {', '.join(bad)}")
 
     def sensor_value(self, state, values: list[float], cmd: list[float]) -> float:
-        """The state's `s`: a sensor, a sum of sensors, or a joint's (group's) command.
-        `states` inlines this; a test pins the two together."""
+        """The state's `s`: a sensor, a sum of sensors, or a joint's (group's) command;
+        a computed reading's value; NaN for a state that compares nothing (a posture state
+        without `until`). `states` inlines the first three; a test pins them together."""
+        if state.kind > JOINT:  # COMPUTED, NOTHING
+            return state.read(values, cmd)
         if state.kind == JOINT:
             j, sign = state.sources[0]
             return sign * cmd[j]
@@ -241,7 +244,8 @@ class Engine:
     def states(self, motion: MotionCode, loops: int, cmd: list[float], scheduler: Scheduler,
                result: RunResult, stop_before: int | None = None):
         """The states, looped; with `stop_before`, only the states before that index, once,
-        each by its primary comparison alone (teaching replays them so).
+        each by its primary comparison alone, every target stepped, a posture state to its
+        posture (teaching replays them so).
 
         Written for speed: `_until` runs a state of the paper's kind (`StateCode.fast`) with
         what its ticks need in local variables and `sensor_value` and `balance_step`
@@ -254,14 +258,17 @@ class Engine:
             balancer.left, balancer.right, balancer.joint, balancer.p_gain, balancer.i_gain,
             balancer.lower, balancer.upper)
         progress = exits.Progress(self, motion, loops, result, stop_before)
+        if stop_before is not None:
+            progress.on_counts = []  # a replay checks no `on` exit
         state, loop, wait = motion.states[0], 1, scheduler.wait
         u = state.first_sign * cmd[state.first]
         while True:
-            if state.fast or stop_before is not None:
+            if state.fast or stop_before is not None and exits.plain(state):
                 now, values, s, u = self._until(motion, state, loop, u, cmd, wait, gains)
                 fired = state.exits[0] if state.fast else exits.replay_exit(state)
             else:
-                now, values, s, u, fired = exits.until(self, motion, state, loop, u, cmd, wait,
+                runs = state if stop_before is None else exits.replay_state(state)
+                now, values, s, u, fired = exits.until(self, motion, runs, loop, u, cmd, wait,
                                                        gains, progress)
             # an exit fired: a transition, no step; the record shows the state it ran
             ran, ran_loop, ran_u = state, loop, u
@@ -349,14 +356,20 @@ class Engine:
                               stop.reason)
             raise
 
-    def _timeout(self, motion, state, loop, u, s, values, cmd) -> None:
-        at_limit = u <= state.lower or u >= state.upper
-        waiting = f"waiting for {'<=' if state.le else '>='} {state.threshold:g}"
+    def _timeout(self, motion, state, loop, u, s, values, cmd, at_limit=None) -> None:
+        """A time bound without a target ran out: the fault. `at_limit`: every target at
+        its limit (for one target, `u` at either end of its range when not given)."""
+        if at_limit is None:
+            at_limit = u <= state.lower or u >= state.upper
+        if state.kind == NOTHING:  # a posture state without `until`
+            waiting = f"not yet at its posture, `{state.go.exit.text}`"
+        else:
+            waiting = f"{state.sensor} = {s:g}, waiting for {'<=' if state.le else '>='} " \
+                      f"{state.threshold:g}"
         if len(state.exits) > 1:  # every exit it waited for, not only the reported one
             waiting += "; exits " + ", ".join(f"`{e.text}`" for e in state.exits)
         reason = (f"{'limit reached before condition' if at_limit else 'state timeout'}: state "
-                  f"`{state.name}` of `{motion.name}` (u = {u:g}, {state.sensor} = {s:g}, "
-                  f"{waiting})")
+                  f"`{state.name}` of `{motion.name}` (u = {u:g}, {waiting})")
         if self.listeners:
             try:
                 self.record(motion.name, state.name, loop, u, s, state.threshold, values, cmd,

@@ -6,30 +6,39 @@ to a named state, `loop`, `stop` or `fail`, `within ... -> T`, `at limit`, the m
 exits, and every state of a motion whose exits can lead back (its loop is bounded). A
 tick, after the snapshot and the safety checks: the loop's bound; the `on` exits, then the
 state's, in order, each counting the readings in a row its condition held (the first that
-reaches its dwell fires); the time bound; `at limit`; else the step. `Progress` takes the
-exit that fired where it leads.
+reaches its dwell fires); a posture state's arrival; the time bound; `at limit`; else the
+step of every target. `Progress` takes the exit that fired where it leads.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from itertools import count
 from sys import maxsize
 
-from .program import LOOP, NEXT, STOP, WORDS, ExitCode, MotionCode
+from .program import (JOINT, LOOP, NEXT, SENSOR, STOP, SUM, WORDS, ExitCode, MotionCode,
+                      primary_test)
 from .results import LoopResult, RunResult, SafeStop, Transition
 
 
 def until(engine, motion, state, loop, u, cmd, wait, gains, progress):
     """A state's ticks until an exit fires: (time, values, s, u, the exit). The `on` exits'
-    counts go on from state to state (a guard's dwell is the motion's, not a state's)."""
+    counts go on from state to state (a guard's dwell is the motion's, not a state's).
+    A state of one target steps `u` alone; one of several targets, or a posture state,
+    steps every target's own u (`Moves`); `u` stays the first one's."""
     read, write = engine.backend.sensors.read, engine.backend.actuators.write
     stale, inf, listeners, bal, s = engine.stale_after, math.inf, engine.listeners, None, None
     tests, checks, on_counts = state.tests, state.checks, progress.on_counts
     counts = on_counts + [0] * (len(tests) - len(on_counts))
     lower, upper, step, members, timeout = (state.lower, state.upper, state.step,
                                             state.members, state.timeout_ticks)
-    at_limit, limit, loop_left = state.at_limit_exit, _at_limit(state), maxsize
+    moves = Moves(state, u, cmd, engine.safe_speed) if len(state.drives) > 1 or state.go \
+        else None
+    at_limit, loop_left = state.at_limit_exit, maxsize
+    limit = _at_limit(state) if moves is None else moves.at_limit
+    arrive = maxsize if moves is None or state.go is None else moves.ticks
+    bound = min(timeout, arrive)  # past it: the arrival, or the time bound
     if motion.loop_ticks is not None:  # the loop's bound in this state's ticks
         loop_left = motion.loop_ticks - (engine.tick - progress.start)
     if gains:
@@ -54,15 +63,20 @@ def until(engine, motion, state, loop, u, cmd, wait, gains, progress):
                 return now, values, engine.sensor_value(state, values, cmd), u, checks[k]
             else:
                 counts[k] += 1
-        if in_state > timeout or at_limit is not None and limit(u):
+        if in_state > bound or at_limit is not None and limit(u):
             on_counts[:] = counts[:len(on_counts)]
-            return _bounded(engine, motion, state, loop, u, values, cmd, now, in_state)
+            return _bounded(engine, motion, state, loop, u, values, cmd, now, in_state,
+                            arrive, limit)
         if listeners:
             s = engine.sensor_value(state, values, cmd)  # before the step moves a joint's s
-        was, u = u, u + step  # the record shows the u the tick started from
-        u = upper if u > upper else lower if u < lower else u
-        for j, sign in members:
-            cmd[j] = sign * u
+        was = u  # the record shows the u the tick started from
+        if moves is None:
+            u += step
+            u = upper if u > upper else lower if u < lower else u
+            for j, sign in members:
+                cmd[j] = sign * u
+        else:
+            u = moves.step(cmd, in_state == arrive)
         if gains:  # `balance_step`, inlined
             d = values[b_left] - values[b_right]
             integral = engine.integral + d
@@ -85,6 +99,45 @@ def until(engine, motion, state, loop, u, cmd, wait, gains, progress):
         engine.tick += 1
 
 
+class Moves:
+    """The targets of a state of several, or of a posture state, from its entry: each
+    target's u (from its joint's command), its Δu and range. A posture state's Δu is
+    (goal - start) / n for its n ticks (`GoCode`), and its n-th step lands on the goal."""
+
+    __slots__ = ("us", "rows", "goals", "ticks")
+
+    def __init__(self, state, u: float, cmd: list[float], safe_speed: float):
+        drives, go = state.drives, state.go
+        self.us = [u] + [d.first_sign * cmd[d.first] for d in drives[1:]]
+        steps = [d.step for d in drives]
+        self.goals, self.ticks = None, 0
+        if go is not None:
+            self.goals = go.goals
+            far = max(abs(g - x) for g, x in zip(go.goals, self.us))
+            self.ticks = go.ticks or max(1, math.ceil(far / go.per_tick))
+            steps = [(g - x) / self.ticks for g, x in zip(go.goals, self.us)]
+        self.rows = tuple((k, dstep, d.lower, d.upper, d.members)
+                          for k, (d, dstep) in enumerate(zip(drives, steps)))
+
+    def step(self, cmd: list[float], last: bool) -> float:
+        """Every target one step (onto its goal if `last`), clamped: the first one's u."""
+        us, goals = self.us, self.goals
+        for k, dstep, lower, upper, members in self.rows:
+            u = goals[k] if last else us[k] + dstep
+            u = upper if u > upper else lower if u < lower else u
+            us[k] = u
+            for j, sign in members:
+                cmd[j] = sign * u
+        return us[0]
+
+    def at_limit(self, _u: float = 0.0) -> bool:
+        """Every target at the limit its step runs into (a target that does not move runs
+        into none)."""
+        us = self.us
+        return all(dstep > 0 and us[k] >= upper or dstep < 0 and us[k] <= lower
+                   for k, dstep, lower, upper, _ in self.rows)
+
+
 def _at_limit(state):
     """Whether `u` is at the limit the state's step runs into (the step is clamped)."""
     if state.step > 0:
@@ -92,14 +145,17 @@ def _at_limit(state):
     return lambda u, lower=state.lower: u <= lower
 
 
-def _bounded(engine, motion, state, loop, u, values, cmd, now, in_state):
-    """The time bound is over, or u is at its limit: the exit that leads on, or the fault of
-    a time bound without a target (`Engine._timeout`)."""
+def _bounded(engine, motion, state, loop, u, values, cmd, now, in_state, arrive, limit):
+    """A posture state has arrived (after the `until` exits, before the time bound), the
+    time bound is over, or every target is at its limit: the exit that leads on, or the
+    fault of a time bound without a target (`Engine._timeout`)."""
     s = engine.sensor_value(state, values, cmd)
+    if in_state > arrive:
+        return now, values, s, u, state.go.exit
     if in_state <= state.timeout_ticks:
         return now, values, s, u, state.at_limit_exit
     if state.timeout_exit is None:
-        engine._timeout(motion, state, loop, u, s, values, cmd)
+        engine._timeout(motion, state, loop, u, s, values, cmd, limit(u))
     return now, values, s, u, state.timeout_exit
 
 
@@ -134,6 +190,27 @@ def fail(engine, motion, state, loop, u, values, cmd, fired: ExitCode, taken: Tr
 def replay_exit(state) -> ExitCode:
     """Teaching replays a state by its primary comparison alone, to the next state."""
     return ExitCode("until", state.primary_exit, NEXT, "", dwell=1)
+
+
+def plain(state) -> bool:
+    """A state `Engine._until` can run: one target, a primary comparison of a sensor, a
+    derived sensor or a joint."""
+    return len(state.drives) <= 1 and state.go is None and state.kind in (SENSOR, SUM, JOINT)
+
+
+def replay_state(state):
+    """The state as teaching replays it when it is not `plain`: its primary comparison
+    alone (if it has one) to the next state, a posture state's arrival to the next state
+    too; no `on` exits, no `within` or `at limit` targets (their time bound is a fault)."""
+    checks, go = (), state.go
+    if state.primary_exit is not None:
+        checks = (ExitCode("until", state.primary_exit, NEXT, "", test=primary_test(state),
+                           dwell=1),)
+    if go is not None:
+        go = replace(go, exit=replace(go.exit, goto=NEXT))
+    return replace(state, checks=checks, tests=tuple((k, e.test, 1) for k, e in
+                                                     enumerate(checks)),
+                   timeout_exit=None, at_limit_exit=None, go=go, fast=False)
 
 
 class Progress:

@@ -2,11 +2,15 @@
 
 Joints are indices into the robot's joint order, sensors indices into the
 backend's sensor order, every quantity a float in the unit the engine works in
-(the robot's angle unit, the sensor's own unit, ticks). A condition is a tuple,
-`(kind, sources, le, threshold)` for a comparison and `(AND or OR, parts)` for a
-junction, compiled once into a test the tick calls (`test(values, cmd) -> bool`).
-An exit leads to a state's place in the motion or to NEXT, LOOP, STOP, FAIL. A
-sequence becomes a plan: the motions to run, in order, with their loop counts.
+(the robot's angle unit, the sensor's own unit, ticks). A reading is a pair
+`(kind, sources)`: SENSOR `((i, 1),)`, SUM (a derived sensor's parts), JOINT
+`((joint, sign),)`, or COMPUTED with an expression `("sum", ((coeff, reading), ...))` or
+`("abs", reading)` for sources. A condition is a tuple, `(kind, sources, le, threshold)`
+for a comparison and `(AND or OR, parts)` for a junction, compiled once into a test the
+tick calls (`test(values, cmd) -> bool`); a reading compiles the same way into
+`read(values, cmd) -> float`. An exit leads to a state's place in the motion or to NEXT,
+LOOP, STOP, FAIL. A sequence becomes a plan: the motions to run, in order, with their
+loop counts.
 """
 
 from __future__ import annotations
@@ -20,6 +24,8 @@ from seatedwalk_dsl.units import format_value
 
 SENSOR, SUM, JOINT = 0, 1, 2  # how a comparison reads its value
 AND, OR = 3, 4  # a junction of conditions
+COMPUTED = 5  # a reading computed from others (`sensor NAME = EXPR`, `abs(...)`)
+NOTHING = 6  # a state with no comparison (a posture state without `until`): s is NaN
 NEXT, LOOP, STOP, FAIL = -1, -2, -3, -4  # where an exit leads, beside a state's place
 WORDS = {NEXT: "next", LOOP: "loop", STOP: "stop", FAIL: "fail"}
 _GOTO = {word: code for code, word in WORDS.items()}
@@ -37,13 +43,42 @@ class ExitCode:
     """One way out of a state: an `until` or `on` exit, the time bound (`within`) or
     `at limit`."""
 
-    by: str  # "until", "on", "within", "at limit"
+    by: str  # "until", "on", "within", "at limit", "arrive" (a posture state's arrival)
     index: int | None  # its place among the state's `until` or the motion's `on` exits
     goto: int  # a state's place in the motion, or NEXT, LOOP, STOP, FAIL
     text: str  # as written, for a fault: "until F_lfoot >= 30 N for 0.4 s"
     condition: tuple | None = None  # until, on: the condition's table
     test: Callable[[list[float], list[float]], bool] | None = None  # the condition compiled
     dwell: int | None = None  # until, on: readings in a row the condition must hold
+    # For teaching: each taught comparison of the exit, once a key (`STATE`,
+    # `STATE.C_load`, as `ir.TaughtThreshold.key` gives it), with `read(values, cmd)`, the
+    # reading that comparison compares, raw (before the threshold's scale and offset):
+    # what *next* records as that key's value from one snapshot.
+    taught: tuple[tuple[str, Callable[[list[float], list[float]], float]], ...] = ()
+
+
+@dataclass(slots=True)
+class DriveCode:
+    """One target of a state, stepped by its own Δu on each tick the state steps."""
+
+    members: tuple[tuple[int, float], ...]  # (joint index, sign)
+    first: int  # its u is read from this joint ...
+    first_sign: float  # ... times this sign
+    step: float  # Δu per tick (0 for a posture state's: `GoCode` moves it)
+    lower: float  # u is kept within [lower, upper]
+    upper: float
+
+
+@dataclass(slots=True)
+class GoCode:
+    """A posture state's move (`go J = Q, ... [in D]`): from where each target is on entry
+    to its goal, in `ticks` equal steps, the last landing on the goal; the arrival exit
+    fires on the tick after."""
+
+    goals: tuple[float, ...]  # each drive's goal u, in `StateCode.drives`' order
+    ticks: int | None  # `in D`: ceil(D x rate), at least 1; None: at the safe speed
+    per_tick: float  # the safe speed's Δu per tick (robot.safety.safe_joint_speed / rate)
+    exit: ExitCode  # by "arrive", to `go.goto`
 
 
 @dataclass(slots=True)
@@ -51,6 +86,7 @@ class StateCode:
     name: str
     index: int
     target: str
+    # the first target (`drives[0]`): the one `u` (in the records too) and teaching follow
     members: tuple[tuple[int, float], ...]  # (joint index, sign)
     first: int  # u is read from this joint ...
     first_sign: float  # ... times this sign
@@ -58,20 +94,24 @@ class StateCode:
     lower: float
     upper: float
     # the primary comparison (`ir.State.primary`): the state's `s` and `C`, what the fast
-    # path and teaching run
+    # path and teaching run; a state without one (a posture state without `until`) has
+    # kind NOTHING, sensor "", threshold NaN
     sensor: str
-    kind: int  # SENSOR, SUM or JOINT
-    sources: tuple[tuple[int, float], ...]  # SENSOR: ((i, 1),); SUM: parts; JOINT: ((joint, sign),)
+    kind: int  # SENSOR, SUM, JOINT, COMPUTED or NOTHING
+    sources: tuple  # SENSOR: ((i, 1),); SUM: parts; JOINT: ((joint, sign),); COMPUTED: expr
     le: bool  # the condition is `<=`
-    threshold: float
+    threshold: float  # as compared: a taught one's scale and offset applied
     timeout_ticks: int
     exits: tuple[ExitCode, ...] = ()  # the state's `until` exits, in order
     checks: tuple[ExitCode, ...] = ()  # the motion's `on` exits, then `exits`: a tick's order
     tests: tuple[tuple[int, Callable, int], ...] = ()  # (place in checks, test, dwell)
     timeout_exit: ExitCode | None = None  # `within ... -> T`; None: a timeout is a fault
     at_limit_exit: ExitCode | None = None  # `at limit [-> T]`
-    primary_exit: int = 0  # the exit that holds the primary comparison
+    primary_exit: int | None = 0  # the exit that holds the primary comparison
     fast: bool = True  # one comparison to the next state and nothing else: `Engine._until`
+    drives: tuple[DriveCode, ...] = ()  # every target, the first first
+    go: GoCode | None = None  # a posture state
+    read: Callable[[list[float], list[float]], float] | None = None  # the primary's reading
 
 
 @dataclass(slots=True)
@@ -112,9 +152,11 @@ def compile_motion(motion: ir.Motion, robot, sensor_names: tuple[str, ...],
                    untaught_ok: bool = False) -> MotionCode:
     """Bind a motion to a robot's joints and a backend's sensor order.
 
-    `overrides` replaces a state's taught `C` by state name (`sw run --set`), already in
-    the sensor's unit (in a state without one, its primary comparison's threshold). With
-    `untaught_ok` (teaching) a `C` without a value is NaN, which no condition ever meets.
+    `overrides` (`sw run --set`) gives taught values by key (`STATE`, `STATE.C_load`), raw
+    readings in the sensor's unit: each comparison still applies its scale and offset.
+    `STATE` in a state without a taught `C` replaces its primary comparison's threshold, as
+    compared. With `untaught_ok` (teaching) a taught value missing is NaN, which no
+    condition ever meets.
     """
     binding = _Binding(motion, robot, sensor_names, overrides or {}, untaught_ok)
     on_exits = tuple(binding.exit(e, "on", k, None) for k, e in enumerate(motion.on_exits))
@@ -132,6 +174,12 @@ def compile_motion(motion: ir.Motion, robot, sensor_names: tuple[str, ...],
                       loop_ticks)
 
 
+def _gotos(state: ir.State) -> tuple[str | None, ...]:
+    """Everywhere a state's exits may lead."""
+    return (*(e.goto for e in state.exits), state.timeout_goto, state.at_limit_goto,
+            state.go.goto if state.go is not None else None)
+
+
 def _cycles(motion: ir.Motion) -> bool:
     """Whether an exit can lead back to a state already run in the loop: an `on` exit to a
     state, or a state's exit to itself or one before it."""
@@ -139,16 +187,18 @@ def _cycles(motion: ir.Motion) -> bool:
     if any(e.goto in place for e in motion.on_exits):
         return True
     return any(place.get(goto, math.inf) <= i for i, state in enumerate(motion.states)
-               for goto in (*(e.goto for e in state.exits), state.timeout_goto,
-                            state.at_limit_goto))
+               for goto in _gotos(state))
 
 
 def _fast(state: ir.State, motion: ir.Motion, cycles: bool) -> bool:
-    """What the fast path runs: one comparison to the next state, at once, in a motion
-    without `on` exits that cannot cycle."""
-    (only, *more) = state.exits
-    return not (more or cycles or motion.on_exits) and only.condition.kind == "compare" \
-        and only.goto == "next" and only.dwell_ticks == 1 and state.timeout_goto is None \
+    """What the fast path runs: one target, one comparison of a plain reading to the next
+    state, at once, in a motion without `on` exits that cannot cycle."""
+    if len(state.exits) != 1 or state.also or state.go is not None:
+        return False
+    (only,) = state.exits
+    return not (cycles or motion.on_exits) and only.condition.kind == "compare" \
+        and only.condition.sensor.kind != "computed" and only.goto == "next" \
+        and only.dwell_ticks == 1 and state.timeout_goto is None \
         and state.at_limit_goto is None
 
 
@@ -156,38 +206,72 @@ class _Binding:
     """A motion bound to a robot's joints and a backend's sensors: the parts of its tables."""
 
     def __init__(self, motion, robot, sensor_names, overrides, untaught_ok):
-        self.motion, self.overrides, self.untaught_ok = motion, overrides, untaught_ok
+        self.motion, self.robot = motion, robot
+        self.overrides, self.untaught_ok = overrides, untaught_ok
         self.jindex = {name: i for i, name in enumerate(robot.joints)}
         self.sindex = {name: i for i, name in enumerate(sensor_names)}
         self.place = {state.name: i for i, state in enumerate(motion.states)}
+        self.primary: ir.Comparison | None = None  # the state being bound's
 
     def state(self, state: ir.State, on_exits, cycles: bool) -> StateCode:
-        primary = state.primary
-        kind, sources, le, threshold = self.condition(primary, state)
+        self.primary = primary = state.primary
+        if primary is None:  # a posture state without `until`: nothing is compared
+            sensor, kind, sources, le, threshold = "", NOTHING, (), False, math.nan
+        else:
+            sensor = primary.sensor.name
+            (kind, sources, le, threshold) = self.condition(primary, state)
         exits = tuple(self.exit(e, "until", k, state) for k, e in enumerate(state.exits))
         checks = on_exits + exits
-        members = tuple((self.jindex[m.joint], float(m.sign)) for m in state.target.members)
+        drives = tuple(self.drive(target, step) for target, step in state.drives)
+        first = drives[0]
         return StateCode(
-            name=state.name, index=state.index, target=state.target.name, members=members,
-            first=members[0][0], first_sign=members[0][1], step=state.step.value,
-            lower=state.target.lower, upper=state.target.upper, sensor=primary.sensor.name,
+            name=state.name, index=state.index, target=state.target.name,
+            members=first.members, first=first.first, first_sign=first.first_sign,
+            step=first.step, lower=first.lower, upper=first.upper, sensor=sensor,
             kind=kind, sources=sources, le=le, threshold=threshold,
             timeout_ticks=max(1, math.ceil(state.timeout_s * self.motion.rate_hz - 1e-9)),
             exits=exits, checks=checks,
             tests=tuple((k, e.test, e.dwell) for k, e in enumerate(checks)),
             timeout_exit=self._bound(state, "within", state.timeout_goto),
             at_limit_exit=self._bound(state, "at limit", state.at_limit_goto),
-            primary_exit=next(k for k, e in enumerate(state.exits)
-                              if any(c is primary for c in ir.comparisons(e.condition))),
-            fast=_fast(state, self.motion, cycles))
+            primary_exit=next((k for k, e in enumerate(state.exits)
+                               if any(c is primary for c in ir.comparisons(e.condition))),
+                              None),
+            fast=_fast(state, self.motion, cycles), drives=drives, go=self.go(state, drives),
+            read=_read((kind, sources)))
+
+    def drive(self, target: ir.Target, step: ir.Quantity) -> DriveCode:
+        members = tuple((self.jindex[m.joint], float(m.sign)) for m in target.members)
+        return DriveCode(members, members[0][0], members[0][1], step.value, target.lower,
+                         target.upper)
+
+    def go(self, state: ir.State, drives: tuple[DriveCode, ...]) -> GoCode | None:
+        go = state.go
+        if go is None:
+            return None
+        goal = {s.target.name: s.value for s in go.posture}
+        rate = self.motion.rate_hz
+        ticks = None if go.duration_s is None else max(1, math.ceil(go.duration_s * rate - 1e-9))
+        posture = ", ".join(f"{s.target.name} = {format_value(s.value)} {s.target.unit}"
+                            for s in go.posture)
+        text = f"go {posture}" + ("" if ticks is None else f" in {format_value(go.duration_s)} s")
+        return GoCode(tuple(goal[target.name] for target, _ in state.drives), ticks,
+                      self.robot.safety.safe_joint_speed / rate,
+                      ExitCode("arrive", None, self.goto(go.goto), text))
 
     def exit(self, exit_: ir.Exit, by: str, index: int, state: ir.State | None) -> ExitCode:
         """An `until` exit of `state`, or an `on` exit of the motion (`state` None)."""
         condition = self.condition(exit_.condition, state)
         dwell = f" for {format_value(exit_.dwell_s)} s" if exit_.dwell_s else ""
+        taught: dict[str, Callable] = {}
+        for c in ir.comparisons(exit_.condition):
+            if c.threshold.kind == "taught" and state is not None:
+                key = c.threshold.key(state.name)
+                if key not in taught:
+                    taught[key] = _read(self.reading(c.sensor))
         return ExitCode(by, index, self.goto(exit_.goto),
                         f"{by} {_text(exit_.condition)}{dwell}", condition, _test(condition),
-                        exit_.dwell_ticks)
+                        exit_.dwell_ticks, tuple(taught.items()))
 
     def _bound(self, state: ir.State, by: str, goto: str | None) -> ExitCode | None:
         if goto is None:
@@ -209,7 +293,14 @@ class _Binding:
         kind, sources = self.reading(cond.sensor)
         return kind, sources, cond.op == "<=", self.threshold(cond, state)
 
-    def reading(self, sensor: ir.SensorRef) -> tuple[int, tuple[tuple[int, float], ...]]:
+    def reading(self, sensor) -> tuple[int, tuple]:
+        """A reading's table `(kind, sources)`, of a SensorRef or an `ir.Expr`."""
+        if isinstance(sensor, ir.Expr) or sensor.kind == "computed":
+            expr = sensor if isinstance(sensor, ir.Expr) else sensor.expr
+            if expr.op == "abs":
+                return COMPUTED, ("abs", self.reading(expr.args[0]))
+            return COMPUTED, ("sum", tuple((float(k), self.reading(arg))
+                                           for k, arg in zip(expr.coeffs, expr.args)))
         if sensor.kind in ("joint", "group"):
             first = sensor.members[0]  # a group reads as its first member, times its sign
             return JOINT, ((self.jindex[first.joint], float(first.sign)),)
@@ -221,65 +312,126 @@ class _Binding:
             tuple((self.sindex[n], 1.0) for n in names)
 
     def threshold(self, cond: ir.Comparison, state: ir.State | None) -> float:
-        """A comparison's threshold: `--set` for the state's taught `C` (or, in a state
-        without one, its primary comparison), else the value it has."""
-        taught = cond.threshold.kind == "taught"
-        if state is not None and state.name in self.overrides and (
-                taught or cond is state.primary):
-            return self.overrides[state.name]
-        if cond.threshold.value is not None:
-            return cond.threshold.value.value
+        """A comparison's threshold as compared: a taught one's value (`--set` by its key,
+        else the thresholds file's) scaled and offset; `--set STATE` in a state without a
+        taught `C`, for its primary comparison; else the fixed value."""
+        t = cond.threshold
+        if state is not None:
+            if t.kind == "taught" and t.key(state.name) in self.overrides:
+                return t.effective(self.overrides[t.key(state.name)])
+            if cond is self.primary and state.name in self.overrides and \
+                    state.name not in state.taught():
+                return self.overrides[state.name]
+        if t.value is not None:
+            return t.effective(t.value.value) if t.kind == "taught" else t.value.value
         if self.untaught_ok:
             return math.nan
-        where = f"state `{state.name}`" if state is not None else "an `on` exit"
-        raise ProgramError(f"{where} of `{self.motion.name}` has no taught threshold")
+        if state is None:
+            raise ProgramError(f"an `on` exit of `{self.motion.name}` has no taught threshold")
+        raise ProgramError(f"state `{state.name}` of `{self.motion.name}` has no taught "
+                           f"threshold `{t.key(state.name)}`")
 
 
 def _text(cond, nested: bool = False) -> str:
-    """A condition as written: `F_lfoot >= 30 N`, `C` for a taught threshold."""
+    """A condition as written: `F_lfoot >= 30 N`, `C`, `0.8 * C_load + 2 N` for a taught
+    threshold."""
     if cond.kind == "compare":
         t = cond.threshold
-        value = "C" if t.kind == "taught" else f"{format_value(t.value.value)} {t.value.unit}"
+        if t.kind == "taught":
+            value = t.name if t.scale == 1 else f"{format_value(t.scale)} * {t.name}"
+            if t.offset:
+                value += f" {'-' if t.offset < 0 else '+'} {format_value(abs(t.offset))} " \
+                         f"{cond.sensor.unit}"
+        else:
+            value = f"{format_value(t.value.value)} {t.value.unit}"
         return f"{cond.sensor.name} {cond.op} {value}"
     text = f" {cond.kind} ".join(_text(part, True) for part in cond.parts)
     return f"({text})" if nested else text
+
+
+# What a compiled function may call: `abs` for `abs(...)`, nothing else.
+_GLOBALS = {"__builtins__": {}, "abs": abs}
 
 
 def _test(node: tuple) -> Callable[[list[float], list[float]], bool]:
     """A condition's table compiled into one function, `test(values, cmd)`: the tick calls
     it for every exit, so a compound condition is one call too, not one a part. Its source
     is made of the table's indices and operators alone (never a file's text), with the
-    thresholds bound by name (a NaN has no literal)."""
-    thresholds: dict[str, float] = {}
-    source = _source(node, thresholds)
-    return eval(f"lambda v, c: {source}", {"__builtins__": {}, **thresholds})
+    thresholds and coefficients bound by name (a NaN has no literal)."""
+    bound: dict[str, float] = {}
+    source = _source(node, bound)
+    return eval(f"lambda v, c: {source}", {**_GLOBALS, **bound})
 
 
-def _source(node: tuple, thresholds: dict[str, float]) -> str:
+def _read(reading: tuple) -> Callable[[list[float], list[float]], float]:
+    """A reading's table compiled into `read(values, cmd) -> float`, as `_test` compiles
+    a condition; NOTHING reads NaN."""
+    if reading[0] == NOTHING:
+        return lambda v, c, nan=math.nan: nan
+    bound: dict[str, float] = {}
+    source = _value(reading, bound)
+    return eval(f"lambda v, c: {source}", {**_GLOBALS, **bound})
+
+
+def primary_test(state: StateCode) -> Callable[[list[float], list[float]], bool]:
+    """The state's primary comparison alone, compiled (teaching replays a state by it)."""
+    return _test((state.kind, state.sources, state.le, state.threshold))
+
+
+def _source(node: tuple, bound: dict[str, float]) -> str:
     if node[0] in (AND, OR):
         word = " and " if node[0] == AND else " or "
-        return f"({word.join(_source(part, thresholds) for part in node[1])})"
+        return f"({word.join(_source(part, bound) for part in node[1])})"
     kind, sources, le, threshold = node
-    name = f"t{len(thresholds)}"
-    thresholds[name] = threshold
-    if kind == JOINT:  # a joint's command times its sign, as `Engine.sensor_value` reads it
+    name = f"t{len(bound)}"
+    bound[name] = threshold
+    return f"({_value((kind, sources), bound)} {'<=' if le else '>='} {name})"
+
+
+def _value(reading: tuple, bound: dict[str, float], nested: bool = False) -> str:
+    """A reading's source: a joint's command times its sign (as `Engine.sensor_value`
+    reads it), a sensor, a derived sensor's parts added in order, or an expression."""
+    kind, sources = reading
+    if kind == JOINT:
         ((j, sign),) = sources
-        value = f"{'-' if sign < 0 else ''}c[{int(j)}]"
-    else:  # one sensor, or a derived sensor's parts added in order
-        value = " + ".join(f"v[{int(i)}]" for i, _ in sources)
-    return f"({value} {'<=' if le else '>='} {name})"
+        return f"{'-' if sign < 0 else ''}c[{int(j)}]"
+    if kind in (SENSOR, SUM):
+        text = " + ".join(f"v[{int(i)}]" for i, _ in sources)
+        return f"({text})" if nested and len(sources) > 1 else text
+    if sources[0] == "abs":
+        return f"abs({_value(sources[1], bound)})"
+    terms = []
+    for coeff, arg in sources[1]:
+        value = _value(arg, bound, nested=True)
+        if coeff == 1.0:
+            terms.append(f"+ {value}")
+        elif coeff == -1.0:
+            terms.append(f"- {value}")
+        else:
+            name = f"k{len(bound)}"
+            bound[name] = coeff
+            terms.append(f"+ {name} * {value}")
+    text = " ".join(terms)
+    return f"({text[2:] if text.startswith('+ ') else text})"
 
 
 def plan(program: ir.Program, name: str, sensor_names: tuple[str, ...], loops: int | None = None,
-         overrides: dict[str, float] | None = None) -> Plan:
-    """The plan for motion or sequence `name`: a motion runs `loops` loops (default 1)."""
+         overrides: dict[str, float | dict[str, float]] | None = None) -> Plan:
+    """The plan for motion or sequence `name`: a motion runs `loops` loops (default 1).
+
+    `overrides`: taught values by key for every motion of the plan (`compile_motion`'s),
+    and under a motion's name (a motion run with arguments answers to its own) a dict of
+    that motion's own, which come first (`--set MOTION.KEY`)."""
     compiled: dict[str, MotionCode] = {}
+    shared = {k: v for k, v in (overrides or {}).items() if not isinstance(v, dict)}
 
     def motion_code(motion_name: str) -> MotionCode:
         if motion_name not in compiled:
             motion = program.motions[motion_name]
             robot = program.robots[motion.robot]
-            compiled[motion_name] = compile_motion(motion, robot, sensor_names, overrides)
+            own = (overrides or {}).get(motion_name, (overrides or {}).get(motion.name))
+            given = {**shared, **own} if isinstance(own, dict) else shared
+            compiled[motion_name] = compile_motion(motion, robot, sensor_names, given)
         return compiled[motion_name]
 
     if name in program.motions:

@@ -19,7 +19,8 @@ class SafeStop(Exception):
 
 @dataclass(slots=True)
 class Transition:
-    """An exit taken: in `state` (of `loop`), on `tick`, with the state's `s` and `u`."""
+    """An exit taken: in `state` (of `loop`), on `tick`, with the state's `s` (NaN in a
+    state that compares nothing) and `u`."""
 
     motion: str
     loop: int
@@ -28,7 +29,7 @@ class Transition:
     time: float
     s: float
     u: float
-    by: str = "until"  # "until", "on", "within", "at limit"
+    by: str = "until"  # "until", "on", "within", "at limit", "arrive"
     index: int | None = 0  # the exit's place among the state's `until` or the `on` exits
     to: str = ""  # the state it led to, or "loop" (the loop's end), "stop", "fail"
     dwell: int | None = 1  # readings in a row the condition held (until, on)

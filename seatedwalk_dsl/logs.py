@@ -309,8 +309,8 @@ TICK_FIELDS = {"time": is_number, "item": lambda v: isinstance(v, int) and v >= 
 
 
 # On a transition tick: which exit fired, where it led, its readings in a row (a log of the
-# first edition has none).
-EXIT_BY = ("until", "on", "within", "at limit")
+# first edition has none); "arrive" is a posture state's arrival.
+EXIT_BY = ("until", "on", "within", "at limit", "arrive")
 
 
 def _exit(v) -> bool:
@@ -365,7 +365,8 @@ def _units(log: Log) -> dict[tuple[str, str], str]:
             program = None
         for motion in (program.motions.values() if program else []):
             for state in motion.states:
-                units.setdefault((motion.name, state.name), state.primary.sensor.unit)
+                if state.primary is not None:  # a posture state without `until`: no s
+                    units.setdefault((motion.name, state.name), state.primary.sensor.unit)
     return units
 
 

@@ -59,20 +59,24 @@ def open_log(text: str | None, default: Path):
         raise UsageError(f"--log: {err}") from None
 
 
-def units_of(program) -> dict[tuple[str, str], tuple[str, str]]:
-    """(motion, state) -> the units the engine reports u and s in."""
+def units_of(program) -> dict[tuple[str, str], tuple[str, str | None]]:
+    """(motion, state) -> the units the engine reports u and s in; s has none in a state
+    that compares nothing (a posture state without `until`: its s is null)."""
     out = {}
     for motion in program.motions.values():
         angle = program.robots[motion.robot].angle_unit
         for state in motion.states:
-            sensor = state.primary.sensor
-            out[motion.name, state.name] = (
-                angle, angle if sensor.kind in ("joint", "group") else sensor.unit)
+            primary = state.primary
+            unit = None if primary is None else angle \
+                if primary.sensor.kind in ("joint", "group") else primary.sensor.unit
+            out[motion.name, state.name] = (angle, unit)
     return out
 
 
 def states_of(items, units) -> dict[str, list[dict]]:
-    """What the log's first line says of each motion's states: the condition, in units."""
-    return {m.name: [{"name": s.name, "sensor": s.sensor, "op": "<=" if s.le else ">=",
+    """What the log's first line says of each motion's states: the condition, in units
+    (the threshold as compared); a state that compares nothing, its name alone."""
+    return {m.name: [{"name": s.name} if not s.sensor else
+                     {"name": s.name, "sensor": s.sensor, "op": "<=" if s.le else ">=",
                       "threshold": s.threshold, "unit": units[m.name, s.name][1]}
                      for s in m.states] for m, _ in items}

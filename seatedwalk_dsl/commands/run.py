@@ -5,12 +5,14 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import sys
 import time
 from datetime import datetime, timezone
 from pathlib import Path
 
 from .. import units
+from ..diagnostic import did_you_mean
 from ..paths import display_name
 from ..paths import check_folder, check_output, input_path
 from ..render import printable, render
@@ -35,8 +37,10 @@ def arguments(parser) -> None:
     parser.add_argument("--loops", type=options.positive_int, metavar="N",
                         help="loops of a motion, runs of a sequence (default 1)")
     parser.add_argument("--set", action="append", metavar="STATE=QUANTITY",
-                        help="override one threshold, e.g. --set lean_fwd=38N (repeatable; "
-                        "MOTION.STATE=... in a sequence)")
+                        help="give one taught value, e.g. --set lean_fwd=38N, or another "
+                        "taught name of a state, --set plant.C_load=12N (repeatable; "
+                        "MOTION.STATE=... for one motion of a sequence)")
+    options.add_param(parser)
     parser.add_argument("--rate", type=options.control_rate, metavar="HZ",
                         help="control rate instead of the motion's (checked like `rate`: every "
                         "`within` stays a duration, step x rate against the joints' speeds)")
@@ -51,39 +55,99 @@ def arguments(parser) -> None:
                         "first loop, end); offscreen, MUJOCO_GL=egl (default) or osmesa")
 
 
-def overrides_for(program, target: str, sets: list[str]) -> dict[str, float]:
-    """`--set STATE=QUANTITY` (or `MOTION.STATE=QUANTITY`) in each state's sensor unit."""
-    found: dict[str, float] = {}
+def overrides_for(program, target: str, sets: list[str]) -> dict:
+    """`--set KEY=QUANTITY`, in the unit of the sensor the key's comparison reads. KEY is a
+    state (its `C`, or in a state without one its first comparison's threshold), or
+    `STATE.C_name` for another taught value; `MOTION.` before either sets it in that
+    motion only. What `plan` takes: {key: value} for every motion, {motion: {key: value}}."""
+    found: dict = {}
+    motions = _items(program, target)
     for text in sets:
         name, sep, quantity = text.partition("=")
         if not sep:
             raise UsageError(f"--set {text}: write STATE=QUANTITY, e.g. lean_fwd=38N")
-        motion_name, _, state_name = name.rpartition(".")
         try:
             value, unit = units.parse_quantity(quantity)
         except ValueError as err:
             raise UsageError(f"--set {text}: {err}") from None
         if not math.isfinite(value):
             raise UsageError(f"--set {text}: not a finite quantity")
-        states = [s for m in program.motions.values() if motion_name in ("", m.name)
-                  for s in m.states if s.name == state_name]
-        if not states:
-            raise UsageError(f"--set {text}: no state `{name}` in `{target}`")
-        sensor_unit = states[0].primary.sensor.unit
-        if not units.compatible(unit, sensor_unit):
-            raise UsageError(f"--set {text}: `{states[0].primary.sensor.name}` is in "
-                             f"{sensor_unit}, not {unit}")
-        converted = units.convert(value, unit, sensor_unit)
-        if not math.isfinite(converted):
-            raise UsageError(f"--set {text}: not a finite quantity in {sensor_unit}")
-        _within_limits(program, states[0], converted, text)
-        found[state_name] = converted
+        motion_name, key, comparisons = _setting(text, name, motions, target)
+        converted = None
+        for comparison in comparisons:
+            sensor = comparison.sensor
+            if not units.compatible(unit, sensor.unit):
+                raise UsageError(f"--set {text}: `{sensor.name}` is in {sensor.unit}, not {unit}")
+            converted = units.convert(value, unit, sensor.unit)
+            if not math.isfinite(converted):
+                raise UsageError(f"--set {text}: not a finite quantity in {sensor.unit}")
+            t = comparison.threshold
+            _within_limits(program, sensor, t.effective(converted) if t.kind == "taught"
+                           else converted, text)
+        if motion_name is None:
+            found[key] = converted
+        else:
+            found.setdefault(motion_name, {})[key] = converted
     return found
 
 
-def _within_limits(program, state, value: float, text: str) -> None:
+_TAUGHT_NAME = re.compile(r"C(_[A-Za-z0-9_]+)?")
+
+
+def _setting(text: str, name: str, motions, target: str):
+    """What `--set NAME=...` names: (its motion, None for every one; its key; the
+    comparisons it sets, one in each motion that has the state)."""
+    parts = name.split(".")
+    if len(parts) == 2 and _TAUGHT_NAME.fullmatch(parts[1]) and (
+            any(s.name == parts[0] for m in motions for s in m.states)
+            or all(m.name != parts[0] for m in motions)):
+        parts = [None, *parts]  # STATE.C_name
+    elif len(parts) < 3:
+        parts = [*([None] * (2 - len(parts))), *parts, None]  # [MOTION.]STATE
+    if len(parts) != 3 or "" in parts:
+        raise UsageError(f"--set {text}: write STATE=QUANTITY, STATE.C_name=QUANTITY or "
+                         "MOTION. before either")
+    motion_name, state_name, taught = parts
+    if motion_name is not None:
+        mine = [m for m in motions if m.name == motion_name]
+        if not mine:
+            raise UsageError(_unknown(text, f"motion `{motion_name}` in `{target}`",
+                                      motion_name, {m.name for m in motions}))
+        motions = mine
+    found = [s for m in motions for s in m.states if s.name == state_name]
+    if not found:
+        raise UsageError(_unknown(text, f"state `{state_name}` in `{motion_name or target}`",
+                                  state_name, {s.name for m in motions for s in m.states}))
+    key = state_name if taught in (None, "C") else f"{state_name}.{taught}"
+    return motion_name, key, [_comparison(text, state, key, taught) for state in found]
+
+
+def _comparison(text: str, state, key: str, taught: str | None):
+    """The comparison `--set` sets in `state`: the one with the taught value `key`, or in a
+    state without a `C`, for `STATE=`, its primary comparison's fixed threshold."""
+    named = state.taught()
+    if key in named:
+        return named[key]
+    names = ["C" if k == state.name else k.partition(".")[2] for k in named]
+    if taught is not None:
+        raise UsageError(_unknown(text, f"taught `{taught}` in state `{state.name}`", taught,
+                                  names, f" (it has {', '.join(names) or 'none'})"))
+    if state.primary is None:
+        raise UsageError(f"--set {text}: state `{state.name}` compares nothing: it has no "
+                         "threshold to set")
+    if named:  # C_name alone: which would STATE= be?
+        raise UsageError(f"--set {text}: state `{state.name}` has no `C`; set "
+                         + " or ".join(f"`{k}`" for k in named))
+    return state.primary
+
+
+def _unknown(text: str, what: str, name: str, candidates, more: str = "") -> str:
+    hint = did_you_mean(name, sorted(candidates))
+    return f"--set {text}: no {what}{more}" + (f"; {hint}" if hint else "")
+
+
+def _within_limits(program, sensor, value: float, text: str) -> None:
     """A threshold on a joint (or a group) must be an angle the joint can reach (SW302)."""
-    sensor = state.primary.sensor
     if sensor.kind not in ("joint", "group") or not sensor.members:
         return
     member = sensor.members[0]
@@ -96,10 +160,14 @@ def _within_limits(program, state, value: float, text: str) -> None:
 
 
 def missing_thresholds(program, plan_items, overrides) -> list[str]:
-    names = {m.name for m in plan_items}
-    return [f"{m.name}.{s.name}" for m in program.motions.values() if m.name in names
-            for s in m.states if s.primary.threshold.kind == "taught"
-            and s.primary.threshold.value is None and s.name not in overrides]
+    """`MOTION.KEY` of every taught value the plan's motions need and have not."""
+    missing = []
+    for m in plan_items:
+        own = overrides.get(m.name)
+        given = {**overrides, **own} if isinstance(own, dict) else overrides
+        missing += [f"{m.name}.{key}" for s in m.states for key, c in s.taught().items()
+                    if c.threshold.value is None and key not in given]
+    return list(dict.fromkeys(missing))
 
 
 def _teach_hint(program, missing: list[str], robot: str) -> str:
@@ -145,8 +213,9 @@ class _Progress:
             self.last = now
             motion, state, loop, u, s = (record[k] for k in ("motion", "state", "loop", "u", "s"))
             u_unit, s_unit = self.units.get((motion, state), ("", ""))
-            line = (f"{motion} loop {loop} {state}: u={fixed(u, 2)} {u_unit} "
-                    f"s={fixed(s, 2)} {s_unit}")
+            line = f"{motion} loop {loop} {state}: u={fixed(u, 2)} {u_unit}"
+            if s_unit is not None:  # a posture state without `until` compares nothing
+                line += f" s={fixed(s, 2)} {s_unit}"
             try:  # 0: a terminal that does not say
                 width = os.get_terminal_size(self.stream.fileno()).columns or 80
             except (OSError, ValueError):
@@ -162,8 +231,8 @@ class _Progress:
 
 
 def fixed(value: float | None, digits: int, sign: bool = False) -> str:
-    """`value` to `digits` decimals, never `-0.000`."""
-    if value is None:
+    """`value` to `digits` decimals, never `-0.000`; `?` for none (None, NaN)."""
+    if value is None or value != value:
         return "?"
     value = round(value, digits) + 0.0  # -0.0 + 0.0 is 0.0
     return f"{value:+.{digits}f}" if sign else f"{value:.{digits}f}"
@@ -205,7 +274,7 @@ def run(args) -> int:
     if args.frames and args.robot != "sim":
         raise UsageError("--frames renders the physics scene: use it with --robot sim")
     loader, program, diagnostics = options.load_program(args.file, args.thresholds,
-                                                        rate_hz=args.rate)
+                                                        rate_hz=args.rate, params=args.param)
     if program is None:
         print(render(diagnostics, "full", loader.sources, 1), file=sys.stderr)
         return EXIT_ERRORS
