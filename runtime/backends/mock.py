@@ -3,9 +3,13 @@
 Built from mechanisms (the README, "The mock robot"), never from motion or state names: a motion a
 user writes behaves as the model says it should.
 
-- Foot load: the feet carry `load_n` upright; leaning forward adds to it, extending a
-  knee (its foot swings forward and up) takes from it, and raising a thigh above level
-  takes that foot off the floor, its share moving to the other foot.
+- Foot load, per leg: the feet carry `load_n` upright, shared by how much each is down;
+  leaning forward adds to it; extending a knee (its foot swings forward and up) takes
+  from that foot's load; raising a thigh above level takes that foot off the floor, its
+  share moving to the other foot; pushing a planted foot's thigh down past level presses
+  it into the floor, lifting that side of the pelvis: the foot takes up to `press_max_n`
+  more. (The paper's motions move the knees together and never push a thigh past level:
+  for them this is the model of both feet together.)
 - Chair travel: a foot on the floor that moves relative to the chair (the knee turning)
   drags the chair the other way, by the share of its travel its grip allows. Pulling
   (knee flexing) relies on friction and needs load; pushing (knee extending) wedges the
@@ -78,21 +82,24 @@ class MockRobot:
     def foot_loads(self, cmd) -> tuple[float, float]:
         f = self.p["feet"]
         a = lambda n: self._angle(cmd, n)  # noqa: E731
-        total = f["load_n"] + f["lean_n_per_deg"] * a("T-p")
-        extension = (f["knee_ref_deg"] - a("lK-p")) + (f["knee_ref_deg"] - a("rK-p"))
-        total -= f["knee_n_per_deg"] * extension / 2
-        total = max(0.0, total)
-        contact = []
+        lean = f["load_n"] + f["lean_n_per_deg"] * a("T-p")  # both feet, knees at knee_ref
+        contact, pressed = [], []
         for hip in ("lH-p", "rH-p"):
             lift = max(0.0, f["thigh_level_deg"] - a(hip))
             contact.append(_clamp(1.0 - lift / f["lift_range_deg"], 0.0, 1.0))
+            pressed.append(max(0.0, a(hip) - f["thigh_level_deg"]))
         both = contact[0] + contact[1]
         if both == 0.0:
             return 0.0, 0.0
         # the feet share the load by how much each is down; a lifted foot's share
         # goes to the other, until neither is down
-        carried = total * min(1.0, both)
-        return carried * contact[0] / both, carried * contact[1] / both
+        carried = lean * min(1.0, both)
+        loads = []
+        for down, knee, press in zip(contact, ("lK-p", "rK-p"), pressed):
+            extension = f["knee_ref_deg"] - a(knee)  # its own foot, as far as it is down
+            load = max(0.0, carried * down / both - down * f["knee_n_per_deg"] * extension / 2)
+            loads.append(load + min(f["press_max_n"], f["press_n_per_deg"] * press))
+        return loads[0], loads[1]
 
     def _foot_x(self, cmd, knee: str) -> float:
         f = self.p["feet"]

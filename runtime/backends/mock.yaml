@@ -10,6 +10,8 @@ feet:
   knee_n_per_deg: 0.10      # extending a knee swings its foot forward and up: less load
   thigh_level_deg: -90.0    # hip pitch with the thigh horizontal
   lift_range_deg: 8.0       # raising a thigh this far above level takes its foot off the floor
+  press_n_per_deg: 2.5      # a thigh pushed down past level presses its foot (the lift range's 20 N / 8 deg)
+  press_max_n: 40.0         # ... until that side of the pelvis lifts off the seat
   shank_m: 0.32             # knee to ankle: how far a foot moves as the knee turns
 
 traction:                   # how much of a foot's travel moves the chair (per foot)
