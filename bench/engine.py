@@ -13,8 +13,9 @@ ticks run through:
 - `py_trees_us_per_tick`: a `py_trees` memory sequence of one behaviour per state,
   sharing sensor values and commands through the blackboard as py_trees programs do.
 
-The second edition's workload (`paddle.sw`: move_forward with a dwell, a branch, a
-compound condition and a guard `on` exit, which the engine's general path runs) is
+The second edition's workload (`paddle.sw`: move_forward with a dwell, a branch, two
+targets in one state, a compound condition and a guard `on` exit, which the engine's
+general path runs) is
 timed the same way, beside the same logic as a hand-written loop: `vs_paper` is its
 engine cost per tick over the paper workload's (target at most 1.5), `vs_plain` over
 the hand-written loop's (target at most 1.2), the three timed in turn in this run.
@@ -299,8 +300,9 @@ def second_edition_bench(program, robot, loops, paper, rounds=7):
         engine_us = min(engine_us, time_engine(second, robot, snaps, p, runs=1))
         plain_us = min(plain_us, second_edition.plain(robot, motion, snaps, start)[0])
     return {
-        "workload": (f"paddle x{loops} (move_forward with a dwell, a branch, an and, a guard "
-                     f"on exit), balancer and safety checks, {ticks} replayed ticks"),
+        "workload": (f"paddle x{loops} (move_forward with a dwell, a branch, two targets in "
+                     f"one state, an and, a guard on exit), balancer and safety checks, "
+                     f"{ticks} replayed ticks"),
         "engine_us_per_tick": round(engine_us, 3), "plain_us_per_tick": round(plain_us, 3),
         "paper_engine_us_per_tick": round(paper_us, 3),
         "vs_paper": round(engine_us / paper_us, 2), "vs_plain": round(engine_us / plain_us, 2),

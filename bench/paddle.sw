@@ -1,5 +1,6 @@
 # bench/paddle.sw: move_forward (its thresholds as the paper taught them, written fixed) with
-# what the engine's general path runs: a dwell, a branch, an and, a guard `on` exit
+# what the engine's general path runs: a dwell, a branch, two targets in one state, an and,
+# a guard `on` exit
 motion paddle
     robot musashi_olegs
     rate 5 Hz
@@ -8,7 +9,7 @@ motion paddle
     on F_lhip <= 0.05 raw and F_rhip <= 0.05 raw for 0.4 s -> fail  # the robot left the seat
 
     state lean_back:  T-p := u step -2 deg until F_foot <= 0 N for 0.4 s
-    state extend:     K-p := u step -3 deg
+    state extend:     K-p := u step -3 deg, T-p := u step -0.5 deg  # the torso keeps the feet light
         until lK-p <= 51.3 deg
         until F_foot >= 60 N -> lean_back  # the feet took weight again: unload them first
     state lean_fwd:   T-p := u step +2 deg until F_foot >= 75.8 N and T-p >= 0 deg

@@ -7,6 +7,8 @@ balancer) with:
 - a dwell: lean_back waits for `F_foot <= 0 N for 0.4 s` (two readings);
 - a branch: extend also leaves for lean_back when the feet take weight again
   (`until F_foot >= 60 N -> lean_back`), which makes its loop one that can cycle (bounded);
+- two targets in one state: extend leans the torso back by 0.5 deg a tick as it extends the
+  knees (`K-p := u step -3 deg, T-p := u step -0.5 deg`), each clamped to its own limits;
 - a compound condition: lean_fwd waits for `F_foot >= 75.8 N and T-p >= 0 deg`;
 - a guard: `on F_lhip <= 0.05 raw and F_rhip <= 0.05 raw for 0.4 s -> fail` (the robot
   left the seat), checked in every state before its own exits.
@@ -55,9 +57,9 @@ def tables(robot, motion: ir.Motion):
     ]
     states = []
     for s, out in zip(motion.states, exits):
-        members = [(j[m.joint], m.sign) for m in s.target.members]
-        states.append({"members": members, "step": s.step.value, "lo": s.target.lower,
-                       "hi": s.target.upper, "exits": out,
+        drives = [([(j[m.joint], m.sign) for m in target.members], step.value, target.lower,
+                   target.upper) for target, step in s.drives]
+        states.append({"drives": drives, "exits": out,
                        "T": max(1, math.ceil(s.timeout_s * motion.rate_hz - 1e-9))})
     tr = robot.joints["T-r"]
     return states, (j["T-r"], motion.balancer.p_gain, motion.balancer.i_gain, tr.lower, tr.upper)
@@ -70,7 +72,7 @@ def plain(robot, motion: ir.Motion, snaps, start) -> tuple[float, int]:
     bound = sum(s["T"] + 1 for s in states)
     st, ticks, loop_start, guard, moved = states[0], 0, 0, 0, 0
     counts = [0] * len(st["exits"])
-    u = st["members"][0][1] * cmd[st["members"][0][0]]
+    us = [members[0][1] * cmd[members[0][0]] for members, *_ in st["drives"]]
     t0 = time.perf_counter()
     for k, snap in enumerate(snaps):
         now = k * 0.2
@@ -97,14 +99,15 @@ def plain(robot, motion: ir.Motion, snaps, start) -> tuple[float, int]:
                 to, loop_start = 0, k + 1
             st, ticks, guard = states[to], 0, 0  # every count starts again
             counts = [0] * len(st["exits"])
-            u = st["members"][0][1] * cmd[st["members"][0][0]]
+            us = [members[0][1] * cmd[members[0][0]] for members, *_ in st["drives"]]
         else:
             ticks += 1
             if ticks > st["T"]:
                 raise RuntimeError("state timeout")
-            u = min(st["hi"], max(st["lo"], u + st["step"]))
-            for jj, sign in st["members"]:
-                cmd[jj] = sign * u
+            for n, (members, step, lo, hi) in enumerate(st["drives"]):  # each target its u
+                u = us[n] = min(hi, max(lo, us[n] + step))
+                for jj, sign in members:
+                    cmd[jj] = sign * u
         d = v[2] - v[3]
         out = p * d + i * (D + d)
         if blo < out < bhi:
