@@ -1,14 +1,13 @@
 """The engine runs the second edition's remaining forms (docs/language.md, "A tick"): several
 targets in one state, posture (`go`) states, computed readings, taught values with names
 and arithmetic; teaching's replay of them; and what `sw run` makes of them (`--set
-STATE.C_name`, `--param`, the log).
+STATE.C_name`, the log; `sw run` itself in test_run.py).
 
 Each case is a `.sw` text, checked by the loader and run on a scripted backend (sensors a
 function of the read), or on the mock."""
 
 from __future__ import annotations
 
-import json
 import math
 import tempfile
 from pathlib import Path
@@ -16,7 +15,7 @@ from pathlib import Path
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from helpers import check_files, sw
+from helpers import check_files
 from seatedwalk_dsl import logs
 from seatedwalk_dsl.commands import moving
 from seatedwalk_dsl.commands.run import missing_thresholds, overrides_for
@@ -408,33 +407,3 @@ def test_a_posture_state_s_log_is_a_log_sw_report_reads(tmp_path):
     assert arrival["exit"] == {"by": "arrive", "index": None, "to": "loop", "dwell": None}
     assert arrival["s"] is None and arrival["C"] is None
     assert units[("m", "back")] == ("deg", None)
-
-
-@pytest.mark.subprocess
-def test_sw_run_with_set_of_a_named_value_and_param(tmp_path):
-    text = """\
-motion m(knee = 60 deg)
-    init K-p = 90 deg, T-p = 0 deg
-    state extend: K-p := u step -3 deg, T-p := u step +1 deg until lK-p <= knee
-    state plant:  T-p := u step -1 deg until F_foot >= C_load + 2 N
-    state back:   go K-p = 90 deg, T-p = 0 deg
-end
-"""
-    (tmp_path / "m.sw").write_text(text)
-    status, _, err = sw("run", "m.sw", "--no-mcap", "--log", "a.jsonl", cwd=tmp_path)
-    assert status == 1 and "m.plant.C_load" in err
-    ticks = {}
-    for knee in ("60deg", "45deg"):
-        status, out, err = sw("run", "m.sw", "--set", "plant.C_load=0N", "--param",
-                              f"knee={knee}", "--json", "--no-mcap", "--log", f"{knee}.jsonl",
-                              cwd=tmp_path)
-        assert status == 0, err
-        records = logs.read(str(tmp_path / f"{knee}.jsonl")).ticks
-        extend = [r for r in records if r["state"] == "extend"]
-        plant = [r for r in records if r["state"] == "plant"]
-        assert extend[-1]["joints"]["lK-p"] == float(knee[:-3]) and plant[0]["C"] == 2.0
-        assert [r["exit"]["by"] for r in records if "exit" in r] == ["until", "until", "arrive"]
-        ticks[knee] = json.loads(out)["ticks"]
-    assert ticks["45deg"] > ticks["60deg"]  # five more steps out and five back
-    status, _, err = sw("run", "m.sw", "--set", "plant.C_lod=1N", cwd=tmp_path)
-    assert status == 2 and "did you mean `C_load`?" in err

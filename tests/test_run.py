@@ -13,6 +13,7 @@ import pytest
 from mcap.reader import make_reader
 
 from helpers import MOTION, REPO, lines_in, sw, wait_until
+from seatedwalk_dsl import logs
 from seatedwalk_dsl.runtime.telemetry import read_log
 
 KEYS = {"motion", "robot", "loops", "ticks", "duration_s", "final_pose", "per_loop", "faults",
@@ -222,3 +223,32 @@ def test_nested_repeats_that_multiply_past_any_run_are_refused(tmp_path):
     status, out, err = sw("run", "m.sw", "--motion", "c", "--log", "c.jsonl", cwd=tmp_path)
     assert status == 2 and "more than 100,000 motions" in err and out == ""
     assert not (tmp_path / "c.jsonl").exists()
+
+
+def test_set_of_a_named_taught_value_and_param_change_the_run(tmp_path):
+    text = """\
+motion m(knee = 60 deg)
+    init K-p = 90 deg, T-p = 0 deg
+    state extend: K-p := u step -3 deg, T-p := u step +1 deg until lK-p <= knee
+    state plant:  T-p := u step -1 deg until F_foot >= C_load + 2 N
+    state back:   go K-p = 90 deg, T-p = 0 deg
+end
+"""
+    (tmp_path / "m.sw").write_text(text)
+    status, _, err = sw("run", "m.sw", "--no-mcap", "--log", "a.jsonl", cwd=tmp_path)
+    assert status == 1 and "m.plant.C_load" in err
+    ticks = {}
+    for knee in ("60deg", "45deg"):
+        status, out, err = sw("run", "m.sw", "--set", "plant.C_load=0N", "--param",
+                              f"knee={knee}", "--json", "--no-mcap", "--log", f"{knee}.jsonl",
+                              cwd=tmp_path)
+        assert status == 0, err
+        records = logs.read(str(tmp_path / f"{knee}.jsonl")).ticks  # checked as sw report reads it
+        extend = [r for r in records if r["state"] == "extend"]
+        plant = [r for r in records if r["state"] == "plant"]
+        assert extend[-1]["joints"]["lK-p"] == float(knee[:-3]) and plant[0]["C"] == 2.0
+        assert [r["exit"]["by"] for r in records if "exit" in r] == ["until", "until", "arrive"]
+        ticks[knee] = json.loads(out)["ticks"]
+    assert ticks["45deg"] > ticks["60deg"]  # more steps out, a longer way back
+    status, _, err = sw("run", "m.sw", "--set", "plant.C_lod=1N", cwd=tmp_path)
+    assert status == 2 and "did you mean `C_load`?" in err
