@@ -33,8 +33,7 @@ def until(engine, motion, state, loop, u, cmd, wait, gains, progress):
     counts = on_counts + [0] * (len(tests) - len(on_counts))
     lower, upper, step, members, timeout = (state.lower, state.upper, state.step,
                                             state.members, state.timeout_ticks)
-    moves = Moves(state, u, cmd, engine.safe_speed) if len(state.drives) > 1 or state.go \
-        else None
+    moves = Moves(state, u, cmd) if len(state.drives) > 1 or state.go else None
     at_limit, loop_left = state.at_limit_exit, maxsize
     limit = _at_limit(state) if moves is None else moves.at_limit
     arrive = maxsize if moves is None or state.go is None else moves.ticks
@@ -106,7 +105,7 @@ class Moves:
 
     __slots__ = ("us", "rows", "goals", "ticks")
 
-    def __init__(self, state, u: float, cmd: list[float], safe_speed: float):
+    def __init__(self, state, u: float, cmd: list[float]):
         drives, go = state.drives, state.go
         self.us = [u] + [d.first_sign * cmd[d.first] for d in drives[1:]]
         steps = [d.step for d in drives]
@@ -132,7 +131,8 @@ class Moves:
 
     def at_limit(self, _u: float = 0.0) -> bool:
         """Every target at the limit its step runs into (a target that does not move runs
-        into none)."""
+        into none). `_u`, the first target's u, is known here already: the call is the one
+        state of one target makes."""
         us = self.us
         return all(dstep > 0 and us[k] >= upper or dstep < 0 and us[k] <= lower
                    for k, dstep, lower, upper, _ in self.rows)
