@@ -281,3 +281,68 @@ def test_keyboard_escape_is_an_estop(tmp_path):
     assert term.exit_status() == 130
     assert "e-stop: operator" in term.screen.decode(errors="replace")
     assert not term.out.exists()
+
+
+@pytest.mark.skipif(not CHROMIUM.exists(), reason="needs Debian's chromium (.ci/run installs it)")
+@pytest.mark.slow
+def test_choose_an_exit_and_teach_a_two_exit_state_in_a_real_browser(tmp_path):
+    """test_teach_second's motion: lift; pull (two targets, three exits) taught by its second
+    exit, chosen on the page; retract and settle run by themselves; lean."""
+    from playwright.sync_api import sync_playwright
+
+    from test_teach_second import TWO
+
+    (tmp_path / "two.sw").write_text(TWO)
+    panel = Panel(tmp_path, file=tmp_path / "two.sw")
+    text = "document.getElementById('{}').textContent"
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=[
+                "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                "--disable-component-update", "--disable-sync", "--no-first-run"])
+            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            console = []
+            page.on("console", lambda m: console.append(m.text))
+            page.goto(panel.url)
+            page.wait_for_function(f"() => {text.format('state-name')} === 'lift' && "
+                                   f"{text.format('phase')} === 'teaching'", timeout=20000)
+            page.locator("#slider").fill("-100")
+            page.wait_for_function(f"() => Number({text.format('s')}) <= 0", timeout=20000)
+            page.click("#next")
+
+            page.wait_for_function(f"() => {text.format('state-name')} === 'pull'", timeout=20000)
+            exits = page.locator("#exits button")
+            assert exits.count() == 3
+            assert "chosen" in exits.nth(0).get_attribute("class")  # the first taught value's
+            assert exits.nth(2).is_disabled()  # a fixed exit records nothing
+            assert page.locator("#target").text_content() == "lK-p, lH-p"
+            page.keyboard.press("3")  # the number keys choose too: this one cannot be
+            page.wait_for_function(
+                f"() => {text.format('message')}.includes('has no taught value')")
+            exits.nth(1).click()
+            page.wait_for_function("() => document.querySelectorAll('#exits button')[1]"
+                                   ".classList.contains('chosen')")
+            assert page.locator("#sensor").text_content() == "F_lfoot"
+            page.locator("#slider").fill("70")
+            page.wait_for_function(f"() => {text.format('u')} === '70.00'", timeout=20000)
+            shown = page.locator("#targets").text_content()
+            assert "lK-p 70.00 deg" in shown and "lH-p -90.00 deg" in shown  # -100 + 20 / 2
+            page.screenshot(path=str(tmp_path / "two.png"))
+            page.click("#next")
+
+            page.wait_for_function(f"() => {text.format('state-name')} === 'lean' && "
+                                   f"{text.format('phase')} === 'teaching'", timeout=30000)
+            page.locator("#slider").fill("-15")
+            page.wait_for_function(f"() => Number({text.format('s')}) <= 0", timeout=20000)
+            page.keyboard.press("Enter")
+            page.wait_for_function(f"() => {text.format('phase')} === 'done'", timeout=10000)
+            assert not [line for line in console if "Content Security Policy" in line], console
+            browser.close()
+    finally:
+        status, out, err = panel.close(wait=20)
+    assert status == 0, err
+    taught = yaml.safe_load(panel.out.read_text())["thresholds"]
+    assert list(taught) == ["lift", "pull.C_load", "pull.C_low", "lean"]
+    load, low = taught["pull.C_load"], taught["pull.C_low"]
+    assert load["tick"] == low["tick"] and load["sensors"] == low["sensors"]
+    assert low["value"] == 70.0 and load["value"] == load["sensors"]["F_lfoot"] > 0

@@ -308,12 +308,16 @@ def test_the_server_sends_strict_json_and_names_verbatim(tmp_path):
 def test_non_finite_values_are_null_in_process():
     from seatedwalk_dsl.runtime.teaching.teacher import View
 
-    view = View("NaNny", [{"name": "NaN", "taught": math.nan, "lower": -math.inf, "upper": 40}],
-                s=math.nan, sensors={"Infinity": math.inf, "F": 1.5}, pose={"x": math.nan})
+    view = View("NaNny", [{"name": "NaN", "taught": math.nan, "lower": -math.inf, "upper": 40,
+                           "values": {"NaN": math.nan, "NaN.C_inf": math.inf}}],
+                s=math.nan, sensors={"Infinity": math.inf, "F": 1.5}, pose={"x": math.nan},
+                readings={"NaN": math.nan}, drives=[math.inf])
     operator = WebOperator(view)
     text = dumps({"type": "view", **operator.view()})
     data = strict_json(text)
-    assert data["motion"] == "NaNny" and data["states"] == [{"name": "NaN", "taught": None}]
+    assert data["motion"] == "NaNny" and data["states"] == [
+        {"name": "NaN", "taught": None, "values": {"NaN": None, "NaN.C_inf": None}}]
+    assert data["readings"] == {"NaN": None} and data["drives"] == [None]
     assert data["s"] is None and data["sensors"] == {"Infinity": None, "F": 1.5}
     assert data["pose"] == {"x": None}
     assert strict_json(dumps(operator.description))["states"][0]["lower"] is None
@@ -534,3 +538,66 @@ def test_the_address_carries_a_fresh_token(tmp_path):
         finally:
             p.close()
     assert len(tokens) == 2
+
+
+# -- choosing the exit ----------------------------------------------------------------------
+
+def _two_operator(tmp_path, phase="teaching"):
+    """A web operator for test_teach_second's motion, in its state `pull` (three exits:
+    two with taught values, one fixed)."""
+    from helpers import check_files
+    from test_teach_second import TWO
+
+    from seatedwalk_dsl.runtime.program import compile_motion
+    from seatedwalk_dsl.runtime.teaching.teacher import view_for
+
+    program, _ = check_files(tmp_path, {"two.sw": TWO}, "two.sw", with_thresholds=False)
+    motion = program.motions["two"]
+    code = compile_motion(motion, program.robots[motion.robot],
+                          ("F_lfoot", "F_rfoot", "F_lhip", "F_rhip"), untaught_ok=True)
+    view = view_for(code, motion, {})
+    operator = WebOperator(view)
+    view.index, view.phase = 1, phase
+    operator.publish(view)
+    return operator
+
+
+@pytest.mark.parametrize("raw, problem", [
+    ('{"type": "exit", "index": 3}', "`pull` has 3 exits: there is no exit 4"),
+    ('{"type": "exit", "index": 99999999999999999999}', "there is no exit 100000000000000000000"),
+    ('{"type": "exit", "index": 2}', "exit 3 of `pull` (`until lH-p >= -60 deg -> lift`) has no "
+                                     "taught value"),
+    ('{"type": "exit", "index": -1}', "invalid message"),
+    ('{"type": "exit", "index": 1.0}', "invalid message"),
+    ('{"type": "exit", "index": "1"}', "invalid message"),
+    ('{"type": "exit", "index": true}', "invalid message"),
+    ('{"type": "exit", "index": null}', "invalid message"),
+    ('{"type": "exit", "index": 1e400}', "invalid message"),
+    ('{"type": "exit"}', "invalid message"),
+    ('{"type": "exit", "index": 1, "also": 2}', "invalid message"),
+])
+def test_an_exit_the_state_cannot_demonstrate_is_refused(tmp_path, raw, problem):
+    operator = _two_operator(tmp_path)
+    said = operator.accept(raw)
+    assert said is not None and problem in said, said
+    assert operator.commands.empty()  # nothing reaches the teacher
+
+
+def test_a_good_exit_is_queued_and_a_state_that_runs_by_itself_takes_only_stop(tmp_path):
+    operator = _two_operator(tmp_path)
+    assert operator.accept('{"type": "exit", "index": 1}') is None
+    assert operator.commands.get_nowait() == ("exit", 1)
+    hello = operator.description["states"][1]
+    assert [e["text"] for e in hello["exits"]] == [
+        "until lK-p <= C_knee", "until F_lfoot >= C_load and lK-p <= C_low -> retract",
+        "until lH-p >= -60 deg -> lift"]
+    assert [e["keys"] for e in hello["exits"]] == [["pull.C_knee"],
+                                                   ["pull.C_load", "pull.C_low"], []]
+    assert [t["name"] for t in hello["targets"]] == ["lK-p", "lH-p"] and hello["exit"] == 0
+    running = _two_operator(tmp_path, phase="running")
+    for raw in ('{"type": "set_u", "value": 80}', '{"type": "next"}', '{"type": "exit", '
+                '"index": 0}', '{"type": "back"}'):
+        assert "runs by itself: wait" in running.accept(raw)
+    assert running.commands.empty()
+    assert running.accept('{"type": "stop"}') is None
+    assert running.accept('{"type": "estop"}') is None

@@ -72,10 +72,10 @@ def test_next_captures_the_sensor_value_with_provenance(tmp_path):
                                             (40, ("next",)), (41, ("u", 10)), (60, ("next",))])
     result = t.teach()
     assert result.status == "complete" and [i for i, _ in saved] == [0, 1, 2]
-    lean = result.taught[0]
+    lean = result.taught["lean"]
     assert lean.value == 0.0 and lean.u == -14.0  # F_foot reached 0 leaning back to -14 deg
     assert set(lean.sensors) == {"F_lfoot", "F_rfoot", "F_lhip", "F_rhip"}
-    assert result.taught[1].value == result.taught[1].u == 40.0  # lK-p reads the command
+    assert result.taught["knee"].value == result.taught["knee"].u == 40.0  # the command
     # u moves towards the operator's value at the safe joint speed (10 deg/s = 2 deg a tick)
     us = [u for index, u, _, _ in op.views if index == 0]
     assert us[:8] == [0.0, -2.0, -4.0, -6.0, -8.0, -10.0, -12.0, -14.0]
@@ -109,8 +109,8 @@ def test_teaching_records_the_primary_comparison_and_evaluates_no_other_exit(tmp
     result = t.teach()
     assert result.status == "complete" and result.faults == [] and [i for i, _ in saved] == [
         0, 1, 2]
-    assert (result.taught[0].value, result.taught[0].u) == (0.0, -14.0)
-    assert result.taught[1].value == result.taught[1].u == 40.0  # lK-p, from inside the `and`
+    assert (result.taught["lean"].value, result.taught["lean"].u) == (0.0, -14.0)
+    assert result.taught["knee"].value == result.taught["knee"].u == 40.0  # inside the `and`
     assert t.view.states[1]["sensor"] == "lK-p" and t.view.states[1]["op"] == "<="
     plain, op_plain, _, _ = teacher(tmp_path, plan)
     assert plain.teach().taught == result.taught and op_plain.views == op.views
@@ -146,7 +146,7 @@ def test_back_reteaches_the_previous_state(tmp_path):
     result = t.teach()
     assert result.status == "stopped"
     assert [i for i, _ in saved] == [0, 0]  # taught twice
-    assert saved[1][1].u == -16.0
+    assert saved[1][1]["lean"].u == -16.0
 
 
 def test_estop_is_a_safe_stop(tmp_path):

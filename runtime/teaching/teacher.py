@@ -3,42 +3,56 @@
 On the same backends, clock and telemetry as reproduction: go to p_init; then, state by
 state, the operator moves `u` (absolute, clamped to the target's limits and
 rate-limited to the robot's safe joint speed) and presses *next*, which records the
-state's sensor value `s_i` from the latest snapshot as its threshold `C_i`, with where
-it came from. *back* re-teaches the previous state, *stop* ends without a complete
-file, *e-stop* is a safe stop. The balancer runs as in reproduction; the safety checks
-stay on, but a state has no timeout: the operator is in charge.
+taught values of the exit being demonstrated from the latest snapshot, each with where
+it came from. A state of several targets is driven by the one slider: the first target
+follows `u`, every other one moves in the ratio of its step to the first's. A state may
+have several exits with taught values: the operator says which one is demonstrated
+(by default the one holding the state's primary comparison). *back* re-teaches the
+previous state, *stop* ends without a complete file, *e-stop* is a safe stop. The
+balancer runs as in reproduction; the safety checks stay on, but a state that is taught
+has no timeout: the operator is in charge.
 
-States before the first one to teach (re-teaching one state, resuming) are replayed
-automatically with the thresholds they already have, so the robot is in the posture
-that state starts from.
+States with nothing to teach — a posture state (`go`), a state whose thresholds are all
+fixed — run by themselves, as replay runs them (the engine's general path: the primary
+comparison to the next state, a posture to its arrival, within their time bound), with
+the operator heard for *stop* and *e-stop*. States before the first one to teach
+(re-teaching one state, resuming) are replayed so with the thresholds they already
+have, so the robot is in the posture that state starts from.
 
 Operators (web panel, keyboard, script) implement `poll(view) -> commands`, called
-once a tick; `on_taught(index, value)` is called after every *next* so the caller can
-save what was taught at once.
+once a tick; `on_taught(index, values)` is called after every *next* with the values
+taught (by key) so the caller can save them at once.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
+from .. import exits
 from ..clock import Scheduler
 from ..engine import Engine, EStop, SafeStop
 from ..results import RunResult
-from ..program import MotionCode
+from ..program import MotionCode, StateCode
+from seatedwalk_dsl import ir
 
-# Commands an operator can give: ("u", value), ("next",), ("back",), ("stop",), ("estop",)
+# Commands an operator can give: ("u", value), ("exit", k) (the state's k-th `until` exit,
+# from 0), ("next",), ("back",), ("stop",), ("estop",)
+BUTTONS = ("next", "back", "stop", "estop")
 
 
 @dataclass(slots=True)
 class Taught:
-    """One state's threshold as captured on *next*."""
+    """One taught value as captured on *next*: the reading, and where it came from."""
 
     value: float
     u: float
     tick: int
     time_s: float
     sensors: dict[str, float]
+    key: str = ""  # its key in the thresholds file: `STATE` or `STATE.C_name`
+    exit: int = 0  # the exit demonstrated (its place among the state's `until` exits)
 
 
 @dataclass
@@ -46,32 +60,48 @@ class View:
     """What a panel shows; updated every tick."""
 
     motion: str
-    states: list[dict]  # name, target, sensor, op, unit, lower, upper, step, taught
+    # per state (`view_for`): name, target, sensor, op, unit, target_unit, lower, upper,
+    # step, taught (the primary value), values (every key's), targets, exits, exit, alone
+    states: list[dict]
     index: int = 0
+    exit: int | None = None  # the exit being demonstrated; None: the state runs by itself
     u: float = 0.0
     target_u: float = 0.0
-    s: float = math.nan
+    s: float = math.nan  # the reading of the demonstrated exit's first taught comparison
+    readings: dict[str, float] = field(default_factory=dict)  # every taught key's, this tick
+    drives: list[float] = field(default_factory=list)  # every target's value
     sensors: dict[str, float] = field(default_factory=dict)
+    joints: dict[str, float] = field(default_factory=dict)  # the commanded angles
     pose: dict | None = None
     time: float = 0.0
     tick: int = 0
-    phase: str = "p_init"  # p_init, replay, teaching, done, stopped, fault
+    phase: str = "p_init"  # p_init, replay, teaching, running, done, stopped, fault
     message: str = ""
 
 
 @dataclass
 class TeachResult:
     status: str  # "complete", "stopped", "e-stop", "fault"
-    taught: dict[int, Taught]
+    taught: dict[str, Taught]  # by key, in the order taught (a key taught twice: the last)
     faults: list[str]
     ticks: int
     duration_s: float
 
 
+class _Stopped(BaseException):
+    """The operator pressed *stop* while a state ran by itself (raised from its ticks)."""
+
+
+def alone(state: StateCode) -> bool:
+    """Whether a state runs by itself while teaching: a posture state, or one with
+    nothing to teach (every threshold fixed)."""
+    return state.go is not None or not any(e.taught for e in state.exits)
+
+
 class Teacher:
     """Teaches one motion on an engine (its backend, clock, listeners and balancer), by
     composing the engine's steps with an operator in charge of `u`.
-    `view.states[i]["taught"]` may hold earlier values (resume, re-teach)."""
+    `view.states[i]["values"]` may hold earlier values (resume, re-teach)."""
 
     def __init__(self, engine: Engine, motion: MotionCode, operator, view: View,
                  on_taught=None):
@@ -79,13 +109,13 @@ class Teacher:
         self.motion = motion
         self.operator = operator
         self.view = view
-        self.on_taught = on_taught or (lambda index, taught: None)
+        self.on_taught = on_taught or (lambda index, values: None)
 
     def teach(self, first: int = 0, only: int | None = None) -> TeachResult:
         """Teach from state `first` to the last one, or just state `only`."""
         engine = self.engine
         start_index = only if only is not None else first
-        taught: dict[int, Taught] = {}
+        taught: dict[str, Taught] = {}
         result = RunResult(self.motion.name)
         cmd = engine.begin()
         start = engine.clock.now()
@@ -112,52 +142,91 @@ class Teacher:
                            engine.clock.now() - start)
 
     def _teach(self, cmd, scheduler, index, only, taught) -> str:
-        """The operator's ticks, from state `index` on: the status they end with."""
+        """The states from `index` on (or `only`): the status they end with."""
+        states, last = self.motion.states, len(self.motion.states) - 1
+        while True:
+            final = only is not None or index == last
+            if alone(states[index]):
+                outcome = self._alone(index, cmd, scheduler, final)
+            else:
+                outcome = self._state(index, cmd, scheduler, taught, final,
+                                      back=only is None and self._before(index) is not None)
+            if outcome == "stopped":
+                return "stopped"
+            if outcome == "back":
+                index = self._before(index)
+            elif final:
+                return "complete"
+            else:
+                index += 1
+
+    def _before(self, index: int) -> int | None:
+        """The state *back* goes to: the nearest before `index` that is taught."""
+        return next((i for i in range(index - 1, -1, -1) if not alone(self.motion.states[i])),
+                    None)
+
+    # -- a state the operator teaches ------------------------------------------------------
+
+    def _state(self, index, cmd, scheduler, taught, final: bool, back: bool) -> str:
+        """The operator's ticks in state `index`, until *next*, *back* or *stop* (returned)."""
         motion, view, engine = self.motion, self.view, self.engine
-        states = motion.states
-        max_step = engine.safe_speed / motion.rate_hz
+        state = motion.states[index]
         balancer = motion.balancer if engine.balance else None
-        write = engine.backend.actuators.write
-        state = states[index]
-        u = target = state.first_sign * cmd[state.first]
-        view.phase = "teaching"
+        move = _Move(state, cmd, engine.safe_speed / motion.rate_hz)
+        u = target = move.u0
+        chosen = view.states[index]["exit"]
+        view.phase, view.message = "teaching", ""
         while True:
             now, values, s = self._sense(state, u, cmd, scheduler)
-            self._show(index, u, target, s, values, now)
-            ran, ran_u = index, u  # the state (and u) this tick's reading belongs to
-            target, command = self._poll(state, target)
+            readings = {key: read(values, cmd) for e in state.exits for key, read in e.taught}
+            self._show(index, chosen, u, target, readings, move.positions(u), values, cmd, now)
+            target, command, chosen = self._poll(state, target, chosen)
             if command == "estop":
                 raise EStop("operator")
+            c = self._c(index)
             if command == "stop":
-                engine.record(motion.name, state.name, 1, u, s, None, values, cmd, None)
+                engine.record(motion.name, state.name, 1, u, s, c, values, cmd, None)
                 engine.tick += 1
                 return "stopped"
+            if command == "back" and not back:
+                view.message = f"`{state.name}` is the first state to teach: nothing to go back to"
+                command = None
+            exit_ = None
             if command == "next":
-                self._capture(index, state, u, s, values, now, taught)
-                if only is not None or index == len(states) - 1:
-                    engine.record(motion.name, state.name, 1, u, s, s, values, cmd, None)
+                self._capture(index, state, chosen, u, values, cmd, now, taught)
+                c = self._c(index)
+                nxt = index + 1 if not final else None
+                exit_ = {"by": "until", "index": chosen, "dwell": None,
+                         "to": motion.states[nxt].name if nxt is not None else "stop"}
+                if final:
+                    engine.record(motion.name, state.name, 1, u, s, c, values, cmd, None,
+                                  exit_=exit_)
                     engine.tick += 1
-                    self._show(index, u, target, s, values, now)
-                    return "complete"
-                index += 1
-            elif command == "back" and index > 0 and only is None:
-                index -= 1
-            if command in ("next", "back"):
-                state = states[index]
-                u = target = state.first_sign * cmd[state.first]  # from the target's command
-            else:
-                # move u towards the operator's value, no faster than the safe joint speed
-                u += max(-max_step, min(max_step, target - u))
-                for j, sign in state.members:
-                    cmd[j] = sign * u
+                    self._show(index, chosen, u, target, readings, move.positions(u), values,
+                               cmd, now)
+                    return "next"
+            elif command is None:
+                # move u towards the operator's value, no joint faster than the safe speed
+                u += max(-move.max_du, min(move.max_du, target - u))
+                move.apply(u, cmd)
             bal = engine.balance_step(motion, values, cmd) if balancer else None
-            try:
-                write(cmd)
-            except Exception as err:
-                raise SafeStop(f"actuator write failed: {err}") from err
-            engine.record(motion.name, states[ran].name, 1, u if ran == index else ran_u, s,
-                          view.states[ran]["taught"], values, cmd, bal)
+            self._write(cmd)
+            engine.record(motion.name, state.name, 1, u, s, c, values, cmd, bal, exit_=exit_)
             engine.tick += 1
+            if command in ("next", "back"):
+                return command
+
+    def _c(self, index: int) -> float | None:
+        """The state's `C` for its records: its primary value as compared, once taught."""
+        info = self.view.states[index]
+        value = info["taught"]
+        return None if value is None else info["scale"] * value + info["offset"]
+
+    def _write(self, cmd) -> None:
+        try:
+            self.engine.backend.actuators.write(cmd)
+        except Exception as err:
+            raise SafeStop(f"actuator write failed: {err}") from err
 
     def _sense(self, state, u, cmd, scheduler):
         """The tick's checked snapshot: (its time, its values, `state`'s s)."""
@@ -170,53 +239,230 @@ class Teacher:
             raise
         return now, snap.values, engine.sensor_value(state, snap.values, cmd)
 
-    def _poll(self, state, target):
+    def _poll(self, state, target, chosen):
         """What the operator says this tick: (u's target, clamped to `state`'s limits; the
-        first of next/back/stop/estop, or None: at most one a tick)."""
+        first of next/back/stop/estop, or None: at most one a tick; the exit demonstrated).
+        A command that is not one is a fault: the operator is broken, not the robot."""
         try:
             polled = self.operator.poll(self.view)
         except Exception as err:  # an operator that fails is a fault, never a crash
             raise SafeStop(f"operator: {err}") from err
         command = None
         for item in polled:
-            if item[0] == "u":
-                target = min(state.upper, max(state.lower, float(item[1])))
-            elif command is None:
-                command = item[0]
-        return target, command
+            kind = item[0] if isinstance(item, tuple) and item else None
+            if kind == "u":
+                value = _number(item[1] if len(item) == 2 else None)
+                if value is None:
+                    raise SafeStop(f"operator: state `{state.name}`: u = {_shown(item[1:])} is "
+                                   f"not a number; stopped with the robot held")
+                target = min(state.upper, max(state.lower, value))
+            elif kind == "exit":
+                k = item[1] if len(item) == 2 else None
+                if not isinstance(k, numbers.Integral) or isinstance(k, bool):
+                    raise SafeStop(f"operator: state `{state.name}`: exit {_shown(item[1:])} is "
+                                   f"not an exit's number; stopped with the robot held")
+                problem = exit_problem(self.view.states[state.index], int(k))
+                self.view.message = problem or ""
+                chosen = chosen if problem else int(k)
+            elif kind in BUTTONS:
+                command = command or kind
+            else:
+                raise SafeStop(f"operator: state `{state.name}`: unknown command "
+                               f"{_shown(item)}; stopped with the robot held")
+        return target, command, chosen
 
-    def _capture(self, index, state, u, s, values, now, taught) -> None:
-        """*next*: `state`'s s is its threshold, kept with where it came from and handed to
-        `on_taught` at once."""
-        engine = self.engine
-        value = Taught(round(s, 6), round(u, 6), engine.tick, round(now, 6),
-                       {n: round(v, 6) for n, v in zip(engine.sensor_names, values)})
-        taught[index] = value
-        self.view.states[index]["taught"] = s
+    def _capture(self, index, state, chosen, u, values, cmd, now, taught) -> None:
+        """*next*: the taught values of the exit demonstrated, read from this one snapshot,
+        kept with where they came from and handed to `on_taught` at once."""
+        engine, info = self.engine, self.view.states[index]
+        sensors = {n: round(v, 6) for n, v in zip(engine.sensor_names, values)}
+        found = {key: Taught(round(read(values, cmd), 6), round(u, 6), engine.tick, round(now, 6),
+                             dict(sensors), key, chosen)
+                 for key, read in state.exits[chosen].taught}
+        for key, value in found.items():
+            taught.pop(key, None)
+            taught[key] = value
+            info["values"][key] = value.value
+        info["taught"] = info["values"].get(info["key"])
         try:
-            self.on_taught(index, value)
+            self.on_taught(index, found)
         except Exception as err:  # e.g. a full disk: the value is still in the result
             raise SafeStop(f"could not save the taught state `{state.name}`: {err}") from err
 
-    def _show(self, index, u, target, s, values, now) -> None:
+    def _show(self, index, chosen, u, target, readings, drives, values, cmd, now) -> None:
         view, engine = self.view, self.engine
-        view.index, view.u, view.target_u, view.s = index, u, target, s
+        view.index, view.exit, view.u, view.target_u = index, chosen, u, target
+        view.readings, view.drives = readings, drives
+        keys = view.states[index]["exits"][chosen]["keys"] if chosen is not None else []
+        view.s = readings[keys[0]] if keys else math.nan
         view.sensors = dict(zip(engine.sensor_names, values))
+        view.joints = dict(zip(engine.joints, cmd))
         pose = engine.pose()
         view.pose = None if pose is None else {"x": pose.x, "y": pose.y, "yaw_deg": pose.yaw_deg}
         view.time, view.tick = now, engine.tick
 
+    # -- a state that runs by itself -------------------------------------------------------
+
+    def _alone(self, index, cmd, scheduler, final: bool) -> str:
+        """State `index` run by itself, as replay runs it, the operator heard for *stop* and
+        *e-stop* before every tick: "next" when it has exited, or "stopped"."""
+        motion, view, engine = self.motion, self.view, self.engine
+        state = motion.states[index]
+        balancer = motion.balancer if engine.balance else None
+        gains = None if balancer is None else (
+            balancer.left, balancer.right, balancer.joint, balancer.p_gain, balancer.i_gain,
+            balancer.lower, balancer.upper)
+        view.phase, view.exit = "running", None
+        view.message = (f"`{state.name}` is a posture state: it runs by itself"
+                        if state.go is not None else
+                        f"`{state.name}` has nothing to teach: it runs by itself")
+        progress = exits.Progress(engine, motion, 1, RunResult(motion.name), None)
+        progress.index, progress.on_counts = index, []
+
+        def wait():
+            now = scheduler.wait()
+            self._heard(state)
+            return now
+
+        def seen(record):
+            if record.get("state") == state.name:
+                view.u, view.s = record["u"] if record["u"] is not None else view.u, record["s"]
+                view.sensors, view.joints = record["sensors"], record["joints"]
+                view.pose, view.time, view.tick = record["pose"], record["time"], record["tick"]
+                view.drives = [d.first_sign * cmd[d.first] for d in state.drives]
+
+        u = state.first_sign * cmd[state.first]
+        view.index, view.u, view.target_u = index, u, u
+        engine.attach(seen)
+        try:
+            now, values, s, u, fired = exits.until(engine, motion, exits.replay_state(state), 1,
+                                                   u, cmd, wait, gains, progress)
+        except _Stopped:
+            return "stopped"
+        finally:
+            engine.listeners.remove(seen)
+        taken = progress.take(state, fired, s, u, now)[3]
+        exit_ = taken.exit()
+        if final:
+            exit_["to"] = "stop"
+        bal = engine.balance_step(motion, values, cmd) if balancer else None
+        self._write(cmd)
+        engine.record(motion.name, state.name, 1, u, s, state.threshold, values, cmd, bal,
+                      exit_=exit_)
+        engine.tick += 1
+        view.message = ""
+        return "next"
+
+    def _heard(self, state) -> None:
+        """The operator, while a state runs by itself: *stop* and *e-stop* are obeyed, the
+        rest is answered in the view and dropped."""
+        try:
+            polled = self.operator.poll(self.view)
+        except Exception as err:
+            raise SafeStop(f"operator: {err}") from err
+        kinds = [item[0] if isinstance(item, tuple) and item else None for item in polled]
+        if "estop" in kinds:
+            raise EStop("operator")
+        if "stop" in kinds:
+            raise _Stopped()
+        if kinds:
+            self.view.message = f"`{state.name}` runs by itself: wait for it to finish"
+
+
+class _Move:
+    """A state's targets driven by one slider: the first follows `u`; each other one moves
+    by Δu x (its step / the first's) from where it was when the state began; each is clamped
+    to its own limits. `max_du` bounds u's change a tick so that no target moves faster
+    than the safe joint speed."""
+
+    def __init__(self, state: StateCode, cmd: list[float], max_step: float):
+        self.drives = state.drives
+        first = self.drives[0]
+        self.starts = [d.first_sign * cmd[d.first] for d in self.drives]
+        self.u0 = self.starts[0]
+        self.ratios = [d.step / first.step if first.step else float(k == 0)
+                       for k, d in enumerate(self.drives)]
+        self.max_du = max_step / max(1.0, max(abs(r) for r in self.ratios))
+
+    def positions(self, u: float) -> list[float]:
+        """Every target's value for the first's `u`."""
+        out = []
+        for d, start, ratio in zip(self.drives, self.starts, self.ratios):
+            value = start + (u - self.u0) * ratio
+            out.append(d.upper if value > d.upper else d.lower if value < d.lower else value)
+        return out
+
+    def apply(self, u: float, cmd: list[float]) -> None:
+        for d, value in zip(self.drives, self.positions(u)):
+            for j, sign in d.members:
+                cmd[j] = sign * value
+
+
+def _number(value) -> float | None:
+    """An operator's `u`, if it is a finite number (not a string, not a boolean)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def _shown(value) -> str:
+    """An operator's value in a message, cut short."""
+    text = repr(value[0] if isinstance(value, tuple) and len(value) == 1 else value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def exit_problem(info: dict, k: int) -> str | None:
+    """Why exit `k` of a state (`view_for`'s entry) cannot be demonstrated, or None."""
+    name, found = info["name"], info["exits"]
+    if info["alone"]:
+        return f"`{name}` runs by itself: there is no exit to choose"
+    if not 0 <= k < len(found):
+        return (f"`{name}` has {len(found)} exit{'s' if len(found) != 1 else ''}: there is no "
+                f"exit {k + 1}")
+    if not found[k]["keys"]:
+        return (f"exit {k + 1} of `{name}` (`{found[k]['text']}`) has no taught value: "
+                f"*next* would record nothing; choose an exit with `C`")
+    return None
+
 
 def view_for(motion: MotionCode, ir_motion, taught: dict[str, float]) -> View:
-    """The panel's description of a motion's states (from the IR: names, units, limits)."""
+    """The panel's description of a motion's states (from the IR: names, units, limits,
+    exits); `taught` the values already known, by key."""
     states = []
     for code, state in zip(motion.states, ir_motion.states):
+        primary = state.primary
+        keys = state.taught()
+        key = primary.threshold.key(state.name) if primary is not None and \
+            primary.threshold.kind == "taught" else None
+        found = []
+        for e, exit_code in zip(state.exits, code.exits):
+            seen = [c for c in ir.comparisons(e.condition) if c.threshold.kind == "taught"]
+            ekeys = list(dict.fromkeys(c.threshold.key(state.name) for c in seen))
+            found.append({
+                "text": exit_code.text + ("" if e.goto == "next" else f" -> {e.goto}"),
+                "to": e.goto, "keys": ekeys,
+                "taught": [{"key": k, "sensor": keys[k].sensor.name, "op": keys[k].op,
+                            "unit": keys[k].sensor.unit} for k in ekeys]})
+        is_alone = alone(code)
+        default = None if is_alone else code.primary_exit if code.primary_exit is not None \
+            and found[code.primary_exit]["keys"] else next(
+                k for k, e in enumerate(found) if e["keys"])
+        values = {k: taught.get(k) for k in keys}
         states.append({
-            "name": state.name, "target": state.target.name, "sensor": state.primary.sensor.name,
-            "op": state.primary.op, "unit": state.primary.sensor.unit,
+            "name": state.name, "target": state.target.name,
+            "sensor": primary.sensor.name if primary is not None else "",
+            "op": primary.op if primary is not None else "",
+            "unit": primary.sensor.unit if primary is not None else "",
             "target_unit": state.target.unit, "lower": state.target.lower,
             "upper": state.target.upper, "step": state.step.value,
-            "taught": taught.get(state.name)})
+            "key": key, "taught": values.get(key) if key else None,
+            "scale": primary.threshold.scale if key else 1.0,
+            "offset": primary.threshold.offset if key else 0.0,
+            "values": values,
+            "targets": [{"name": t.name, "unit": t.unit, "lower": t.lower, "upper": t.upper,
+                         "step": q.value} for t, q in state.drives],
+            "exits": found, "exit": default, "alone": is_alone,
+            "go": state.go is not None})
     return View(motion.name, states)
-
 

@@ -40,6 +40,7 @@ def arguments(parser) -> None:
                         help="thresholds file to write (default: <stem>.thresholds.yaml beside "
                         "the motion; with --robot sim in the sim/ folder beside it)")
     parser.add_argument("--state", metavar="NAME", help="re-teach this state only; keep the others")
+    options.add_param(parser)
     parser.add_argument("--resume", action="store_true", help="go on from <out>.partial")
     parser.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
     parser.add_argument("--port", type=options.port, default=0,
@@ -63,12 +64,24 @@ def _motion_name(program, file: str, asked: str | None) -> str:
     return max(own)[1]
 
 
-def _entry(state_values: dict[str, thresholds.Value], motion, backend: str, by: str):
+def _entry(values: dict[str, thresholds.Value], motion, backend: str, by: str):
+    """The motion's entry: its taught values by key (`STATE`, `STATE.C_name`), in the
+    order the motion has them."""
     return thresholds.MotionThresholds(
         robot=motion.robot, source_sha256=motion.source_sha256,
         taught=thresholds.Taught(by=by, backend=backend,
                                  at=datetime.now(timezone.utc).isoformat(timespec="seconds")),
-        thresholds={s.name: state_values[s.name] for s in motion.states if s.name in state_values})
+        thresholds={key: values[key] for key in _keys(motion) if key in values})
+
+
+def _keys(motion) -> dict[str, object]:
+    """Every taught value of the motion by key, with the comparison that names it."""
+    return {key: c for s in motion.states for key, c in s.taught().items()}
+
+
+def _alone(state) -> bool:
+    """A state that runs by itself while teaching (`teacher.alone`, from the IR)."""
+    return state.go is not None or not state.taught()
 
 
 def _known(path: Path, motion: str) -> dict[str, thresholds.Value]:
@@ -109,7 +122,7 @@ def run(args) -> int:
         with moving.session_for(args, robot, config=config,
                                 realtime=args.panel != "script") as robot_session:
             code = compile_motion(motion, robot, robot_session.backend.sensors.names, replay,
-                                  untaught_ok=True)
+                                  untaught_ok=True)  # replay: the taught values known, by key
             view = view_for(code, motion, {n: v.value for n, v in session.items()})
             operator, closer = _operator(args, view, robot, robot_session.backend)
             robot_session.on_exit(closer)
@@ -124,7 +137,8 @@ def run(args) -> int:
             log.close({"teaching": {
                 "status": result.status, "duration_s": round(result.duration_s, 3),
                 "ticks": result.ticks, "faults": result.faults,
-                "taught": {motion.states[i].name: t.value for i, t in result.taught.items()}}})
+                "taught": {key: t.value for key, t in result.taught.items()},
+                "exits": {key.partition(".")[0]: t.exit for key, t in result.taught.items()}}})
             return _finish(result, motion, saved.values, saved.units, out, partial, log.path,
                            saved.entry())
     except SessionError as err:
@@ -139,7 +153,7 @@ def _what_to_teach(args):
     """(the program, the motion, the thresholds file, its `.partial`, the thresholds that
     replay the states before the first one to teach, `_where_to_start`), or None when the
     program has errors (they are printed)."""
-    program = _load(args.file, None, with_thresholds=False)  # the motion itself must be right
+    program = _load(args.file, None, args.param, with_thresholds=False)  # the motion itself
     if program is None:
         return None
     name = _motion_name(program, display_name(Path(args.file)), args.motion)
@@ -154,20 +168,21 @@ def _what_to_teach(args):
     if _known(out, name):
         # what --out already holds for this motion, checked against it and in its units,
         # replays the states before the first one to teach
-        checked = _load(args.file, str(out))
+        checked = _load(args.file, str(out), args.param)
         if checked is None:
             return None
-        replay = {s.name: s.primary.threshold.value.value for s in checked.motions[name].states
-                  if s.primary.threshold.kind == "taught"
-                  and s.primary.threshold.value is not None}
+        replay = {key: c.threshold.value.value for key, c in
+                  _keys(checked.motions[name]).items() if c.threshold.value is not None}
     motion = program.motions[name]
     start = _where_to_start(args, motion, out, partial, replay)
     return program, motion, out, partial, replay, start
 
 
-def _load(file: str, thresholds_file: str | None, with_thresholds: bool = True):
-    """The checked program, or None when it has errors (printed)."""
-    loader, program, diagnostics = options.load_program(file, thresholds_file, with_thresholds)
+def _load(file: str, thresholds_file: str | None, params: list[str],
+          with_thresholds: bool = True):
+    """The checked program (`--param`s given), or None when it has errors (printed)."""
+    loader, program, diagnostics = options.load_program(file, thresholds_file, with_thresholds,
+                                                        params=params)
     if program is None:
         print(render([d for d in diagnostics if d.severity == "error"], "full",
                      loader.sources, 1), file=sys.stderr)
@@ -180,16 +195,17 @@ class _Saved:
 
     def __init__(self, args, motion, partial: Path, session: dict[str, thresholds.Value]):
         self.motion, self.partial, self.backend = motion, partial, args.robot
-        self.units = {s.name: s.primary.sensor.unit for s in motion.states}
+        self.units = {key: c.sensor.unit for key, c in _keys(motion).items()}
         self.values = dict(session)
         self.by = {"script": f"script {args.script}", "web": "operator (web panel)",
                    "keys": "operator (keyboard)"}[args.panel]
 
-    def on_taught(self, index, taught) -> None:
-        state = self.motion.states[index]
-        self.values[state.name] = thresholds.Value(
-            value=taught.value, unit=self.units[state.name], u=taught.u, tick=taught.tick,
-            time_s=taught.time_s, sensors=taught.sensors)
+    def on_taught(self, index, found) -> None:
+        """*next* in state `index` taught `found` (by key): all of them saved at once."""
+        for key, taught in found.items():
+            self.values[key] = thresholds.Value(
+                value=taught.value, unit=self.units[key], u=taught.u, tick=taught.tick,
+                time_s=taught.time_s, sensors=taught.sensors)
         thresholds.write(self.partial, self.motion.name, self.entry())
 
     def entry(self) -> thresholds.MotionThresholds:
@@ -210,6 +226,12 @@ def _where_to_start(args, motion, out: Path, partial: Path, replay: dict[str, fl
     """(the states already taught this session, the first state to teach, the only one or
     None) for `--resume`, `--state` or a new session; `replay` gains what resuming replays."""
     name, names = motion.name, [s.name for s in motion.states]
+    for state in motion.states:
+        if state.go is not None and state.taught():
+            print(printable(f"note: `{state.name}` is a posture state: it runs by itself while "
+                            f"teaching, so its taught values "
+                            f"({', '.join(f'`{k}`' for k in state.taught())}) are not taught "
+                            f"here; write them in the thresholds file"), file=sys.stderr)
 
     kept = _known(out, name)
     earlier = _known(partial, name) if partial.exists() else {}  # unreadable: refused now
@@ -222,7 +244,9 @@ def _where_to_start(args, motion, out: Path, partial: Path, replay: dict[str, fl
             raise UsageError(f"nothing to resume: no {display_name(partial)}")
         session = _known(partial, name)
         replay.update({n: v.value for n, v in session.items() if v.value is not None})
-        first = next((i for i, n in enumerate(names) if n not in session), None)
+        # a state is taught once *next* has recorded any of its values (one exit's)
+        first = next((i for i, s in enumerate(motion.states)
+                      if not _alone(s) and not session.keys() & s.taught().keys()), None)
         if first is None:
             raise UsageError(f"{display_name(partial)} already holds every state; nothing to "
                              f"resume")
@@ -230,13 +254,19 @@ def _where_to_start(args, motion, out: Path, partial: Path, replay: dict[str, fl
     elif args.state:
         if args.state not in names:
             raise UsageError(f"no state `{args.state}` in `{name}` (states: {', '.join(names)})")
-        session = {n: v for n, v in kept.items() if n != args.state}
+        state = motion.states[names.index(args.state)]
+        if _alone(state):
+            raise UsageError(f"state `{args.state}` has nothing to teach (a posture state, or "
+                             f"every threshold fixed): it runs by itself")
+        session = dict(kept)  # *next* replaces the values of the exit it demonstrates
         first = only = names.index(args.state)
     else:
         session, first, only = {}, 0, None
-    for before in names[:first]:
-        taught = motion.states[names.index(before)].primary.threshold.kind == "taught"
-        if before not in replay and taught:
+    for state in motion.states[:first]:
+        before, primary = state.name, state.primary
+        key = primary.threshold.key(before) if primary is not None and \
+            primary.threshold.kind == "taught" else None
+        if key is not None and key not in replay:
             raise UsageError(f"state `{before}` comes before `{names[first]}` and has no "
                              f"threshold to replay it with; teach the whole motion first")
     return session, first, only
@@ -253,16 +283,24 @@ def _finish(result, motion, values, units, out: Path, partial: Path, log_path: P
             _unsaved(values, units, f"cannot write {display_name(out)}: {err}")
             return EXIT_ERRORS
         _forget(partial, name)
-        print(printable(f"taught {len(result.taught)} state"
-                        f"{'s' if len(result.taught) != 1 else ''} of {name} in "
+        states = len({t.key.partition(".")[0] for t in result.taught.values()})
+        print(printable(f"taught {states} state{'s' if states != 1 else ''} of {name} in "
                         f"{result.duration_s:.1f} s -> {display_name(out)}"))
         if kept:
             print(printable(f"  the values it replaced are kept in {display_name(kept)}"))
-        for i, t in sorted(result.taught.items()):
-            state = motion.states[i]
-            print(f"  {state.name}: {state.primary.sensor.name} {state.primary.op} "
-                  f"{t.value:.4g} {units[state.name]}")
+        keys = _keys(motion)
+        for key, t in result.taught.items():
+            c = keys[key]
+            state = next(s for s in motion.states if key in s.taught())
+            which = f" (exit {t.exit + 1})" if len(state.exits) > 1 else ""
+            print(printable(f"  {key}: {c.sensor.name} {c.op} {t.value:.4g} {units[key]}"
+                            f"{which}"))
         print(printable(f"  log: {display_name(log_path)}"))
+        missing = [key for key in keys if key not in entry.thresholds]
+        if missing:
+            print(printable(f"note: not taught: {', '.join(f'`{k}`' for k in missing)} (their "
+                            f"exit was not demonstrated); `sw teach --state STATE` and choose "
+                            f"it, or write them in {display_name(out)}"), file=sys.stderr)
         return EXIT_OK
     kept = f"; the states taught so far are in {display_name(partial)} " \
            f"(continue with --resume)" if partial.exists() else ""

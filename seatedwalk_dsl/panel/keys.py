@@ -1,7 +1,8 @@
 """The keyboard teaching panel (`--panel keys`): a terminal, one live line.
 
 Right/Up raise `u` by one step, Left/Down lower it (by the size of the state's step,
-in the target's own unit, whatever the step's sign); Enter is *next*, Backspace
+in the target's own unit, whatever the step's sign); the number keys 1-9 choose the
+exit demonstrated (the state's `until` exits, in order); Enter is *next*, Backspace
 *back*, Esc *e-stop*, `q` *stop*. The terminal is put in cbreak mode while teaching
 and restored afterwards, whatever happens.
 """
@@ -16,6 +17,7 @@ import threading
 import tty
 
 KEYS = {b"\x1b[C": +1, b"\x1b[A": +1, b"\x1b[D": -1, b"\x1b[B": -1}
+DIGITS = tuple(bytes([c]) for c in b"123456789")  # choose the exit demonstrated
 
 
 class KeysOperator:
@@ -53,6 +55,9 @@ class KeysOperator:
                 elif buffer[:1] in (b"\x7f", b"\x08"):
                     self._push(("back",))
                     buffer = buffer[1:]
+                elif buffer[:1] in DIGITS:
+                    self._push(("exit", int(buffer[:1]) - 1))
+                    buffer = buffer[1:]
                 elif buffer[:1] in (b"q", b"Q"):
                     self._push(("stop",))
                     buffer = buffer[1:]
@@ -81,12 +86,9 @@ class KeysOperator:
                 out.append(("u", target))
             else:
                 out.append(command)
-        taught = state["taught"]
-        line = (f"[{view.index + 1}/{len(view.states)}] {state['name']}: "
-                f"{state['target']} u={view.u:.2f} (-> {target:.2f}) {state['target_unit']}  "
-                f"{state['sensor']}={view.s:.3f} {state['unit']} waiting for {state['op']} C"
-                + (f"  (C was {taught:.3f} {state['unit']})" if taught is not None else "")
-                + "   <-/-> u  Enter next  Bksp back  q stop  Esc E-STOP")
+        said = f"! {view.message}  " if view.message else ""  # first: the line is cut short
+        line = f"[{view.index + 1}/{len(view.states)}] {state['name']}: {said}" + (
+            self._running(state, view) if state["alone"] else self._teaching(state, view, target))
         try:  # one line, never wrapped: cut to the terminal's width (0: not known)
             width = os.get_terminal_size(self.fd).columns or 80
         except OSError:
@@ -94,6 +96,31 @@ class KeysOperator:
         self.out.write(f"\r\x1b[K{line[:width - 1]}")
         self.out.flush()
         return out
+
+    @staticmethod
+    def _teaching(state, view, target) -> str:
+        """The line's middle while a state is taught: u, the demonstrated exit's reading."""
+        exits, k = state["exits"], view.exit
+        watch = exits[k]["taught"][0] if k is not None and exits[k]["taught"] else {
+            "key": state["key"], "sensor": state["sensor"], "op": state["op"],
+            "unit": state["unit"]}
+        name = watch["key"].partition(".")[2] or "C" if watch["key"] else "C"
+        was = state["values"].get(watch["key"]) if watch["key"] else None
+        others = "".join(f" {t['name']}={x:.2f}" for t, x in zip(state["targets"][1:],
+                                                                  view.drives[1:]))
+        chosen = f"exit {k + 1}/{len(exits)}  " if len(exits) > 1 and k is not None else ""
+        return (f"{state['target']} u={view.u:.2f} (-> {target:.2f}) {state['target_unit']}"
+                f"{others}  {chosen}{watch['sensor']}={view.s:.3f} {watch['unit']} waiting for "
+                f"{watch['op']} {name}"
+                + (f"  ({name} was {was:.3f} {watch['unit']})" if was is not None else "")
+                + "   <-/-> u  " + ("1-9 exit  " if len(exits) > 1 else "")
+                + "Enter next  Bksp back  q stop  Esc E-STOP")
+
+    @staticmethod
+    def _running(state, view) -> str:
+        """The line's middle while a state runs by itself."""
+        return (f"runs by itself ({'go' if state['go'] else 'nothing to teach'}) "
+                f"u={view.u:.2f} {state['target_unit']}   q stop  Esc E-STOP")
 
     def close(self) -> None:
         self._stop = True

@@ -10,8 +10,13 @@ person watching it would:
       lean_back:  {rate: -3 deg/s, until: F_foot <= 0 N, pause: 2 s}
       extend:     {rate: -5 deg/s, until: lK-p <= 51.3 deg}
       bend_knees: {rate: +2 deg/s, for: 10 s}
+      plant:      {rate: +2 deg/s, until: F_lfoot >= 5 N, exit: 2}
 
-`until` names the state's own sensor, or any measured or derived sensor of the robot.
+`until` names a sensor a comparison of the state reads, any measured or derived sensor of
+the robot, a joint or a group. `exit` (optional) is the exit demonstrated, numbered from 1
+among the state's `until` exits as the panels number them; without it, the one holding
+the state's first taught value. A state that runs by itself while teaching (a posture
+state, or one with nothing taught) needs no entry.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import math
 import re
 from pathlib import Path
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError
 
 from ..runtime.params import DataFileError, read_yaml, validation_message
 
@@ -41,6 +46,7 @@ class _Step(BaseModel):
     until: str | None = None
     for_: str | None = Field(None, alias="for")
     pause: str = "0 s"
+    exit: StrictInt | None = None
 
 
 class _Script(BaseModel):
@@ -82,7 +88,12 @@ class ScriptOperator:
         if unknown:
             raise ScriptError(f"{path}: no state {', '.join(unknown)} in `{view.motion}`")
         self.derived = {name: d.sum for name, d in robot.derived.items()}
+        self.joints = set(robot.joints)
+        self.groups = {name: robot.members(name) for name in robot.groups}
         self.steps = {}
+        # per state, what its comparisons read: sensor name -> a key whose reading it is
+        self.read = {s["name"]: {t["sensor"]: t["key"] for e in s["exits"] for t in e["taught"]}
+                     for s in view.states}
         self.untils = {name: " ".join((step.until or "").split())
                        for name, step in script.states.items()}
         for name, step in script.states.items():
@@ -94,6 +105,7 @@ class ScriptOperator:
             if not math.isfinite(value) or value == 0:
                 raise ScriptError(f"{where}: rate `{step.rate}` must be a finite speed, not zero")
             state = view.states[names.index(name)]
+            exit_ = self._exit(step.exit, state, where)
             if (step.until is None) == (step.for_ is None):
                 raise ScriptError(f"{where}: give `until: SENSOR OP QUANTITY` or `for: DURATION`")
             condition = None
@@ -102,32 +114,65 @@ class ScriptOperator:
                 if not match:
                     raise ScriptError(f"{where}: `{step.until}` is not like `F_foot <= 0 N`")
                 sensor, op, number, unit = match.groups()
-                known = sensor == state["sensor"] or sensor in units_of or sensor in self.derived
+                known = sensor in self.read[name] or sensor in units_of or sensor in \
+                    self.derived or sensor in self.joints or sensor in self.groups
                 if not known:
                     raise ScriptError(f"{where}: unknown sensor `{sensor}`")
                 if not math.isfinite(float(number)):
                     raise ScriptError(f"{where}: `{step.until}`: the quantity is not finite")
                 condition = (sensor, op == "<=", float(number))
             duration = _seconds(step.for_, where) if step.for_ is not None else None
-            self.steps[name] = (value, condition, duration, _seconds(step.pause, where))
+            self.steps[name] = (value, condition, duration, _seconds(step.pause, where), exit_)
         self.index = None
         self.started = self.met_at = None
 
+    @staticmethod
+    def _exit(number, state, where) -> int | None:
+        """`exit: N` of a state's entry, checked against its exits: the exit's place (from
+        0), or None for the state's default."""
+        if number is None:
+            return None
+        exits = state["exits"]
+        if state["alone"]:
+            raise ScriptError(f"{where}: `exit: {number}`: the state runs by itself while "
+                              f"teaching, there is no exit to choose")
+        if not 1 <= number <= len(exits):
+            raise ScriptError(f"{where}: `exit: {number}` names no exit: the state has "
+                              f"{len(exits)} (`exit: 1`" + (f" to `exit: {len(exits)}`)"
+                                                           if len(exits) > 1 else ")"))
+        if not exits[number - 1]["keys"]:
+            raise ScriptError(f"{where}: `exit: {number}` (`{exits[number - 1]['text']}`) has no "
+                              f"taught value: *next* would record nothing")
+        return number - 1
+
     def _value(self, sensor, view) -> float:
-        if sensor == view.states[view.index]["sensor"]:
-            return view.s
+        """What `sensor` reads this tick: a comparison's reading, a measured or derived
+        sensor, a joint's command or a group's (its first member's, times its sign)."""
+        key = self.read[view.states[view.index]["name"]].get(sensor)
+        if key is not None:
+            return view.readings[key]
         if sensor in self.derived:
             return sum(view.sensors[p] for p in self.derived[sensor])
+        if sensor in self.groups:
+            joint, sign = self.groups[sensor][0]
+            return sign * view.joints[joint]
+        if sensor in self.joints:
+            return view.joints[sensor]
         return view.sensors[sensor]
 
     def poll(self, view) -> list[tuple]:
+        if view.phase != "teaching":  # a state running by itself: nothing to do
+            return []
         state = view.states[view.index]
+        out: list[tuple] = []
         if view.index != self.index:  # a new state: start driving it
             self.index, self.started, self.met_at = view.index, view.time, None
             self.last = view.time
         if state["name"] not in self.steps:
             raise ScriptError(f"the script has no entry for state `{state['name']}`")
-        rate, condition, duration, pause = self.steps[state["name"]]
+        rate, condition, duration, pause, exit_ = self.steps[state["name"]]
+        if exit_ is not None and view.exit != exit_:
+            out.append(("exit", exit_))
         dt, self.last = view.time - self.last, view.time
         if condition is not None:
             sensor, le, threshold = condition
@@ -144,9 +189,9 @@ class ScriptOperator:
                                   f"{view.time - self.started:.0f} s, time enough for `u` to "
                                   f"cross the target's whole range at {rate:g} "
                                   f"{state['target_unit']}/s")
-            return [("u", view.target_u + rate * dt)]
+            return out + [("u", view.target_u + rate * dt)]
         if self.met_at is None:
             self.met_at = view.time
         if view.time - self.met_at >= pause:
-            return [("next",)]
-        return []
+            return out + [("next",)]
+        return out

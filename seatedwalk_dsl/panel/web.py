@@ -12,8 +12,10 @@ Only the operator's page may drive the robot (docs/security.md says it for users
 - an `Origin`, when a browser sends one, must be this server's own, so another page open
   in the same browser is refused even on another loopback port;
 - every message is validated (JSON, known type, numbers that are JSON numbers, finite and
-  within the target's limits); what is wrong is answered with an error and never moves a
-  joint. Refusals are a 403 with a plain sentence, never a server error.
+  within the target's limits, an exit that the current state has and that has a taught
+  value); what is wrong is answered with an error and never moves a joint. While a state
+  runs by itself only *stop* and *e-stop* are taken. Refusals are a 403 with a plain
+  sentence, never a server error.
 """
 
 from __future__ import annotations
@@ -37,7 +39,10 @@ from importlib import resources
 from typing import Annotated, Literal
 from urllib.parse import quote
 
-from pydantic import BaseModel, ConfigDict, Field, StrictFloat, TypeAdapter, ValidationError
+from pydantic import (BaseModel, ConfigDict, Field, StrictFloat, StrictInt, TypeAdapter,
+                      ValidationError)
+
+from ..runtime.teaching.teacher import exit_problem
 
 MAX_MESSAGE = 1024  # bytes: every message the page sends is tiny
 MAX_FRAME = 64 * 1024  # bytes: larger frames close the websocket (1009) before we read them
@@ -54,11 +59,18 @@ class SetU(_Msg):
     value: StrictFloat = Field(allow_inf_nan=False)  # a JSON number: not "5", not true
 
 
+class ChooseExit(_Msg):
+    """The exit the operator demonstrates: its place among the state's `until` exits."""
+
+    type: Literal["exit"]
+    index: StrictInt = Field(ge=0)  # a JSON integer: not 1.0, not "1", not true
+
+
 class Button(_Msg):
     type: Literal["next", "back", "stop", "estop"]
 
 
-Message = TypeAdapter(Annotated[SetU | Button, Field(discriminator="type")])
+Message = TypeAdapter(Annotated[SetU | ChooseExit | Button, Field(discriminator="type")])
 
 
 def is_loopback(host: str) -> bool:
@@ -107,7 +119,8 @@ class WebOperator:
     @staticmethod
     def _encode(view) -> dict:
         data = dataclasses.asdict(view)
-        data["states"] = [{"name": s["name"], "taught": s["taught"]} for s in view.states]
+        data["states"] = [{"name": s["name"], "taught": s["taught"], "values": s["values"]}
+                          for s in view.states]
         return plain(data)
 
     def poll(self, view) -> list[tuple]:
@@ -138,13 +151,20 @@ class WebOperator:
             problem = err.errors()[0]
             where = ".".join(map(str, problem["loc"])) or "-"
             return f"invalid message: {problem['msg']} at {where}"
+        view = self.view()
+        state = self.description["states"][view["index"]]
+        if view["phase"] == "running" and message.type not in ("stop", "estop"):
+            return f"`{state['name']}` runs by itself: wait for it to finish"
         if isinstance(message, SetU):
-            view = self.view()
-            state = self.description["states"][view["index"]]
             if not state["lower"] <= message.value <= state["upper"]:
                 return (f"u = {message.value:g} is outside [{state['lower']:g}, "
                         f"{state['upper']:g}] {state['target_unit']}")
             self.commands.put(("u", message.value))
+        elif isinstance(message, ChooseExit):
+            problem = exit_problem(state, message.index)
+            if problem:
+                return problem
+            self.commands.put(("exit", message.index))
         else:
             self.commands.put((message.type,))
         return None
