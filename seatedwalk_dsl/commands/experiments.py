@@ -114,9 +114,12 @@ class _Lab:
                 result = session.drive(Teacher(session.engine, code, operator, view).teach)
         except SessionError as err:
             raise UsageError(str(err)) from None
-        values = {motion.states[i].name: thresholds.Value(value=t.value,
-                                                          unit=motion.states[i].primary.sensor.unit)
-                  for i, t in result.taught.items()}
+        # each taught value by its key (`STATE`, `STATE.C_name`), in its sensor's unit; a
+        # teacher that keys them by the state's place (the first edition's) is read too
+        compared = {key: c for s in motion.states for key, c in s.taught().items()}
+        keys = {k: motion.states[k].name if isinstance(k, int) else k for k in result.taught}
+        values = {keys[k]: thresholds.Value(value=t.value, unit=compared[keys[k]].sensor.unit)
+                  for k, t in result.taught.items()}
         thresholds.write(out, name, thresholds.MotionThresholds(robot=motion.robot,
                                                                 thresholds=values))
         return result
