@@ -102,6 +102,17 @@ end
     assert result.faults == []
 
 
+def test_several_targets_stuck_at_their_limits_fault_as_one_does_when_time_is_up():
+    text = TWO.replace("until lK-p <= 30 deg", "until F_lfoot >= 100 N within 5 s").replace(
+        "-6 deg", "-10 deg")
+    result, _ = run(text)
+    assert result.faults == ["limit reached before condition: state `pull` of `m` (u = 0, "
+                             "F_lfoot = 10, waiting for >= 100)"]
+    # one of them at its limit is not the state at its limit
+    result, _ = run(text.replace("+5 deg", "+1 deg"))
+    assert result.faults[0].startswith("state timeout: state `pull`")
+
+
 def test_the_tables_list_every_target_and_keep_such_states_off_the_fast_path():
     program = program_of(TWO)
     motion = program.motions["m"]
@@ -320,7 +331,9 @@ def test_each_exit_offers_teaching_its_taught_readings_raw():
 # -- teaching's replay --------------------------------------------------------------------------
 
 def test_teaching_replays_every_target_and_a_posture_state_to_its_posture():
-    text = GO.replace("end\n", "    state last: K-p := u step +3 deg until lK-p >= C\nend\n")
+    text = GO.replace("end\n",
+                      "    state lean: T-p := u step +2 deg until F_lfoot - F_rfoot >= 0 N\n"
+                      "    state last: K-p := u step +3 deg until lK-p >= C\nend\n")
     program = program_of(text)
     motion = program.motions["m"]
     robot = program.robots[motion.robot]
@@ -334,9 +347,10 @@ def test_teaching_replays_every_target_and_a_posture_state_to_its_posture():
     scheduler = Scheduler(clock, code.rate_hz)
     engine.ramp(code, cmd, scheduler)
     result = RunResult("m")
-    engine.states(code, 1, cmd, scheduler, result, stop_before=2)
+    engine.states(code, 1, cmd, scheduler, result, stop_before=3)
     assert [(t.state, t.by, t.to) for t in result.transitions] == [
-        ("bend", "until", "back"), ("back", "arrive", "last")]
+        ("bend", "until", "back"), ("back", "arrive", "lean"), ("lean", "until", "last")]
+    assert records[-1]["s"] == 0.0  # a computed reading, F_lfoot - F_rfoot
     assert of(records, "bend", "lK-p", "lH-p")[-1] == (60, 60, -100)
     assert (backend.cmd[list(robot.joints).index("lK-p")],
             backend.cmd[list(robot.joints).index("lH-p")]) == (90, -90)
