@@ -40,8 +40,8 @@ class ProgramError(Exception):
 
 @dataclass(slots=True)
 class ExitCode:
-    """One way out of a state: an `until` or `on` exit, the time bound (`within`) or
-    `at limit`."""
+    """One way out of a state: an `until` or `on` exit, the time bound (`within`),
+    `at limit`, or a posture state's arrival."""
 
     by: str  # "until", "on", "within", "at limit", "arrive" (a posture state's arrival)
     index: int | None  # its place among the state's `until` or the motion's `on` exits
@@ -107,7 +107,7 @@ class StateCode:
     tests: tuple[tuple[int, Callable, int], ...] = ()  # (place in checks, test, dwell)
     timeout_exit: ExitCode | None = None  # `within ... -> T`; None: a timeout is a fault
     at_limit_exit: ExitCode | None = None  # `at limit [-> T]`
-    primary_exit: int | None = 0  # the exit that holds the primary comparison
+    primary_exit: int | None = 0  # the exit that holds the primary comparison (None: none)
     fast: bool = True  # one comparison to the next state and nothing else: `Engine._until`
     drives: tuple[DriveCode, ...] = ()  # every target, the first first
     go: GoCode | None = None  # a posture state
