@@ -114,12 +114,10 @@ class _Lab:
                 result = session.drive(Teacher(session.engine, code, operator, view).teach)
         except SessionError as err:
             raise UsageError(str(err)) from None
-        # each taught value by its key (`STATE`, `STATE.C_name`), in its sensor's unit; a
-        # teacher that keys them by the state's place (the first edition's) is read too
+        # each taught value by its key (`STATE`, `STATE.C_name`), in its sensor's unit
         compared = {key: c for s in motion.states for key, c in s.taught().items()}
-        keys = {k: motion.states[k].name if isinstance(k, int) else k for k in result.taught}
-        values = {keys[k]: thresholds.Value(value=t.value, unit=compared[keys[k]].sensor.unit)
-                  for k, t in result.taught.items()}
+        values = {key: thresholds.Value(value=t.value, unit=compared[key].sensor.unit)
+                  for key, t in result.taught.items()}
         thresholds.write(out, name, thresholds.MotionThresholds(robot=motion.robot,
                                                                 thresholds=values))
         return result
