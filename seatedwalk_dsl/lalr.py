@@ -183,8 +183,10 @@ class Driver:
                 try:
                     shift, arg = row[kind]
                 except KeyError:
-                    raise UnexpectedToken(lark_token(token),
-                                          self._acceptable(stack, end_state)) from None
+                    error = UnexpectedToken(lark_token(token),
+                                            self._acceptable(stack, end_state))
+                    error.after = values[-1] if values and type(values[-1]) is tuple else None
+                    raise error from None
                 if shift:  # never `$END`: the grammar's start rules end before it
                     stack.append(arg)
                     values.append(token)

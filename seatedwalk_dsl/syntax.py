@@ -393,13 +393,17 @@ def _syntax_error(err: UnexpectedInput, source: Source, chunk: tuple[int, int],
         span = Span(token.line, token.column, token.end_line, token.end_column)
         message = f"unexpected `{token}`; expected {_expected(err.expected)}"
         hint = None
-        if ":=" in message and str(token) in (":", "="):
+        after = getattr(err, "after", None)  # the token before, when the fast parser knows it
+        if after is not None and after[0] == "NAME" and after[1] in _driver().keywords:
+            hint = (f"`{after[1]}` is read as a name where a name may stand (a parameter, a "
+                    "target): is something missing before it?")
+        elif ":=" in message and str(token) in (":", "="):
             hint = "a state's control is written `TARGET := u`"
         elif token.type == "NAME" and "a number" in message:
             hint = "quantities are a number and a unit, e.g. `-2 deg`"
         elif _A_STATEMENT in message:
-            hint = ("a statement starts with `state`, `on`, `init`, `rate`, `robot` or "
-                    "`balance`; the motion ends with `end`")
+            hint = ("a statement starts with `state`, `on`, `sensor`, `init`, `rate`, "
+                    "`robot` or `balance`; the motion ends with `end`")
         return make("SW001", message, source.name, span, hint)
     assert isinstance(err, UnexpectedCharacters)
     char = source.text[err.pos_in_stream]

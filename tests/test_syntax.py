@@ -89,6 +89,13 @@ def test_comments_are_collected():
                                                                       ("# c", 4, 5)]
 
 
+def test_a_keyword_read_as_a_name_is_said_so():
+    """`step until ...`: `until` stands where a parameter may, so the error comes after it;
+    the help says why."""
+    (d,) = errors("motion m\n state s: T-p := u step until F_foot >= C\nend\n")
+    assert d.help.startswith("`until` is read as a name where a name may stand")
+
+
 @pytest.mark.parametrize("text, message, line, column", [
     ("motion m\n state s: T-p = u step 1 deg until F_foot >= C\nend\n",
      "unexpected `=`; expected `:=`", 2, 15),
