@@ -179,8 +179,9 @@ def compare(teach_log: Log, run_log: Log) -> str:
 
 
 def _branches(log: Log) -> list[str]:
-    """The exits taken other than a state's first `until` to the next state: where the run
-    branched, a time bound or a limit led on, or a guard (`on`) fired."""
+    """The exits taken other than a state's first `until` (or a posture state's arrival) to
+    the next state: where the run branched, a time bound or a limit led on, or a guard
+    (`on`) fired."""
     order = {m: [e.get("name") for e in entries if isinstance(e, dict)]
              for m, entries in (log.run.get("states") or {}).items() if isinstance(entries, list)}
     taken: dict[tuple, int] = {}
@@ -191,14 +192,16 @@ def _branches(log: Log) -> list[str]:
         names = order.get(tick["motion"], [])
         i = names.index(tick["state"]) if tick["state"] in names else len(names)
         plain = names[i + 1] if i + 1 < len(names) else "loop"
-        if exit_["by"] == "until" and exit_["index"] == 0 and exit_["to"] == plain:
+        first = exit_["by"] == "arrive" or exit_["by"] == "until" and exit_["index"] == 0
+        if first and exit_["to"] == plain:
             continue
         what = exit_["by"] + (f" #{exit_['index'] + 1}" if exit_["index"] is not None else "")
         key = (tick["motion"], tick["state"], what, exit_["to"])
         taken[key] = taken.get(key, 0) + 1
     if not taken:
         return []
-    lines = ["", " exits taken besides each state's first `until` to the next state:"]
+    lines = ["", " exits taken besides each state's first `until` (or arrival) to the next "
+             "state:"]
     for (motion, state, what, to), n in sorted(taken.items()):
         lines.append(f"   {shown(motion)}.{shown(state)}: {shown(what)} -> {shown(to)}"
                      f"  x{n}")

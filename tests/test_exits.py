@@ -110,3 +110,34 @@ end
     (fault,) = json.loads(out)["faults"]
     assert status == 1 and fault.startswith("state timeout: state `wait` of `t`")
     assert "exits `until F_lfoot >= 400 N`, `until lK-p <= 10 deg for 0.4 s`" in fault
+
+
+# A posture state reached by a branch, and one that ends the loop by arriving: the first
+# arrival leads on as the file goes (not a branch), the skip to `home` is one.
+POSTURES = """\
+motion postures
+    rate 10 Hz
+    init K-p = 90 deg
+    state bend:  K-p := u step -3 deg until lK-p <= 81 deg -> home
+    state never: go K-p = 60 deg
+    state home:  go K-p = 90 deg in 1 s
+end
+"""
+
+
+def test_a_posture_state_arrives_where_it_was_told_and_sw_report_shows_only_the_branch(
+        tmp_path):
+    (tmp_path / "m.sw").write_text(POSTURES)
+    status, out, _ = sw("lint", "m.sw", cwd=tmp_path)
+    assert status == 0 and "SW404" in out  # `never` is never entered: a warning
+    status, out, err = sw("run", "m.sw", "--loops", "2", "--json", "--log", "m.jsonl",
+                          cwd=tmp_path)
+    assert status == 0 and json.loads(out)["loops"] == 2, err
+    ticks = [json.loads(line) for line in (tmp_path / "m.jsonl").read_text().splitlines()[1:-1]]
+    arrivals = [t for t in ticks if t.get("exit", {}).get("by") == "arrive"]
+    assert [t["exit"]["to"] for t in arrivals] == ["loop", "loop"]
+    home = [t for t in ticks if t["state"] == "home"]
+    assert len(home) == 2 * 11  # 10 steps of 1 s at 10 Hz, and the tick it arrives on
+    status, out, _ = sw("report", "m.jsonl", cwd=tmp_path)
+    assert status == 0 and "postures.bend: until #1 -> home  x2" in out
+    assert "arrive" not in out
