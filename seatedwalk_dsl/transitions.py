@@ -38,16 +38,23 @@ snapshot, a derived sensor as the sum of its parts, a joint or group as the comm
 the tick before (a group as its first member times that member's sign), a computed
 reading from its expression. A taught threshold is the one the log's header says was in
 force (`--set` included) for the state's primary comparison, else the program's value.
+
+`python -m seatedwalk_dsl.transitions LOG...` prints, per log, each state's verdicts and
+the chair's travel per loop, and their sums over the logs (run it from the folder the
+runs were started in: a log names its motion file as it was given).
 """
 
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 from . import ir
-from .logs import Log
+from .logs import Log, LogError, load
+from .usage import UsageError
 
 PREMATURE, CONFIRMED, UNJUDGED = "premature", "confirmed", "unjudged"
 
@@ -149,11 +156,14 @@ def _joints(before: dict) -> dict[str, float]:
 
 
 def _reading(tick: dict, before: dict) -> dict[str, float] | None:
-    """What a condition reads on `tick`: its snapshot, and the joints of `before`."""
+    """What a condition reads on `tick`: its snapshot, and the joints of `before`; None
+    for a tick whose snapshot could not be read (a fault's: null or NaN readings)."""
     sensors = tick.get("sensors")
-    if not isinstance(sensors, dict):
+    if not isinstance(sensors, dict) or tick.get("fault") is not None:
         return None
-    return {**sensors, **_joints(before)}
+    known = {name: v for name, v in sensors.items()
+             if isinstance(v, (int, float)) and math.isfinite(v)}
+    return {**known, **_joints(before)}
 
 
 def _thresholds(motion: ir.Motion, state: ir.State | None, header) -> dict[int, float]:
@@ -221,3 +231,61 @@ def _expr(expr, values: dict) -> float | None:
     if expr.op == "abs":
         return abs(args[0])
     return math.fsum(c * a for c, a in zip(expr.coeffs, args))
+
+
+# -- python -m seatedwalk_dsl.transitions LOG... -----------------------------------------
+
+def program_of(log: Log) -> ir.Program | None:
+    """The program the log's header names, checked (None if it no longer checks)."""
+    from .loader import Loader
+
+    file = log.run.get("file")
+    if not isinstance(file, str) or not Path(file).is_file():
+        return None
+    program, _ = Loader().program(Path(file))
+    return program
+
+
+def summary(names: list[str]) -> str:
+    """Each log's verdicts per state and travel per loop, then the totals."""
+    lines, total, travel = [], {}, []
+    for name in names:
+        log = load(name)
+        program = program_of(log)
+        if program is None:
+            raise UsageError(f"{name}: its motion file {log.run.get('file')!r} does not "
+                             "check (or is gone): the exits cannot be read")
+        counts = tally(judge(log, program))
+        dx = [lp["dx"] for lp in (log.summary or {}).get("per_loop", []) if lp["dx"] is not None]
+        travel += dx
+        cells = ", ".join(f"{state} {c[PREMATURE]}/{c[PREMATURE] + c[CONFIRMED]}"
+                          for state, c in counts.items())
+        mean = f"{sum(dx) / len(dx):+.4f} m a loop over {len(dx)}" if dx else "no loops"
+        lines.append(f"{name}: premature/judged {cells}; {mean}")
+        for state, c in counts.items():
+            into = total.setdefault(state, {PREMATURE: 0, CONFIRMED: 0, UNJUDGED: 0})
+            for verdict, n in c.items():
+                into[verdict] += n
+    premature_n = sum(c[PREMATURE] for c in total.values())
+    judged_n = premature_n + sum(c[CONFIRMED] for c in total.values())
+    mean = f"{sum(travel) / len(travel):+.4f} m a loop over {len(travel)}, least " \
+           f"{min(travel):+.4f}" if travel else "no loops"
+    lines.append(f"total: {premature_n} premature of {judged_n} judged "
+                 f"({', '.join(f'{s} {c[PREMATURE]}' for s, c in total.items())}); {mean}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str]) -> int:
+    if not argv or argv[0].startswith("-"):
+        print("usage: python -m seatedwalk_dsl.transitions LOG...", file=sys.stderr)
+        return 2
+    try:
+        print(summary(argv))
+    except (UsageError, LogError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2 if isinstance(err, UsageError) else 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -7,14 +7,14 @@ motion robust_forward
     balance buttock p 5.0 i 0.3
     init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg, H-r = 0 deg
 
-    # Guard: the imbalance F_lhip - F_rhip. With the balancer it stays within 0.23 raw
-    # (mock, 10 loops, seeds 1-5); without it the body creeps 0.70 raw a loop and the mock
-    # falls at 1.7 raw in loop 3. 1.0 raw is four times what the balancer lets through and
-    # one loop of creep short of the fall; a safe stop there, not a fall. (Until derived
-    # sensors parse, one side's sum past its seated 1.9 raw by 0.5 raw stands for it.)
-    # The dwell: the imbalance moves 0.02 raw a tick at most, so 0.4 s (2 readings)
-    # costs nothing and ignores a one-reading transient of the FSRs.
-    on F_lhip >= 2.4 raw or F_rhip >= 2.4 raw for 0.4 s -> fail
+    # Guard: the buttock imbalance. With the balancer it stays within 0.23 raw (mock, 10
+    # loops, seeds 1-5); without it the body creeps 0.70 raw a loop and the mock falls at
+    # 1.7 raw in loop 3. 1.0 raw is four times what the balancer lets through and one loop
+    # of creep short of the fall: a safe stop there instead of a fall. The dwell: the
+    # imbalance moves 0.02 raw a tick at most, so 0.4 s (2 readings) costs nothing and
+    # ignores a one-reading transient of the FSRs.
+    sensor imbalance = F_lhip - F_rhip
+    on abs(imbalance) >= 1.0 raw for 0.4 s -> fail
 
     # Feet off: with the feet in the air the loadcells read 0.4 +- 0.4 N (mock, noise
     # clamped at 0), so `F_foot <= 0 N` holds on one reading in four; C is taught below

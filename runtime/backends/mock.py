@@ -93,13 +93,20 @@ class MockRobot:
             return 0.0, 0.0
         # the feet share the load by how much each is down; a lifted foot's share
         # goes to the other, until neither is down
-        carried = lean * min(1.0, both)
         loads = []
         for down, knee, press in zip(contact, ("lK-p", "rK-p"), pressed):
-            extension = f["knee_ref_deg"] - a(knee)  # its own foot, as far as it is down
-            load = max(0.0, carried * down / both - down * f["knee_n_per_deg"] * extension / 2)
-            loads.append(load + min(f["press_max_n"], f["press_n_per_deg"] * press))
+            # what the feet would carry were both knees like this leg's; this foot's share
+            own = max(0.0, lean - f["knee_n_per_deg"] * (f["knee_ref_deg"] - a(knee)))
+            loads.append(own * min(1.0, both) * down / both
+                         + min(f["press_max_n"], f["press_n_per_deg"] * press))
         return loads[0], loads[1]
+
+    def noise_free(self, joints: dict[str, float]) -> dict[str, float]:
+        """The loadcells' readings without noise at the commanded posture `joints` (by
+        name, as a log records them). The FSRs also depend on the body's creep on the
+        seat, which the posture does not say: they are left out."""
+        left, right = self.foot_loads([joints[name] for name in self.joint_names])
+        return {"F_lfoot": left, "F_rfoot": right}
 
     def _foot_x(self, cmd, knee: str) -> float:
         f = self.p["feet"]

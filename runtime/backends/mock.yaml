@@ -1,4 +1,4 @@
-# Parameters of the mock robot (runtime/mock.py): a quasi-static model of the seated
+# Parameters of the mock robot (runtime/backends/mock.py): a quasi-static model of the seated
 # robot on a caster chair. Calibrated so that the paper's motions with the paper's
 # thresholds reproduce experiments E1-E5 and E7 (docs/experiments.md); see
 # tests/test_experiments.py. Units: deg, N, m, raw (normalised FSR sums).
