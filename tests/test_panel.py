@@ -346,3 +346,44 @@ def test_choose_an_exit_and_teach_a_two_exit_state_in_a_real_browser(tmp_path):
     load, low = taught["pull.C_load"], taught["pull.C_low"]
     assert load["tick"] == low["tick"] and load["sensors"] == low["sensors"]
     assert low["value"] == 70.0 and load["value"] == load["sensors"]["F_lfoot"] > 0
+
+
+def test_number_keys_choose_the_exit_and_the_line_shows_it(tmp_path):
+    """The keyboard panel on a pseudo-terminal, in process: 2 chooses the second exit; the
+    line names the exit demonstrated, its reading, and every target."""
+    import os
+    import pty
+
+    from helpers import check_files
+    from test_teach_second import TWO
+
+    from seatedwalk_dsl.panel.keys import KeysOperator
+    from seatedwalk_dsl.runtime.program import compile_motion
+    from seatedwalk_dsl.runtime.teaching.teacher import view_for
+
+    program, _ = check_files(tmp_path, {"two.sw": TWO}, "two.sw", with_thresholds=False)
+    motion = program.motions["two"]
+    code = compile_motion(motion, program.robots[motion.robot],
+                          ("F_lfoot", "F_rfoot", "F_lhip", "F_rhip"), untaught_ok=True)
+    view = view_for(code, motion, {})
+    view.index, view.phase, view.exit, view.u, view.target_u = 1, "teaching", 1, 80.0, 80.0
+    view.s, view.drives = 3.5, [80.0, -95.0]
+    leader, follower = pty.openpty()
+    out = tmp_path / "screen.txt"
+    with open(follower, "rb", buffering=0, closefd=False) as stdin, open(out, "w") as screen:
+        keys = KeysOperator(view, stdin=stdin, stdout=screen)
+        try:
+            os.write(leader, b"2\x1b[D9")
+            deadline = time.monotonic() + 10
+            heard = []
+            while len(heard) < 3 and time.monotonic() < deadline:
+                heard += keys.poll(view)
+                time.sleep(0.02)
+        finally:
+            keys.close()
+            os.close(leader)
+            os.close(follower)
+    assert heard == [("exit", 1), ("u", 78.0), ("exit", 8)]  # the teacher refuses exit 9
+    line = out.read_text()  # cut to 80 columns: the screen is not a terminal
+    assert "[2/5] pull: lK-p u=80.00 (-> 80.00) deg lH-p=-95.00  exit 2/3  F_lfoot=3.500 N" \
+        in line

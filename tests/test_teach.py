@@ -35,7 +35,8 @@ end
 
 
 class Operator:
-    """Plays a list of (tick, command) pairs; ticks are counted from the first poll."""
+    """Plays a list of (tick, command) pairs; ticks are counted from the first poll of a
+    state being taught (a replay is heard too, for stop and e-stop: this one says nothing)."""
 
     def __init__(self, plan):
         self.plan = dict(plan)
@@ -43,6 +44,8 @@ class Operator:
         self.views = []
 
     def poll(self, view):
+        if view.phase != "teaching":
+            return []
         self.views.append((view.index, view.u, view.target_u, view.s))
         command = self.plan.get(self.polls)
         self.polls += 1

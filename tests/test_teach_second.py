@@ -291,3 +291,54 @@ def test_teach_takes_parameters(tmp_path):
 def test_a_state_with_nothing_to_teach_cannot_be_re_taught(tmp_path):
     status, _, err = _teach(tmp_path, SCRIPT, "--state", "retract")
     assert status == 2 and "state `retract` has nothing to teach" in err
+
+
+def test_replay_runs_a_taught_state_by_the_exit_that_was_demonstrated(tmp_path):
+    """Re-teaching lean: lift and pull are replayed with what they were taught — pull by
+    its second exit (C_knee was never taught) — and retract and settle run as ever."""
+    replay = {"lift": 0.0, "pull.C_load": 10.0, "pull.C_low": 70.0}
+    t, op, saved, records = teacher(tmp_path, [(0, [("u", -15)]), (60, [("next",)])],
+                                    replay=replay)
+    result = t.teach(only=LEAN)
+    assert result.status == "complete", result.faults
+    fired = {r["state"]: r for r in records if r.get("exit")}
+    assert list(fired) == ["lift", "pull", "retract", "settle", "lean"]
+    assert fired["pull"]["exit"]["index"] == 1 and fired["pull"]["joints"]["lK-p"] <= 70.0
+    assert fired["pull"]["sensors"]["F_lfoot"] >= 10.0
+    assert {view[0] for view in op.views[:5]} == {"replay"}  # heard while replaying
+    assert [i for i, _ in saved] == [LEAN]
+
+
+def test_stop_while_replaying(tmp_path):
+    replay = {"lift": 0.0, "pull.C_knee": 60.0}
+    t, op, saved, records = teacher(tmp_path, [(3, [("stop",)])], replay=replay)
+    result = t.teach(only=LEAN)
+    assert result.status == "stopped" and saved == [] and records[-1]["state"] == "lift"
+
+
+def test_resume_goes_on_after_the_states_taught(tmp_path):
+    """A session stopped after pull: resuming replays lift and pull (by the exit taught),
+    runs retract and settle, and teaches lean; a state none of whose exits is known
+    cannot be replayed."""
+    (tmp_path / "two.thresholds.yaml.partial").write_text(
+        "motion: two\nthresholds:\n  lift: {value: 0.0, unit: N}\n"
+        "  pull.C_load: {value: 10.0, unit: N}\n  pull.C_low: {value: 70.0, unit: deg}\n")
+    status, out, err = _teach(tmp_path, SCRIPT, "--resume")
+    assert status == 0, err
+    assert "taught 1 state of two" in out and "lean: F_foot <= 0 N" in out
+    values = yaml.safe_load((tmp_path / "two.thresholds.yaml").read_text())["thresholds"]
+    assert list(values) == ["lift", "pull.C_load", "pull.C_low", "lean"]
+    (tmp_path / "two.thresholds.yaml").unlink()
+    (tmp_path / "two.thresholds.yaml.partial").write_text(
+        "motion: two\nthresholds:\n  lift: {value: 0.0, unit: N}\n"
+        "  pull.C_load: {value: 10.0, unit: N}\n")
+    status, out, err = _teach(tmp_path, SCRIPT, "--resume")
+    assert status == 2 and "state `pull` comes before `lean` and has no threshold" in err
+
+
+def test_e_stop_while_replaying(tmp_path):
+    replay = {"lift": 0.0, "pull.C_knee": 60.0}
+    t, op, saved, records = teacher(tmp_path, [(4, [("estop",)])], replay=replay)
+    result = t.teach(only=LEAN)
+    assert result.status == "e-stop" and result.faults == ["e-stop: operator"]
+    assert records[-1]["state"] == "lift" and op.views[-1][0] == "replay"

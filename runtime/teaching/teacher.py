@@ -16,8 +16,9 @@ States with nothing to teach — a posture state (`go`), a state whose threshold
 fixed — run by themselves, as replay runs them (the engine's general path: the primary
 comparison to the next state, a posture to its arrival, within their time bound), with
 the operator heard for *stop* and *e-stop*. States before the first one to teach
-(re-teaching one state, resuming) are replayed so with the thresholds they already
-have, so the robot is in the posture that state starts from.
+(re-teaching one state, resuming) are replayed so too, a taught one by the first of its
+exits whose values are all known (the one demonstrated), so the robot is in the posture
+the state to teach starts from.
 
 Operators (web panel, keyboard, script) implement `poll(view) -> commands`, called
 once a tick; `on_taught(index, values)` is called after every *next* with the values
@@ -28,13 +29,13 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from .. import exits
 from ..clock import Scheduler
 from ..engine import Engine, EStop, SafeStop
 from ..results import RunResult
-from ..program import MotionCode, StateCode
+from ..program import AND, NEXT, OR, ExitCode, MotionCode, StateCode
 from seatedwalk_dsl import ir
 
 # Commands an operator can give: ("u", value), ("exit", k) (the state's k-th `until` exit,
@@ -124,10 +125,10 @@ class Teacher:
         try:
             self.view.phase = "p_init"
             engine.ramp(self.motion, cmd, scheduler)
-            if start_index > 0:
-                self.view.phase = "replay"
-                engine.states(self.motion, 1, cmd, scheduler, result, stop_before=start_index)
-            status = self._teach(cmd, scheduler, start_index, only, taught)
+            replayed = all(self._alone(i, cmd, scheduler, False, replay=True) == "next"
+                           for i in range(start_index))
+            status = self._teach(cmd, scheduler, start_index, only, taught) if replayed \
+                else "stopped"
         except SafeStop as stop:
             status = "fault"
             result.faults.append(stop.reason)
@@ -303,17 +304,26 @@ class Teacher:
 
     # -- a state that runs by itself -------------------------------------------------------
 
-    def _alone(self, index, cmd, scheduler, final: bool) -> str:
-        """State `index` run by itself, as replay runs it, the operator heard for *stop* and
-        *e-stop* before every tick: "next" when it has exited, or "stopped"."""
+    def _alone(self, index, cmd, scheduler, final: bool, replay: bool = False) -> str:
+        """State `index` run by itself, the operator heard for *stop* and *e-stop* before
+        every tick: "next" when it has exited, or "stopped". A state is run as replay runs
+        it (`exits.replay_state`: a posture to its arrival, else its primary comparison, to
+        the next state, within its time bound); a taught state replayed (`replay`), by the
+        first of its exits whose taught values are all known, the primary's first."""
         motion, view, engine = self.motion, self.view, self.engine
         state = motion.states[index]
+        runs = exits.replay_state(state)
+        if replay and not alone(state):
+            k, by = _replayed_by(state)
+            check = ExitCode("until", k, NEXT, by.text, test=by.test, dwell=1)
+            runs = replace(runs, checks=(check,), tests=((0, by.test, 1),))
         balancer = motion.balancer if engine.balance else None
         gains = None if balancer is None else (
             balancer.left, balancer.right, balancer.joint, balancer.p_gain, balancer.i_gain,
             balancer.lower, balancer.upper)
-        view.phase, view.exit = "running", None
-        view.message = (f"`{state.name}` is a posture state: it runs by itself"
+        view.phase, view.exit = ("replay" if replay else "running"), None
+        view.message = (f"replaying `{state.name}` to reach the state to teach" if replay else
+                        f"`{state.name}` is a posture state: it runs by itself"
                         if state.go is not None else
                         f"`{state.name}` has nothing to teach: it runs by itself")
         progress = exits.Progress(engine, motion, 1, RunResult(motion.name), None)
@@ -335,8 +345,8 @@ class Teacher:
         view.index, view.u, view.target_u = index, u, u
         engine.attach(seen)
         try:
-            now, values, s, u, fired = exits.until(engine, motion, exits.replay_state(state), 1,
-                                                   u, cmd, wait, gains, progress)
+            now, values, s, u, fired = exits.until(engine, motion, runs, 1, u, cmd, wait, gains,
+                                                   progress)
         except _Stopped:
             return "stopped"
         finally:
@@ -367,6 +377,22 @@ class Teacher:
             raise _Stopped()
         if kinds:
             self.view.message = f"`{state.name}` runs by itself: wait for it to finish"
+
+
+def _replayed_by(state: StateCode):
+    """The exit a taught state is replayed by: (its place, its code), the first, the
+    primary's first, whose taught values are all known (no NaN threshold)."""
+    order = sorted(range(len(state.exits)), key=lambda k: k != state.primary_exit)
+    known = [k for k in order if state.exits[k].taught and not _unknown(state.exits[k].condition)]
+    k = known[0] if known else state.primary_exit
+    return k, state.exits[k]
+
+
+def _unknown(node: tuple) -> bool:
+    """Whether a condition's table has a threshold without a value (NaN)."""
+    if node[0] in (AND, OR):
+        return any(_unknown(part) for part in node[1])
+    return math.isnan(node[3])
 
 
 class _Move:

@@ -14,7 +14,7 @@ import threading
 from datetime import datetime, timezone
 from pathlib import Path
 
-from .. import thresholds
+from .. import ir, thresholds
 from ..atomic import write_atomic
 from ..paths import display_name
 from ..render import printable, render
@@ -263,11 +263,11 @@ def _where_to_start(args, motion, out: Path, partial: Path, replay: dict[str, fl
     else:
         session, first, only = {}, 0, None
     for state in motion.states[:first]:
-        before, primary = state.name, state.primary
-        key = primary.threshold.key(before) if primary is not None and \
-            primary.threshold.kind == "taught" else None
-        if key is not None and key not in replay:
-            raise UsageError(f"state `{before}` comes before `{names[first]}` and has no "
+        # replayed by an exit whose taught values are all known (`Teacher`: the one taught)
+        exits = [{c.threshold.key(state.name) for c in ir.comparisons(e.condition)
+                  if c.threshold.kind == "taught"} for e in state.exits]
+        if not _alone(state) and not any(keys and keys <= replay.keys() for keys in exits):
+            raise UsageError(f"state `{state.name}` comes before `{names[first]}` and has no "
                              f"threshold to replay it with; teach the whole motion first")
     return session, first, only
 
