@@ -601,3 +601,6 @@ def test_a_good_exit_is_queued_and_a_state_that_runs_by_itself_takes_only_stop(t
     assert running.commands.empty()
     assert running.accept('{"type": "stop"}') is None
     assert running.accept('{"type": "estop"}') is None
+    replaying = _two_operator(tmp_path, phase="replay")
+    assert "replaying `pull` to reach the state to teach" in replaying.accept('{"type": "next"}')
+    assert replaying.commands.empty()

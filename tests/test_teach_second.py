@@ -342,3 +342,16 @@ def test_e_stop_while_replaying(tmp_path):
     result = t.teach(only=LEAN)
     assert result.status == "e-stop" and result.faults == ["e-stop: operator"]
     assert records[-1]["state"] == "lift" and op.views[-1][0] == "replay"
+
+
+def test_a_posture_state_with_a_taught_value_says_it_is_not_taught_here(tmp_path):
+    (tmp_path / "g.sw").write_text(
+        "motion g\n    state lift: lH-p := u step -2 deg until F_lfoot <= C\n"
+        "    state down: go lH-p = -90 deg until F_lfoot >= C_touch\nend\n")
+    (tmp_path / "g.yaml").write_text("states:\n  lift: {rate: -5 deg/s, until: F_lfoot <= 0 N}\n")
+    status, out, err = sw("teach", "g.sw", "--panel", "script", "--script", "g.yaml", "--out",
+                          "g.thresholds.yaml", "--log", "g.jsonl", cwd=tmp_path)
+    assert status == 0, err
+    assert "note: `down` is a posture state: it runs by itself while teaching, so its taught " \
+           "values (`down.C_touch`) are not taught here" in err
+    assert "not taught: `down.C_touch`" in err

@@ -376,7 +376,9 @@ class Teacher:
         if "stop" in kinds:
             raise _Stopped()
         if kinds:
-            self.view.message = f"`{state.name}` runs by itself: wait for it to finish"
+            self.view.message = (f"replaying `{state.name}` to reach the state to teach: wait"
+                                 if self.view.phase == "replay" else
+                                 f"`{state.name}` runs by itself: wait for it to finish")
 
 
 def _replayed_by(state: StateCode):

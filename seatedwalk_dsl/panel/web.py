@@ -153,8 +153,10 @@ class WebOperator:
             return f"invalid message: {problem['msg']} at {where}"
         view = self.view()
         state = self.description["states"][view["index"]]
-        if view["phase"] == "running" and message.type not in ("stop", "estop"):
-            return f"`{state['name']}` runs by itself: wait for it to finish"
+        if view["phase"] in ("running", "replay") and message.type not in ("stop", "estop"):
+            return (f"replaying `{state['name']}` to reach the state to teach: wait"
+                    if view["phase"] == "replay" else
+                    f"`{state['name']}` runs by itself: wait for it to finish")
         if isinstance(message, SetU):
             if not state["lower"] <= message.value <= state["upper"]:
                 return (f"u = {message.value:g} is outside [{state['lower']:g}, "
