@@ -23,15 +23,18 @@ Why this measure:
 - It judges the exit, not the state after it. Later ticks belong to the next state,
   which moves the robot: in move_forward, bend_knees pulls the chair and (in physics)
   the feet unload as it comes, so a window of several ticks would call nearly every
-  `lean_fwd` premature. The one tick before that state's first step cannot.
+  `lean_fwd` premature. The tick after the transition reads the robot before that state
+  has moved it.
 - It is what a dwell (`for D`) is for: a condition that holds on consecutive readings
   is one the robot bears out; a transient holds on one.
 
 Its limit: a second reading is itself noisy. A posture whose true reading sits right at
-the threshold is confirmed about half the time, whichever way the exit was written. On
-the mock, whose readings without noise are known, `noise_free` gives an independent
-check: whether the noise-free reading of the posture the exit fired at holds the
-condition (see `judge`).
+the threshold is confirmed about half the time, whichever way the exit was written: the
+mock's loadcells, their noise clamped at 0 N, satisfy `F_foot <= 0 N` on one reading in
+four with the feet in the air, so move_forward's lean_back counts as premature in most
+loops although the feet are off. On the mock, whose readings without noise are known,
+`noise_free` gives a second opinion: whether the noise-free reading of the posture the
+exit fired at holds the condition (see `judge`).
 
 Condition values are read the way the engine reads them: a sensor from the tick's
 snapshot, a derived sensor as the sum of its parts, a joint or group as the command of

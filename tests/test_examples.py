@@ -17,6 +17,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -327,3 +328,21 @@ def test_a_leg_moves_its_own_foot():
     assert l_hard == pytest.approx(left + f["press_max_n"])
     assert mock.noise_free(_loads(mock, lH_p=-84.0)[1]) == {"F_lfoot": l_down,
                                                             "F_rfoot": r_down}
+
+
+def test_the_module_prints_each_logs_verdicts_and_travel(tmp_path, capsys):
+    from seatedwalk_dsl import transitions
+
+    program, _ = _program(MOTIONS / "move_forward.sw")
+    result, ticks = _run(program, "move_forward", 3, seed=1)
+    log = tmp_path / "run.jsonl"
+    lines = [{"run": {"plan": "move_forward", "file": str(MOTIONS / "move_forward.sw")}},
+             *ticks, {"summary": {"loops": result.loops, "per_loop": [
+                 {"loop": lp.loop, "dx": lp.dx, "dy": lp.dy, "dyaw_deg": lp.dyaw_deg,
+                  "ticks": lp.ticks} for lp in result.per_loop]}}]
+    log.write_text("".join(json.dumps(line) + "\n" for line in lines), encoding="utf-8")
+    assert transitions.main([str(log), str(log)]) == 0
+    first, _, total = capsys.readouterr().out.splitlines()
+    assert first.startswith(f"{log}: premature/judged lean_back ") and "+0.2014 m a loop" in first
+    assert total.startswith("total: ") and "over 6" in total
+    assert transitions.main([str(tmp_path / "none.jsonl")]) == 2
