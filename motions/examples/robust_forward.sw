@@ -7,18 +7,22 @@ motion robust_forward
     balance buttock p 5.0 i 0.3
     init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg, H-r = 0 deg
 
-    # Guard: the buttock imbalance. With the balancer it stays within 0.23 raw (mock, 10
+    # Guard: the buttock imbalance. With the balancer it stays within 0.24 raw (mock, 10
     # loops, seeds 1-5); without it the body creeps 0.70 raw a loop and the mock falls at
     # 1.7 raw in loop 3. 1.0 raw is four times what the balancer lets through and one loop
     # of creep short of the fall: a safe stop there instead of a fall. The dwell: the
-    # imbalance moves 0.02 raw a tick at most, so 0.4 s (2 readings) costs nothing and
-    # ignores a one-reading transient of the FSRs.
+    # creep adds 0.02 raw a tick at most, so 0.4 s (2 readings) costs 0.04 raw of that
+    # margin and ignores a one-reading transient of the FSRs.
     sensor imbalance = F_lhip - F_rhip
     on abs(imbalance) >= 1.0 raw for 0.4 s -> fail
 
-    # Feet off: with the feet in the air the loadcells read 0.4 +- 0.4 N (mock, noise
-    # clamped at 0), so `F_foot <= 0 N` holds on one reading in four; C is taught below
-    # 2 N (three times that noise) and must hold on 2 readings in a row (0.4 s).
+    # Feet off: the loadcells' noise on F_foot is 0.7 N rms (mock, --seed); with the feet
+    # in the air, clamped at 0 N, they read 0.4 +- 0.4 N, so `F_foot <= 0 N` holds on one
+    # reading in four: move_forward, seeded, leans back to anywhere from -14 to -38 deg
+    # waiting for that luck. C is taught under 2 N, about three times the noise, which
+    # feet in the air read 997 times in 1000 (this motion stops at -16 deg every time);
+    # 2 readings in a row (0.4 s) keep one low reading of feet still on the floor (4 N,
+    # one step before) from counting.
     state lean_back:  T-p := u step -2 deg until F_foot <= C for 0.4 s
     state extend:     K-p := u step -3 deg until lK-p <= C
     # Feet loaded: in the simulator the feet land with an impact that reads 115-119 N for

@@ -1,7 +1,7 @@
 motion: robust_forward
 robot: musashi_olegs
-source_sha256: f5a6d7ee1f93b9b3d3af9ce905aa0532842c6a8b93e9f7dd0b18fad1cddfb264
-taught: {by: script motions/teach/examples/sim/robust_forward.yaml, backend: sim, at: '2026-12-15T13:17:48+00:00'}
+source_sha256: 00292b7297d6a5a3eef17f864b7a0238daf2859d4ad5c8a5835bddfdd7093ab5
+taught: {by: script motions/teach/examples/sim/robust_forward.yaml, backend: sim, at: '2026-12-15T13:57:42+00:00'}
 thresholds:
   lean_back:
     value: 1.714426
