@@ -355,3 +355,22 @@ def test_a_posture_state_with_a_taught_value_says_it_is_not_taught_here(tmp_path
     assert "note: `down` is a posture state: it runs by itself while teaching, so its taught " \
            "values (`down.C_touch`) are not taught here" in err
     assert "not taught: `down.C_touch`" in err
+
+
+def test_teaching_again_keeps_the_values_of_an_exit_not_demonstrated(tmp_path):
+    """pull taught by its first exit, then the whole motion again by its second: the file
+    has all three of pull's values, and says which it kept."""
+    (tmp_path / "two.sw").write_text(TWO)
+    (tmp_path / "one.yaml").write_text(SCRIPT.replace(", exit: 2", "").replace(
+        "until: lK-p <= 70 deg", "until: lK-p <= 60 deg"))
+    status, _, err = sw("teach", "two.sw", "--panel", "script", "--script", "one.yaml", "--out",
+                        "two.thresholds.yaml", "--log", "t1.jsonl", cwd=tmp_path)
+    assert status == 0, err
+    status, out, err = _teach(tmp_path)
+    assert status == 0, err
+    values = yaml.safe_load((tmp_path / "two.thresholds.yaml").read_text())["thresholds"]
+    assert list(values) == ["lift", "pull.C_knee", "pull.C_load", "pull.C_low", "lean"]
+    assert values["pull.C_knee"]["value"] == pytest.approx(60, abs=1)
+    assert "note: kept from two.thresholds.yaml: `pull.C_knee`" in err
+    assert "not taught" not in err
+    assert (tmp_path / "two.thresholds.yaml.~1~").exists()  # lift and lean were replaced

@@ -140,7 +140,7 @@ def run(args) -> int:
                 "taught": {key: t.value for key, t in result.taught.items()},
                 "exits": {key.partition(".")[0]: t.exit for key, t in result.taught.items()}}})
             return _finish(result, motion, saved.values, saved.units, out, partial, log.path,
-                           saved.entry())
+                           saved.final(out))
     except SessionError as err:
         log.discard()
         raise UsageError(str(err)) from None
@@ -210,6 +210,15 @@ class _Saved:
 
     def entry(self) -> thresholds.MotionThresholds:
         return _entry(self.values, self.motion, self.backend, self.by)
+
+    def final(self, out: Path) -> thresholds.MotionThresholds:
+        """What the thresholds file gets when the session is complete: what it taught,
+        over the values `out` holds (an exit not demonstrated keeps its values)."""
+        try:
+            before = _known(out, self.motion.name)
+        except UsageError:
+            before = {}  # unusable: the write says so
+        return _entry({**before, **self.values}, self.motion, self.backend, self.by)
 
 
 def _log_header(args, program, motion, code, robot_session) -> dict:
@@ -296,6 +305,13 @@ def _finish(result, motion, values, units, out: Path, partial: Path, log_path: P
             print(printable(f"  {key}: {c.sensor.name} {c.op} {t.value:.4g} {units[key]}"
                             f"{which}"))
         print(printable(f"  log: {display_name(log_path)}"))
+        taught = {key.partition(".")[0] for key in result.taught}
+        again = [key for key in entry.thresholds if key not in values
+                 and key.partition(".")[0] in taught]
+        if again:
+            print(printable(f"note: kept from {display_name(out)}: "
+                            f"{', '.join(f'`{k}`' for k in again)} (their exit was not "
+                            f"demonstrated this session)"), file=sys.stderr)
         missing = [key for key in keys if key not in entry.thresholds]
         if missing:
             print(printable(f"note: not taught: {', '.join(f'`{k}`' for k in missing)} (their "
