@@ -25,7 +25,7 @@ COMPILER = {"syntax", "lalr", "nodes", "lower", "exits", "ir", "check", "robot",
 PARSER_AND_CHECKER = {"syntax", "lalr", "grammars", "nodes", "lower", "exits", "check", "loader",
                       "fmt", "render"}
 # on top: the commands, the teaching panels (operators), the log reports
-TOP = {"commands", "panel", "logs", "report", "plots", "__main__"}
+TOP = {"commands", "panel", "logs", "report", "plots", "transitions", "__main__"}
 # what drives or is a robot: protocols, clock, data files, backends, boards
 DRIVERS = {"runtime.protocols", "runtime.clock", "runtime.params", "runtime.backends",
            "runtime.boards"}
@@ -113,9 +113,10 @@ def test_boards_never_import_a_backend():
 
 
 def test_reports_read_logs_alone():
-    files = [REPO / "seatedwalk_dsl" / f"{name}.py" for name in ("logs", "report", "plots")]
+    files = [REPO / "seatedwalk_dsl" / f"{name}.py"
+             for name in ("logs", "report", "plots", "transitions")]
     # the loader only for the units of a log too old to carry them; render for `printable`
-    allowed = {"loader", "render", "logs", "report", "plots"}
+    allowed = {"loader", "render", "logs", "report", "plots", "transitions"}
     assert _broken(files, lambda layer: _runtime(layer)
                    or layer in (COMPILER | TOP) - allowed) == []
 

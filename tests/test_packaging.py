@@ -43,7 +43,9 @@ def run(env_dir: Path, *args: str, cwd: Path):
 def test_console_script_and_module(installed, tmp_path):
     shutil.copytree(REPO / "motions", tmp_path / "motions")
     sw = run(installed, str(installed / "bin" / "sw"), "lint", "motions", cwd=tmp_path)
-    assert sw.returncode == 0 and "All checks passed (5 files checked)." in sw.stdout, sw.stderr
+    count = len(list((REPO / "motions").rglob("*.sw")))
+    assert sw.returncode == 0 and f"All checks passed ({count} files checked)." in sw.stdout, \
+        sw.stderr
     mod = run(installed, str(installed / "bin" / "python"), "-m", "seatedwalk_dsl", "compile",
               "motions/carry_bag.sw", cwd=tmp_path)
     assert mod.returncode == 0 and '"carry_bag"' in mod.stdout, mod.stderr
