@@ -115,8 +115,9 @@ def test_boards_never_import_a_backend():
 def test_reports_read_logs_alone():
     files = [REPO / "seatedwalk_dsl" / f"{name}.py"
              for name in ("logs", "report", "plots", "transitions")]
-    # the loader only for the units of a log too old to carry them; render for `printable`
-    allowed = {"loader", "render", "logs", "report", "plots", "transitions"}
+    # the loader only for the units of a log too old to carry them; render for `printable`;
+    # the IR for the conditions a transition is judged by
+    allowed = {"loader", "render", "ir", "logs", "report", "plots", "transitions"}
     assert _broken(files, lambda layer: _runtime(layer)
                    or layer in (COMPILER | TOP) - allowed) == []
 
