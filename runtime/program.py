@@ -431,7 +431,9 @@ def plan(program: ir.Program, name: str, sensor_names: tuple[str, ...], loops: i
             robot = program.robots[motion.robot]
             own = (overrides or {}).get(motion_name, (overrides or {}).get(motion.name))
             given = {**shared, **own} if isinstance(own, dict) else shared
-            compiled[motion_name] = compile_motion(motion, robot, sensor_names, given)
+            code = compile_motion(motion, robot, sensor_names, given)
+            code.name = motion_name  # one run with arguments is logged as `NAME(P = Q)`
+            compiled[motion_name] = code
         return compiled[motion_name]
 
     if name in program.motions:

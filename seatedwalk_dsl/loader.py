@@ -341,12 +341,11 @@ class Loader:
             errors = [d for d in out if d.severity == "error"]
             if errors:
                 first = errors[0]
-                where = "" if first.filename != unit.name else f" (line {first.span.line})"
+                where = f"line {first.span.line}" if first.filename == unit.name else \
+                    f"`{first.filename}` line {first.span.line}"
+                more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
                 error("SW505", f"with {key.removeprefix(name)[1:-1]}, motion `{name}` has "
-                      f"errors: {first.message}{where}", item.span,
-                      f"{len(errors)} error{'s' if len(errors) > 1 else ''}; see "
-                      f"`{owner.name}` line {first.span.line}" if first.filename != unit.name
-                      else None)
+                      f"errors{more}; the first, on {where}: {first.message}", item.span)
             unit.instances[key] = (name, owner, motion if clean else None)
         return key if unit.instances[key][2] is not None else None
 

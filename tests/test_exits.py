@@ -10,7 +10,7 @@ import json
 from helpers import sw
 
 # A paddle whose plant branches back to lift whenever the hip reaches -60 deg before the
-# foot is loaded: on the mock it always does, so the loop cycles until its bound stops it.
+# foot carries 300 N: on the mock it never does, so the loop cycles until its bound stops it.
 PADDLE = """\
 motion paddle
     rate 10 Hz
@@ -18,7 +18,7 @@ motion paddle
     on F_lhip >= 900 raw for 0.4 s -> fail
     state lift:    lH-p := u step -2 deg until F_lfoot <= 0 N for 0.4 s within 30 s
     state plant:   lH-p := u step +2 deg
-        until F_lfoot >= 30 N for 0.2 s  # the foot is down
+        until F_lfoot >= 300 N for 0.2 s  # the foot is down, hard
         until lH-p >= -60 deg -> lift
         within 20 s           -> retract
         at limit              -> stop

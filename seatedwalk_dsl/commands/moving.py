@@ -63,13 +63,13 @@ def units_of(program) -> dict[tuple[str, str], tuple[str, str | None]]:
     """(motion, state) -> the units the engine reports u and s in; s has none in a state
     that compares nothing (a posture state without `until`: its s is null)."""
     out = {}
-    for motion in program.motions.values():
+    for key, motion in program.motions.items():  # a motion given arguments by its own key
         angle = program.robots[motion.robot].angle_unit
         for state in motion.states:
             primary = state.primary
             unit = None if primary is None else angle \
                 if primary.sensor.kind in ("joint", "group") else primary.sensor.unit
-            out[motion.name, state.name] = (angle, unit)
+            out[key, state.name] = (angle, unit)
     return out
 
 
