@@ -307,7 +307,8 @@ def test_choose_an_exit_and_teach_a_two_exit_state_in_a_real_browser(tmp_path):
             page.wait_for_function(f"() => {text.format('state-name')} === 'lift' && "
                                    f"{text.format('phase')} === 'teaching'", timeout=20000)
             page.locator("#slider").fill("-100")
-            page.wait_for_function(f"() => Number({text.format('s')}) <= 0", timeout=20000)
+            page.wait_for_function(f"() => {text.format('u')} === '-100.00' && "
+                                   f"Number({text.format('s')}) <= 0", timeout=20000)
             page.click("#next")
 
             page.wait_for_function(f"() => {text.format('state-name')} === 'pull'", timeout=20000)
