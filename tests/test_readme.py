@@ -163,3 +163,16 @@ def test_what_is_here_names_every_package_and_module():
                 names = (module.stem, module.name, str(module.relative_to(REPO)))
                 assert any(f"`{name}`" in text for name in names), \
                     f"{module.relative_to(REPO)} is not in README's \"What is here\""
+
+
+def test_the_files_the_readme_shows_are_shown_as_they_are():
+    """A block that starts with a file's name (`# motions/x.sw — ...`) is that file, line
+    for line, but for comment lines it may leave out."""
+    def code(text: str) -> list[str]:
+        return [line for line in text.splitlines() if not line.lstrip().startswith("#")]
+
+    blocks = re.findall(r"```\n(# (motions/[^ ]+\.sw) [^\n]*\n.*?)```",
+                        README.read_text(encoding="utf-8"), re.S)
+    assert len(blocks) >= 3
+    for shown, name in blocks:
+        assert code(shown) == code((REPO / name).read_text(encoding="utf-8")), name
