@@ -140,10 +140,9 @@ def teaching(log: Log) -> str:
             spans[tick["state"]] = spans.get(tick["state"], 0) + 1
     t = teaching_summary(log)
     taught = t.get("taught") if isinstance(t.get("taught"), dict) else {}
+    units = t.get("units") if isinstance(t.get("units"), dict) else {}
     for state, count in spans.items():
-        value = taught.get(state)
-        text = f"C = {num(value, '.4g')} {unit_of(log, motion, state)}" if is_number(value) \
-            else "not taught"
+        text = _taught(log, motion, state, taught, units) or "not taught"
         lines.append(f" {shown(state):<16} {num(count / log.rate(0), '6.1f')} s  {text}")
     if t:
         lines += ["", f" {shown(t.get('status', '?'))} in "
@@ -153,6 +152,19 @@ def teaching(log: Log) -> str:
         lines += ["", " (the session did not end by itself: no summary in the log)"]
     return "\n".join(lines + _torn(log))
 
+
+
+def _taught(log: Log, motion, state: str, taught: dict, units: dict) -> str:
+    """What a session taught a state, as printed: `C = 45.2 N, C_load = 12 N` (`C` is kept
+    under the state's name, `C_name` under `STATE.C_name`; a unit the summary does not
+    give is the state's sensor's)."""
+    parts = []
+    for key, value in taught.items():
+        if (key == state or key.startswith(f"{state}.")) and is_number(value):
+            unit = units.get(key)
+            unit = shown(unit) if isinstance(unit, str) else unit_of(log, motion, state)
+            parts.append(f"{shown(key.partition('.')[2] or 'C')} = {num(value, '.4g')} {unit}")
+    return ", ".join(parts)
 
 
 def _torn(log: Log) -> list[str]:

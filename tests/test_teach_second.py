@@ -238,6 +238,9 @@ def test_a_scripted_teach_writes_both_values_of_the_exit_from_one_tick_and_repla
     _, ticks, summary = read_log(tmp_path / "t.jsonl")
     assert summary["teaching"]["exits"] == {"lift": 0, "pull": 1, "lean": 0}
     assert [t["exit"]["index"] for t in ticks if t.get("exit") and t["state"] == "pull"] == [1]
+    status, report, _ = sw("report", "t.jsonl", cwd=tmp_path)  # both values, each in its unit
+    (line,) = [line for line in report.splitlines() if line.lstrip().startswith("pull ")]
+    assert f"C_load = {load['value']:.4g} N, C_low = {low['value']:.4g} deg" in line, report
     # C_knee is still to teach: the run says so; taught (with --state pull), the motion runs
     status, _, err = sw("run", "two.sw", "--json", "--log", "r.jsonl", cwd=tmp_path)
     assert status == 1 and "pull.C_knee" in err

@@ -138,6 +138,7 @@ def run(args) -> int:
                 "status": result.status, "duration_s": round(result.duration_s, 3),
                 "ticks": result.ticks, "faults": result.faults,
                 "taught": {key: t.value for key, t in result.taught.items()},
+                "units": {key: saved.units[key] for key in result.taught},
                 "exits": {key.partition(".")[0]: t.exit for key, t in result.taught.items()}}})
             return _finish(result, motion, saved.values, saved.units, out, partial, log.path,
                            saved.final(out))
