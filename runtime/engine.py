@@ -17,7 +17,8 @@ from itertools import count
 from . import exits
 from .clock import Scheduler
 from .protocols import Backend, Pose
-from .program import JOINT, NOTHING, SUM, MotionCode, Plan
+from .program import MotionCode, Plan
+from .readings import JOINT, NOTHING, SUM
 from .results import RunResult, SafeStop
 
 __all__ = ["Engine", "EStop", "SafeStop"]

@@ -17,8 +17,8 @@ from dataclasses import replace
 from itertools import count
 from sys import maxsize
 
-from .program import (JOINT, LOOP, NEXT, SENSOR, STOP, SUM, WORDS, ExitCode, MotionCode,
-                      primary_test)
+from .program import LOOP, NEXT, STOP, WORDS, ExitCode, MotionCode, primary_test
+from .readings import JOINT, SENSOR, SUM
 from .results import LoopResult, RunResult, SafeStop, Transition
 
 

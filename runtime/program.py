@@ -2,15 +2,10 @@
 
 Joints are indices into the robot's joint order, sensors indices into the
 backend's sensor order, every quantity a float in the unit the engine works in
-(the robot's angle unit, the sensor's own unit, ticks). A reading is a pair
-`(kind, sources)`: SENSOR `((i, 1),)`, SUM (a derived sensor's parts), JOINT
-`((joint, sign),)`, or COMPUTED with an expression `("sum", ((coeff, reading), ...))` or
-`("abs", reading)` for sources. A condition is a tuple, `(kind, sources, le, threshold)`
-for a comparison and `(AND or OR, parts)` for a junction, compiled once into a test the
-tick calls (`test(values, cmd) -> bool`); a reading compiles the same way into
-`read(values, cmd) -> float`. An exit leads to a state's place in the motion or to NEXT,
-LOOP, STOP, FAIL. A sequence becomes a plan: the motions to run, in order, with their
-loop counts.
+(the robot's angle unit, the sensor's own unit, ticks). Readings and conditions are
+tables compiled into the functions the tick calls (`readings`). An exit leads to a state's
+place in the motion or to NEXT, LOOP, STOP, FAIL. A sequence becomes a plan: the motions to
+run, in order, with their loop counts.
 """
 
 from __future__ import annotations
@@ -22,10 +17,8 @@ from typing import Callable
 from seatedwalk_dsl import ir
 from seatedwalk_dsl.units import format_value
 
-SENSOR, SUM, JOINT = 0, 1, 2  # how a comparison reads its value
-AND, OR = 3, 4  # a junction of conditions
-COMPUTED = 5  # a reading computed from others (`sensor NAME = EXPR`, `abs(...)`)
-NOTHING = 6  # a state with no comparison (a posture state without `until`): s is NaN
+from .readings import AND, COMPUTED, JOINT, NOTHING, OR, SENSOR, SUM, read, test
+
 NEXT, LOOP, STOP, FAIL = -1, -2, -3, -4  # where an exit leads, beside a state's place
 WORDS = {NEXT: "next", LOOP: "loop", STOP: "stop", FAIL: "fail"}
 _GOTO = {word: code for code, word in WORDS.items()}
@@ -238,7 +231,7 @@ class _Binding:
                                if any(c is primary for c in ir.comparisons(e.condition))),
                               None),
             fast=_fast(state, self.motion, cycles), drives=drives, go=self.go(state, drives),
-            read=_read((kind, sources)))
+            read=read((kind, sources)))
 
     def drive(self, target: ir.Target, step: ir.Quantity) -> DriveCode:
         members = tuple((self.jindex[m.joint], float(m.sign)) for m in target.members)
@@ -268,9 +261,9 @@ class _Binding:
             if c.threshold.kind == "taught" and state is not None:
                 key = c.threshold.key(state.name)
                 if key not in taught:
-                    taught[key] = _read(self.reading(c.sensor))
+                    taught[key] = read(self.reading(c.sensor))
         return ExitCode(by, index, self.goto(exit_.goto),
-                        f"{by} {_text(exit_.condition)}{dwell}", condition, _test(condition),
+                        f"{by} {_text(exit_.condition)}{dwell}", condition, test(condition),
                         exit_.dwell_ticks, tuple(taught.items()))
 
     def _bound(self, state: ir.State, by: str, goto: str | None) -> ExitCode | None:
@@ -349,70 +342,9 @@ def _text(cond, nested: bool = False) -> str:
     return f"({text})" if nested else text
 
 
-# What a compiled function may call: `abs` for `abs(...)`, nothing else.
-_GLOBALS = {"__builtins__": {}, "abs": abs}
-
-
-def _test(node: tuple) -> Callable[[list[float], list[float]], bool]:
-    """A condition's table compiled into one function, `test(values, cmd)`: the tick calls
-    it for every exit, so a compound condition is one call too, not one a part. Its source
-    is made of the table's indices and operators alone (never a file's text), with the
-    thresholds and coefficients bound by name (a NaN has no literal)."""
-    bound: dict[str, float] = {}
-    source = _source(node, bound)
-    return eval(f"lambda v, c: {source}", {**_GLOBALS, **bound})
-
-
-def _read(reading: tuple) -> Callable[[list[float], list[float]], float]:
-    """A reading's table compiled into `read(values, cmd) -> float`, as `_test` compiles
-    a condition; NOTHING reads NaN."""
-    if reading[0] == NOTHING:
-        return lambda v, c, nan=math.nan: nan
-    bound: dict[str, float] = {}
-    source = _value(reading, bound)
-    return eval(f"lambda v, c: {source}", {**_GLOBALS, **bound})
-
-
 def primary_test(state: StateCode) -> Callable[[list[float], list[float]], bool]:
     """The state's primary comparison alone, compiled (teaching replays a state by it)."""
-    return _test((state.kind, state.sources, state.le, state.threshold))
-
-
-def _source(node: tuple, bound: dict[str, float]) -> str:
-    if node[0] in (AND, OR):
-        word = " and " if node[0] == AND else " or "
-        return f"({word.join(_source(part, bound) for part in node[1])})"
-    kind, sources, le, threshold = node
-    name = f"t{len(bound)}"
-    bound[name] = threshold
-    return f"({_value((kind, sources), bound)} {'<=' if le else '>='} {name})"
-
-
-def _value(reading: tuple, bound: dict[str, float], nested: bool = False) -> str:
-    """A reading's source: a joint's command times its sign (as `Engine.sensor_value`
-    reads it), a sensor, a derived sensor's parts added in order, or an expression."""
-    kind, sources = reading
-    if kind == JOINT:
-        ((j, sign),) = sources
-        return f"{'-' if sign < 0 else ''}c[{int(j)}]"
-    if kind in (SENSOR, SUM):
-        text = " + ".join(f"v[{int(i)}]" for i, _ in sources)
-        return f"({text})" if nested and len(sources) > 1 else text
-    if sources[0] == "abs":
-        return f"abs({_value(sources[1], bound)})"
-    terms = []
-    for coeff, arg in sources[1]:
-        value = _value(arg, bound, nested=True)
-        if coeff == 1.0:
-            terms.append(f"+ {value}")
-        elif coeff == -1.0:
-            terms.append(f"- {value}")
-        else:
-            name = f"k{len(bound)}"
-            bound[name] = coeff
-            terms.append(f"+ {name} * {value}")
-    text = " ".join(terms)
-    return f"({text[2:] if text.startswith('+ ') else text})"
+    return test((state.kind, state.sources, state.le, state.threshold))
 
 
 def plan(program: ir.Program, name: str, sensor_names: tuple[str, ...], loops: int | None = None,

@@ -35,7 +35,8 @@ from .. import exits
 from ..clock import Scheduler
 from ..engine import Engine, EStop, SafeStop
 from ..results import RunResult
-from ..program import AND, NEXT, OR, ExitCode, MotionCode, StateCode
+from ..program import NEXT, ExitCode, MotionCode, StateCode
+from ..readings import AND, OR
 from seatedwalk_dsl import ir
 
 # Commands an operator can give: ("u", value), ("exit", k) (the state's k-th `until` exit,
