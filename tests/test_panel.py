@@ -360,7 +360,7 @@ def test_number_keys_choose_the_exit_and_the_line_shows_it(tmp_path):
 
     from seatedwalk_dsl.panel.keys import KeysOperator
     from seatedwalk_dsl.runtime.program import compile_motion
-    from seatedwalk_dsl.runtime.teaching.teacher import view_for
+    from seatedwalk_dsl.runtime.teaching.view import view_for
 
     program, _ = check_files(tmp_path, {"two.sw": TWO}, "two.sw", with_thresholds=False)
     motion = program.motions["two"]

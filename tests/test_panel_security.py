@@ -306,7 +306,7 @@ def test_the_server_sends_strict_json_and_names_verbatim(tmp_path):
 
 
 def test_non_finite_values_are_null_in_process():
-    from seatedwalk_dsl.runtime.teaching.teacher import View
+    from seatedwalk_dsl.runtime.teaching.view import View
 
     view = View("NaNny", [{"name": "NaN", "taught": math.nan, "lower": -math.inf, "upper": 40,
                            "values": {"NaN": math.nan, "NaN.C_inf": math.inf}}],
@@ -549,7 +549,7 @@ def _two_operator(tmp_path, phase="teaching"):
     from test_teach_second import TWO
 
     from seatedwalk_dsl.runtime.program import compile_motion
-    from seatedwalk_dsl.runtime.teaching.teacher import view_for
+    from seatedwalk_dsl.runtime.teaching.view import view_for
 
     program, _ = check_files(tmp_path, {"two.sw": TWO}, "two.sw", with_thresholds=False)
     motion = program.motions["two"]

@@ -16,7 +16,8 @@ from seatedwalk_dsl.runtime.backends.mock import MockRobot
 from seatedwalk_dsl.runtime.clock import SimulatedClock
 from seatedwalk_dsl.runtime.engine import Engine
 from seatedwalk_dsl.runtime.program import compile_motion
-from seatedwalk_dsl.runtime.teaching.teacher import Teacher, view_for
+from seatedwalk_dsl.runtime.teaching.teacher import Teacher
+from seatedwalk_dsl.runtime.teaching.view import view_for
 from seatedwalk_dsl.runtime.telemetry import read_log
 
 # lift: one taught C. pull: two targets in the ratio -1/2; three exits: C_knee alone, C_load

@@ -97,7 +97,8 @@ class _Lab:
         """The teaching result of the folder's script for `name`, its thresholds in `out`."""
         from ..runtime.program import compile_motion
         from ..runtime.session import SessionError
-        from ..runtime.teaching.teacher import Teacher, view_for
+        from ..runtime.teaching.teacher import Teacher
+        from ..runtime.teaching.view import view_for
         from ..panel.script import ScriptOperator
         from .. import thresholds
 

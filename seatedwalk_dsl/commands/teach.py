@@ -103,7 +103,8 @@ def run(args) -> int:
     """Check the motion, find where to start, then teach it on the robot and save it."""
     from ..runtime.program import compile_motion
     from ..runtime.session import SessionError
-    from ..runtime.teaching.teacher import Teacher, view_for
+    from ..runtime.teaching.teacher import Teacher
+    from ..runtime.teaching.view import view_for
 
     config = input_path("--config", args.config)
     input_path("--script", args.script)

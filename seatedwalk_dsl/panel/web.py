@@ -42,7 +42,7 @@ from urllib.parse import quote
 from pydantic import (BaseModel, ConfigDict, Field, StrictFloat, StrictInt, TypeAdapter,
                       ValidationError)
 
-from ..runtime.teaching.teacher import exit_problem
+from ..runtime.teaching.view import exit_problem
 
 MAX_MESSAGE = 1024  # bytes: every message the page sends is tiny
 MAX_FRAME = 64 * 1024  # bytes: larger frames close the websocket (1009) before we read them
