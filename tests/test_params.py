@@ -68,3 +68,18 @@ def test_an_argument_that_breaks_the_motion_is_reported_at_the_sequence(tmp_path
     _, diagnostics = check_files(tmp_path, {"m.sw": text})
     (d,) = diagnostics
     assert d.code == "SW505" and d.span.line == 11 and "outside the limits" in d.message
+
+
+def test_the_default_motion_is_the_one_written_not_a_sequences_copy(tmp_path):
+    """`sw run FILE` runs the file's last motion or sequence: here the motion `bend`, defined
+    after a sequence that passes it an argument (its copy is the sequence's alone)."""
+    text = "sequence deep\n    bend(knee = 40 deg)\nend\n\n" + KNEE.split("\nsequence")[0] + "\n"
+    (tmp_path / "m.sw").write_text(text)
+    status, _, err = sw("run", "m.sw", "--param", "knee=50deg", "--log", "m.jsonl",
+                        cwd=tmp_path)
+    assert status == 0, err
+    ticks = [t for t in _ticks(tmp_path / "m.jsonl") if t["state"] == "down"]
+    assert {t["motion"] for t in ticks} == {"bend"}
+    assert min(t["joints"]["lK-p"] for t in ticks) == 45.0  # --param's, not the copy's 40
+    status, _, err = sw("run", "m.sw", "--motion", "bend(knee = 40 deg)", cwd=tmp_path)
+    assert status == 2 and "no motion or sequence `bend(knee = 40 deg)`" in err

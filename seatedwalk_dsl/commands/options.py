@@ -32,12 +32,14 @@ def motion_files(paths: list[str]) -> list[Path]:
     return files
 
 
-def add_param(parser) -> None:
-    """`--param NAME=QUANTITY`, for the commands that run a motion."""
+def add_param(parser, sequences: bool = True) -> None:
+    """`--param NAME=QUANTITY`, for the commands that run a motion (`sequences`: and run
+    sequences, whose own arguments win)."""
     parser.add_argument("--param", action="append", default=[], metavar="NAME=QUANTITY",
                         help="a motion parameter's value instead of its default, e.g. "
                         "--param knee=55deg (repeatable; every motion with a parameter of "
-                        "that name takes it; a sequence's own arguments win)")
+                        "that name takes it" + ("; a sequence's own arguments win)"
+                                                if sequences else ")"))
 
 
 def params_of(texts: list[str]) -> dict[str, tuple[float, str]]:
@@ -87,9 +89,15 @@ def load_program(file: str, thresholds: str | None, with_thresholds: bool = True
     return loader, program, diagnostics
 
 
+def motions_by_name(program) -> dict:
+    """The program's motions as written, by name: not the copies a sequence lowers with its
+    arguments (`NAME(P = Q)`), which only that sequence runs."""
+    return {key: m for key, m in program.motions.items() if key == m.name}
+
+
 def default_target(program, file: str) -> str:
     """The file's only, or last, motion or sequence (of the file itself, not its `use`s)."""
-    own = [(m.span[0], name) for name, m in program.motions.items() if m.file == file]
+    own = [(m.span[0], name) for name, m in motions_by_name(program).items() if m.file == file]
     own += [(s.span[0], name) for name, s in program.sequences.items() if s.file == file]
     if not own:
         raise UsageError(f"{file} defines no motion or sequence to run")

@@ -279,9 +279,10 @@ def run(args) -> int:
         print(render(diagnostics, "full", loader.sources, 1), file=sys.stderr)
         return EXIT_ERRORS
     target = args.motion or options.default_target(program, display_name(path))
-    if target not in program.motions and target not in program.sequences:
+    named = options.motions_by_name(program)
+    if target not in named and target not in program.sequences:
         raise UsageError(f"no motion or sequence `{target}` in {args.file} "
-                         f"(there are: {', '.join([*program.motions, *program.sequences])})")
+                         f"(there are: {', '.join([*named, *program.sequences])})")
     overrides = overrides_for(program, target, args.set or [])
     missing = missing_thresholds(program, _items(program, target), overrides)
     if missing:

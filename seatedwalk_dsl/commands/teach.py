@@ -40,7 +40,7 @@ def arguments(parser) -> None:
                         help="thresholds file to write (default: <stem>.thresholds.yaml beside "
                         "the motion; with --robot sim in the sim/ folder beside it)")
     parser.add_argument("--state", metavar="NAME", help="re-teach this state only; keep the others")
-    options.add_param(parser)
+    options.add_param(parser, sequences=False)
     parser.add_argument("--resume", action="store_true", help="go on from <out>.partial")
     parser.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
     parser.add_argument("--port", type=options.port, default=0,
@@ -53,12 +53,13 @@ def arguments(parser) -> None:
 
 
 def _motion_name(program, file: str, asked: str | None) -> str:
+    named = options.motions_by_name(program)
     if asked:
-        if asked not in program.motions:
+        if asked not in named:
             raise UsageError(f"no motion `{asked}` in {file} (sequences are taught motion by "
                              f"motion)")
         return asked
-    own = [(m.span[0], name) for name, m in program.motions.items() if m.file == file]
+    own = [(m.span[0], name) for name, m in named.items() if m.file == file]
     if not own:
         raise UsageError(f"{file} defines no motion to teach")
     return max(own)[1]
