@@ -243,33 +243,28 @@ class Engine:
                 return
 
     def states(self, motion: MotionCode, loops: int, cmd: list[float], scheduler: Scheduler,
-               result: RunResult, stop_before: int | None = None):
-        """The states, looped; with `stop_before`, only the states before that index, once,
-        each by its primary comparison alone, every target stepped, a posture state to its
-        posture (teaching replays them so).
+               result: RunResult):
+        """The states, looped.
 
         Written for speed: `_until` runs a state of the paper's kind (`StateCode.fast`) with
         what its ticks need in local variables and `sensor_value` and `balance_step`
         inlined (a test pins them together), `exits.until` every other state; the tick on
         which an exit fires ends here with the reference steps. Returns the last snapshot's
-        values (teaching carries on from them).
+        values.
         """
         balancer = motion.balancer if self.balance else None
         gains = None if balancer is None else (
             balancer.left, balancer.right, balancer.joint, balancer.p_gain, balancer.i_gain,
             balancer.lower, balancer.upper)
-        progress = exits.Progress(self, motion, loops, result, stop_before)
-        if stop_before is not None:
-            progress.on_counts = []  # a replay checks no `on` exit
+        progress = exits.Progress(self, motion, loops, result)
         state, loop, wait = motion.states[0], 1, scheduler.wait
         u = state.first_sign * cmd[state.first]
         while True:
-            if state.fast or stop_before is not None and exits.plain(state):
+            if state.fast:
                 now, values, s, u = self._until(motion, state, loop, u, cmd, wait, gains)
-                fired = state.exits[0] if state.fast else exits.replay_exit(state)
+                fired = state.exits[0]
             else:
-                runs = state if stop_before is None else exits.replay_state(state)
-                now, values, s, u, fired = exits.until(self, motion, runs, loop, u, cmd, wait,
+                now, values, s, u, fired = exits.until(self, motion, state, loop, u, cmd, wait,
                                                        gains, progress)
             # an exit fired: a transition, no step; the record shows the state it ran
             ran, ran_loop, ran_u = state, loop, u

@@ -17,8 +17,7 @@ from dataclasses import replace
 from itertools import count
 from sys import maxsize
 
-from .program import LOOP, NEXT, STOP, WORDS, ExitCode, MotionCode, primary_test
-from .readings import JOINT, SENSOR, SUM
+from .program import FAIL, LOOP, NEXT, STOP, WORDS, ExitCode, MotionCode, primary_test
 from .results import LoopResult, RunResult, SafeStop, Transition
 
 
@@ -187,29 +186,23 @@ def fail(engine, motion, state, loop, u, values, cmd, fired: ExitCode, taken: Tr
     raise SafeStop(reason)
 
 
-def replay_exit(state) -> ExitCode:
-    """Teaching replays a state by its primary comparison alone, to the next state."""
-    return ExitCode("until", state.primary_exit, NEXT, "", dwell=1)
-
-
-def plain(state) -> bool:
-    """A state `Engine._until` can run: one target, a primary comparison of a sensor, a
-    derived sensor or a joint."""
-    return len(state.drives) <= 1 and state.go is None and state.kind in (SENSOR, SUM, JOINT)
-
-
-def replay_state(state):
-    """The state as teaching replays it when it is not `plain`: its primary comparison
-    alone (if it has one) to the next state, a posture state's arrival to the next state
-    too; no `on` exits, no `within` or `at limit` targets (their time bound is a fault)."""
-    checks, go = (), state.go
-    if state.primary_exit is not None:
-        checks = (ExitCode("until", state.primary_exit, NEXT, "", test=primary_test(state),
-                           dwell=1),)
+def replay_state(state, by: ExitCode | None = None):
+    """The state as teaching runs it by itself (a posture state, a state with nothing to
+    teach, one replayed to reach the state to teach): by `by` (default: its primary
+    comparison) to the next state, a posture state's arrival to the next state too; its
+    safety kept — the motion's `on ... -> fail` guards and the state's own `-> fail` exits,
+    checked first with their dwell — but no branch, no `within` or `at limit` target (its
+    time bound is a fault)."""
+    guards = tuple(e for e in state.checks if e.goto == FAIL)
+    if by is None and state.primary_exit is not None:
+        by = ExitCode("until", state.primary_exit, NEXT, "", test=primary_test(state), dwell=1)
+    checks = guards + (() if by is None else (by,))
+    go = state.go
     if go is not None:
         go = replace(go, exit=replace(go.exit, goto=NEXT))
-    return replace(state, checks=checks, tests=tuple((k, e.test, 1) for k, e in
-                                                     enumerate(checks)),
+    return replace(state, checks=checks,
+                   tests=tuple((k, e.test, e.dwell if e.goto == FAIL else 1)
+                               for k, e in enumerate(checks)),
                    timeout_exit=None, at_limit_exit=None, go=go, fast=False)
 
 
@@ -217,13 +210,11 @@ class Progress:
     """Where `Engine.states` is in a motion: the state's place, the loop, and the chair's
     pose and the tick the loop started at (for its `LoopResult`)."""
 
-    __slots__ = ("engine", "motion", "loops", "result", "stop_before", "index", "loop",
-                 "pose0", "start", "on_counts")
+    __slots__ = ("engine", "motion", "loops", "result", "index", "loop", "pose0", "start",
+                 "on_counts")
 
-    def __init__(self, engine, motion: MotionCode, loops: int, result: RunResult,
-                 stop_before: int | None):
-        self.engine, self.motion, self.loops = engine, motion, loops
-        self.result, self.stop_before = result, stop_before
+    def __init__(self, engine, motion: MotionCode, loops: int, result: RunResult):
+        self.engine, self.motion, self.loops, self.result = engine, motion, loops, result
         self.index, self.loop = 0, 1
         self.pose0, self.start = engine.pose(), engine.tick
         self.on_counts = [0] * len(motion.on_exits)  # the `on` exits' readings in a row
@@ -244,8 +235,6 @@ class Progress:
             self.index = goto
         elif goto == LOOP:
             finished = self._loop_done(tick)
-        if self.index == self.stop_before:
-            finished = True
         return motion.states[self.index], self.loop, finished, taken
 
     def _loop_done(self, tick: int) -> bool:

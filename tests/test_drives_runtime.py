@@ -19,10 +19,9 @@ from helpers import check_files
 from seatedwalk_dsl import logs
 from seatedwalk_dsl.commands import moving
 from seatedwalk_dsl.commands.run import missing_thresholds, overrides_for
-from seatedwalk_dsl.runtime.clock import Scheduler, SimulatedClock
+from seatedwalk_dsl.runtime.clock import SimulatedClock
 from seatedwalk_dsl.runtime.engine import Engine
 from seatedwalk_dsl.runtime.program import compile_motion, plan as make_plan
-from seatedwalk_dsl.runtime.results import RunResult
 from seatedwalk_dsl.runtime.session import Session, SessionError
 from seatedwalk_dsl.runtime.telemetry import JsonlLog
 from seatedwalk_dsl.usage import UsageError
@@ -329,32 +328,6 @@ def test_each_exit_offers_teaching_its_taught_readings_raw():
 
 
 # -- teaching's replay --------------------------------------------------------------------------
-
-def test_teaching_replays_every_target_and_a_posture_state_to_its_posture():
-    text = GO.replace("end\n",
-                      "    state lean: T-p := u step +2 deg until F_lfoot - F_rfoot >= 0 N\n"
-                      "    state last: K-p := u step +3 deg until lK-p >= C\nend\n")
-    program = program_of(text)
-    motion = program.motions["m"]
-    robot = program.robots[motion.robot]
-    clock = SimulatedClock()
-    backend = Scripted(robot, clock)
-    engine = Engine(robot, backend, clock)
-    records: list[dict] = []
-    engine.attach(records.append)
-    code = compile_motion(motion, robot, SENSORS, untaught_ok=True)
-    cmd = engine.begin()
-    scheduler = Scheduler(clock, code.rate_hz)
-    engine.ramp(code, cmd, scheduler)
-    result = RunResult("m")
-    engine.states(code, 1, cmd, scheduler, result, stop_before=3)
-    assert [(t.state, t.by, t.to) for t in result.transitions] == [
-        ("bend", "until", "back"), ("back", "arrive", "lean"), ("lean", "until", "last")]
-    assert records[-1]["s"] == 0.0  # a computed reading, F_lfoot - F_rfoot
-    assert of(records, "bend", "lK-p", "lH-p")[-1] == (60, 60, -100)
-    assert (backend.cmd[list(robot.joints).index("lK-p")],
-            backend.cmd[list(robot.joints).index("lH-p")]) == (90, -90)
-
 
 # -- sw run ------------------------------------------------------------------------------------
 

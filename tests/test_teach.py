@@ -87,8 +87,9 @@ def test_next_captures_the_sensor_value_with_provenance(tmp_path):
 
 def _second_edition(motion):
     """TEACH's motion with exits that would end each state at once, were they evaluated:
-    lean and knee also leave when the feet bear 0 N or more (to fail, to up), knee's taught
-    comparison is one of an `and` with a dwell, and an `on` exit fails when they do."""
+    lean and knee also leave when the feet bear 0 N or more (to up, a branch), knee's taught
+    comparison is one of an `and` with a dwell, and an `on` exit stops the motion when they
+    do (a replay takes no branch; only a `-> fail` guard is kept, see test_teach_second)."""
     span = (1, 1, 1, 2)
     foot = motion.states[0].primary.sensor
     always = ir.Comparison(sensor=foot, op=">=", span=span, threshold=ir.FixedThreshold(
@@ -100,10 +101,10 @@ def _second_edition(motion):
 
     lean, knee, up = motion.states
     knee_and = ir.Junction(kind="and", parts=(knee.primary, always), span=span)
-    states = (lean.model_copy(update={"exits": (*lean.exits, leave("fail"))}),
+    states = (lean.model_copy(update={"exits": (*lean.exits, leave("up"))}),
               knee.model_copy(update={"exits": (leave("next", knee_and, 2), leave("up"))}),
               up)
-    return motion.model_copy(update={"states": states, "on_exits": (leave("fail"),)})
+    return motion.model_copy(update={"states": states, "on_exits": (leave("stop"),)})
 
 
 def test_teaching_records_the_primary_comparison_and_evaluates_no_other_exit(tmp_path):
@@ -122,7 +123,7 @@ def test_teaching_records_the_primary_comparison_and_evaluates_no_other_exit(tmp
 
 def test_replay_runs_each_state_by_its_primary_comparison_to_the_next(tmp_path):
     """Re-teaching `up`: lean and knee are replayed with their thresholds, in file order;
-    their other exits and the `on` exit (which hold from the start) are not evaluated."""
+    their branches and the `on` exit to `stop` (which hold from the start) are not taken."""
     replay = {"lean": 0.0, "knee": 40.0}
     heard = {}
     for name, edit in (("second", _second_edition), ("part one", None)):

@@ -378,3 +378,31 @@ def test_teaching_again_keeps_the_values_of_an_exit_not_demonstrated(tmp_path):
     assert "note: kept from two.thresholds.yaml: `pull.C_knee`" in err
     assert "not taught" not in err
     assert (tmp_path / "two.thresholds.yaml.~1~").exists()  # lift and lean were replaced
+
+
+GUARDED = """\
+motion guarded
+    rate 10 Hz
+    balance buttock p 5.0 i 0.3
+    init K-p = 90 deg
+    on lK-p <= 80 deg -> fail
+    state bend:  K-p := u step -3 deg until lK-p <= 40 deg   # nothing to teach: runs alone
+    state lean:  T-p := u step -2 deg until F_foot <= C
+end
+"""
+
+
+def test_a_state_that_runs_by_itself_keeps_the_motions_fail_guard(tmp_path):
+    """Teaching runs `bend` by itself; the guard that stops `sw run` at 80 deg stops the
+    teaching session there too, before the knee bends any further."""
+    (tmp_path / "g.sw").write_text(GUARDED)
+    (tmp_path / "g.yaml").write_text("states:\n  lean: {rate: -2 deg/s, until: F_foot <= 0 N}"
+                                     "\n")
+    status, out, err = sw("run", "g.sw", "--set", "lean=0N", "--log", "r.jsonl", cwd=tmp_path)
+    assert status == 1 and "leads to fail" in out + err
+    status, out, err = sw("teach", "g.sw", "--panel", "script", "--script", "g.yaml", "--out",
+                          "g.thresholds.yaml", "--log", "t.jsonl", cwd=tmp_path)
+    assert status == 1 and "`on lK-p <= 80 deg` of `guarded` leads to fail" in out + err
+    _, ticks, _ = read_log(tmp_path / "t.jsonl")
+    assert min(t["joints"]["lK-p"] for t in ticks) >= 77  # one step past 80 deg at most
+    assert not (tmp_path / "g.thresholds.yaml").exists()

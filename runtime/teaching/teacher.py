@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from .. import exits
 from ..clock import Scheduler
@@ -279,15 +279,16 @@ class Teacher:
         """State `index` run by itself, the operator heard for *stop* and *e-stop* before
         every tick: "next" when it has exited, or "stopped". A state is run as replay runs
         it (`exits.replay_state`: a posture to its arrival, else its primary comparison, to
-        the next state, within its time bound); a taught state replayed (`replay`), by the
-        first of its exits whose taught values are all known, the primary's first."""
+        the next state, within its time bound, its `-> fail` guards kept); a taught state
+        replayed (`replay`), by the first of its exits whose taught values are all known,
+        the primary's first."""
         motion, view, engine = self.motion, self.view, self.engine
         state = motion.states[index]
-        runs = exits.replay_state(state)
+        by = None
         if replay and not alone(state):
-            k, by = _replayed_by(state)
-            check = ExitCode("until", k, NEXT, by.text, test=by.test, dwell=1)
-            runs = replace(runs, checks=(check,), tests=((0, by.test, 1),))
+            k, found = _replayed_by(state)
+            by = ExitCode("until", k, NEXT, found.text, test=found.test, dwell=1)
+        runs = exits.replay_state(state, by)
         balancer = motion.balancer if engine.balance else None
         gains = None if balancer is None else (
             balancer.left, balancer.right, balancer.joint, balancer.p_gain, balancer.i_gain,
@@ -297,7 +298,7 @@ class Teacher:
                         f"`{state.name}` is a posture state: it runs by itself"
                         if state.go is not None else
                         f"`{state.name}` has nothing to teach: it runs by itself")
-        progress = exits.Progress(engine, motion, 1, RunResult(motion.name), None)
+        progress = exits.Progress(engine, motion, 1, RunResult(motion.name))
         progress.index, progress.on_counts = index, []
 
         def wait():
@@ -323,6 +324,8 @@ class Teacher:
         finally:
             engine.listeners.remove(seen)
         taken = progress.take(state, fired, s, u, now)[3]
+        if taken.to == "fail":  # a guard, or the state's own `-> fail`: a safe stop
+            exits.fail(engine, motion, state, 1, u, values, cmd, fired, taken)
         exit_ = taken.exit()
         if final:
             exit_["to"] = "stop"
