@@ -535,7 +535,17 @@ class Lowering:
 
     def go(self, node: nodes.Go, robot: RobotDescription, groups, names: set[str]
            ) -> ir.Go | None:
+        """A posture state's move. A group's setting becomes one per member joint: each
+        joint moves from where it is, which for a group's members may differ (a group as a
+        target would set them all to its first member's angle at once)."""
         posture = self.posture(node.assignments, "go", robot, groups)
+        if posture is not None:
+            posture = tuple(
+                s if s.target.kind == "joint" else trusted(
+                    ir.InitSetting, target=self.target(nodes.Name(m.joint, ir.span_of(s.span)),
+                                                       robot, groups),
+                    value=float(m.sign * s.value), span=s.span)
+                for s in posture for m in s.target.members)
         duration = None
         if node.duration is not None:
             duration = exits.duration(self, node.duration, "in", "SW205",

@@ -141,3 +141,18 @@ def test_a_posture_state_arrives_where_it_was_told_and_sw_report_shows_only_the_
     status, out, _ = sw("report", "m.jsonl", cwd=tmp_path)
     assert status == 0 and "postures.bend: until #1 -> home  x2" in out
     assert "arrive" not in out
+
+
+def test_a_posture_of_a_group_moves_each_member_from_where_it_is(tmp_path):
+    """`go K-p = 90 deg` after only lK-p moved: lK-p comes back in equal steps, rK-p (at
+    90 deg already) stays; no member jumps to another's angle."""
+    (tmp_path / "m.sw").write_text(
+        "motion m\n    rate 10 Hz\n    balance buttock p 5.0 i 0.3\n    init K-p = 90 deg\n"
+        "    state one:  lK-p := u step -3 deg until lK-p <= 60 deg\n"
+        "    state back: go K-p = 90 deg in 3 s\nend\n")
+    status, _, err = sw("run", "m.sw", "--log", "m.jsonl", cwd=tmp_path)
+    assert status == 0, err
+    ticks = [json.loads(line) for line in (tmp_path / "m.jsonl").read_text().splitlines()[1:-1]]
+    back = [(t["joints"]["lK-p"], t["joints"]["rK-p"]) for t in ticks if t["state"] == "back"]
+    assert [left for left, _ in back][:3] == [61.0, 62.0, 63.0] and back[-1] == (90.0, 90.0)
+    assert {right for _, right in back} == {90.0}
