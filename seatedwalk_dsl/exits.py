@@ -27,6 +27,9 @@ if TYPE_CHECKING:
 
 _UNTAUGHT = trusted(ir.TaughtThreshold)
 _TAUGHT_NAME = re.compile(r"C_[A-Za-z0-9_]+")
+# A reading, its `sensor`s expanded, reads at most this many sensors, this deeply nested:
+# it is compiled into one expression the tick evaluates.
+MAX_READING_PARTS, MAX_READING_DEPTH = 256, 32
 # A dwell or a time bound longer than a day is a mistake (a state is seconds long).
 MAX_DURATION_S = 86400.0
 
@@ -96,13 +99,34 @@ def reading(low: Lowering, node: nodes.Expr, robot: RobotDescription, groups
             ) -> ir.SensorRef | None:
     """What a comparison reads: a sensor, a joint, a motion's `sensor`, or an expression."""
     if type(node) is nodes.Name:
-        found = low.computed.get(node.text)
-        return found if found is not None else low.sensor(node, robot, groups)
+        if node.text in low.computed:  # None: its `sensor` line had an error, reported
+            return low.computed[node.text]
+        return low.sensor(node, robot, groups)
     expr, unit = _expr(low, node, robot, groups)
     if expr is None:
         return None
+    size, depth = _extent(expr, {})
+    if size > MAX_READING_PARTS or depth > MAX_READING_DEPTH:
+        low.error("SW211", f"`{nodes.reading_text(node)}` reads {size:,} "
+                  f"sensor{'s' if size > 1 else ''} nested "
+                  f"{depth} deep once its `sensor`s are expanded: at most "
+                  f"{MAX_READING_PARTS} and {MAX_READING_DEPTH}", node.span,
+                  "a reading is computed every tick: keep it small")
+        return None
     return trusted(ir.SensorRef, name=nodes.reading_text(node), kind="computed", unit=unit,
                    expr=expr)
+
+
+def _extent(expr, memo: dict) -> tuple[int, int]:
+    """(the sensors it reads, counted with repeats; how deeply it nests) of an expression,
+    each shared part measured once (`sensor b = a + a` shares `a`)."""
+    if not isinstance(expr, ir.Expr):
+        return 1, 0
+    found = memo.get(id(expr))
+    if found is None:
+        parts = [_extent(arg, memo) for arg in expr.args]
+        found = memo[id(expr)] = (sum(n for n, _ in parts), 1 + max(d for _, d in parts))
+    return found
 
 
 def _expr(low: Lowering, node: nodes.Expr, robot: RobotDescription, groups

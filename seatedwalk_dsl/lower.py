@@ -53,7 +53,7 @@ class Lowering:
         # the motion being lowered: its parameters (name -> (value, unit)) and readings
         self.params: dict[str, tuple[float, str]] = {}
         self._declared: dict[str, tuple[nodes.Param, bool]] = {}  # name -> (node, given)
-        self.computed: dict[str, ir.SensorRef] = {}
+        self.computed: dict[str, ir.SensorRef | None] = {}
 
     # -- helpers ---------------------------------------------------------------
 
@@ -187,11 +187,11 @@ class Lowering:
                            "choose another name")
                 continue
             ref = exits.reading(self, stmt.expr, robot, groups)
-            if ref is not None:
-                self.computed[name] = ref.model_copy(update={"name": name}) \
-                    if ref.kind == "computed" else trusted(
-                        ir.SensorRef, name=name, kind="computed", unit=ref.unit,
-                        expr=trusted(ir.Expr, op="sum", coeffs=(1.0,), args=(ref,)))
+            # a reading that did not lower is None: its uses say nothing more
+            self.computed[name] = None if ref is None else \
+                ref.model_copy(update={"name": name}) if ref.kind == "computed" else trusted(
+                    ir.SensorRef, name=name, kind="computed", unit=ref.unit,
+                    expr=trusted(ir.Expr, op="sum", coeffs=(1.0,), args=(ref,)))
 
     # -- names -----------------------------------------------------------------
 

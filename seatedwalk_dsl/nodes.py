@@ -113,6 +113,7 @@ class Sum:
 
     terms: list[tuple[str, "Expr"]]  # (sign "+" or "-", term); the first's sign is "+"
     span: Span
+    depth: int = 1  # how deeply its readings nest (a name: 0), bounded by the parser
 
 
 @dataclass(slots=True)
@@ -122,6 +123,7 @@ class Scaled:
     factor: Number
     arg: "Expr"
     span: Span
+    depth: int = 1
 
 
 @dataclass(slots=True)
@@ -130,6 +132,7 @@ class Abs:
 
     arg: "Expr"
     span: Span
+    depth: int = 1
 
 
 # A reading: a sensor's (or joint's, or a derived sensor's) name, or an expression of them.

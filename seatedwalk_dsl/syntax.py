@@ -117,6 +117,26 @@ def _reading(node) -> nodes.Expr:
     return _name(node) if type(node) is tuple else node
 
 
+# A reading nests at most this deep (`abs(abs(...))`): deeper is a syntax error, so that
+# nothing after the parser recurses without bound.
+MAX_READING_DEPTH = 32
+
+
+class ReadingTooDeep(UnexpectedInput):
+    """A reading nested deeper than `MAX_READING_DEPTH`, raised while it is built."""
+
+    def __init__(self, span: Span):
+        super().__init__()
+        self.span = span
+
+
+def _depth(span: Span, *parts) -> int:
+    depth = 1 + max(0 if type(p) is nodes.Name else p.depth for p in parts)
+    if depth > MAX_READING_DEPTH:
+        raise ReadingTooDeep(span)
+    return depth
+
+
 def _dwell_goto(children) -> tuple[nodes.Value | None, nodes.Name | None]:
     """The `for D` and `-> TARGET` of an `until` or `on` exit, either left out."""
     dwell = goto = None
@@ -226,15 +246,19 @@ class _Build(Transformer):
         return nodes.SensorStmt(_name(children[1]), _reading(children[3]), _span(children))
 
     def sum(self, children):  # EXPR (+|-) TERM: a left-leaning chain, flattened
-        first = _reading(children[0])
+        first, last = _reading(children[0]), _reading(children[2])
         terms = first.terms if type(first) is nodes.Sum else [("+", first)]
-        return nodes.Sum([*terms, (children[1][1], _reading(children[2]))], _span(children))
+        terms = [*terms, (children[1][1], last)]
+        span = _span(children)
+        return nodes.Sum(terms, span, _depth(span, *(t for _, t in terms)))
 
     def scaled_reading(self, children):  # NUMBER * READING
-        return nodes.Scaled(_number(children[0]), _reading(children[2]), _span(children))
+        arg, span = _reading(children[2]), _span(children)
+        return nodes.Scaled(_number(children[0]), arg, span, _depth(span, arg))
 
     def magnitude(self, children):  # abs ( EXPR )
-        return nodes.Abs(_reading(children[2]), _span(children))
+        arg, span = _reading(children[2]), _span(children)
+        return nodes.Abs(arg, span, _depth(span, arg))
 
     def scaled(self, children):  # NUMBER * C
         return nodes.Taught(_name(children[2]), _number(children[0]), None, None,
@@ -375,6 +399,9 @@ def _expected(allowed) -> str:
 def _syntax_error(err: UnexpectedInput, source: Source, chunk: tuple[int, int],
                   block: str | None) -> Diagnostic:
     """A lark error inside the text slice `chunk` (char offsets) as a diagnostic."""
+    if isinstance(err, ReadingTooDeep):
+        return make("SW001", f"a reading nested more than {MAX_READING_DEPTH} deep",
+                    source.name, err.span, "name its parts with `sensor NAME = EXPR`")
     if isinstance(err, UnexpectedToken) and err.token.type == "$END":
         if chunk[1] < len(source.text):  # the next block begins here
             line, column = source.position(chunk[1])

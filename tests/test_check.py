@@ -386,3 +386,20 @@ def test_a_long_cycle_is_one_diagnostic_per_sequence_with_a_short_chain(tmp_path
     assert first == (f"sequence `r0` contains itself: r0 -> r1 -> r2 -> r3 -> r4 -> ... -> "
                      f"r{n - 1} -> r0 (a cycle of {n})")
     assert max(len(d.message) for d in found) < 200
+
+
+def test_a_reading_too_deep_or_too_large_is_refused_before_it_runs(tmp_path):
+    """A reading is compiled into one expression the tick evaluates: nested past 32 levels
+    in the text it is a syntax error, and past 32 levels or 256 sensors once its `sensor`s
+    are expanded SW211, each reported once (its uses say nothing more)."""
+    deep = "abs(" * 40 + "F_foot" + ")" * 40
+    _, found = check_files(tmp_path / "a", {"m.sw": edit(
+        "until F_foot <= 0 N", f"until {deep} <= 0 N")})
+    assert [(d.code, d.message) for d in found] == [
+        ("SW001", "a reading nested more than 32 deep")]
+    doubled = "".join(f"    sensor a{i} = a{i - 1} + a{i - 1}\n" for i in range(1, 12))
+    _, found = check_files(tmp_path / "b", {"m.sw": edit(
+        "    state lean_back:", "    sensor a0 = F_foot\n" + doubled + "    state lean_back:")
+        .replace("until F_foot <= 0 N", "until a11 <= 0 N")})
+    (d,) = found
+    assert d.code == "SW211" and d.message.startswith("`a8 + a8` reads 512 sensors")
