@@ -67,7 +67,7 @@ CODES: dict[str, tuple[Severity, str]] = {
     # where exits lead
     "SW404": ("warning", "state never entered"),
     "SW405": ("error", "a loop that can never end"),
-    "SW406": ("error", "dwell not shorter than the state's time bound"),
+    "SW406": ("error", "dwell or `in` not shorter than the state's time bound"),
     "SW407": ("error", "one taught value compared with two readings"),
     "SW408": ("error", "taught value in an `on` exit"),
     "SW409": ("error", "parameter outside the limits of what it sets"),

@@ -333,12 +333,17 @@ def _quantity(key: str, comparison: ir.Comparison, value: Value, loaded: Loaded,
     converted = units.convert(value.value, value.unit, sensor.unit)
     if sensor.kind in ("joint", "group"):
         lower, upper = robot.u_range((m.joint, m.sign) for m in sensor.members)
-        if not lower <= converted <= upper:
-            out.append(make("SW302", f"taught threshold {format_value(converted)} {sensor.unit} "
-                            f"for `{sensor.name}` is outside its joint limits "
-                            f"[{format_value(lower)}, {format_value(upper)}] {sensor.unit}",
-                            filename, loaded.span(*path, "value", value=True)))
-            return None
+        # the value as compared too (`C - 200 deg`), as `sw run --set` checks it
+        compared = comparison.threshold.effective(converted)
+        for shown, what in ((converted, "taught threshold"), (compared, "threshold")):
+            if not lower <= shown <= upper:
+                as_compared = "" if shown == converted else \
+                    f" (the taught {format_value(converted)} {sensor.unit} as compared)"
+                out.append(make("SW302", f"{what} {format_value(shown)} {sensor.unit}"
+                                f"{as_compared} for `{sensor.name}` is outside its joint limits "
+                                f"[{format_value(lower)}, {format_value(upper)}] {sensor.unit}",
+                                filename, loaded.span(*path, "value", value=True)))
+                return None
     return ir.Quantity(value=converted, unit=sensor.unit)
 
 

@@ -403,3 +403,10 @@ def test_a_reading_too_deep_or_too_large_is_refused_before_it_runs(tmp_path):
         .replace("until F_foot <= 0 N", "until a11 <= 0 N")})
     (d,) = found
     assert d.code == "SW211" and d.message.startswith("`a8 + a8` reads 512 sensors")
+
+
+def test_a_posture_that_takes_longer_than_its_time_bound_is_refused(tmp_path):
+    _, found = check_files(tmp_path, {"m.sw": MOTION.replace(
+        "end\n", "    state home: go K-p = 90 deg in 5 s within 4 s\nend\n")})
+    (d,) = [d for d in found if d.severity == "error"]
+    assert d.code == "SW406" and "before the posture is reached" in d.message

@@ -488,3 +488,14 @@ def test_writing_keeps_named_values_and_backs_up_a_changed_one(tmp_path):
     back = thresholds.entries(thresholds.read_file(path))["m"].thresholds
     assert list(back) == ["lean_back", "lean_back.C_knee", "lean_fwd.C_load"]
     assert back["lean_back.C_knee"].value == 3.0
+
+
+def test_a_taught_joint_threshold_is_checked_as_compared_too(tmp_path):
+    """`C - 200 deg` with 59.7 deg taught waits for -140.3 deg, which the knee never reaches:
+    an error in the thresholds file, as `sw run --set` says of the same value."""
+    motion = "motion m\n    state a: lK-p := u step -3 deg until lK-p <= C - 200 deg\nend\n"
+    taught = "motion: m\nthresholds:\n  a: {value: 59.7, unit: deg}\n"
+    _, found = check_files(tmp_path, {"m.sw": motion, "m.thresholds.yaml": taught}, "m.sw")
+    (d,) = found
+    assert d.code == "SW302" and d.filename == "m.thresholds.yaml"
+    assert "-140.3 deg (the taught 59.7 deg as compared)" in d.message

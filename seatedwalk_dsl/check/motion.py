@@ -166,10 +166,17 @@ def _direction(cmp: ir.Comparison, state: ir.State, motion: ir.Motion) -> tuple 
 
 
 def _check_exits(state: ir.State, report) -> None:
-    """A dwell the time bound cuts short (SW406); more than one taught `C` (SW407)."""
+    """A dwell, or a posture's `in`, that the time bound cuts short (SW406); one taught
+    value compared with two readings (SW407)."""
+    bound = "`within`" if state.timeout_from == "within" else "the robot's state timeout"
+    if state.go is not None and state.go.duration_s is not None and \
+            state.go.duration_s >= state.timeout_s:
+        report("SW406", f"`in {format_value(state.go.duration_s)} s` is not shorter than "
+               f"state `{state.name}`'s time bound ({bound}, {format_value(state.timeout_s)} "
+               f"s): the time runs out before the posture is reached", state.go.span,
+               "shorten `in`, or give the state a longer `within`")
     for exit_ in state.exits:
         if exit_.dwell_s >= state.timeout_s:
-            bound = "`within`" if state.timeout_from == "within" else "the robot's state timeout"
             report("SW406", f"`for {format_value(exit_.dwell_s)} s` is not shorter than "
                    f"state `{state.name}`'s time bound ({bound}, {format_value(state.timeout_s)} "
                    f"s): the time runs out first", exit_.span,
