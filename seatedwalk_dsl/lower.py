@@ -181,7 +181,10 @@ class Lowering:
             name = stmt.name.text
             clash = ("a sensor" if name in robot.sensors or name in robot.derived else
                      "a joint" if name in robot.joints else "a group" if name in groups else
-                     "a reading of this motion" if name in self.computed else None)
+                     "a reading of this motion" if name in self.computed else
+                     "a parameter of this motion" if name in self.params else
+                     "a taught value" if name == "C" or name.startswith("C_") else
+                     "a function (`abs(...)`)" if name == "abs" else None)
             if clash:
                 self.error("SW114", f"`sensor {name}` has the name of {clash}", stmt.name.span,
                            "choose another name")
@@ -290,6 +293,14 @@ class Lowering:
         if robot is None:
             return None, False, None, None
         groups = self.groups(robot)
+        for param in node.params:  # a name is one thing in a motion
+            name = param.name.text
+            if name in robot.sensors or name in robot.derived or name in robot.joints or \
+                    name in groups:
+                what = "a joint or a group" if name in robot.joints or name in groups \
+                    else "a sensor"
+                self.error("SW113", f"a parameter cannot be named `{name}`: it is {what} of "
+                           f"`{robot.name}`", param.name.span, "choose another name")
         self.sensors(node, robot, groups)
         rate = self.rate(node, once.get(nodes.RateStmt))
         balancer = None

@@ -410,3 +410,19 @@ def test_a_posture_that_takes_longer_than_its_time_bound_is_refused(tmp_path):
         "end\n", "    state home: go K-p = 90 deg in 5 s within 4 s\nend\n")})
     (d,) = [d for d in found if d.severity == "error"]
     assert d.code == "SW406" and "before the posture is reached" in d.message
+
+
+@pytest.mark.parametrize("header, line, message", [
+    ("motion m(F_foot = 3 N)", None, "a parameter cannot be named `F_foot`: it is a sensor"),
+    ("motion m(lK-p = 3 deg)", None, "a parameter cannot be named `lK-p`: it is a joint"),
+    ("motion m(knee = 3 deg)", "sensor knee = F_lfoot", "has the name of a parameter"),
+    ("motion m", "sensor C_x = F_lfoot", "has the name of a taught value"),
+    ("motion m", "sensor abs = F_lfoot", "has the name of a function"),
+])
+def test_a_name_is_one_thing_in_a_motion(tmp_path, header, line, message):
+    text = edit("motion m", header)
+    if line:
+        text = text.replace("    state lean_back:", f"    {line}\n    state lean_back:")
+    _, found = check_files(tmp_path, {"m.sw": text})
+    assert [d.code for d in found] == ["SW113" if line is None else "SW114"]
+    assert message in found[0].message
