@@ -14,8 +14,6 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-import re
-
 from . import ir, nodes
 from .diagnostic import did_you_mean, number_text
 from .ir import trusted
@@ -26,7 +24,6 @@ if TYPE_CHECKING:
     from .robot import RobotDescription
 
 _UNTAUGHT = trusted(ir.TaughtThreshold)
-_TAUGHT_NAME = re.compile(r"C_[A-Za-z0-9_]+")
 # A reading, its `sensor`s expanded, reads at most this many sensors, this deeply nested:
 # it is compiled into one expression the tick evaluates.
 MAX_READING_PARTS, MAX_READING_DEPTH = 256, 32
@@ -72,7 +69,7 @@ def taught(low: Lowering, node: nodes.Taught, sensor: ir.SensorRef
            ) -> ir.TaughtThreshold | None:
     """`C`, `C_name`, `k * C`, `C + P`, `C - P`, or None after SW212 (or a unit error)."""
     name = node.name.text
-    if name != "C" and not _TAUGHT_NAME.fullmatch(name):
+    if not ir.is_taught_name(name):
         low.error("SW212", f"`{name}` is no taught value's name", node.name.span,
                   "a taught value is `C`, or `C_` and a name: `C_load`")
         return None

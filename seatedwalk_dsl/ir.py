@@ -7,6 +7,7 @@ the sensor's unit), and every construct keeps the source span it came from.
 `sw compile FILE --emit ir` prints a `Program`; `--emit schema` its JSON Schema.
 """
 
+import re
 from typing import Annotated, Literal, TypeVar, Union
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -130,6 +131,14 @@ class Expr(_IR):
 class FixedThreshold(_IR):
     kind: Literal["fixed"] = "fixed"
     value: Quantity
+
+
+# A named taught value: `C_` and a name (`C_load`); the state's own is `C`.
+TAUGHT_NAME = re.compile(r"C_[A-Za-z0-9_]+")
+
+
+def is_taught_name(name: str) -> bool:
+    return name == "C" or TAUGHT_NAME.fullmatch(name) is not None
 
 
 class TaughtThreshold(_IR):

@@ -103,7 +103,7 @@ class Lowering:
         name = ref.name.text
         found = self.params.get(name)
         if found is None:
-            if name == "C" or name.startswith("C_"):
+            if nodes.looks_taught(name):
                 help = f"a taught value stands only as a threshold: `until SENSOR >= {name}`"
             else:
                 help = did_you_mean(name, self.params) or (
@@ -144,7 +144,7 @@ class Lowering:
             if name in self.params:
                 self.error("SW113", f"parameter `{name}` is declared twice", param.name.span)
                 continue
-            if name == "C" or name.startswith("C_"):
+            if nodes.looks_taught(name):
                 self.error("SW113", f"a parameter cannot be named `{name}`: it is a taught "
                            "value's name", param.name.span, "choose another name")
                 continue
@@ -183,7 +183,7 @@ class Lowering:
                      "a joint" if name in robot.joints else "a group" if name in groups else
                      "a reading of this motion" if name in self.computed else
                      "a parameter of this motion" if name in self.params else
-                     "a taught value" if name == "C" or name.startswith("C_") else
+                     "a taught value" if nodes.looks_taught(name) else
                      "a function (`abs(...)`)" if name == "abs" else None)
             if clash:
                 self.error("SW114", f"`sensor {name}` has the name of {clash}", stmt.name.span,

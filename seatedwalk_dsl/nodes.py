@@ -324,6 +324,12 @@ class Module:
     broken: dict[str, Span] = field(default_factory=dict)
 
 
+def looks_taught(name: str) -> bool:
+    """`C` and `C_...` are taught values wherever a threshold stands (and nothing else may
+    take such a name); one that is not a valid name (`C_`) is an error when lowered."""
+    return name == "C" or name.startswith("C_")
+
+
 def value_text(value: Value) -> str:
     """A quantity or a parameter as written (`-2 deg`, `knee`)."""
     if type(value) is Ref:

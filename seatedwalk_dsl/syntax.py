@@ -107,11 +107,6 @@ def _junction(op: str, children) -> nodes.Junction:
     return nodes.Junction(op, parts, _span(children))
 
 
-def is_taught(name: str) -> bool:
-    """`C` and `C_name` are taught values wherever a threshold stands."""
-    return name == "C" or name.startswith("C_")
-
-
 def _reading(node) -> nodes.Expr:
     """A reading as the parser hands it: a bare NAME token is a sensor's name."""
     return _name(node) if type(node) is tuple else node
@@ -304,7 +299,7 @@ class _Build(Transformer):
 
     def comparison(self, children):
         threshold = children[2]  # a Quantity, a Ref (a parameter, or `C`...) or a Taught
-        if type(threshold) is nodes.Ref and is_taught(threshold.name.text):
+        if type(threshold) is nodes.Ref and nodes.looks_taught(threshold.name.text):
             threshold = nodes.Taught(threshold.name, None, None, None, threshold.span)
         return nodes.Comparison(_reading(children[0]), _name(children[1]), threshold,
                                 threshold.span, _span(children))

@@ -180,10 +180,11 @@ def test_an_until_exit_or_an_on_exit_fires_before_the_arrival():
 
 
 def test_a_posture_state_that_has_not_arrived_when_its_time_is_up_is_todays_fault():
-    result, records = run(GO.replace("in 1 s", "in 2 s\n        within 1 s"))
-    assert result.faults == ["state timeout: state `back` of `m` (u = 75, not yet at its "
-                             "posture, `go lK-p = 90 deg, lH-p = -90 deg in 2 s`)"]
-    assert records[-1]["joints"]["lK-p"] == 75  # five of its ten steps
+    # at the safe speed (`in` left out: lint cannot know how long it takes) within 1 s
+    result, records = run(GO.replace("in 1 s", "within 1 s"))
+    assert result.faults == ["state timeout: state `back` of `m` (u = 70, not yet at its "
+                             "posture, `go lK-p = 90 deg, lH-p = -90 deg`)"]
+    assert records[-1]["joints"]["lK-p"] == 70  # five steps of 2 deg (10 deg/s at 5 Hz)
 
 
 def test_a_posture_state_leads_to_fail_with_its_go_named():

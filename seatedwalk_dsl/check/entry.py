@@ -3,7 +3,6 @@ has values for."""
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -48,8 +47,6 @@ def check_thresholds_entry(motion: ir.Motion, entry: MotionThresholds, loaded: L
             out.append(_not_taught(by_name[name], key, filename, span))
 
 
-# A taught value's name in a key `STATE.C_name`: `C_` and a name, as a `.sw` file writes it.
-_NAMED = re.compile(r"C_[A-Za-z0-9_]+(?:-[A-Za-z_][A-Za-z0-9_]*)*")
 _KEY_HELP = ("a key under `thresholds:` is a state's name (its `C`) or `STATE.C_name` (a "
              "named taught value, `C_load`)")
 
@@ -67,7 +64,7 @@ def key_problem(key: str) -> str | None:
         return f"`{key}` names no taught value after the `.`"
     if taught == "C_":
         return f"`{key}`: `C_` needs a name (`C_load`)"
-    if not _NAMED.fullmatch(taught):
+    if not ir.TAUGHT_NAME.fullmatch(taught):
         return f"`{key}`: `{taught}` is not a taught value's name (`C` or `C_name`)"
     return None
 

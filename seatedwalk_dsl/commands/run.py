@@ -5,13 +5,12 @@ from __future__ import annotations
 import json
 import math
 import os
-import re
 import sys
 import time
 from datetime import datetime, timezone
 from pathlib import Path
 
-from .. import units
+from .. import ir, units
 from ..diagnostic import did_you_mean
 from ..paths import display_name
 from ..paths import check_folder, check_output, input_path
@@ -91,14 +90,11 @@ def overrides_for(program, target: str, sets: list[str]) -> dict:
     return found
 
 
-_TAUGHT_NAME = re.compile(r"C(_[A-Za-z0-9_]+)?")
-
-
 def _setting(text: str, name: str, motions, target: str):
     """What `--set NAME=...` names: (its motion, None for every one; its key; the
     comparisons it sets, one in each motion that has the state)."""
     parts = name.split(".")
-    if len(parts) == 2 and _TAUGHT_NAME.fullmatch(parts[1]) and (
+    if len(parts) == 2 and ir.is_taught_name(parts[1]) and (
             any(s.name == parts[0] for m in motions for s in m.states)
             or all(m.name != parts[0] for m in motions)):
         parts = [None, *parts]  # STATE.C_name
