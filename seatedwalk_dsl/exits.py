@@ -78,7 +78,11 @@ def taught(low: Lowering, node: nodes.Taught, sensor: ir.SensorRef
     scale, offset = 1.0, 0.0
     if node.scale is not None:
         scale = node.scale.value
-        if not (math.isfinite(scale) and scale > 0):
+        if not math.isfinite(scale):
+            low.error("SW208", f"`{number_text(node.scale.text)} * {name}`: the factor is too "
+                      "large to be a number", node.scale.span)
+            return None
+        if scale <= 0:
             low.error("SW212", f"`{number_text(node.scale.text)} * {name}`: the factor must be "
                       "a positive number", node.scale.span,
                       "a factor of 0 or less would turn the taught value into another condition")

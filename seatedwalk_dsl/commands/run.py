@@ -284,7 +284,8 @@ def run(args) -> int:
     if missing:
         print(f"sw run: error: taught thresholds without a value: {', '.join(missing)}\n"
               f"  teach them ({_teach_hint(program, missing, args.robot)}), write them in "
-              f"the motion's .thresholds.yaml, or give them with --set STATE=QUANTITY",
+              f"the motion's .thresholds.yaml, or give them with --set "
+              f"{missing[0].split('.', 1)[-1] if '.' in missing[0] else 'STATE'}=QUANTITY",
               file=sys.stderr)
         return EXIT_ERRORS
     too_fast = [d for d in diagnostics if d.code == "SW303"]
