@@ -426,3 +426,18 @@ def test_a_name_is_one_thing_in_a_motion(tmp_path, header, line, message):
     _, found = check_files(tmp_path, {"m.sw": text})
     assert [d.code for d in found] == ["SW113" if line is None else "SW114"]
     assert message in found[0].message
+
+
+@pytest.mark.parametrize("state, code", [
+    ("lK-p := u step -3 deg until -1 * lK-p <= -60 deg", "SW402"),
+    ("lK-p := u step -3 deg, rK-p := u step 3 deg until lK-p - rK-p >= 30 deg", "SW402"),
+    ("lK-p := u step -3 deg, rK-p := u step -3 deg until lK-p - rK-p >= 30 deg", "SW402"),
+    ("lK-p := u step -3 deg until T-y + T-p >= 30 deg", "SW403"),
+    ("lK-p := u step -3 deg until T-p - lK-p >= 30 deg", None),  # rises: it can come true
+    ("lK-p := u step -3 deg until abs(lK-p - 2 * rK-p) >= 30 deg", None),  # abs: cannot tell
+])
+def test_the_direction_check_reads_a_computed_reading_of_the_states_joints(tmp_path, state,
+                                                                           code):
+    text = edit("K-p := u step -3 deg until lK-p <= 51.3 deg", state)
+    _, found = check_files(tmp_path, {"m.sw": text})
+    assert [d.code for d in found if d.severity == "error"] == ([code] if code else [])

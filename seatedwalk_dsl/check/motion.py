@@ -139,12 +139,14 @@ def _unreachable(cond, state: ir.State, motion: ir.Motion, found: list) -> bool:
 def _direction(cmp: ir.Comparison, state: ir.State, motion: ir.Motion) -> tuple | None:
     """Joint sensors read the commanded angle: only this state's target moves it. The
     diagnostic (as `report`'s arguments) of a comparison that can only hold on entry."""
-    if cmp.sensor.kind not in ("joint", "group"):
-        return None  # a force: the step cannot tell
-    first = cmp.sensor.members[0]  # a group reads as its first member
     # each moved joint: (the target that moves it, its change per tick)
     moved = {m.joint: (target, m.sign * step.value)
              for target, step in state.drives for m in target.members}
+    if cmp.sensor.kind == "computed":
+        return _computed_direction(cmp, state, motion, moved)
+    if cmp.sensor.kind not in ("joint", "group"):
+        return None  # a force: the step cannot tell
+    first = cmp.sensor.members[0]  # a group reads as its first member
     name = cmp.sensor.name
     if first.joint not in moved:
         if motion.balancer and first.joint == motion.balancer.joint:
@@ -163,6 +165,50 @@ def _direction(cmp: ir.Comparison, state: ir.State, motion: ir.Motion) -> tuple 
                 f"hold on entry", cmp.span, f"flip the sign of the step, or the condition to "
                 f"`{'>=' if cmp.op == '<=' else '<='}`")
     return None
+
+
+def _computed_direction(cmp: ir.Comparison, state: ir.State, motion: ir.Motion, moved: dict
+                        ) -> tuple | None:
+    """A computed reading of joints alone, added and scaled (no `abs`): it changes by the
+    sum of its parts' changes each tick, so its direction is known as a joint's is."""
+    terms = _linear_joints(cmp.sensor.expr, 1.0)
+    if terms is None:
+        return None  # a force, or `abs`: the step cannot tell
+    balanced = motion.balancer.joint if motion.balancer else None
+    if any(j == balanced for j, _ in terms):
+        return None  # the balancer moves it
+    rate = sum(k * moved[j][1] for j, k in terms if j in moved)
+    name = cmp.sensor.name
+    if not any(j in moved for j, _ in terms):
+        return ("SW403", f"condition on `{name}`, which state `{state.name}` does not move: "
+                f"it is true on entry or never", cmp.span)
+    if (cmp.op == "<=" and rate > 0) or (cmp.op == ">=" and rate < 0) or rate == 0:
+        how = "does not change as state `{}` steps" if rate == 0 else \
+            "rises with every step of state `{}`" if rate > 0 else \
+            "falls with every step of state `{}`"
+        return ("SW402", f"`{name}` {how.format(state.name)} ({rate:+g} {cmp.sensor.unit} a "
+                f"tick), so `{name} {cmp.op} ...` can only hold on entry", cmp.span)
+    return None
+
+
+def _linear_joints(expr, scale: float) -> list[tuple[str, float]] | None:
+    """A sum of joints and groups (each as its first member times its sign), as (joint,
+    coefficient) terms; None if it reads anything else or takes `abs`."""
+    if expr.op == "abs":
+        return None
+    terms = []
+    for k, arg in zip(expr.coeffs, expr.args):
+        if isinstance(arg, ir.Expr):
+            inner = _linear_joints(arg, scale * k)
+            if inner is None:
+                return None
+            terms += inner
+        elif arg.kind in ("joint", "group"):
+            first = arg.members[0]
+            terms.append((first.joint, scale * k * first.sign))
+        else:
+            return None
+    return terms
 
 
 def _check_exits(state: ir.State, report) -> None:
