@@ -44,6 +44,8 @@ def test_a_sequence_runs_each_argument_as_its_own_motion_and_logs_it_so(tmp_path
     assert deepest == {"bend": 55.0, "bend(knee = 40 deg)": 35.0}
     header = json.loads((tmp_path / "m.jsonl").read_text().splitlines()[0])
     assert set(header["run"]["states"]) == {"bend", "bend(knee = 40 deg)"}
+    assert [item["params"] for item in header["run"]["items"]] == [
+        {"knee": [60.0, "deg"], "hold": [0.4, "s"]}, {"knee": [40.0, "deg"], "hold": [0.4, "s"]}]
 
 
 def test_param_on_the_command_line_sets_every_motion_with_it_and_the_sequence_wins(tmp_path):

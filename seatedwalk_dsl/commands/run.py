@@ -330,13 +330,22 @@ def _prepare(args, session, program, target, overrides, log, header):
             **header, "backend": args.robot,
             "clock": "simulated" if session.clock.simulated else "wall",
             "balance": not args.no_balance, "rates_hz": [m.rate_hz for m, _ in plan.items],
-            "items": [{"motion": m.name, "loops": n} for m, n in plan.items],
+            "items": [{"motion": m.name, "loops": n, **_params(program, m.name)}
+                      for m, n in plan.items],
             "states": moving.states_of(plan.items, moving.units_of(program)),
             "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         })
     except OSError as err:
         raise SessionError(str(err)) from None
     return plan, frames
+
+
+def _params(program, key: str) -> dict:
+    """A motion's parameters as it runs (a sequence's arguments, `--param`, the defaults),
+    for the log: `{"params": {"knee": [55.0, "deg"]}}`, or nothing without any."""
+    motion = program.motions[key]
+    return {"params": {p.name: [p.value.value, p.value.unit] for p in motion.params}} \
+        if motion.params else {}
 
 
 def _run(args, session, plan, frames, log, units) -> int:
