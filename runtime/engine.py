@@ -242,6 +242,13 @@ class Engine:
             if done:
                 return
 
+    def gains(self, motion: MotionCode) -> tuple | None:
+        """The balancer as the ticks' loops take it (`balance_step` inlined), or None when
+        it is off: (left, right, joint, p, i, lower, upper)."""
+        b = motion.balancer if self.balance else None
+        return None if b is None else (b.left, b.right, b.joint, b.p_gain, b.i_gain, b.lower,
+                                       b.upper)
+
     def states(self, motion: MotionCode, loops: int, cmd: list[float], scheduler: Scheduler,
                result: RunResult):
         """The states, looped.
@@ -252,10 +259,7 @@ class Engine:
         which an exit fires ends here with the reference steps. Returns the last snapshot's
         values.
         """
-        balancer = motion.balancer if self.balance else None
-        gains = None if balancer is None else (
-            balancer.left, balancer.right, balancer.joint, balancer.p_gain, balancer.i_gain,
-            balancer.lower, balancer.upper)
+        gains = self.gains(motion)
         progress = exits.Progress(self, motion, loops, result)
         state, loop, wait = motion.states[0], 1, scheduler.wait
         u = state.first_sign * cmd[state.first]

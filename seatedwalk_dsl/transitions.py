@@ -71,7 +71,7 @@ class Judged:
     motion: str
     state: str
     loop: int
-    by: str  # until, on, within, at limit
+    by: str  # until, on, within, at limit, arrive
     index: int | None
     to: str
     dwell: int | None

@@ -289,10 +289,7 @@ class Teacher:
             k, found = _replayed_by(state)
             by = ExitCode("until", k, NEXT, found.text, test=found.test, dwell=1)
         runs = exits.replay_state(state, by)
-        balancer = motion.balancer if engine.balance else None
-        gains = None if balancer is None else (
-            balancer.left, balancer.right, balancer.joint, balancer.p_gain, balancer.i_gain,
-            balancer.lower, balancer.upper)
+        balancer, gains = motion.balancer if engine.balance else None, engine.gains(motion)
         view.phase, view.exit = ("replay" if replay else "running"), None
         view.message = (f"replaying `{state.name}` to reach the state to teach" if replay else
                         f"`{state.name}` is a posture state: it runs by itself"
