@@ -217,13 +217,21 @@ class _Build(Transformer):
 
     def state_stmt(self, children):
         # state NAME : DRIVE, DRIVE... (or GO), then its exits: until..., within, at limit
-        rest = children[3:]
-        drives = [c for c in rest if type(c) is nodes.Drive]
-        go = rest[0] if type(rest[0]) is nodes.Go else None
-        exits = [c for c in rest if type(c) is nodes.Until]
-        last = {type(c): c for c in rest[-2:]}  # `within`, `at limit`
-        return nodes.StateStmt(_name(children[1]), drives, go, exits, last.get(nodes.Within),
-                               last.get(nodes.AtLimit), _span(children))
+        drives, exits, go, within, at_limit = [], [], None, None, None
+        for c in children[3:]:  # one pass: a long file has many states
+            kind = type(c)
+            if kind is nodes.Until:
+                exits.append(c)
+            elif kind is nodes.Drive:
+                drives.append(c)
+            elif kind is nodes.Within:
+                within = c
+            elif kind is nodes.AtLimit:
+                at_limit = c
+            elif kind is nodes.Go:
+                go = c
+        return nodes.StateStmt(_name(children[1]), drives, go, exits, within, at_limit,
+                               _span(children))
 
     def drive(self, children):  # TARGET := u step VALUE
         return nodes.Drive(_name(children[0]), children[4], _span(children))
