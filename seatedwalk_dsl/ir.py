@@ -288,18 +288,18 @@ class State(_IR):
                     found.setdefault(c.threshold.key(self.name), c)
         return found
 
-    def with_taught(self, values: "dict[str, TaughtThreshold | Quantity]") -> "State":
-        """The state with the taught values of `values` (by key) filled in: a Quantity
-        keeps each comparison's own scale and offset, a TaughtThreshold replaces it."""
+    def with_taught(self, values: "dict[str, Quantity]", source: str | None = None
+                    ) -> "State":
+        """The state with the taught values of `values` (by key) and the file they came
+        from filled in; each comparison keeps its own scale and offset (`0.8 * C`)."""
         def swap(cond):
             if cond.kind == "compare":
                 t = cond.threshold
-                new = values.get(t.key(self.name)) if t.kind == "taught" else None
-                if new is None:
+                value = values.get(t.key(self.name)) if t.kind == "taught" else None
+                if value is None:
                     return cond
-                if isinstance(new, Quantity):
-                    new = t.model_copy(update={"value": new})
-                return cond.model_copy(update={"threshold": new})
+                return cond.model_copy(update={"threshold": t.model_copy(
+                    update={"value": value, "source": source})})
             return cond.model_copy(update={"parts": tuple(swap(p) for p in cond.parts)})
 
         return self.model_copy(update={"exits": tuple(

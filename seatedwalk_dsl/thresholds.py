@@ -275,25 +275,8 @@ def _fill(motion: ir.Motion, robot: RobotDescription, entry: MotionThresholds, l
             if quantity is not None:
                 found[key] = quantity
         if found:
-            states[i] = _taught(state, found, filename)
+            states[i] = state.with_taught(found, filename)
     return motion.model_copy(update={"states": tuple(states)})
-
-
-def _taught(state: ir.State, values: dict[str, ir.Quantity], source: str) -> ir.State:
-    """`state` with the taught values of `values` (by key) and the file they came from
-    filled in; each comparison keeps its own scale and offset (`0.8 * C`, `C + 2 N`)."""
-    def swap(cond):
-        if cond.kind == "compare":
-            t = cond.threshold
-            value = values.get(t.key(state.name)) if t.kind == "taught" else None
-            if value is None:
-                return cond
-            return cond.model_copy(update={"threshold": t.model_copy(
-                update={"value": value, "source": source})})
-        return cond.model_copy(update={"parts": tuple(swap(p) for p in cond.parts)})
-
-    return state.model_copy(update={"exits": tuple(
-        e.model_copy(update={"condition": swap(e.condition)}) for e in state.exits)})
 
 
 def _untaught(state: ir.State, key: str, comparison: ir.Comparison, value: Value | None,
