@@ -215,6 +215,7 @@ def state_line(draw, index: int, states: list[str], groups: dict, balance: bool,
         step_written, step = "stride", extra["params"]["stride"][1]
     head = f"{target}{g()}:={g()}u{g()}step{g()}{step_written}"
     posture = second and draw(st.integers(0, 4)) == 0
+    go_in = None
     if second and not posture and draw(st.booleans()):  # a second target, its own step
         other = draw(st.sampled_from(targets))
         if _disjoint(members(other, groups), mem):
@@ -230,10 +231,13 @@ def state_line(draw, index: int, states: list[str], groups: dict, balance: bool,
                              for j in chosen)
         head = f"go{g()}{settings}"
         if draw(st.booleans()):
-            head += f"{g()}in{g()}{draw(quantity(draw(number(6, 20))[0], 's'))}"
+            go_in = draw(number(6, 20))
+            head += f"{g()}in{g()}{draw(quantity(go_in[0], 's'))}"
         head += draw(goto([None, "next", "loop", "stop", *states[index + 1:]]))
     text = f"state{g()}{states[index]}:{g()}{head}"
     within = draw(number(1, 120)) if draw(st.booleans()) else None
+    if within and posture and go_in and within[1] <= go_in[1]:
+        within = None  # `in` must be shorter than the time bound (SW406)
     bound = within[1] if within else ROBOT.safety.state_timeout_s
     leaf = comparison(target, mem, step, [2, {}], extra)
     if posture:  # a posture state's exits read forces only: its joints move every way
