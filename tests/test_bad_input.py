@@ -25,6 +25,7 @@ CLEAR = re.compile(r"^(sw( \w+)?: error: |error\[SW\d{3}\]: |[^:\s]+:\d+:\d+: SW
 BAD_PATHS = ["missing", "folder", "fifo", "/dev/zero", "/dev/urandom", "/dev/null", "empty",
              "binary", "secret-link"]
 BAD_NUMBERS = ["nan", "inf", "-inf", "1e309", "-5", "0", "9" * 4301]
+ESC_NAME = "k\x1b]0;PWNED\x07"  # a terminal escape where a name goes
 
 
 def _make(folder: Path, kind: str) -> str:
@@ -72,6 +73,19 @@ def _cases():
         ("run --seed", ["run", "motions/move_forward.sw", "--seed", "{}"], numbers[:4] + ["-5"]),
         ("run --loops", ["run", "motions/move_forward.sw", "--loops", "{}"], numbers),
         ("run --set", ["run", "motions/move_forward.sw", "--set", "lean_fwd={} N"], numbers[:4]),
+        # the second edition's flags: a parameter's value and name, a named taught value
+        ("run --param", ["run", "motions/examples/paddle_left.sw", "--motion", "paddle_left",
+                         "--param", "knee={} deg"], numbers[:4]),
+        ("run --param NAME", ["run", "motions/examples/paddle_left.sw", "--param", "{}=5deg"],
+         ["", "kne", "C", ESC_NAME]),
+        ("run --param unit", ["run", "motions/examples/paddle_left.sw", "--motion",
+                              "paddle_left", "--param", "knee={}"], ["5N", "5", "5 degs", "-"]),
+        ("run --set C_name", ["run", "motions/examples/paddle_left.sw", "--motion",
+                              "paddle_left", "--set", "plant.{}=5N"],
+         ["C_", "C_nope", ESC_NAME, "C_load.x"]),
+        ("teach --param", ["teach", "motions/examples/paddle_left.sw", "--panel", "script",
+                           "--script", "motions/teach/examples/paddle_left.yaml",
+                           "--param", "knee={} deg"], numbers[:4]),
         ("teach", ["teach", "{}", "--panel", "script", "--script",
                    "motions/teach/move_forward.yaml"],
          paths),
