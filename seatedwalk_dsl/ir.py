@@ -15,7 +15,8 @@ from pydantic import BaseModel, ConfigDict, Field
 from .diagnostic import Span
 from .robot import RobotDescription
 
-Unit = Literal["deg", "rad", "N", "raw", "s", "Hz"]
+Unit = Literal["deg", "rad", "N", "raw", "m", "cm", "mm", "s", "Hz"]
+Axis = Literal["x", "y", "z"]
 Op = Literal["<=", ">="]
 
 
@@ -96,26 +97,34 @@ class Member(_IR):
 
 
 class Target(_IR):
-    """What a state's `u` drives (`f_i`): a joint, or a group of joints."""
+    """What a state's `u` drives (`f_i`): a joint, a group of joints, or a coordinate of a
+    named point (`lfoot.x`, task space: IK moves the point's chain, its members)."""
 
     name: str
-    kind: Literal["joint", "group"]
+    kind: Literal["joint", "group", "point"]
     members: tuple[Member, ...] = Field(min_length=1)
     unit: Unit
-    lower: float = Field(description="lowest u that keeps every member within its limits")
+    lower: float = Field(description="lowest u that keeps every member within its limits; "
+                         "a point's: how far IK reaches from the motion's init")
     upper: float
+    point: str | None = Field(None, description="a point target's point (`lfoot`)")
+    axis: Axis | None = Field(None, description="a point target's coordinate, in metres")
 
 
 class SensorRef(_IR):
-    """What a condition reads (`s_i`). Joints and groups read the commanded angle; a
-    `computed` reading is an expression of others (`sensor NAME = EXPR`, `abs(...)`)."""
+    """What a condition reads (`s_i`). Joints and groups read the commanded angle, points
+    their position in the commanded posture; a `computed` reading is an expression of
+    others (`sensor NAME = EXPR`, `abs(...)`)."""
 
     name: str = Field(description="as written: a name, or an expression's text")
-    kind: Literal["sensor", "derived", "joint", "group", "computed"]
+    kind: Literal["sensor", "derived", "joint", "group", "point", "computed"]
     unit: Unit
     parts: tuple[str, ...] = Field((), description="summed sensors of a derived sensor")
     members: tuple[Member, ...] = Field((), description="joints of a joint or group sensor")
     expr: "Expr | None" = Field(None, description="a computed reading's expression")
+    point: str | None = Field(None, description="a point's coordinate (`lfoot.x`), read "
+                              "from the commanded posture by forward kinematics, in m")
+    axis: Axis | None = None
 
 
 class Expr(_IR):

@@ -10,6 +10,7 @@ numbers); if its real name is not `.yaml`, errors never quote it.
 import errno
 import math
 import os
+import re
 import stat
 from functools import lru_cache
 from importlib import resources
@@ -18,9 +19,11 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from . import kinematics
 from .source import SourceError, YAMLProblem, decode, load_yaml, read_bytes, shows_content
 
 BUILTIN = ("musashi_olegs",)
+POINT_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 class _Model(BaseModel):
@@ -85,12 +88,24 @@ class Muscle(_Model):
     max_temperature_c: float
 
 
+class BodyPoint(_Model):
+    """A named point for task space (`lfoot.x`): a spot on a link, or the centre of mass."""
+
+    link: str = Field(description="a link of the kinematic model, or `com`")
+    at: tuple[float, float, float] = Field((0.0, 0.0, 0.0), description="metres, link frame")
+    chain: tuple[str, ...] = Field(min_length=1, description="the joints IK moves")
+    axes: tuple[Literal["x", "y", "z"], ...] = Field(
+        min_length=1, description="the coordinates the chain controls")
+
+
 class Body(_Model):
-    """Masses and lengths for the physics simulator's scene (runtime/backends/scene.py)."""
+    """The links' masses and lengths: the kinematic model (`kinematics`) and the physics
+    simulator's scene (runtime/backends/scene.py) are built from them; named points."""
 
     masses: dict[Literal["pelvis", "torso", "thigh", "shank", "foot"], float]
     lengths: dict[Literal["thigh", "shank", "torso_com", "hip_spacing"], float]
     zero: dict[str, float] = Field({}, description="angle at which a joint's link is straight")
+    points: dict[str, BodyPoint] = {}
 
 
 class RobotDescription(_Model):
@@ -142,7 +157,28 @@ class RobotDescription(_Model):
             for joint in muscle.arms:
                 if joint not in self.joints:
                     raise ValueError(f"muscle `{muscle.name}`: unknown joint `{joint}`")
+        if self.body is not None and self.body.points:
+            self._points()
         return self
+
+    def _points(self) -> None:
+        for name, point in self.body.points.items():
+            if not POINT_NAME.fullmatch(name):
+                raise ValueError(f"point `{name}`: a point's name is a letter or `_`, then "
+                                 "letters, digits or `_`")
+            if name in self.joints or name in self.groups or name in self.sensors \
+                    or name in self.derived:
+                raise ValueError(f"point `{name}` has the name of a joint, group or sensor")
+            for joint in point.chain:
+                if joint not in self.joints:
+                    raise ValueError(f"point `{name}`: unknown joint `{joint}` in its chain")
+            if len(set(point.chain)) != len(point.chain) or \
+                    len(set(point.axes)) != len(point.axes):
+                raise ValueError(f"point `{name}` names a joint or an axis twice")
+        try:
+            kinematics.Model(self)
+        except kinematics.KinematicsError as err:
+            raise ValueError(str(err)) from None
 
     def members(self, group: str) -> tuple[tuple[str, int], ...]:
         """A group's (joint, sign) pairs."""

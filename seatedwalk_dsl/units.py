@@ -1,7 +1,7 @@
-"""Units of the language: `deg`, `rad`, `N`, `raw`, `s`, `Hz`.
+"""Units of the language: `deg`, `rad`, `N`, `raw`, `m`, `cm`, `mm`, `s`, `Hz`.
 
 A quantity always carries its unit. Units of the same dimension convert (deg and
-rad); nothing else does.
+rad; m, cm and mm); nothing else does.
 """
 
 from __future__ import annotations
@@ -15,6 +15,9 @@ UNITS: dict[str, tuple[str, float]] = {
     "rad": ("angle", 1.0),
     "N": ("force", 1.0),
     "raw": ("raw", 1.0),  # dimensionless FSR values
+    "m": ("length", 1.0),  # task space: a point's coordinates
+    "cm": ("length", 0.01),
+    "mm": ("length", 0.001),
     "s": ("time", 1.0),
     "Hz": ("frequency", 1.0),
 }

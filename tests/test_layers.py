@@ -19,7 +19,7 @@ import pytest
 from helpers import REPO
 
 # the package's modules, by layer (names as imported: `seatedwalk_dsl.X`)
-FOUNDATION = {"usage", "atomic", "paths", "source", "diagnostic", "units"}
+FOUNDATION = {"usage", "atomic", "paths", "source", "diagnostic", "units", "kinematics"}
 COMPILER = {"syntax", "lalr", "nodes", "lower", "exits", "ir", "check", "robot", "thresholds",
             "loader", "fmt", "render", "grammars"}
 PARSER_AND_CHECKER = {"syntax", "lalr", "grammars", "nodes", "lower", "exits", "check", "loader",

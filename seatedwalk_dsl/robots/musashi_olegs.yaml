@@ -100,11 +100,21 @@ muscles:
   - {name: r_popliteus,         arms: {rK-y: 0.015},              rest_length_m: 0.08, max_tension_n: 300, max_temperature_c: 70}
   - {name: r_biceps_femoris_sh, arms: {rK-y: -0.015, rK-p: 0.020}, rest_length_m: 0.25, max_tension_n: 500, max_temperature_c: 70}
 
-# For the physics simulator (runtime/scene.py generates its MuJoCo scene from this file):
-# link masses (kg) and lengths (m), and each joint's angle at which the scene's link is
-# straight (thigh horizontal forward, shank vertical); joints not named are straight at 0.
-# ILLUSTRATIVE values of a human-sized lower body, like the muscles above.
+# The kinematic model (seatedwalk_dsl/kinematics.py) and the physics simulator's scene
+# (runtime/backends/scene.py) are built from this section: link masses (kg) and lengths
+# (m), and each joint's angle at which its link is straight (thigh horizontal forward,
+# shank vertical); joints not named are straight at 0. ILLUSTRATIVE values of a
+# human-sized lower body, like the muscles above.
 body:
   masses: {pelvis: 4.0, torso: 20.0, thigh: 2.5, shank: 1.5, foot: 0.5}
   lengths: {thigh: 0.36, shank: 0.50, torso_com: 0.38, hip_spacing: 0.18}
   zero: {lH-p: -90, rH-p: -90, lK-p: 90, rK-p: 90}
+  # Named points for task space (`lfoot.x := u step +1 cm`, `until lfoot.z >= ...`), in
+  # the seat's frame: a spot `at` (m) on a link (pelvis, torso, l_thigh, l_shank, l_foot,
+  # ...; `com`: the centre of mass); `chain`: the joints IK moves; `axes`: the coordinates
+  # the chain controls (a target moves one of them and holds the others).
+  points:
+    lfoot: {link: l_foot, at: [0.04, 0, -0.055], chain: [lH-p, lK-p], axes: [x, z]}  # the sole
+    rfoot: {link: r_foot, at: [0.04, 0, -0.055], chain: [rH-p, rK-p], axes: [x, z]}
+    torso: {link: torso, at: [0, 0, 0.58], chain: [T-p], axes: [x]}  # the torso's top
+    com:   {link: com, chain: [T-p], axes: [x]}
