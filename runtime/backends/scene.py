@@ -1,13 +1,18 @@
 """The MuJoCo scene of the seated robot on a caster chair, generated from the robot description.
 
 One source of truth: joints, their limits and names, link masses and lengths come from
-the description (its `body` section); the chair, contacts and servo gains from
-`sim.yaml`. The torso is `T-r -> T-p -> T-y`; each leg `H-y -> H-r -> H-p -> K-p -> K-y`
+the description (its `body` section), placed by the kinematic model
+(`seatedwalk_dsl.kinematics`: the bodies, where each sits on its parent, the joint that
+turns it, where its masses are), so that the scene and the model cannot drift apart; the
+chair, contacts and servo gains come from `sim.yaml`. What is the scene's own is the
+shapes of those masses (a box, a capsule, a pad's sphere) and the small inertia of a
+joint's body. The torso is `T-r -> T-p -> T-y`; each leg `H-y -> H-r -> H-p -> K-p -> K-y`
 (yaw before roll, or roll and yaw lock together when seated). A joint's scene angle is
 its description angle minus its `body.zero` (thigh horizontal at H-p = -90 deg, shank
 vertical at K-p = 90 deg). Touch sensors stand for the 4 loadcells under each foot and the
 4 FSRs under each buttock; the buttock-seat contacts are explicit pairs (MuJoCo ignores
-contacts between a body and its parent).
+contacts between a body and its parent). Each named point on a link (`body.points`, the
+centre of mass aside) is a site `point_<name>` there, for tools to read the physical point.
 """
 
 from __future__ import annotations
@@ -15,14 +20,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from ... import kinematics as kin
 from ..params import load_params as _load
 
-
-TORSO = ("T-r", "T-p", "T-y")
-LEG = ("H-y", "H-r", "H-p", "K-p", "K-y")
-AXES = {"r": "1 0 0", "p": "0 1 0", "y": "0 0 1"}
-FOOT_PADS = ((0.13, 0.04), (0.13, -0.04), (-0.05, 0.04), (-0.05, -0.04))
-BUTTOCK_PADS = ((0.03, 0.06), (0.03, 0.11), (-0.05, 0.06), (-0.05, 0.11))
+AXES = {0: "1 0 0", 1: "0 1 0", 2: "0 0 1"}  # a joint's axis, by kinematics.Link.axis
+INERTIA = "1e-4 1e-4 1e-4"  # a joint's small body (its mass: kinematics.JOINT_MASS)
 
 
 def load_params(path: Path | None = None) -> dict:
@@ -33,14 +35,86 @@ class SceneError(Exception):
     pass
 
 
-def _joint(robot, name: str, group: str, angle) -> str:
-    if name not in robot.joints:
-        raise SceneError(f"the scene needs joint `{name}`; the robot has none")
+def _num(x: float) -> str:
+    return "0" if x == 0 else repr(float(x))  # exact (never "-0.0")
+
+
+def _vec(v) -> str:
+    return " ".join(_num(x) for x in v)
+
+
+def _joint(robot, name: str, axis: int, angle) -> str:
     j = robot.joints[name]
     zero = robot.body.zero.get(name, 0.0)
     lo, hi = angle(j.lower - zero), angle(j.upper - zero)
-    return (f'<joint name="{name}" axis="{AXES[name[-1]]}" class="{group}" '
+    return (f'<joint name="{name}" axis="{AXES[axis]}" class="{_group(name)}" '
             f'range="{lo:.5f} {hi:.5f}"/>')
+
+
+def _pads(side_names, pads, geom: str, site: str) -> str:
+    """Contact pads (`pads`: (where, kg)), each a geom and a touch sensor's site (named and
+    classed `<side>_<geom><i>`, `<side>_<site><i>`)."""
+    out = ""
+    for k, (at, kg) in enumerate(pads):
+        side, i = side_names[k]
+        out += (f'<geom name="{side}_{geom}{i}" class="{geom}" pos="{_vec(at)}" '
+                f'mass="{_num(kg)}"/><site name="{side}_{site}{i}" class="{site}" '
+                f'pos="{_vec(at)}"/>')
+    return out
+
+
+def _shapes(link: kin.Link, params: dict) -> str:
+    """The geoms of a link's masses (where and how heavy: the kinematic model's)."""
+    role = link.name.split("_", 1)[1] if link.name[:2] in ("l_", "r_") else link.name
+    if role in ("torso_roll", "torso_pitch", "hip_yaw", "hip_roll", "knee"):
+        ((at, kg),) = link.masses
+        return f'<inertial pos="{_vec(at)}" mass="{_num(kg)}" diaginertia="{INERTIA}"/>'
+    (at, kg), *pads = link.masses
+    if role == "pelvis":
+        n = len(kin.BUTTOCK_PADS)
+        names = [("lr"[k // n], k % n) for k in range(len(pads))]
+        return (f'<geom class="vis" type="box" pos="{_vec(at)}" size="0.08 0.14 0.05" '
+                f'mass="{_num(kg)}"/>' + _pads(names, pads, "butt", "fsr"))
+    if role == "torso":
+        return (f'<geom class="vis" type="capsule" fromto="0 0 0 0 0 {at[2] - 0.2:.3f}" '
+                f'size="0.04"/><geom class="vis" type="box" pos="{_vec(at)}" '
+                f'size="0.1 0.16 0.2" mass="{_num(kg)}"/>{_payload(params.get("payload"))}')
+    if role in ("thigh", "shank"):  # a capsule from the joint, its mass at its middle
+        return (f'<geom class="vis" type="capsule" fromto="0 0 0 {_vec(2 * x for x in at)}" '
+                f'size="{0.045 if role == "thigh" else 0.04}" mass="{_num(kg)}"/>')
+    if role == "foot":
+        names = [(link.name[0], k) for k in range(len(pads))]
+        return (f'<geom class="vis" type="box" pos="{_vec(at)}" size="0.1 0.05 0.015" '
+                f'mass="{_num(kg)}"/>' + _pads(names, pads, "pad", "lc"))
+    raise SceneError(f"the scene has no shape for link `{link.name}`")
+
+
+PELVIS_JOINTS = """
+          <joint name="pelvis_z" type="slide" axis="0 0 1" range="-0.02 0.05" damping="20"/>
+          <joint name="pelvis_pitch" type="hinge" axis="0 1 0" range="-0.2 0.2" damping="5"/>
+          <joint name="pelvis_roll" type="hinge" axis="1 0 0" range="-0.2 0.2" damping="5"/>"""
+
+
+def _bodies(robot, tree, params: dict, angle) -> str:
+    """The robot's bodies, as the kinematic model's tree has them (parents first)."""
+    points: dict[int, str] = {}
+    for name, point in (robot.body.points or {}).items():
+        if point.link != "com":
+            i = next(k for k, link in enumerate(tree) if link.name == point.link)
+            points[i] = points.get(i, "") + (f'<site name="point_{name}" class="point" '
+                                             f'pos="{_vec(point.at)}"/>')
+
+    def body(i: int, indent: str) -> str:
+        link = tree[i]
+        pos = f' pos="{_vec(link.pos)}"' if any(link.pos) else ""
+        joint = (_joint(robot, link.joint, link.axis, angle) if link.joint
+                 else PELVIS_JOINTS if link.parent < 0 else "")
+        inner = "".join(body(k, indent + "  ") for k, child in enumerate(tree)
+                        if child.parent == i)
+        return (f'\n{indent}<body name="{link.name}"{pos}>{joint}'
+                f'{_shapes(link, params)}{points.get(i, "")}{inner}\n{indent}</body>')
+
+    return "".join(body(i, "        ") for i, link in enumerate(tree) if link.parent < 0)
 
 
 def scene_xml(robot, params: dict | None = None) -> str:
@@ -48,54 +122,32 @@ def scene_xml(robot, params: dict | None = None) -> str:
     if robot.body is None:
         raise SceneError(f"robot `{robot.name}` has no `body` section: the simulator needs "
                          "its link masses and lengths")
+    try:
+        tree = kin.links(robot)
+    except kin.KinematicsError as err:
+        raise SceneError(str(err)) from None
+    if sum(link.parent < 0 for link in tree) != 1:
+        raise SceneError("the scene seats one body, the pelvis, on the chair")
     p = params or load_params()
     rad = math.radians if robot.angle_unit == "deg" else float
-    m, length = robot.body.masses, robot.body.lengths
     f = p["friction"]
-    legs = ""
-    for side, sy in (("l", 1), ("r", -1)):
-        j = {n: _joint(robot, side + n, "hip" if n.startswith("H") else "knee", rad) for n in LEG}
-        pads = "".join(f'<geom name="{side}_pad{i}" class="pad" pos="{x} {y} -0.045"/>'
-                       f'<site name="{side}_lc{i}" class="lc" pos="{x} {y} -0.045"/>'
-                       for i, (x, y) in enumerate(FOOT_PADS))
-        legs += f"""
-        <body name="{side}_hip_yaw" pos="0.02 {sy * length['hip_spacing'] / 2:.4f} 0.06">
-          <inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>{j['H-y']}
-          <body name="{side}_hip_roll"><inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>{j['H-r']}
-            <body name="{side}_thigh">{j['H-p']}
-              <geom class="vis" type="capsule" fromto="0 0 0 {length['thigh']} 0 0" size="0.045" mass="{m['thigh']}"/>
-              <body name="{side}_knee" pos="{length['thigh']} 0 0"><inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>{j['K-p']}
-                <body name="{side}_shank">{j['K-y']}
-                  <geom class="vis" type="capsule" fromto="0 0 0 0 0 -{length['shank']}" size="0.04" mass="{m['shank']}"/>
-                  <body name="{side}_foot" pos="0 0 -{length['shank']}">
-                    <geom class="vis" type="box" pos="0.04 0 -0.03" size="0.1 0.05 0.015" mass="{m['foot']}"/>{pads}
-                  </body>
-                </body>
-              </body>
-            </body>
-          </body>
-        </body>"""
     c = p["chair"]
     casters = "".join(
         f'<geom name="caster{i}" class="caster" pos="{c["caster_radius_m"] * math.cos(2 * math.pi * i / c["casters"]):.4f} '
         f'{c["caster_radius_m"] * math.sin(2 * math.pi * i / c["casters"]):.4f} -0.075"/>'
         for i in range(c["casters"]))
-    buttocks, pairs = "", ""
-    for side, sy in (("l", 1), ("r", -1)):
-        for i, (x, y) in enumerate(BUTTOCK_PADS):
-            buttocks += (f'<geom name="{side}_butt{i}" class="butt" pos="{x} {y * sy} 0"/>'
-                         f'<site name="{side}_fsr{i}" class="fsr" pos="{x} {y * sy} 0"/>')
-            pairs += (f'<pair geom1="{side}_butt{i}" geom2="seat_top" '
-                      f'friction="{f["buttock"]} {f["buttock"]} 0.005 0.0001 0.0001"/>')
-    torso = {n: _joint(robot, n, "torso", rad) for n in TORSO}
+    pairs = "".join(f'<pair geom1="{side}_butt{i}" geom2="seat_top" '
+                    f'friction="{f["buttock"]} {f["buttock"]} 0.005 0.0001 0.0001"/>'
+                    for side in "lr" for i in range(len(kin.BUTTOCK_PADS)))
     g = p["gains"]
     actuators = "".join(
-        f'<position name="a_{name}" joint="{name}" kp="{g[_group(name)]["kp"]}" '
-        f'forcerange="-300 300"/>' for name in (*TORSO, *(s + n for s in "lr" for n in LEG)))
+        f'<position name="a_{link.joint}" joint="{link.joint}" '
+        f'kp="{g[_group(link.joint)]["kp"]}" forcerange="-300 300"/>'
+        for link in tree if link.joint)
     sensors = "".join(f'<touch name="{side}_lc{i}" site="{side}_lc{i}"/>'
-                      for side in "lr" for i in range(4))
+                      for side in "lr" for i in range(len(kin.FOOT_PADS)))
     sensors += "".join(f'<touch name="{side}_fsr{i}" site="{side}_fsr{i}"/>'
-                       for side in "lr" for i in range(4))
+                       for side in "lr" for i in range(len(kin.BUTTOCK_PADS)))
     return f"""<mujoco model="{robot.name}_seated">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{p['timestep_s']}" integrator="implicitfast" cone="elliptic" impratio="10"/>
@@ -108,11 +160,12 @@ def scene_xml(robot, params: dict | None = None) -> str:
   <default>
     <geom contype="0" conaffinity="0" density="0"/>
     <default class="vis"><geom rgba="0.7 0.7 0.8 1"/></default>
-    <default class="pad"><geom type="sphere" size="0.01" contype="1" conaffinity="1" priority="1" friction="{f['foot']} 0.005 0.0001" mass="0.01" rgba="1 0.3 0.3 1"/></default>
+    <default class="pad"><geom type="sphere" size="0.01" contype="1" conaffinity="1" priority="1" friction="{f['foot']} 0.005 0.0001" rgba="1 0.3 0.3 1"/></default>
     <default class="caster"><geom type="sphere" size="0.025" contype="1" conaffinity="1" priority="1" friction="{f['caster']} 0.005 0.0001" mass="0.1" rgba="0.2 0.2 0.2 1"/></default>
-    <default class="butt"><geom type="sphere" size="0.02" mass="0.01" rgba="1 0.6 0.2 1"/></default>
+    <default class="butt"><geom type="sphere" size="0.02" rgba="1 0.6 0.2 1"/></default>
     <default class="lc"><site type="sphere" size="0.016" rgba="0 1 0 0.3"/></default>
     <default class="fsr"><site type="sphere" size="0.026" rgba="0 0 1 0.3"/></default>
+    <default class="point"><site type="sphere" size="0.01" group="4" rgba="1 0 1 0.5"/></default>
     <default class="hip"><joint damping="{g['hip']['kd']}" armature="0.02"/></default>
     <default class="knee"><joint damping="{g['knee']['kd']}" armature="0.02"/></default>
     <default class="torso"><joint damping="{g['torso']['kd']}" armature="0.05"/></default>
@@ -128,22 +181,7 @@ def scene_xml(robot, params: dict | None = None) -> str:
       {casters}
       <body name="seat" pos="0 0 {c['seat_height']}">
         <joint name="swivel" type="hinge" axis="0 0 1" damping="2" frictionloss="1"/>
-        <geom name="seat_top" type="box" size="0.22 0.22 0.025" mass="{c['seat_mass']}" rgba="0.3 0.3 0.6 1"/>
-        <body name="pelvis" pos="0 0 0.045">
-          <joint name="pelvis_z" type="slide" axis="0 0 1" range="-0.02 0.05" damping="20"/>
-          <joint name="pelvis_pitch" type="hinge" axis="0 1 0" range="-0.2 0.2" damping="5"/>
-          <joint name="pelvis_roll" type="hinge" axis="1 0 0" range="-0.2 0.2" damping="5"/>
-          <geom class="vis" type="box" pos="0 0 0.07" size="0.08 0.14 0.05" mass="{m['pelvis']}"/>
-          {buttocks}
-          <body name="torso_roll" pos="0 0 0.12"><inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>{torso['T-r']}
-            <body name="torso_pitch"><inertial pos="0 0 0" mass="0.05" diaginertia="1e-4 1e-4 1e-4"/>{torso['T-p']}
-              <body name="torso">{torso['T-y']}
-                <geom class="vis" type="capsule" fromto="0 0 0 0 0 {length['torso_com'] - 0.2:.3f}" size="0.04"/>
-                <geom class="vis" type="box" pos="0 0 {length['torso_com']}" size="0.1 0.16 0.2" mass="{m['torso']}"/>{_payload(p.get("payload"))}
-              </body>
-            </body>
-          </body>{legs}
-        </body>
+        <geom name="seat_top" type="box" size="0.22 0.22 0.025" mass="{c['seat_mass']}" rgba="0.3 0.3 0.6 1"/>{_bodies(robot, tree, p, rad)}
       </body>
     </body>
   </worldbody>
