@@ -262,7 +262,7 @@ class Engine:
         gains = self.gains(motion)
         progress = exits.Progress(self, motion, loops, result)
         state, loop, wait = motion.states[0], 1, scheduler.wait
-        u = state.first_sign * cmd[state.first]
+        u = state.drives[0].u(cmd)
         while True:
             if state.fast:
                 now, values, s, u = self._until(motion, state, loop, u, cmd, wait, gains)
@@ -275,7 +275,7 @@ class Engine:
             state, loop, finished, taken = progress.take(state, fired, s, u, now)
             if taken.to == "fail":
                 exits.fail(self, motion, ran, ran_loop, u, values, cmd, fired, taken)
-            u = state.first_sign * cmd[state.first]  # u starts at the target's command
+            u = state.drives[0].u(cmd)  # u starts at the target's command
             bal = self.balance_step(motion, values, cmd) if gains else None
             try:
                 self.backend.actuators.write(cmd)

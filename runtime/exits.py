@@ -32,7 +32,8 @@ def until(engine, motion, state, loop, u, cmd, wait, gains, progress):
     counts = on_counts + [0] * (len(tests) - len(on_counts))
     lower, upper, step, members, timeout = (state.lower, state.upper, state.step,
                                             state.members, state.timeout_ticks)
-    moves = Moves(state, u, cmd) if len(state.drives) > 1 or state.go else None
+    moves = Moves(state, cmd) if len(state.drives) > 1 or state.go or state.drives[0].ik \
+        else None
     at_limit, loop_left = state.at_limit_exit, maxsize
     limit = _at_limit(state) if moves is None else moves.at_limit
     arrive = maxsize if moves is None or state.go is None else moves.ticks
@@ -75,6 +76,10 @@ def until(engine, motion, state, loop, u, cmd, wait, gains, progress):
                 cmd[j] = sign * u
         else:
             u = moves.step(cmd, in_state == arrive)
+            if u is None:  # a point IK cannot reach: `at limit` fires next tick, or a fault
+                u = was
+                if at_limit is None:
+                    _out_of_reach(engine, motion, state, loop, was, values, cmd, moves.blocked)
         if gains:  # `balance_step`, inlined
             d = values[b_left] - values[b_right]
             integral = engine.integral + d
@@ -98,15 +103,20 @@ def until(engine, motion, state, loop, u, cmd, wait, gains, progress):
 
 
 class Moves:
-    """The targets of a state of several, or of a posture state, from its entry: each
-    target's u (from its joint's command), its Δu and range. A posture state's Δu is
-    (goal - start) / n for its n ticks (`GoCode`), and its n-th step lands on the goal."""
+    """The targets of a state of several, a posture state, or a point's (task space),
+    from its entry: each target's u (its joint's command, its point's coordinate), its Δu
+    and range. A posture state's Δu is (goal - start) / n for its n ticks (`GoCode`), and
+    its n-th step lands on the goal. A point's u is solved for by IK each step, with the
+    point's other axes held where they were on entry, no joint faster than its speed."""
 
-    __slots__ = ("us", "rows", "goals", "ticks")
+    __slots__ = ("us", "rows", "goals", "ticks", "holds", "blocked")
 
-    def __init__(self, state, u: float, cmd: list[float]):
+    def __init__(self, state, cmd: list[float]):
         drives, go = state.drives, state.go
-        self.us = [u] + [d.first_sign * cmd[d.first] for d in drives[1:]]
+        self.us = [d.u(cmd) for d in drives]
+        self.holds = [d.ik.solver.held(d.ik.solver.position(cmd)) if d.ik else None
+                      for d in drives]
+        self.blocked = None  # (point target, u) IK could not reach
         steps = [d.step for d in drives]
         self.goals, self.ticks = None, 0
         if go is not None:
@@ -114,14 +124,24 @@ class Moves:
             far = max(abs(g - x) for g, x in zip(go.goals, self.us))
             self.ticks = go.ticks or max(1, math.ceil(far / go.per_tick))
             steps = [(g - x) / self.ticks for g, x in zip(go.goals, self.us)]
-        self.rows = tuple((k, dstep, d.lower, d.upper, d.members)
+        self.rows = tuple((k, dstep, d.lower, d.upper, d.members, d.ik)
                           for k, (d, dstep) in enumerate(zip(drives, steps)))
 
-    def step(self, cmd: list[float], last: bool) -> float:
-        """Every target one step (onto its goal if `last`), clamped: the first one's u."""
-        us, goals = self.us, self.goals
-        for k, dstep, lower, upper, members in self.rows:
+    def step(self, cmd: list[float], last: bool) -> float | None:
+        """Every target one step (onto its goal if `last`), clamped: the first one's u.
+        None, with `cmd` as it was, when IK cannot reach a point's next u (`blocked`)."""
+        us, goals, before = self.us, self.goals, None
+        for k, dstep, lower, upper, members, ik in self.rows:
             u = goals[k] if last else us[k] + dstep
+            if ik is not None:
+                if before is None:
+                    before = (list(cmd), list(us))
+                if ik.solver.solve(cmd, u, self.holds[k], ik.max_step) is not None:
+                    cmd[:], us[:] = before
+                    self.blocked = (ik.name, u)
+                    return None
+                us[k] = ik.solver.reached
+                continue
             u = upper if u > upper else lower if u < lower else u
             us[k] = u
             for j, sign in members:
@@ -130,11 +150,13 @@ class Moves:
 
     def at_limit(self, _u: float = 0.0) -> bool:
         """Every target at the limit its step runs into (a target that does not move runs
-        into none). `_u`, the first target's u, is known here already: the call is the one
-        state of one target makes."""
+        into none), or a point IK cannot take further. `_u`, the first target's u, is known
+        here already: the call is the one state of one target makes."""
+        if self.blocked is not None:
+            return True
         us = self.us
-        return all(dstep > 0 and us[k] >= upper or dstep < 0 and us[k] <= lower
-                   for k, dstep, lower, upper, _ in self.rows)
+        return all(ik is None and (dstep > 0 and us[k] >= upper or dstep < 0 and us[k] <= lower)
+                   for k, dstep, lower, upper, _, ik in self.rows)
 
 
 def _at_limit(state):
@@ -156,6 +178,15 @@ def _bounded(engine, motion, state, loop, u, values, cmd, now, in_state, arrive,
     if state.timeout_exit is None:
         engine._timeout(motion, state, loop, u, s, values, cmd, limit(u))
     return now, values, s, u, state.timeout_exit
+
+
+def _out_of_reach(engine, motion, state, loop, u, values, cmd, blocked) -> None:
+    """IK cannot take a point where the state steps it: a safe stop naming it."""
+    name, value = blocked
+    reason = (f"IK: out of reach: {name} = {value:.4g} m in state `{state.name}` of "
+              f"`{motion.name}` (its chain cannot get there within its joint limits)")
+    _fault_tick(engine, motion, state, loop, u, values, cmd, reason)
+    raise SafeStop(reason)
 
 
 def _too_long(engine, motion, state, loop, u, values, cmd) -> None:

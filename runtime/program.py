@@ -14,10 +14,10 @@ import math
 from dataclasses import dataclass
 from typing import Callable
 
-from seatedwalk_dsl import ir
+from seatedwalk_dsl import ir, kinematics
 from seatedwalk_dsl.units import format_value
 
-from .readings import AND, COMPUTED, JOINT, NOTHING, OR, SENSOR, SUM, read, test
+from .readings import AND, COMPUTED, JOINT, NOTHING, OR, POINT, SENSOR, SUM, read, test
 
 NEXT, LOOP, STOP, FAIL = -1, -2, -3, -4  # where an exit leads, beside a state's place
 WORDS = {NEXT: "next", LOOP: "loop", STOP: "stop", FAIL: "fail"}
@@ -51,15 +51,32 @@ class ExitCode:
 
 
 @dataclass(slots=True)
+class PointCode:
+    """A task-space target's IK (`lfoot.x`): its solver, and how far each joint of its
+    chain may move in one tick (its maximum speed over the rate)."""
+
+    name: str
+    solver: kinematics.Solver
+    max_step: tuple[float, ...]
+
+
+@dataclass(slots=True)
 class DriveCode:
     """One target of a state, stepped by its own Δu on each tick the state steps."""
 
-    members: tuple[tuple[int, float], ...]  # (joint index, sign)
+    members: tuple[tuple[int, float], ...]  # (joint index, sign); a point's: its chain
     first: int  # its u is read from this joint ...
     first_sign: float  # ... times this sign
     step: float  # Δu per tick (0 for a posture state's: `GoCode` moves it)
-    lower: float  # u is kept within [lower, upper]
-    upper: float
+    lower: float  # u is kept within [lower, upper]; a point's: what IK reaches from init,
+    upper: float  # the teaching slider's range (a tick leaves its reach to IK)
+    ik: PointCode | None = None  # a point target: u is the point's coordinate, in m
+
+    def u(self, cmd: list[float]) -> float:
+        """The target's u in posture `cmd`."""
+        if self.ik is not None:
+            return self.ik.solver.value(cmd)
+        return self.first_sign * cmd[self.first]
 
 
 @dataclass(slots=True)
@@ -90,8 +107,9 @@ class StateCode:
     # path and teaching run; a state without one (a posture state without `until`) has
     # kind NOTHING, sensor "", threshold NaN
     sensor: str
-    kind: int  # SENSOR, SUM, JOINT, COMPUTED or NOTHING
-    sources: tuple  # SENSOR: ((i, 1),); SUM: parts; JOINT: ((joint, sign),); COMPUTED: expr
+    kind: int  # SENSOR, SUM, JOINT, COMPUTED, POINT or NOTHING
+    sources: tuple  # SENSOR: ((i, 1),); SUM: parts; JOINT: ((joint, sign),); COMPUTED: expr;
+    # POINT: (its coordinate of a posture,)
     le: bool  # the condition is `<=`
     threshold: float  # as compared: a taught one's scale and offset applied
     timeout_ticks: int
@@ -186,11 +204,12 @@ def _cycles(motion: ir.Motion) -> bool:
 def _fast(state: ir.State, motion: ir.Motion, cycles: bool) -> bool:
     """What the fast path runs: one target, one comparison of a plain reading to the next
     state, at once, in a motion without `on` exits that cannot cycle."""
-    if len(state.exits) != 1 or state.also or state.go is not None:
+    if len(state.exits) != 1 or state.also or state.go is not None or \
+            state.target.kind == "point":
         return False
     (only,) = state.exits
     return not (cycles or motion.on_exits) and only.condition.kind == "compare" \
-        and only.condition.sensor.kind != "computed" and only.goto == "next" \
+        and only.condition.sensor.kind not in ("computed", "point") and only.goto == "next" \
         and only.dwell_ticks == 1 and state.timeout_goto is None \
         and state.at_limit_goto is None
 
@@ -235,8 +254,19 @@ class _Binding:
 
     def drive(self, target: ir.Target, step: ir.Quantity) -> DriveCode:
         members = tuple((self.jindex[m.joint], float(m.sign)) for m in target.members)
+        ik = None
+        if target.kind == "point":
+            joints, rate = self.robot.joints, self.motion.rate_hz
+            ik = PointCode(target.name, self._solver(target.point, target.axis),
+                           tuple(joints[m.joint].max_speed / rate for m in target.members))
         return DriveCode(members, members[0][0], members[0][1], step.value, target.lower,
-                         target.upper)
+                         target.upper, ik)
+
+    def _solver(self, point: str, axis: str) -> kinematics.Solver:
+        try:
+            return kinematics.model(self.robot).solver(point, axis)
+        except kinematics.KinematicsError as err:
+            raise ProgramError(str(err)) from None
 
     def go(self, state: ir.State, drives: tuple[DriveCode, ...]) -> GoCode | None:
         go = state.go
@@ -294,6 +324,8 @@ class _Binding:
                 return COMPUTED, ("abs", self.reading(expr.args[0]))
             return COMPUTED, ("sum", tuple((float(k), self.reading(arg))
                                            for k, arg in zip(expr.coeffs, expr.args)))
+        if sensor.kind == "point":  # its coordinate in the commanded posture
+            return POINT, (self._solver(sensor.point, sensor.axis).value,)
         if sensor.kind in ("joint", "group"):
             first = sensor.members[0]  # a group reads as its first member, times its sign
             return JOINT, ((self.jindex[first.joint], float(first.sign)),)

@@ -3,10 +3,12 @@
 A reading is a pair `(kind, sources)`: SENSOR `((i, 1),)` (an index into the backend's
 sensors), SUM (a derived sensor's parts), JOINT `((joint, sign),)` (a joint's command
 times its sign), or COMPUTED with an expression `("sum", ((coeff, reading), ...))` or
-`("abs", reading)` for sources; NOTHING reads NaN (a state that compares nothing). A
-condition is `(kind, sources, le, threshold)` for a comparison and `(AND or OR, parts)`
-for a junction. `test` compiles a condition into `test(values, cmd) -> bool` and `read` a
-reading into `read(values, cmd) -> float`: one call a tick whatever their size.
+`("abs", reading)` for sources, or POINT `(value,)` (a named point's coordinate in the
+commanded posture, `value(cmd)`: forward kinematics); NOTHING reads NaN (a state that
+compares nothing). A condition is `(kind, sources, le, threshold)` for a comparison and
+`(AND or OR, parts)` for a junction. `test` compiles a condition into `test(values, cmd) ->
+bool` and `read` a reading into `read(values, cmd) -> float`: one call a tick whatever their
+size.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ SENSOR, SUM, JOINT = 0, 1, 2  # how a comparison reads its value
 AND, OR = 3, 4  # a junction of conditions
 COMPUTED = 5  # a reading computed from others (`sensor NAME = EXPR`, `abs(...)`)
 NOTHING = 6  # a state with no comparison (a posture state without `until`): s is NaN
+POINT = 7  # a named point's coordinate, from the commanded posture (`lfoot.x`)
 
 # What a compiled function may call: `abs` for `abs(...)`, nothing else.
 _GLOBALS = {"__builtins__": {}, "abs": abs}
@@ -27,7 +30,7 @@ def test(node: tuple) -> Callable[[list[float], list[float]], bool]:
     """A condition's table compiled into one function, `test(values, cmd)`: the tick calls
     it for every exit, so a compound condition is one call too, not one a part. Its source
     is made of the table's indices and operators alone (never a file's text), with the
-    thresholds and coefficients bound by name (a NaN has no literal)."""
+    thresholds, coefficients and point readings bound by name (a NaN has no literal)."""
     bound: dict[str, float] = {}
     source = _source(node, bound)
     return eval(f"lambda v, c: {source}", {**_GLOBALS, **bound})
@@ -55,8 +58,13 @@ def _source(node: tuple, bound: dict[str, float]) -> str:
 
 def _value(reading: tuple, bound: dict[str, float], nested: bool = False) -> str:
     """A reading's source: a joint's command times its sign (as `Engine.sensor_value`
-    reads it), a sensor, a derived sensor's parts added in order, or an expression."""
+    reads it), a sensor, a derived sensor's parts added in order, a point's coordinate, or
+    an expression."""
     kind, sources = reading
+    if kind == POINT:  # bound by name, as a threshold is
+        name = f"p{len(bound)}"
+        bound[name] = sources[0]
+        return f"{name}(c)"
     if kind == JOINT:
         ((j, sign),) = sources
         return f"{'-' if sign < 0 else ''}c[{int(j)}]"

@@ -130,7 +130,8 @@ class Model:
         self.unit = math.pi / 180 if robot.angle_unit == "deg" else 1.0  # rad per angle unit
         zero = robot.body.zero
         # per link: (parent, pos (None: at its parent's origin), joint index or -1, axis, zero)
-        self._rows = tuple((k.parent, k.pos if any(k.pos) else None, self.jindex[k.joint] if k.joint else -1, k.axis,
+        self._rows = tuple((k.parent, k.pos if any(k.pos) else None,
+                            self.jindex[k.joint] if k.joint else -1, k.axis,
                             zero.get(k.joint, 0.0) if k.joint else 0.0) for k in self.links)
         self.mass = sum(w for k in self.links for _, w in k.masses)
         self.points = {name: self._point(name, p) for name, p in robot.body.points.items()}
@@ -265,8 +266,9 @@ class Solver:
     """IK of one target `POINT.AXIS`: moves the point's chain so the axis reaches a value
     and the point's other axes (`held`) stay; plain floats, for a tick.
 
-    `solve(cmd, value, hold)` changes the chain's joints of posture `cmd` in place, or
-    leaves `cmd` as it was and says why not ("out of reach")."""
+    `solve(cmd, value, hold)` changes the chain's joints of posture `cmd` in place (the
+    axis's value it reached then in `reached`), or leaves `cmd` as it was and says why not
+    ("out of reach")."""
 
     def __init__(self, model: Model, point: str, axis: str):
         if point not in model.points:
@@ -275,6 +277,7 @@ class Solver:
         if axis not in AXES:
             raise KinematicsError(f"`{point}.{axis}`: an axis is x, y or z")
         self.model, self.point, self.axis = model, point, axis
+        self.reached = math.nan  # the axis's value after the last solve that moved
         self.task = (AXES.index(axis), *(AXES.index(a) for a in p.axes if a != axis))
         self.chain = tuple(model.jindex[j] for j in p.chain)
         joints = model.robot.joints
@@ -344,11 +347,14 @@ class Solver:
             for j, q in zip(chain, start):
                 cmd[j] = q
             return "out of reach"
+        self.reached = at[task[0]]
         if max_step is not None:
             moved = [cmd[j] - q for j, q in zip(chain, start)]
             scale = min([1.0] + [m / abs(d) for d, m in zip(moved, max_step) if abs(d) > m])
-            for j, q, d in zip(chain, start, moved):
-                cmd[j] = q + scale * d
+            if scale < 1.0:  # part of the way, on the line to the solution
+                for j, q, d in zip(chain, start, moved):
+                    cmd[j] = q + scale * d
+                self.reached = self.value(cmd)
         return None
 
 

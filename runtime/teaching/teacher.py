@@ -144,7 +144,7 @@ class Teacher:
         motion, view, engine = self.motion, self.view, self.engine
         state = motion.states[index]
         balancer = motion.balancer if engine.balance else None
-        move = _Move(state, cmd, engine.safe_speed / motion.rate_hz)
+        move = _Move(state, cmd, engine.safe_speed / motion.rate_hz, motion.name)
         u = target = move.u0
         chosen = view.states[index]["exit"]
         view.phase, view.message = "teaching", ""
@@ -179,8 +179,7 @@ class Teacher:
                     return "next"
             elif command is None:
                 # move u towards the operator's value, no joint faster than the safe speed
-                u += max(-move.max_du, min(move.max_du, target - u))
-                move.apply(u, cmd)
+                u = move.apply(u + max(-move.max_du, min(move.max_du, target - u)), cmd)
             bal = engine.balance_step(motion, values, cmd) if balancer else None
             self._write(cmd)
             engine.record(motion.name, state.name, 1, u, s, c, values, cmd, bal, exit_=exit_)
@@ -308,9 +307,9 @@ class Teacher:
                 view.u, view.s = record["u"] if record["u"] is not None else view.u, record["s"]
                 view.sensors, view.joints = record["sensors"], record["joints"]
                 view.pose, view.time, view.tick = record["pose"], record["time"], record["tick"]
-                view.drives = [d.first_sign * cmd[d.first] for d in state.drives]
+                view.drives = [d.u(cmd) for d in state.drives]
 
-        u = state.first_sign * cmd[state.first]
+        u = state.drives[0].u(cmd)
         view.index, view.u, view.target_u = index, u, u
         engine.attach(seen)
         try:
@@ -371,17 +370,23 @@ def _unknown(node: tuple) -> bool:
 class _Move:
     """A state's targets driven by one slider: the first follows `u`; each other one moves
     by Δu x (its step / the first's) from where it was when the state began; each is clamped
-    to its own limits. `max_du` bounds u's change a tick so that no target moves faster
-    than the safe joint speed."""
+    to its own limits (a point's: what IK reaches from the motion's init, in m). `max_du`
+    bounds u's change a tick so that no joint target moves faster than the safe joint
+    speed; a point's chain is held to that speed by IK, the point then getting part of
+    the way (and the slider's u following where it got)."""
 
-    def __init__(self, state: StateCode, cmd: list[float], max_step: float):
-        self.drives = state.drives
+    def __init__(self, state: StateCode, cmd: list[float], max_step: float, motion: str):
+        self.drives, self.state, self.motion = state.drives, state.name, motion
         first = self.drives[0]
-        self.starts = [d.first_sign * cmd[d.first] for d in self.drives]
+        self.starts = [d.u(cmd) for d in self.drives]
+        self.holds = [d.ik.solver.held(d.ik.solver.position(cmd)) if d.ik else None
+                      for d in self.drives]
+        self.max_step = max_step
         self.u0 = self.starts[0]
         self.ratios = [d.step / first.step if first.step else float(k == 0)
                        for k, d in enumerate(self.drives)]
-        self.max_du = max_step / max(1.0, max(abs(r) for r in self.ratios))
+        self.max_du = math.inf if first.ik else \
+            max_step / max(1.0, max(abs(r) for r in self.ratios))
 
     def positions(self, u: float) -> list[float]:
         """Every target's value for the first's `u`."""
@@ -391,10 +396,21 @@ class _Move:
             out.append(d.upper if value > d.upper else d.lower if value < d.lower else value)
         return out
 
-    def apply(self, u: float, cmd: list[float]) -> None:
-        for d, value in zip(self.drives, self.positions(u)):
-            for j, sign in d.members:
-                cmd[j] = sign * value
+    def apply(self, u: float, cmd: list[float]) -> float:
+        """Every target to its value for the first's `u`: the first's u then."""
+        for k, (d, value, hold) in enumerate(zip(self.drives, self.positions(u), self.holds)):
+            if d.ik is None:
+                for j, sign in d.members:
+                    cmd[j] = sign * value
+            elif d.ik.solver.solve(cmd, value, hold, (self.max_step,) * len(d.members)):
+                raise SafeStop(f"IK: out of reach: {d.ik.name} = {value:.4g} m in state "
+                               f"`{self.state}` of `{self.motion}` (its chain cannot get there "
+                               "within its joint limits)")
+            elif k == 0:
+                value = d.ik.solver.reached
+            if k == 0:
+                u = value
+        return u
 
 
 def _number(value) -> float | None:
