@@ -43,6 +43,10 @@ CODES: dict[str, tuple[Severity, str]] = {
     "SW121": ("error", "unknown exit target"),
     "SW122": ("error", "state named like an exit target"),
     "SW123": ("error", "unknown parameter"),
+    "SW124": ("error", "unknown point"),
+    "SW125": ("error", "unknown axis of a point"),
+    "SW126": ("error", "target on an axis its point's chain does not control"),
+    "SW127": ("error", "a point in `init` or `go`"),
     # units
     "SW201": ("error", "quantity without a unit"),
     "SW202": ("error", "step unit does not match the target"),
@@ -60,6 +64,8 @@ CODES: dict[str, tuple[Severity, str]] = {
     "SW301": ("error", "initial posture outside joint limits"),
     "SW302": ("error", "threshold outside joint limits"),
     "SW303": ("warning", "step faster than the joint's maximum speed"),
+    "SW304": ("error", "a point target that cannot take one step from init"),
+    "SW305": ("warning", "threshold beyond what a point reaches from init"),
     # conditions that stepping cannot make true
     "SW401": ("error", "zero step"),
     "SW402": ("error", "step moves the sensor away from the threshold"),

@@ -98,7 +98,10 @@ def taught(low: Lowering, node: nodes.Taught, sensor: ir.SensorRef
 
 def reading(low: Lowering, node: nodes.Expr, robot: RobotDescription, groups
             ) -> ir.SensorRef | None:
-    """What a comparison reads: a sensor, a joint, a motion's `sensor`, or an expression."""
+    """What a comparison reads: a sensor, a joint, a point's coordinate, a motion's
+    `sensor`, or an expression."""
+    if type(node) is nodes.Point:
+        return low.sensor(node, robot, groups)
     if type(node) is nodes.Name:
         if node.text in low.computed:  # None: its `sensor` line had an error, reported
             return low.computed[node.text]
@@ -135,7 +138,7 @@ def _expr(low: Lowering, node: nodes.Expr, robot: RobotDescription, groups
     """An expression's IR (a leaf: its SensorRef; a motion's `sensor`: its expression) and
     its unit, or (None, None) after a diagnostic; every part is lowered, so that each
     mistake is reported."""
-    if type(node) is nodes.Name:
+    if type(node) is nodes.Name or type(node) is nodes.Point:
         ref = reading(low, node, robot, groups)
         if ref is None:
             return None, None

@@ -19,8 +19,9 @@ from lark.lexer import PatternStr
 from lark.parsers.lalr_analysis import Shift
 
 # The grammar's terminals that are regular expressions, each scanned by its own group of
-# the scanner (REPEAT classifies a scanned NAME); every other terminal is a literal string.
-SCANNED = frozenset({"COMMENT", "STRING", "OP", "NUMBER", "NAME", "REPEAT"})
+# the scanner (REPEAT and POINT classify a scanned word); every other terminal is a literal
+# string.
+SCANNED = frozenset({"COMMENT", "STRING", "OP", "NUMBER", "NAME", "REPEAT", "POINT"})
 
 
 def tables_of(lark) -> dict:
@@ -93,6 +94,16 @@ def check_terminals(tables: dict, scanned: frozenset = SCANNED) -> None:
             f"{sorted(patterns - scanned)}, scanned but not in the grammar "
             f"{sorted(scanned - patterns)}, ignored and not blanks {sorted(blank)}; "
             "update seatedwalk_dsl/lalr.py's Driver with grammars/sw.lark")
+    regexp = {name: pattern for name, _, pattern in tables["terminals"]}
+    if not regexp["POINT"].startswith(regexp["NAME"]):
+        raise GrammarMismatch("POINT must begin with NAME's expression: the scanner reads a "
+                              "point as a word that goes on (`lfoot` `.x`)")
+
+
+def word_pattern(regexp: dict[str, str]) -> str:
+    """What the scanner takes for a word: a NAME, or a POINT (`lfoot.x`, a NAME that goes on
+    with `.` and an axis). One expression, so that a word is scanned once."""
+    return f"{regexp['NAME']}(?:{regexp['POINT'][len(regexp['NAME']):]})?"
 
 
 class Driver:
@@ -125,7 +136,8 @@ class Driver:
         self.scanner = re.compile(r"[ \t\f\r]*(?:" + "|".join([
             r"(\n[ \t\f\r\n]*)",  # line ends, blank lines and the next line's indent at once
             r"(\Z)",
-            *(f"({regexp[name]})" for name in ("COMMENT", "STRING", "OP", "NUMBER", "NAME")),
+            *(f"({regexp[name]})" for name in ("COMMENT", "STRING", "OP", "NUMBER")),
+            f"({word_pattern(regexp)})",
             *(f"({re.escape(s)})" for s in symbols),
         ]) + ")")
         assert self.scanner.groups == len(self.kinds) - 1, "a terminal's regexp has a group"
@@ -177,7 +189,16 @@ class Driver:
                 if index == 7:  # a word: keyword, repeat count or name, by what the parser accepts
                     kind = keywords.get(value)
                     if kind not in row:
-                        kind = "REPEAT" if "REPEAT" in row and repeat(value) else "NAME"
+                        if "." in value and "POINT" not in row:
+                            # `lfoot.x` where no point may stand: the word ends at its `.`,
+                            # as lark's contextual lexer reads it, and the scan resumes there
+                            pos = begin + value.index(".")
+                            value = value[:pos - begin]
+                            match = self.scanner.scanner(text, pos, end).match
+                            kind = keywords.get(value)
+                        if kind not in row:
+                            kind = "POINT" if "." in value else \
+                                "REPEAT" if "REPEAT" in row and repeat(value) else "NAME"
                 token = (kind, value, line, column, column + pos - begin, begin)
             while True:
                 try:

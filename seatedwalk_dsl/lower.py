@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from typing import Callable
 
-from . import exits, ir, nodes, units
+from . import exits, ir, kinematics, nodes, units
 from .diagnostic import Diagnostic, Span, did_you_mean, make, number_text
 from .ir import trusted
 from .robot import RobotDescription, RobotError
@@ -49,6 +49,9 @@ class Lowering:
         self._groups: dict[int, dict] = {}
         self._targets: dict[tuple[int, str], ir.Target] = {}
         self._sensors: dict[tuple[int, str], ir.SensorRef] = {}
+        # point targets: their range is IK's reach from the motion's init (tens of ms each)
+        self._points: dict[tuple[int, str, tuple[float, ...]], ir.Target] = {}
+        self.q_init: tuple[float, ...] = ()  # the motion's p_init, in the robot's joint order
         self._quantities: dict[tuple[float, str], ir.Quantity] = {}
         # the motion being lowered: its parameters (name -> (value, unit)) and readings
         self.params: dict[str, tuple[float, str]] = {}
@@ -87,8 +90,7 @@ class Lowering:
             return None
         if not units.compatible(unit, to_unit):
             self.error(code, f"{what} is in `{unit}` but must be in `{to_unit}`"
-                       + ("" if units.dimension(to_unit) != "angle" else " or another angle unit"),
-                       q.span)
+                       + _OTHER_UNITS.get(units.dimension(to_unit), ""), q.span)
             return None
         value = units.convert(q.number.value, unit, to_unit)
         if not math.isfinite(value):
@@ -228,8 +230,10 @@ class Lowering:
                     groups[name] = tuple(members)
         return groups
 
-    def target(self, name: nodes.Name, robot: RobotDescription,
+    def target(self, name: nodes.Target, robot: RobotDescription,
                groups: dict[str, tuple[tuple[str, int], ...]]) -> ir.Target | None:
+        if type(name) is nodes.Point:
+            return self.point_target(name, robot)
         text = name.text
         found = self._targets.get((id(robot), text))
         if found is not None:
@@ -248,11 +252,12 @@ class Lowering:
         self._targets[(id(robot), text)] = target
         return target
 
-    def sensor(self, name: nodes.Name, robot: RobotDescription,
+    def sensor(self, name: nodes.Name | nodes.Point, robot: RobotDescription,
                groups: dict[str, tuple[tuple[str, int], ...]]) -> ir.SensorRef | None:
-        found = self._sensors.get((id(robot), name.text))
+        found = self._sensors.get((id(robot), name.text))  # a point's text has a `.`
         if found is None:
-            found = self._sensor(name, robot, groups)
+            found = self.point_sensor(name, robot) if type(name) is nodes.Point else \
+                self._sensor(name, robot, groups)
             if found is not None:
                 self._sensors[(id(robot), name.text)] = found
         return found
@@ -274,6 +279,74 @@ class Lowering:
         self.error("SW102", f"unknown sensor `{text}`", name.span, did_you_mean(
             text, [*robot.sensors, *robot.derived, *robot.joints, *groups]))
         return None
+
+    # -- points (task space) ----------------------------------------------------
+
+    def point_of(self, node: nodes.Point, robot: RobotDescription) -> kinematics.Point | None:
+        """The named point of `POINT.AXIS`, its axis one of x, y, z; None after SW124 (no
+        such point) or SW125 (no such axis)."""
+        points = robot.body.points if robot.body is not None else {}
+        name = node.point.text
+        if not points:
+            self.error("SW124", f"robot `{robot.name}` has no named points: `{node.text}` "
+                       "cannot be moved or read", node.point.span,
+                       "name them under `body.points` in the robot description")
+            return None
+        if name not in points:
+            self.error("SW124", f"unknown point `{name}` (the points of `{robot.name}`: "
+                       f"{', '.join(points)})", node.point.span, did_you_mean(name, points))
+            return None
+        axis = node.axis.text
+        if axis not in kinematics.AXES:
+            self.error("SW125", f"unknown axis `{axis}` of point `{name}`", node.axis.span,
+                       did_you_mean(axis, kinematics.AXES) or
+                       "an axis is x (forward), y (left) or z (up), in the seat's frame")
+            return None
+        return kinematics.model(robot).points[name]
+
+    def point_target(self, node: nodes.Point, robot: RobotDescription) -> ir.Target | None:
+        """`lfoot.x` as a target: IK moves the point's chain (its members) along an axis the
+        chain controls (SW126 otherwise); `u` ranges over what IK reaches from p_init."""
+        point = self.point_of(node, robot)
+        if point is None:
+            return None
+        axis = node.axis.text
+        if axis not in point.axes:
+            self.error("SW126", f"`{node.text}` cannot be a target: its chain "
+                       f"{', '.join(point.chain)} controls {_listed(point.axes)}",
+                       node.axis.span, f"move {_listed(point.axes, 'or', point.name + '.')}; "
+                       f"`{node.text}` may still be read in a condition")
+            return None
+        key = (id(robot), node.text, self.q_init)
+        found = self._points.get(key)
+        if found is None:
+            lower, upper = kinematics.model(robot).reach(point.name, axis, self.q_init)
+            found = self._points[key] = trusted(
+                ir.Target, name=node.text, kind="point",
+                members=_members(tuple((joint, 1) for joint in point.chain)), unit="m",
+                lower=float(lower), upper=float(upper), point=point.name, axis=axis)
+        return found
+
+    def point_sensor(self, node: nodes.Point, robot: RobotDescription) -> ir.SensorRef | None:
+        """`lfoot.x` as a reading: forward kinematics of the commanded posture, in m (any
+        axis: a point moves along the ones its chain does not control too)."""
+        point = self.point_of(node, robot)
+        if point is None:
+            return None
+        return trusted(ir.SensorRef, name=node.text, kind="point", unit="m", point=point.name,
+                       axis=node.axis.text)
+
+    def not_a_point(self, assign: nodes.Assignment, keyword: str, robot: RobotDescription
+                    ) -> None:
+        """SW127: `init` and `go` set joints and groups, never a point's coordinate."""
+        target = assign.target
+        points = robot.body.points if robot.body is not None else {}
+        chain = points[target.point.text].chain if target.point.text in points else ()
+        joints = f"the joints of its chain ({', '.join(chain)})" if chain else "joints"
+        self.error("SW127", f"`{keyword}` sets joints and groups, not a point: "
+                   f"`{target.text}`", target.span,
+                   f"set {joints} here, or move the point in a state: "
+                   f"`state NAME: {target.text} := u step ...`")
 
     # -- statements ------------------------------------------------------------
 
@@ -307,6 +380,7 @@ class Lowering:
         if (balance := once.get(nodes.BalanceStmt)) is not None:
             balancer = self.balancer(balance, robot)
         init, p_init = self.init(once.get(nodes.InitStmt), robot, groups)
+        self.q_init = tuple(p_init[joint].value for joint in robot.joints)
         names = self.state_names(node)
         states = self.states(node, robot, groups, rate, names)
         on_exits = tuple(e for e in (exits.exit_of(self, stmt, robot, groups, rate, names)
@@ -434,6 +508,10 @@ class Lowering:
         set_by: dict[str, nodes.Assignment] = {}
         what = "initial value" if keyword == "init" else "posture value"
         for assign in assignments:
+            if type(assign.target) is nodes.Point:
+                self.not_a_point(assign, keyword, robot)
+                ok = False
+                continue
             target = self.target(assign.target, robot, groups)
             value = self.quantity(assign.value, robot.angle_unit, "SW206",
                                   f"{what} of `{assign.target.text}`")
@@ -526,7 +604,7 @@ class Lowering:
         drives, moved, ok = [], {}, True
         for drive in stmt.drives:
             target = self.target(drive.target, robot, groups)
-            step = self.quantity(drive.step, robot.angle_unit, "SW202", "step") \
+            step = self.quantity(drive.step, target.unit, "SW202", "step") \
                 if target else None
             if target is None or step is None:
                 ok = False
@@ -566,6 +644,17 @@ class Lowering:
             return None
         return trusted(ir.Go, posture=posture, duration_s=None if duration is None
                        else float(duration), goto=goto, span=ir.loc(node.span))
+
+
+# what else a quantity of a dimension may be written in, for a unit error's message
+_OTHER_UNITS = {"angle": " or another angle unit", "length": " or another length unit"}
+
+
+def _listed(words, conjunction: str = "and", prefix: str = "") -> str:
+    """`x and z`, `lfoot.x or lfoot.z`, `x, y and z` (code-quoted with a prefix)."""
+    shown = [f"`{prefix}{w}`" if prefix else w for w in words]
+    return shown[0] if len(shown) == 1 else \
+        f"{', '.join(shown[:-1])} {conjunction} {shown[-1]}"
 
 
 def _members(members: tuple[tuple[str, int], ...]) -> tuple[ir.Member, ...]:

@@ -19,6 +19,24 @@ class Name:
 
 
 @dataclass(slots=True)
+class Point:
+    """A coordinate of a robot's named point, `POINT.AXIS` (`lfoot.x`): a target moved by
+    IK, or a reading (forward kinematics of the commanded posture)."""
+
+    point: Name
+    axis: Name
+    span: Span
+
+    @property
+    def text(self) -> str:
+        return f"{self.point.text}.{self.axis.text}"
+
+
+# What `:=`, `init` and `go` set: a joint or a group by its name, or a point's coordinate.
+Target = Union[Name, Point]
+
+
+@dataclass(slots=True)
 class Number:
     text: str  # kept verbatim so that `fmt` never rewrites a value
     value: float
@@ -93,7 +111,7 @@ class BalanceStmt:
 
 @dataclass(slots=True)
 class Assignment:
-    target: Name
+    target: Target  # a point is an error here, reported when lowered
     value: Value
     span: Span
 
@@ -135,8 +153,9 @@ class Abs:
     depth: int = 1
 
 
-# A reading: a sensor's (or joint's, or a derived sensor's) name, or an expression of them.
-Expr = Union[Name, Sum, Scaled, Abs]
+# A reading: a sensor's (or joint's, or a derived sensor's) name, a point's coordinate, or
+# an expression of them.
+Expr = Union[Name, Point, Sum, Scaled, Abs]
 
 
 @dataclass(slots=True)
@@ -220,7 +239,7 @@ class AtLimit:
 class Drive:
     """`TARGET := u step Q`: one target of a state."""
 
-    target: Name
+    target: Target
     step: Value
     span: Span
 
@@ -246,7 +265,7 @@ class StateStmt:
     span: Span
 
     @property
-    def target(self) -> Name:
+    def target(self) -> Target:
         """The first target (a posture state's first posture target)."""
         return self.drives[0].target if self.drives else self.go.assignments[0].target
 
@@ -339,7 +358,7 @@ def value_text(value: Value) -> str:
 
 def reading_text(expr: Expr) -> str:
     """A reading as written, in canonical spacing: `abs(F_lhip - F_rhip)`, `2 * F_foot`."""
-    if type(expr) is Name:
+    if type(expr) is Name or type(expr) is Point:
         return expr.text
     if type(expr) is Abs:
         return f"abs({reading_text(expr.arg)})"

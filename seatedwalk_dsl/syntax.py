@@ -35,6 +35,7 @@ _TERMINAL_WORDS = {
     "STRING": 'a quoted path ("...")',
     "OP": "`<=` or `>=`",
     "REPEAT": "a repeat count (`x2`)",
+    "POINT": "a point's coordinate (`lfoot.x`)",
     "MINUS": "`-`",
     "PLUS": "`+`",
     "AT": "`at limit`",
@@ -79,6 +80,19 @@ def _name(token: tuple) -> nodes.Name:
     return nodes.Name(token[1], _tuple_new(Span, (token[2], token[3], token[2], token[4])))
 
 
+def _target(token: tuple) -> nodes.Name | nodes.Point:
+    """A NAME token as a name, a POINT token (`lfoot.x`) as the point and its axis."""
+    if token[0] != "POINT":
+        return _name(token)
+    line, column, end = token[2], token[3], token[4]
+    dot = token[1].index(".")
+    return nodes.Point(nodes.Name(token[1][:dot], _tuple_new(Span, (line, column, line,
+                                                                      column + dot))),
+                       nodes.Name(token[1][dot + 1:], _tuple_new(Span, (line, column + dot + 1,
+                                                                          line, end))),
+                       _tuple_new(Span, (line, column, line, end)))
+
+
 def _number(token: tuple) -> nodes.Number:
     return nodes.Number(token[1], float(token[1]), _pos(token))
 
@@ -108,8 +122,9 @@ def _junction(op: str, children) -> nodes.Junction:
 
 
 def _reading(node) -> nodes.Expr:
-    """A reading as the parser hands it: a bare NAME token is a sensor's name."""
-    return _name(node) if type(node) is tuple else node
+    """A reading as the parser hands it: a bare NAME token is a sensor's name, a POINT
+    token a point's coordinate."""
+    return _target(node) if type(node) is tuple else node
 
 
 # A reading nests at most this deep (`abs(abs(...))`): deeper is a syntax error, so that
@@ -125,8 +140,11 @@ class ReadingTooDeep(UnexpectedInput):
         self.span = span
 
 
+_LEAVES = (nodes.Name, nodes.Point)  # a reading's leaves: they do not nest
+
+
 def _depth(span: Span, *parts) -> int:
-    depth = 1 + max(0 if type(p) is nodes.Name else p.depth for p in parts)
+    depth = 1 + max(0 if type(p) in _LEAVES else p.depth for p in parts)
     if depth > MAX_READING_DEPTH:
         raise ReadingTooDeep(span)
     return depth
@@ -213,7 +231,7 @@ class _Build(Transformer):
                               _span(children))
 
     def assignment(self, children):
-        return nodes.Assignment(_name(children[0]), children[2], _span(children))
+        return nodes.Assignment(_target(children[0]), children[2], _span(children))
 
     def state_stmt(self, children):
         # state NAME : DRIVE, DRIVE... (or GO), then its exits: until..., within, at limit
@@ -234,7 +252,7 @@ class _Build(Transformer):
                                _span(children))
 
     def drive(self, children):  # TARGET := u step VALUE
-        return nodes.Drive(_name(children[0]), children[4], _span(children))
+        return nodes.Drive(_target(children[0]), children[4], _span(children))
 
     def go(self, children):  # go ASSIGNMENT, ... [in D] [-> TARGET]
         assignments = [c for c in children[1:] if type(c) is nodes.Assignment]
@@ -387,6 +405,8 @@ def _expected(allowed) -> str:
     if _STATEMENTS <= allowed:
         allowed -= _STATEMENTS
         words.add(_A_STATEMENT)
+    if "NAME" in allowed:  # a point stands wherever a name of a joint does: one word
+        allowed.discard("POINT")
     if "OP" in allowed:  # the two comparisons read as two words among the others
         allowed.discard("OP")
         words |= {"`<=`", "`>=`"}

@@ -54,6 +54,9 @@ def nested(depth: int) -> str:
     return "\n".join(lines)
 
 
+# the first state's target and condition, for the task-space rows
+LEAN_BACK = "T-p := u step -2 deg until F_foot <= 0 N"
+
 # code -> (failing files, passing files); "m.sw" is the file checked.
 CASES = {
     "SW001": ({"m.sw": edit("state extend:", "state extend")}, {"m.sw": MOTION}),
@@ -96,6 +99,14 @@ CASES = {
         "lK-p <= 51.3 deg", "lK-p <= kne")},
               {"m.sw": edit("motion m", "motion m(knee = 50 deg)").replace(
                   "lK-p <= 51.3 deg", "lK-p <= knee")}),
+    "SW124": ({"m.sw": edit(LEAN_BACK, "lfot.x := u step +1 cm until lfoot.x >= 0.45 m")},
+              {"m.sw": edit(LEAN_BACK, "lfoot.x := u step +1 cm until lfoot.x >= 0.45 m")}),
+    "SW125": ({"m.sw": edit(LEAN_BACK, "lfoot.x := u step +1 cm until lfoot.w >= 0.45 m")},
+              {"m.sw": edit(LEAN_BACK, "lfoot.x := u step +1 cm until lfoot.x >= 0.45 m")}),
+    "SW126": ({"m.sw": edit(LEAN_BACK, "lfoot.y := u step +1 cm until F_foot <= 0 N")},
+              {"m.sw": edit(LEAN_BACK, "lfoot.z := u step +1 cm until F_foot <= 0 N")}),
+    "SW127": ({"m.sw": edit("H-r = 0 deg", "H-r = 0 deg, lfoot.x = 0.4 m")},
+              {"m.sw": edit("H-r = 0 deg", "H-r = 0 deg, lH-y = 0 deg")}),
     "SW201": ({"m.sw": edit("step -3 deg", "step -3")}, {"m.sw": MOTION}),
     "SW202": ({"m.sw": edit("step -3 deg", "step -3 N")},
               {"m.sw": edit("step -3 deg", "step -0.05 rad")}),
@@ -126,6 +137,13 @@ CASES = {
     "SW302": ({"m.sw": edit("lK-p <= 51.3 deg", "lK-p <= -10 deg")}, {"m.sw": MOTION}),
     "SW303": ({"m.sw": edit("step -3 deg", "step -20 deg")},
               {"m.sw": edit("step -3 deg", "step -8 deg")}),
+    # the foot straight out (lK-p 10 deg): it cannot go 1 cm further forward, only back
+    "SW304": ({"m.sw": edit("K-p = 90 deg", "K-p = 10 deg").replace(
+        LEAN_BACK, "lfoot.x := u step +1 cm until F_foot <= 0 N")},
+              {"m.sw": edit("K-p = 90 deg", "K-p = 10 deg").replace(
+                  LEAN_BACK, "lfoot.x := u step -1 cm until F_foot <= 0 N")}),
+    "SW305": ({"m.sw": edit(LEAN_BACK, "lfoot.x := u step +1 cm until torso.x >= 0.5 m")},
+              {"m.sw": edit(LEAN_BACK, "lfoot.x := u step +1 cm until torso.x >= 0.2 m")}),
     "SW401": ({"m.sw": edit("step -3 deg", "step 0 deg")}, {"m.sw": MOTION}),
     "SW402": ({"m.sw": edit("K-p := u step -3 deg until lK-p <= 51.3 deg",
                             "K-p := u step +2 deg until lK-p <= 40 deg")},
