@@ -1,0 +1,44 @@
+"""The benchmark scripts run and print what their readers expect (no timings are judged:
+the figures belong to the machine; `bench/*.py` say how they are measured)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+from helpers import REPO
+
+
+def run_bench(script: str, *args: str) -> dict:
+    done = subprocess.run([sys.executable, str(REPO / "bench" / script), *args], cwd=REPO,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)
+
+
+def is_summary(value) -> bool:
+    return (set(value) == {"median", "min", "max"}
+            and all(isinstance(v, float) and v > 0 for v in value.values())
+            and value["min"] <= value["median"] <= value["max"])
+
+
+def test_ik_bench_prints_solve_and_tick_costs_side_by_side():
+    result = run_bench("ik.py", "--quick")
+    assert result["bench"] == "ik" and result["repeats"] == 3
+    machine = result["machine"]
+    assert machine["python"].count(".") == 2 and machine["cpu_count"] >= 1
+    ik = result["ik"]
+    assert ik["target"] == "lfoot.x" and ik["chain"] == ["lH-p", "lK-p"] and ik["held"] == ["z"]
+    stream, cold = ik["stream"], ik["cold"]
+    assert stream["steps"] > 10 and stream["from_m"] < stream["reached_m"]
+    assert is_summary(stream["us_per_solve"]) and is_summary(cold["us_per_solve"])
+    assert 1 <= stream["slowest_step"]["step"] <= stream["steps"]
+    assert is_summary(stream["slowest_step"]["us"])
+    assert is_summary(result["engine"]["us_per_tick"])
+    assert "move_forward" in result["engine"]["workload"]
+    assert set(result["ratios"]) == {"stream_solve_vs_engine_tick", "cold_solve_vs_engine_tick"}
+    assert all(is_summary(r) for r in result["ratios"].values())
+    assert result["targets"] == {"us_per_solve": 50.0}
+    assert set(result["meets"]) == {"stream_us_per_solve", "cold_us_per_solve"}
+    assert all(isinstance(m, bool) for m in result["meets"].values())
