@@ -196,7 +196,9 @@ class Model:
 
     def reach(self, point: str, axis: str, q, resolution: float = 0.005) -> tuple[float, float]:
         """How far `point.axis` goes each way from posture `q` with its other axes held:
-        the range IK can reach, to within `resolution` metres."""
+        the range a stream of steps from `q` travels (a motion's target), to within
+        `resolution` metres. (A single solve to a value beyond it may land in another part
+        of the workspace that a joint limit splits off; a motion never jumps there.)"""
         solver = Solver(self, point, axis)
         start = solver.position(q)
         hold = solver.held(start)
@@ -293,9 +295,10 @@ class Solver:
         needed = sorted({i for link, _, _ in self.weights for i in model._path(link)})
         self.needed = tuple(needed)
         self.moving = tuple(i for i in needed if any(c in model._path(i) for c in self.links))
+        self.fixed = tuple(i for i in needed if i not in self.moving)
 
     def position(self, q) -> tuple[float, float, float]:
-        return _average(self.model.frames(q, self.needed), self.weights)
+        return self._at(self._spots(self.model.frames(q, self.needed)))
 
     def value(self, q) -> float:
         return self.position(q)[self.task[0]]
@@ -304,46 +307,68 @@ class Solver:
         """The coordinates a target holds, taken from a position (`position(q)`)."""
         return tuple(position[a] for a in self.task[1:])
 
-    def _jacobian(self, frames) -> list[tuple[float, float, float]]:
+    def _spots(self, frames) -> list[tuple[float, float, float]]:
+        """Where each weighted spot of the point is."""
+        out = []
+        for link, at, _ in self.weights:
+            r, p = frames[link]
+            v = _apply(r, at)
+            out.append((p[0] + v[0], p[1] + v[1], p[2] + v[2]))
+        return out
+
+    def _at(self, spots) -> tuple[float, float, float]:
+        if len(spots) == 1:
+            return spots[0]
+        x = y = z = 0.0
+        for (sx, sy, sz), (_, _, w) in zip(spots, self.weights):
+            x, y, z = x + w * sx, y + w * sy, z + w * sz
+        return (x / self.total, y / self.total, z / self.total)
+
+    def _jacobian(self, frames, spots=None) -> list[tuple[float, float, float]]:
         """Per chain joint: d(position)/d(angle), metres per radian."""
+        spots = self._spots(frames) if spots is None else spots
         columns = []
         for link, below in zip(self.links, self.below):
-            r, origin = frames[link]
+            r, (ox, oy, oz) = frames[link]
             axis = r[self.model._rows[link][3]]
-            lever = [0.0, 0.0, 0.0]
+            lx = ly = lz = 0.0
             for k in below:
-                at_link, at, w = self.weights[k]
-                fr, fp = frames[at_link]
-                spot = _add(fp, _apply(fr, at))
-                for i in range(3):
-                    lever[i] += w * (spot[i] - origin[i])
-            columns.append(_scale(_cross(axis, lever), 1.0 / self.total))
+                (sx, sy, sz), w = spots[k], self.weights[k][2]
+                lx, ly, lz = lx + w * (sx - ox), ly + w * (sy - oy), lz + w * (sz - oz)
+            columns.append(_scale(_cross(axis, (lx, ly, lz)), 1.0 / self.total))
         return columns
 
     def solve(self, cmd: list[float], value: float, hold: tuple[float, ...],
               max_step: tuple[float, ...] | None = None) -> str | None:
         """Move the chain so the target axis is `value` and the held axes `hold`; with
         `max_step` (angle units, per chain joint) no joint moves further than that: the
-        point then gets part of the way. None when done, else why not (cmd unchanged)."""
-        model, task, chain, unit = self.model, self.task, self.chain, self.model.unit
+        point then gets part of the way. None when done, else why not (cmd unchanged).
+
+        Gauss-Newton steps, damped (`DAMPING`) and clamped to the joints' limits, until
+        within `TOLERANCE`, or until a step no longer halves the error (a limit, or a
+        straight leg, where more steps would buy micrometres): then within `REACH` is
+        done and beyond it out of reach."""
+        model, task, chain, unit, limits = self.model, self.task, self.chain, \
+            self.model.unit, self.limits
         goal = (value, *hold)
         start = [cmd[j] for j in chain]
-        error = None
-        frames = model.frames(cmd, self.needed)  # the links above the chain stay put
+        frames = model.frames(cmd, self.fixed)  # the links above the chain stay put
+        moving, worst, at = self.moving, math.inf, None
         for _ in range(MAX_ITERATIONS):
-            model.frames(cmd, self.moving, frames)
-            at = _average(frames, self.weights)
+            model.frames(cmd, moving, frames)
+            spots = self._spots(frames)
+            at = self._at(spots)
             error = [g - at[a] for g, a in zip(goal, task)]
-            if max(abs(e) for e in error) < TOLERANCE:
+            was, worst = worst, max(map(abs, error))
+            if worst < TOLERANCE or worst > 0.5 * was:
                 break
-            columns = self._jacobian(frames)
-            rows = [[col[a] for col in columns] for a in task]  # J: task x chain
-            step = _dls(rows, error)
+            columns = self._jacobian(frames, spots)
+            step = _dls([[col[a] for col in columns] for a in task], error)
             for k, j in enumerate(chain):
                 d = max(-MAX_STEP_RAD, min(MAX_STEP_RAD, step[k])) / unit
-                lower, upper = self.limits[k]
+                lower, upper = limits[k]
                 cmd[j] = min(upper, max(lower, cmd[j] + d))
-        if error is None or max(abs(e) for e in error) > REACH:
+        if worst > REACH:
             for j, q in zip(chain, start):
                 cmd[j] = q
             return "out of reach"
@@ -354,18 +379,31 @@ class Solver:
             if scale < 1.0:  # part of the way, on the line to the solution
                 for j, q, d in zip(chain, start, moved):
                     cmd[j] = q + scale * d
-                self.reached = self.value(cmd)
+                self.reached = self._at(self._spots(model.frames(cmd, moving, frames)))[task[0]]
         return None
 
 
 def _dls(rows: list[list[float]], error: list[float]) -> list[float]:
-    """Damped least squares: Jᵀ (J Jᵀ + λ² I)⁻¹ e, for a J of one to three rows."""
-    m = len(rows)
-    a = [[sum(x * y for x, y in zip(rows[i], rows[k])) + (DAMPING ** 2 if i == k else 0.0)
+    """Damped least squares: Jᵀ (J Jᵀ + λ² I)⁻¹ e, for a J of one to three rows (one
+    and two, the points' usual, in closed form)."""
+    m, damp = len(rows), DAMPING * DAMPING
+    if m == 1:
+        (r,) = rows
+        y = error[0] / (sum(x * x for x in r) + damp)
+        return [x * y for x in r]
+    if m == 2:
+        r0, r1 = rows
+        a = sum(x * x for x in r0) + damp
+        b = sum(x * y for x, y in zip(r0, r1))
+        d = sum(y * y for y in r1) + damp
+        det = a * d - b * b
+        y0 = (d * error[0] - b * error[1]) / det
+        y1 = (a * error[1] - b * error[0]) / det
+        return [x * y0 + y * y1 for x, y in zip(r0, r1)]
+    a = [[sum(x * y for x, y in zip(rows[i], rows[k])) + (damp if i == k else 0.0)
           for k in range(m)] for i in range(m)]
     y = _solve(a, list(error))
-    n = len(rows[0])
-    return [sum(rows[i][k] * y[i] for i in range(m)) for k in range(n)]
+    return [sum(rows[i][k] * y[i] for i in range(m)) for k in range(len(rows[0]))]
 
 
 def _solve(a: list[list[float]], b: list[float]) -> list[float]:

@@ -217,10 +217,11 @@ def parse_robot(text: str, filename: str) -> RobotDescription:
         return RobotDescription.model_validate(data)
     except ValidationError as err:
         first = err.errors()[0]
-        where = ".".join(str(p) for p in first["loc"]) or "(top level)"
+        where = ".".join(str(p) for p in first["loc"])
         more = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
-        raise RobotError(f"invalid robot description at `{where}`: {first['msg']}{more}",
-                         filename) from None
+        message = first["msg"].removeprefix("Value error, ")
+        raise RobotError(f"invalid robot description{f' at `{where}`' if where else ''}: "
+                         f"{message}{more}", filename) from None
 
 
 @lru_cache(maxsize=None)

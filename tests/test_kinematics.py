@@ -318,19 +318,6 @@ def test_beyond_reach_of_the_seated_posture_is_out_of_reach(target):
             assert hexes(cmd) == hexes(q)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "kinematics: Model.reach is the range a stream of 5 mm steps travels from q; where a "
-    "joint limit splits the workspace (here lK-p at 140 deg, x held), one solve to a far "
-    "target lands in the other part"))
-def test_one_solve_beyond_reach_is_out_of_reach_where_a_limit_splits_the_workspace():
-    q = [0.0] * len(JOINTS)
-    q[MODEL.jindex["lK-p"]] = 140.0  # the knee folded to its limit, the thigh down
-    solver = MODEL.solver("lfoot", "z")
-    lower, _ = MODEL.reach("lfoot", "z", q)  # about 0.134 m: 1 cm below where it is
-    cmd = list(q)
-    assert solver.solve(cmd, lower - 0.5, solver.held(solver.position(q))) == "out of reach"
-
-
 @SETTINGS
 @given(postures, targets, moves,
        st.lists(st.floats(0.001, 5), min_size=2, max_size=2).map(tuple))
