@@ -12,7 +12,11 @@ see the forms users write; so do the exits (several `until`, `for`, `->`, `withi
 the second edition: parameters (declared with defaults, standing for a threshold, a step
 or a dwell, passed by sequences), `sensor NAME = EXPR` readings with `abs()`, `k *`, `+`,
 `-`, taught values `C_name`, `k * C`, `C + P`, a second target in a state, and `go`
-posture states (slow enough from anywhere within the joint limits).
+posture states (slow enough from anywhere within the joint limits). Task space too: a
+motion may move named points (`lfoot.x := u step +1 cm`, in m, cm or mm, slow enough and
+with room for a step from its init, which then sets only the points' chains, to their
+seated angles), read them (its own target ahead of its step, within its reach; `com.x`,
+which every joint moves, either way), and any motion may read them through a `sensor`.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import string
 
 from hypothesis import strategies as st
 
+from seatedwalk_dsl import kinematics
 from seatedwalk_dsl.robot import builtin
 
 ROBOT = builtin("musashi_olegs")
@@ -31,6 +36,17 @@ KEYWORDS = {"motion", "end", "robot", "rate", "balance", "init", "state", "step"
 GOTO_WORDS = ["next", "loop", "stop", "fail"]  # a state may not take one (SW122)
 FORCES = {"F_foot": "N", "F_lfoot": "N", "F_rfoot": "N", "F_lhip": "raw", "F_rhip": "raw"}
 TARGETS = ["T-p", "T-y", "K-p", "lK-p", "rK-p", "H-p", "lH-p", "rH-p", "H-r", "lH-y", "rK-y"]
+
+# Task space: each point target's largest step (m) a tick, slow enough for its chain at the
+# highest generated rate (6 Hz), and the reach (m) from the seated posture, a centimetre in.
+POINT_STEPS = {"lfoot.x": 0.02, "lfoot.z": 0.02, "rfoot.x": 0.02, "rfoot.z": 0.02,
+               "torso.x": 0.02, "com.x": 0.01}
+POINT_JOINTS = sorted({j for p in ROBOT.body.points.values() for j in p.chain})
+_MODEL = kinematics.model(ROBOT)
+_SEATED = [ROBOT.joints[j].default for j in _MODEL.joints]
+REACH = {t: tuple(v + d for v, d in zip(_MODEL.reach(*t.split("."), _SEATED), (0.01, -0.01)))
+         for t in POINT_STEPS}
+LENGTHS = {"m": 1.0, "cm": 100.0, "mm": 1000.0}  # a length in metres, in each unit
 
 # not keywords, and not `x2`-like: those read as repeat counts in a sequence (SW112)
 names = st.from_regex(r"[a-z][a-z0-9_]{0,8}", fullmatch=True).filter(
@@ -43,7 +59,9 @@ state_names = st.one_of(names, names, names,
 PARAMS = {"load": ("N", 0.0, 100.0), "stride": ("deg", 0.5, 5.0), "hold": ("s", 0.1, 0.5)}
 # `sensor` readings a motion may define, in raw units (buttock) or newtons (feet)
 READINGS = {"imbalance": ("F_lhip - F_rhip", "raw"), "spread": ("abs(F_lhip - F_rhip)", "raw"),
-            "feet": ("F_lfoot + F_rfoot", "N"), "half": ("0.5 * F_foot", "N")}
+            "feet": ("F_lfoot + F_rfoot", "N"), "half": ("0.5 * F_foot", "N"),
+            "stance": ("lfoot.x - rfoot.x", "m")}
+RANGES = {"raw": (0.0, 4.0), "N": (0.0, 100.0), "m": (-0.3, 0.3)}  # a threshold, by unit
 comment_text = st.text(alphabet=string.ascii_letters + string.digits + " _-.,:=<>()'\"#é—",
                        max_size=30)
 
@@ -67,6 +85,8 @@ def number(draw, lower: float, upper: float, signed: bool = False) -> tuple[str,
 
 
 def members(name: str, groups: dict) -> tuple[tuple[str, int], ...]:
+    if name in POINT_STEPS:  # a point target moves its chain
+        return tuple((j, 1) for j in ROBOT.body.points[name.split(".")[0]].chain)
     if name in ROBOT.joints:
         return ((name, 1),)
     if name in groups:
@@ -96,7 +116,7 @@ def comparison(draw, target: str, mem, step: float, taught: list, extra: dict | 
             sensor = f"abs({sensor})"
         op = draw(st.sampled_from(["<=", ">="]))
         unit = forces[sensor.removeprefix("abs(").removesuffix(")")]
-        lo, hi = 0, 4.0 if unit == "raw" else 100.0
+        lo, hi = RANGES[unit]
         g = lambda: draw(gap())  # noqa: E731
         if taught[0] and draw(st.booleans()):  # a taught value, maybe named, scaled, shifted
             taught[0] -= 1
@@ -134,9 +154,64 @@ def comparison(draw, target: str, mem, step: float, taught: list, extra: dict | 
 
 
 @st.composite
+def length(draw, metres: float) -> str:
+    """A length given in metres, written in m, cm or mm."""
+    unit = draw(st.sampled_from(sorted(LENGTHS)))
+    value = round(metres * LENGTHS[unit], 4 if unit == "m" else 2)
+    return draw(quantity(f"{value:g}", unit))
+
+
+@st.composite
+def point_comparison(draw, target: str, step: float, taught: list, extra: dict) -> str:
+    """A comparison in a state of a point target: the target's own coordinate ahead of its
+    step and within its reach (or a taught `C`), `com.x` (every joint moves it) either
+    way, or a force."""
+    g = lambda: draw(gap())  # noqa: E731
+    kind = draw(st.integers(0, 3))
+    if kind == 0:
+        return draw(comparison("", (), 0, taught, {**extra, "forces_only": True}))
+    if kind == 1 and target != "com.x":
+        lo, hi = REACH["com.x"]
+        return f"com.x{g()}{draw(st.sampled_from(['<=', '>=']))}{g()}" \
+            f"{draw(length(draw(st.floats(lo, hi))))}"
+    op = ">=" if step > 0 else "<="
+    if taught[0] and draw(st.booleans()) and taught[1].get("C", target) == target:
+        taught[0], taught[1]["C"] = taught[0] - 1, target
+        return f"{target}{g()}{op}{g()}C"
+    return f"{target}{g()}{op}{g()}{draw(length(draw(st.floats(*REACH[target]))))}"
+
+
+@st.composite
+def point_head(draw, groups: dict, balance: bool) -> tuple[str, str, float]:
+    """`POINT.AXIS := u step Q` and maybe a second target (a point or a joint, its own
+    joints): (the text, the first target, its step in m)."""
+    g = lambda: draw(gap())  # noqa: E731
+    target = draw(st.sampled_from(sorted(POINT_STEPS)))
+    step = draw(st.floats(0.001, POINT_STEPS[target])) * draw(st.sampled_from([1, -1]))
+    step_text = draw(length(step))
+    if not step_text.startswith("-") and draw(st.booleans()):
+        step_text = "+" + step_text
+    head = f"{target}{g()}:={g()}u{g()}step{g()}{step_text}"
+    if draw(st.booleans()):  # not `com.x`: a comparison on it would read that target
+        others = [t for t in (*POINT_STEPS, *TARGETS, *groups, *([] if balance else ["T-r"]))
+                  if t != "com.x" and _disjoint(members(t, groups), members(target, groups))]
+        other = draw(st.sampled_from(others))
+        if other in POINT_STEPS:
+            other_step = draw(length(draw(st.floats(0.001, POINT_STEPS[other]))))
+        else:
+            other_step = draw(quantity(draw(number(0.5, 5.0, signed=True))[0], "deg"))
+        head += f",{draw(gap(newline_ok=True))}{other}{g()}:={g()}u{g()}step{g()}{other_step}"
+    return head, target, step
+
+
+@st.composite
 def on_comparison(draw) -> str:
-    """A comparison of an `on` exit: a force or a joint against a fixed quantity (no state
-    teaches an `on` exit's `C`)."""
+    """A comparison of an `on` exit: a force, a joint or a point against a fixed quantity
+    (no state teaches an `on` exit's `C`)."""
+    if draw(st.integers(0, 4)) == 0:
+        point = draw(st.sampled_from(sorted(REACH)))
+        return f"{point} {draw(st.sampled_from(['<=', '>=']))} " \
+            f"{draw(length(draw(st.floats(*REACH[point]))))}"
     if draw(st.booleans()):
         sensor = draw(st.sampled_from(sorted(FORCES)))
         unit, lo, hi = FORCES[sensor], 0, 4.0 if FORCES[sensor] == "raw" else 100.0
@@ -214,9 +289,13 @@ def state_line(draw, index: int, states: list[str], groups: dict, balance: bool,
     if second and "stride" in extra["params"] and draw(st.booleans()):
         step_written, step = "stride", extra["params"]["stride"][1]
     head = f"{target}{g()}:={g()}u{g()}step{g()}{step_written}"
-    posture = second and draw(st.integers(0, 4)) == 0
+    task = extra.get("points") and draw(st.booleans())  # a point target instead
+    if task:
+        head, target, step = draw(point_head(groups, balance))
+        mem = members(target, groups)
+    posture = second and not task and draw(st.integers(0, 4)) == 0
     go_in = None
-    if second and not posture and draw(st.booleans()):  # a second target, its own step
+    if second and not posture and not task and draw(st.booleans()):  # a second target
         other = draw(st.sampled_from(targets))
         if _disjoint(members(other, groups), mem):
             other_step = draw(number(0.5, 5.0, signed=True).filter(lambda t: t[1] != 0))[0]
@@ -239,7 +318,8 @@ def state_line(draw, index: int, states: list[str], groups: dict, balance: bool,
     if within and posture and go_in and within[1] <= go_in[1]:
         within = None  # `in` must be shorter than the time bound (SW406)
     bound = within[1] if within else ROBOT.safety.state_timeout_s
-    leaf = comparison(target, mem, step, [2, {}], extra)
+    leaf = point_comparison(target, step, [2, {}], extra) if task else \
+        comparison(target, mem, step, [2, {}], extra)
     if posture:  # a posture state's exits read forces only: its joints move every way
         leaf = comparison("", (), 0, [0, {}], {**extra, "forces_only": True})
     anywhere = [None, *states, *GOTO_WORDS]
@@ -275,7 +355,7 @@ def on_line(draw, states: list[str]) -> str:
 
 @st.composite
 def motion(draw, name: str, groups: dict) -> str:
-    extra = {"params": {}, "readings": {}}
+    extra = {"params": {}, "readings": {}, "points": draw(st.integers(0, 2)) == 0}
     header = f"motion {name}"
     if draw(st.booleans()):  # parameters, with their defaults
         chosen = draw(st.lists(st.sampled_from(sorted(PARAMS)), min_size=1, unique=True))
@@ -294,13 +374,14 @@ def motion(draw, name: str, groups: dict) -> str:
     balance = draw(st.booleans())
     if balance:
         lines.append(f"balance buttock p {draw(number(0, 10))[0]} i {draw(number(0, 1))[0]}")
-    if draw(st.booleans()):
-        chosen = draw(st.lists(st.sampled_from(sorted(ROBOT.joints)), min_size=1, max_size=4,
-                               unique=True))
+    if draw(st.booleans()):  # points move from the seated posture: room for every step
+        pool = POINT_JOINTS if extra["points"] else sorted(ROBOT.joints)
+        chosen = draw(st.lists(st.sampled_from(pool), min_size=1, max_size=4, unique=True))
         parts = []
         for joint in chosen:
             j = ROBOT.joints[joint]
-            parts.append(f"{joint} = {draw(quantity(draw(number(j.lower, j.upper))[0], 'deg'))}")
+            value = f"{j.default:g}" if extra["points"] else draw(number(j.lower, j.upper))[0]
+            parts.append(f"{joint} = {draw(quantity(value, 'deg'))}")
         lines.append("init " + ("," + draw(gap(newline_ok=True))).join(parts))
     for reading in draw(st.lists(st.sampled_from(sorted(READINGS)), max_size=2, unique=True)):
         expr, unit = READINGS[reading]
@@ -382,7 +463,8 @@ def unitless(draw) -> str:
     """A valid program with some quantities' units left out (SW201), so that a number is
     followed by a word that may be a unit or a keyword (`5 for`, `5 and`, `5 at limit`)."""
     text = draw(program())
-    units = list(re.finditer(r"(?<=[0-9.])[ \t]*(deg|Hz|raw|N|s)(?![A-Za-z0-9_-])", text))
+    units = list(re.finditer(r"(?<=[0-9.])[ \t]*(deg|Hz|raw|N|s|m|cm|mm)(?![A-Za-z0-9_-])",
+                             text))
     if not units:
         return text
     chosen = draw(st.lists(st.sampled_from(range(len(units))), min_size=1, unique=True))
