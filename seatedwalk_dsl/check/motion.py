@@ -7,8 +7,6 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-import numpy as np
-
 from .. import ir, kinematics
 from ..diagnostic import Diagnostic, make
 from ..robot import RobotDescription
@@ -345,7 +343,7 @@ class Facts:
     def __init__(self, motion: ir.Motion, robot: RobotDescription):
         self.motion, self.robot = motion, robot
         self._q: tuple[float, ...] | None = None
-        self._positions: dict[str, np.ndarray] = {}
+        self._positions: dict[str, tuple[float, float, float]] = {}
 
     @property
     def model(self) -> kinematics.Model:
@@ -361,7 +359,7 @@ class Facts:
     def value(self, point: str, axis: str) -> float:
         """The coordinate at p_init, in m."""
         if point not in self._positions:
-            self._positions[point] = self.model.position(point, self.q)
+            self._positions[point] = tuple(self.model.position(point, self.q))
         return float(self._positions[point][kinematics.AXES.index(axis)])
 
     def reach(self, point: str, axis: str) -> tuple[float, float]:
@@ -374,7 +372,7 @@ class Facts:
 
 @lru_cache(maxsize=256)
 def _point_reach(model: kinematics.Model, point: str, axis: str, q: tuple[float, ...]
-           ) -> tuple[float, float]:
+                 ) -> tuple[float, float]:
     return model.reach(point, axis, q)
 
 
@@ -393,8 +391,8 @@ def _range(lower: float, upper: float) -> str:
     return f"[{_m(lower)[:-2]}, {_m(upper)[:-2]}] m"
 
 
-def _check_point_drive(target: ir.Target, step: ir.Quantity, facts: Facts, report, rate_flag: bool,
-                target_span: ir.Loc, step_span: ir.Loc) -> None:
+def _check_point_drive(target: ir.Target, step: ir.Quantity, facts: Facts, report,
+                       rate_flag: bool, target_span: ir.Loc, step_span: ir.Loc) -> None:
     """A point target's first step from init: within its reach (SW304), its joints no
     faster than theirs (SW303)."""
     if step.value == 0:
@@ -410,8 +408,8 @@ def _check_point_drive(target: ir.Target, step: ir.Quantity, facts: Facts, repor
     _check_point_speed(target, step, facts, report, rate_flag, step_span)
 
 
-def _check_point_speed(target: ir.Target, step: ir.Quantity, facts: Facts, report, rate_flag: bool,
-                 step_span: ir.Loc) -> None:
+def _check_point_speed(target: ir.Target, step: ir.Quantity, facts: Facts, report,
+                       rate_flag: bool, step_span: ir.Loc) -> None:
     """SW303: the chain's joint steps at init (J⁺·Δu, the point's other axes held) times
     the rate, against each joint's maximum speed."""
     model, robot, rate = facts.model, facts.robot, facts.motion.rate_hz
@@ -419,6 +417,8 @@ def _check_point_speed(target: ir.Target, step: ir.Quantity, facts: Facts, repor
     rows = [kinematics.AXES.index(a) for a in (target.axis, *(a for a in point.axes
                                                                if a != target.axis))]
     jacobian = model.jacobian(target.point, facts.q)[rows]  # m per angle unit
+    import numpy as np  # here: a motion without a point target never needs it
+
     wanted = np.zeros(len(rows))
     wanted[0] = step.value
     speeds = np.abs(np.linalg.pinv(jacobian) @ wanted) * rate
