@@ -461,7 +461,11 @@ def _syntax_error(err: UnexpectedInput, source: Source, chunk: tuple[int, int],
     message = f"unexpected character `{shown}`"
     if err.allowed:
         message += f"; expected {_expected(err.allowed)}"
-    return make("SW001", message, source.name, Span.point(err.line, err.column))
+    hint = None
+    if char == ".":
+        hint = ("a point's coordinate is one word, `POINT.AXIS` (`lfoot.x`), and stands "
+                "where a target of `:=` or a reading does")
+    return make("SW001", message, source.name, Span.point(err.line, err.column), hint)
 
 
 def _chunks(text: str, pattern: re.Pattern, start: int, end: int) -> list[tuple[int, int]]:
