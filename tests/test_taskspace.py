@@ -396,3 +396,37 @@ def test_the_schema_has_point_targets_and_readings():
     assert "point" in defs["SensorRef"]["properties"]["kind"]["enum"]
     assert {"point", "axis"} <= set(defs["Target"]["properties"])
     assert set(defs["Quantity"]["properties"]["unit"]["enum"]) >= {"m", "cm", "mm"}
+
+
+# -- parameters ---------------------------------------------------------------------------------
+
+PARAMETRIC = motion_with("lfoot.x := u step stride until lfoot.x >= reach",
+                         header="motion m(stride = 1 cm, reach = 45 cm)\n")
+
+
+def test_a_length_parameter_stands_for_a_point_step_and_threshold(tmp_path):
+    program, found = lint(tmp_path, PARAMETRIC + "sequence s\n    m(reach = 0.5 m) x2\nend\n")
+    assert found == []
+    (state,) = program.motions["m"].states
+    assert state.step.value == pytest.approx(0.01)
+    assert state.primary.threshold.value.value == pytest.approx(0.45)
+    given = program.motions["m(reach = 0.5 m)"].states[0]
+    assert given.primary.threshold.value.value == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("header, code, message", [
+    ("motion m(stride = 1 deg, reach = 45 cm)", "SW202",
+     "step is parameter `stride`, in `deg`, but must be in `m`"),
+    ("motion m(stride = 1 cm, reach = 45 N)", "SW203",
+     "threshold for `lfoot.x` is parameter `reach`, in `N`, but must be in `m`"),
+])
+def test_a_parameter_in_the_wrong_unit_for_a_point(tmp_path, header, code, message):
+    _, found = lint(tmp_path, PARAMETRIC.replace("motion m(stride = 1 cm, reach = 45 cm)",
+                                                 header))
+    assert only(found, code).message == message
+
+
+def test_an_argument_in_the_wrong_unit_for_a_length_parameter(tmp_path):
+    _, found = lint(tmp_path, PARAMETRIC + "sequence s\n    m(reach = 5 deg)\nend\n")
+    d = only(found, "SW210")
+    assert "`reach`" in d.message and "cm" in d.message

@@ -441,9 +441,9 @@ def _own(sensor: ir.SensorRef, state: ir.State) -> tuple[ir.Target, ir.Quantity]
 
 
 def _check_point_limits(cmp: ir.Comparison, state: ir.State, facts: Facts, report) -> None:
-    """A fixed threshold on the state's own point target within its range (SW302, its `u`
-    stays there); on another point's controlled axis within what its chain reaches from
-    init (SW305, a warning)."""
+    """A fixed threshold on the state's own point target within its range, what IK reaches
+    from init (SW302, as a joint's limits); on another point's controlled axis within what
+    its chain reaches from init (SW305, a warning: other joints move it too)."""
     sensor, threshold = cmp.sensor, cmp.threshold
     if not isinstance(threshold, ir.FixedThreshold):
         return
@@ -454,7 +454,8 @@ def _check_point_limits(cmp: ir.Comparison, state: ir.State, facts: Facts, repor
         if not target.lower - _SLACK <= value <= target.upper + _SLACK:
             report("SW302", f"threshold {_m(value)} for `{sensor.name}` is outside what IK "
                    f"reaches from init {_range(target.lower, target.upper)}", cmp.span,
-                   f"`{target.name}` stays within that range: it can never reach it")
+                   "that is its range from the motion's init, its other axes held there "
+                   "(teaching's slider stops at its ends)")
         return
     point = facts.model.points[sensor.point]
     if sensor.axis not in point.axes:
