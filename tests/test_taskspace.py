@@ -10,6 +10,7 @@ import pytest
 from helpers import MOTION, check_files, codes, sw
 from seatedwalk_dsl import ir, kinematics, nodes, syntax
 from seatedwalk_dsl.fmt import format_module
+from seatedwalk_dsl.loader import Loader
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.source import Source
 
@@ -430,3 +431,15 @@ def test_an_argument_in_the_wrong_unit_for_a_length_parameter(tmp_path):
     _, found = lint(tmp_path, PARAMETRIC + "sequence s\n    m(reach = 5 deg)\nend\n")
     d = only(found, "SW210")
     assert "`reach`" in d.message and "cm" in d.message
+
+
+@pytest.mark.parametrize("given, code, reach", [((50.0, "cm"), None, 0.5),
+                                                 ((450.0, "mm"), None, 0.45),
+                                                 ((5.0, "deg"), "SW210", None)])
+def test_param_on_the_command_line_for_a_length(tmp_path, given, code, reach):
+    (tmp_path / "m.sw").write_text(PARAMETRIC)
+    program, found = Loader(params={"reach": given}).program(tmp_path / "m.sw")
+    assert codes(found) == ([code] if code else [])
+    if reach is not None:
+        threshold = program.motions["m"].states[0].primary.threshold
+        assert threshold.value.value == pytest.approx(reach)

@@ -320,7 +320,7 @@ def _reach(motion: ir.Motion) -> tuple[set[int], bool]:
 
 # -- task space: a named point's coordinate (`lfoot.x`) as a target or a reading ---------
 #
-# A point target's `u` is the coordinate itself, kept within what IK reaches from the
+# A point target's `u` is the coordinate itself; its range is what IK reaches from the
 # motion's init (`ir.Target.lower`/`upper`, `kinematics.Model.reach` at p_init, with the
 # point's other axes held). From there the checks mirror the joints': its first step must
 # fit in that range (SW304); its joints' speeds at init, one step solved as J⁺·Δu, within
@@ -469,7 +469,7 @@ def _check_point_limits(cmp: ir.Comparison, state: ir.State, facts: Facts, repor
 
 
 def _point_direction(cmp: ir.Comparison, state: ir.State, motion: ir.Motion, facts: Facts
-              ) -> tuple | None:
+                     ) -> tuple | None:
     """The diagnostic (as `report`'s arguments) of a comparison on a point's coordinate
     that can only hold on entry, or None."""
     sensor, name = cmp.sensor, cmp.sensor.name
