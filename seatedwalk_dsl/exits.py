@@ -2,11 +2,12 @@
 they lead.
 
 A condition is comparisons joined by `and` and `or`; each comparison resolves its reading (a
-sensor, a joint, or an expression of them: `sensor NAME = EXPR`, `abs()`, `k *`, `+`, `-`,
-all of one unit) and its threshold (a quantity or a parameter in the reading's unit, or a
-taught value `C`, `C_name`, `k * C`, `C + P`, `C - P`). `for DURATION` becomes a number of
-ticks at the motion's rate (at least one reading). An exit leads to a state of the motion
-or to `next`, `loop`, `stop`, `fail` (`ir.GOTO_WORDS`); an unknown one is SW121.
+sensor, a joint, a point's coordinate, or an expression of them: `sensor NAME = EXPR`,
+`abs()`, `k *`, `+`, `-`, all of one unit) and its threshold (a quantity or a parameter in
+the reading's unit, or a taught value `C`, `C_name`, `k * C`, `C + P`, `C - P`). `for
+DURATION` becomes a number of ticks at the motion's rate (at least one reading). An exit
+leads to a state of the motion or to `next`, `loop`, `stop`, `fail` (`ir.GOTO_WORDS`); an
+unknown one is SW121.
 """
 
 from __future__ import annotations

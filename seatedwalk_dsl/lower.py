@@ -1,8 +1,9 @@
 """Syntax tree -> IR: resolve names against the robot, check and convert units.
 
-This is the scoping step: every joint, group, sensor and unit a motion names is
-looked up here, and a name that is not found becomes a diagnostic with a "did
-you mean". Checks that need resolved motions (limits, reachability) are in
+This is the scoping step: every joint, group, sensor, named point and unit a motion
+names is looked up here, and a name that is not found becomes a diagnostic with a "did
+you mean". A point target (`lfoot.x`) is given its range here: what IK reaches from the
+motion's init. Checks that need resolved motions (limits, reachability) are in
 `check`; a rate's bounds are `units.rate_problem` (which `--rate` shares);
 sequences are resolved by `loader`, which knows what each file uses.
 """
