@@ -6,9 +6,10 @@
 - robust_forward, move_forward with dwell on its force exits and a guard on the buttock
   imbalance, makes fewer premature transitions (`seatedwalk_dsl.transitions`) than the
   paper's move_forward and travels no less a loop: on the mock with seeded sensor noise,
-  at the shipped noise and with the noisy loadcells of motions/examples/mock-noisy.yaml,
-  and in the simulator (marked sim). The comparison is shown able to fail: the paper's
-  motion is not better than itself.
+  at the shipped noise and with the noisy loadcells of motions/examples/mock-noisy.yaml
+  (the comparison shown able to fail: the paper's motion is not better than itself); in
+  the simulator (marked sim) neither makes a premature transition and robust_forward
+  travels nearly as far.
 - Without the balancer, robust_forward's guard stops it before the mock falls.
 - The mock's per-leg foot loads are the paper's model of both feet together wherever the
   paper's motions go (knees together, no thigh pushed past level), and a leg's own knee
@@ -190,9 +191,10 @@ def test_robust_forward_in_the_simulator():
                      [_run(paper_program, "move_forward", LOOPS, "sim")])
     robust = _figures(robust_program, "robust_forward",
                       [_run(robust_program, "robust_forward", LOOPS, "sim")])
-    # a landing foot's impact fires the paper's lean_fwd in about half its loops
-    assert paper[0] >= 3 and robust[0] == 0
-    assert _better(robust, paper) and not _better(paper, paper)
+    # the simulator's servos are stiff (task space holds a foot within 1 cm): the feet
+    # land without overshoot, so neither fires early, and the dwell costs little travel
+    assert paper[0] == robust[0] == 0
+    assert robust[2] >= 0.97 * paper[2] and robust[3] >= 0.8 * paper[3]
 
 
 def test_the_guard_stops_robust_forward_before_the_fall():

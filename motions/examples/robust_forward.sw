@@ -25,9 +25,10 @@ motion robust_forward
     # one step before) from counting.
     state lean_back:  T-p := u step -2 deg until F_foot <= C for 0.4 s
     state extend:     K-p := u step -3 deg until lK-p <= C
-    # Feet loaded: in the simulator the feet land with an impact that reads 115-119 N for
-    # one 5 Hz reading, then 44-46 N (the taught C is 81 N): move_forward takes it for the
-    # load in half its loops. Two readings in a row reject a one-reading transient; each
+    # Feet loaded: on compliant legs a landing foot overshoots its load (in the simulator
+    # with servos of 800 and 600 N m/rad at the hips and knees it read 115-119 N for one
+    # 5 Hz reading, then 44-46 N, against a taught C of 81 N: move_forward took it for the
+    # load in half its loops). Two readings in a row reject a one-reading transient; each
     # reading more costs one more 2 deg of lean (about 6 N on the feet).
     state lean_fwd:   T-p := u step +2 deg until F_foot >= C for 0.4 s
     state bend_knees: K-p := u step +1 deg until lK-p >= C within 60 s

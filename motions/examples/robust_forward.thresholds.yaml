@@ -1,7 +1,7 @@
 motion: robust_forward
 robot: musashi_olegs
-source_sha256: 00292b7297d6a5a3eef17f864b7a0238daf2859d4ad5c8a5835bddfdd7093ab5
-taught: {by: script motions/teach/examples/robust_forward.yaml, backend: mock, at: '2026-12-15T13:57:38+00:00'}
+source_sha256: 5c951dee21455eaace9de37c374408a78f3f2d9b5b5a05c2706b1a272a20fab2
+taught: {by: script motions/teach/examples/robust_forward.yaml, backend: mock, at: '2026-12-15T16:15:02+00:00'}
 thresholds:
   lean_back:
     value: 1.6

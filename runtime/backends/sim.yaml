@@ -6,9 +6,12 @@ timestep_s: 0.002
 # their values are the ones that act. Casters 0.02-0.05 are workable.
 friction: {floor: 1.0, foot: 1.0, caster: 0.02, buttock: 0.8}
 chair: {base_mass: 6.0, seat_mass: 3.0, seat_height: 0.35, casters: 5, caster_radius_m: 0.3}
-gains:            # position servos: stiffness (N m/rad) and joint damping (N m s/rad)
+# Position servos: stiffness (N m/rad) and joint damping (N m s/rad). A leg held out in the
+# air sags under its own weight by torque / kp: the hips and knees are stiff enough that a
+# commanded foot point and the physical foot agree within 1 cm (tests/test_taskspace_run.py).
+gains:
   torso: {kp: 1500, kd: 60}
-  hip: {kp: 800, kd: 40}
-  knee: {kp: 600, kd: 25}
+  hip: {kp: 2400, kd: 69}
+  knee: {kp: 1200, kd: 35}
 fsr_full_scale_n: 150.0  # the force at which one FSR406 reads 1023 counts (no saturation when leaning)
 payload: {mass_kg: 0.0, pos_m: [0.0, 0.2, 0.25]}   # a bag on the torso (torso frame); 0 kg: none
