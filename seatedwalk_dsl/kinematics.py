@@ -22,8 +22,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:  # numpy is imported where arrays are made: `sw lint` never needs it
+    import numpy as np
 
 AXES = ("x", "y", "z")
 AXIS = {"r": 0, "p": 1, "y": 2}  # a joint's axis from its name's last letter
@@ -182,13 +184,17 @@ class Model:
             return tuple((i, at, w) for i, k in enumerate(self.links) for at, w in k.masses)
         return ((self.lindex[p.link], p.at, 1.0),)
 
-    def position(self, point: str, q) -> np.ndarray:
+    def position(self, point: str, q) -> "np.ndarray":
         """A point's (x, y, z) in metres at posture `q`."""
+        import numpy as np
+
         frames = self.frames(q)
         return np.array(_average(frames, self.weights(point)))
 
-    def jacobian(self, point: str, q) -> np.ndarray:
+    def jacobian(self, point: str, q) -> "np.ndarray":
         """d(x, y, z) / d(each joint of the point's chain), metres per angle unit."""
+        import numpy as np
+
         return np.array(Solver(self, point, "x")._jacobian(self.frames(q))).T * self.unit
 
     def solver(self, point: str, axis: str) -> "Solver":
