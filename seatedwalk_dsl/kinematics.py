@@ -351,9 +351,9 @@ class Solver:
         point then gets part of the way. None when done, else why not (cmd unchanged).
 
         Gauss-Newton steps, damped (`DAMPING`) and clamped to the joints' limits, until
-        within `TOLERANCE`, or until a step no longer halves the error (a limit, or a
-        straight leg, where more steps would buy micrometres): then within `REACH` is
-        done and beyond it out of reach."""
+        within `TOLERANCE`, or until a step takes less than a tenth off the error (a
+        limit, or a straight leg, where more steps would buy micrometres): then within
+        `REACH` is done and beyond it out of reach."""
         model, task, chain, unit, limits = self.model, self.task, self.chain, \
             self.model.unit, self.limits
         goal = (value, *hold)
@@ -366,7 +366,7 @@ class Solver:
             at = self._at(spots)
             error = [g - at[a] for g, a in zip(goal, task)]
             was, worst = worst, max(map(abs, error))
-            if worst < TOLERANCE or worst > 0.5 * was:
+            if worst < TOLERANCE or worst > 0.9 * was:
                 break
             columns = self._jacobian(frames, spots)
             step = _dls([[col[a] for col in columns] for a in task], error)

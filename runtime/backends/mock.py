@@ -6,10 +6,14 @@ user writes behaves as the model says it should.
 - Foot load, per leg: the feet carry `load_n` upright, shared by how much each is down;
   leaning forward adds to it; extending a knee (its foot swings forward and up) takes
   from that foot's load; raising a thigh above level takes that foot off the floor, its
-  share moving to the other foot; pushing a planted foot's thigh down past level presses
-  it into the floor, lifting that side of the pelvis: the foot takes up to `press_max_n`
-  more. (The paper's motions move the knees together and never push a thigh past level:
-  for them this is the model of both feet together.)
+  share moving to the other foot; pushing a planted foot's thigh down past where it holds
+  the sole at its seated height presses it into the floor, lifting that side of the
+  pelvis: the foot takes up to `press_max_n` more, less what leaning back has lifted it
+  off the floor. That angle is level with the knee at
+  90 deg and lower with the knee extended (the kinematic model, `seatedwalk_dsl.kinematics`,
+  says how much: IK reaching a foot forward at its height lowers the thigh without
+  pressing). (The paper's motions move the knees together and never push a thigh past
+  level: for them this is the model of both feet together.)
 - Chair travel: a foot on the floor that moves relative to the chair (the knee turning)
   drags the chair the other way, by the share of its travel its grip allows. Pulling
   (knee flexing) relies on friction and needs load; pushing (knee extending) wedges the
@@ -29,6 +33,8 @@ import math
 from pathlib import Path
 from typing import Sequence
 
+
+from seatedwalk_dsl import kinematics
 
 from ..protocols import Actuators, Pose, Sensors, Snapshot
 from ..params import load_params as _load
@@ -73,21 +79,67 @@ class MockRobot:
         self.sensors = Sensors(self.sensor_names, self.snapshot)
         self.actuators = Actuators(self.joint_names, self.command)
         self._units = [robot.sensors[n].unit for n in self.sensor_names]
+        self._soles = self._sole_geometry(robot)
 
     # -- the model ----------------------------------------------------------------
 
     def _angle(self, cmd, name: str) -> float:
         return cmd[self._j[name]]
 
+    def _sole_geometry(self, robot):
+        """Per leg, what `_level` needs: the sole's point solver, the hip pitch's zero and the
+        sole's height below the hip when seated; None without a kinematic model of the feet
+        (the thigh's level is then the height that presses)."""
+        points = robot.body.points if robot.body is not None else {}
+        if "lfoot" not in points or "rfoot" not in points:
+            return None
+        model = kinematics.model(robot)
+        seated = [j.default for j in robot.joints.values()]
+        soles = {}
+        for side in "lr":
+            solver = model.solver(f"{side}foot", "z")
+            hip = model.lindex[f"{side}_thigh"]
+            zero = robot.body.zero.get(f"{side}H-p", 0.0)
+            soles[side] = (model, solver, hip, zero, None)
+            soles[side] = (model, solver, hip, zero, self._sole(soles[side], seated, side)[1])
+        return soles
+
+    def _sole(self, geometry, cmd, side) -> tuple[float, float]:
+        """The sole's (forward, down) offset from the hip joint with the thigh at its zero."""
+        model, solver, hip, zero, _ = geometry
+        q = list(cmd)
+        for joint, value in (("H-y", 0.0), ("H-r", 0.0), ("H-p", zero)):
+            q[self._j[side + joint]] = value
+        frames = model.frames(q)
+        sole = solver.position(q)
+        origin = frames[hip][1]
+        return sole[0] - origin[0], sole[2] - origin[2]
+
+    def _level(self, cmd, side: str) -> float:
+        """The hip pitch below which the thigh presses the planted foot: the one that holds
+        the sole at its seated height for the leg's knee, never above level."""
+        level = self.p["feet"]["thigh_level_deg"]
+        if self._soles is None:
+            return level
+        model, _, _, zero, seated_down = geometry = self._soles[side]
+        forward, down = self._sole(geometry, cmd, side)
+        reach = math.hypot(forward, down)
+        # the turn a of (forward, down) about the hip's y axis that brings its height back to
+        # seated_down: -sin(a) forward + cos(a) down = reach cos(a + phi)
+        phi = math.atan2(forward, down)
+        a = math.acos(_clamp(seated_down / reach, -1.0, 1.0)) - phi
+        return max(level, zero + a / model.unit)
+
     def foot_loads(self, cmd) -> tuple[float, float]:
         f = self.p["feet"]
         a = lambda n: self._angle(cmd, n)  # noqa: E731
         lean = f["load_n"] + f["lean_n_per_deg"] * a("T-p")  # both feet, knees at knee_ref
         contact, pressed = [], []
-        for hip in ("lH-p", "rH-p"):
+        for side, hip in (("l", "lH-p"), ("r", "rH-p")):
             lift = max(0.0, f["thigh_level_deg"] - a(hip))
             contact.append(_clamp(1.0 - lift / f["lift_range_deg"], 0.0, 1.0))
-            pressed.append(max(0.0, a(hip) - f["thigh_level_deg"]))
+            below = a(hip) > f["thigh_level_deg"]  # only then may the thigh press
+            pressed.append(max(0.0, a(hip) - self._level(cmd, side)) if below else 0.0)
         both = contact[0] + contact[1]
         if both == 0.0:
             return 0.0, 0.0
@@ -95,10 +147,13 @@ class MockRobot:
         # goes to the other, until neither is down
         loads = []
         for down, knee, press in zip(contact, ("lK-p", "rK-p"), pressed):
-            # what the feet would carry were both knees like this leg's; this foot's share
-            own = max(0.0, lean - f["knee_n_per_deg"] * (f["knee_ref_deg"] - a(knee)))
-            loads.append(own * min(1.0, both) * down / both
-                         + min(f["press_max_n"], f["press_n_per_deg"] * press))
+            # what the feet would carry were both knees like this leg's (below 0: leaning
+            # back has lifted them that far off the floor); this foot's share
+            own = lean - f["knee_n_per_deg"] * (f["knee_ref_deg"] - a(knee))
+            pressing = min(f["press_max_n"], f["press_n_per_deg"] * press)
+            # a pressed foot first takes up the lift of the lean (press 0: as ever)
+            loads.append(max(0.0, own * min(1.0, both) * down / both + pressing) if pressing
+                         else max(0.0, own) * min(1.0, both) * down / both)
         return loads[0], loads[1]
 
     def noise_free(self, joints: dict[str, float]) -> dict[str, float]:

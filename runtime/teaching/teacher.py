@@ -179,7 +179,11 @@ class Teacher:
                     return "next"
             elif command is None:
                 # move u towards the operator's value, no joint faster than the safe speed
-                u = move.apply(u + max(-move.max_du, min(move.max_du, target - u)), cmd)
+                u, problem = move.apply(u + max(-move.max_du, min(move.max_du, target - u)),
+                                        cmd)
+                if problem:  # the slider asks a point for more than IK reaches: it stays
+                    view.message = problem
+                    target = u
             bal = engine.balance_step(motion, values, cmd) if balancer else None
             self._write(cmd)
             engine.record(motion.name, state.name, 1, u, s, c, values, cmd, bal, exit_=exit_)
@@ -382,10 +386,12 @@ class _Move:
         self.holds = [d.ik.solver.held(d.ik.solver.position(cmd)) if d.ik else None
                       for d in self.drives]
         self.max_step = max_step
-        self.u0 = self.starts[0]
+        self.u0 = self.positions_u = self.starts[0]  # the first's u, as last applied
         self.ratios = [d.step / first.step if first.step else float(k == 0)
                        for k, d in enumerate(self.drives)]
-        self.max_du = math.inf if first.ik else \
+        # a point's slider moves it at most its own step a tick (IK follows a stream of
+        # small steps, as a run does), its joints at most the safe speed
+        self.max_du = abs(first.step) if first.ik else \
             max_step / max(1.0, max(abs(r) for r in self.ratios))
 
     def positions(self, u: float) -> list[float]:
@@ -396,21 +402,27 @@ class _Move:
             out.append(d.upper if value > d.upper else d.lower if value < d.lower else value)
         return out
 
-    def apply(self, u: float, cmd: list[float]) -> float:
-        """Every target to its value for the first's `u`: the first's u then."""
+    def apply(self, u: float, cmd: list[float]) -> tuple[float, str | None]:
+        """Every target to its value for the first's `u`: (the first's u then, None), or,
+        when IK cannot take a point there, every target left where it was: (the first's u
+        before, what the operator is told). Nothing moves, so it is no fault: the
+        operator's slider stops at what the chain reaches."""
+        before, was = list(cmd), self.positions_u
         for k, (d, value, hold) in enumerate(zip(self.drives, self.positions(u), self.holds)):
             if d.ik is None:
                 for j, sign in d.members:
                     cmd[j] = sign * value
             elif d.ik.solver.solve(cmd, value, hold, (self.max_step,) * len(d.members)):
-                raise SafeStop(f"IK: out of reach: {d.ik.name} = {value:.4g} m in state "
-                               f"`{self.state}` of `{self.motion}` (its chain cannot get there "
-                               "within its joint limits)")
+                cmd[:] = before
+                return was, (f"IK: out of reach: {d.ik.name} = {value:.4g} m in state "
+                             f"`{self.state}`: its chain cannot get there within its joint "
+                             "limits (the slider stops here)")
             elif k == 0:
                 value = d.ik.solver.reached
             if k == 0:
                 u = value
-        return u
+        self.positions_u = u
+        return u, None
 
 
 def _number(value) -> float | None:

@@ -13,8 +13,10 @@ person watching it would:
       plant:      {rate: +2 deg/s, until: F_lfoot >= 5 N, exit: 2}
 
 `until` names a sensor a comparison of the state reads, any measured or derived sensor of
-the robot, a joint or a group. `exit` (optional) is the exit demonstrated, numbered from 1
-among the state's `until` exits as the panels number them; without it, the one holding
+the robot, a joint, a group or a point's coordinate (`lfoot.x >= 50 cm`). A rate is in
+deg/s (or rad/s) for a joint or a group, in m/s, cm/s or mm/s for a point. `exit`
+(optional) is the exit demonstrated, numbered from 1 among the state's `until` exits as
+the panels number them; without it, the one holding
 the state's first taught value. A state that runs by itself while teaching (a posture
 state, or one with nothing taught) needs no entry.
 """
@@ -27,12 +29,18 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError
 
+from .. import kinematics
 from ..runtime.params import DataFileError, read_yaml, validation_message
 
 _QUANTITY = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
-_RATE = re.compile(rf"\s*({_QUANTITY})\s*(deg|rad)\s*/\s*s\s*")
+_RATE = re.compile(rf"\s*({_QUANTITY})\s*([a-z]+)\s*/\s*s\s*")
 _SECONDS = re.compile(rf"\s*({_QUANTITY})\s*s\s*")
-_CONDITION = re.compile(rf"\s*([A-Za-z_][A-Za-z0-9_-]*)\s*(<=|>=)\s*({_QUANTITY})\s*([A-Za-z]+)\s*")
+_CONDITION = re.compile(rf"\s*([A-Za-z_][A-Za-z0-9_-]*(?:\.[xyz])?)\s*(<=|>=)\s*({_QUANTITY})"
+                        rf"\s*([A-Za-z]+)\s*")
+# a rate's unit: an angle's for a joint or a group, a length's for a point (task space)
+_RATE_UNITS = {"deg": ("deg", 1.0), "rad": ("deg", 180 / math.pi),
+               "m": ("m", 1.0), "cm": ("m", 0.01), "mm": ("m", 0.001)}
+_LENGTHS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 
 
 class ScriptError(Exception):
@@ -90,6 +98,8 @@ class ScriptOperator:
         self.derived = {name: d.sum for name, d in robot.derived.items()}
         self.joints = set(robot.joints)
         self.groups = {name: robot.members(name) for name in robot.groups}
+        self.robot = robot
+        self.points = robot.body.points if robot.body is not None else {}
         self.steps = {}
         # per state, what its comparisons read: sensor name -> a key whose reading it is
         self.read = {s["name"]: {t["sensor"]: t["key"] for e in s["exits"] for t in e["taught"]}
@@ -98,13 +108,8 @@ class ScriptOperator:
                        for name, step in script.states.items()}
         for name, step in script.states.items():
             where = f"{path}: state `{name}`"
-            rate = _RATE.fullmatch(step.rate)
-            if not rate:
-                raise ScriptError(f"{where}: rate `{step.rate}` is not like `-3 deg/s`")
-            value = float(rate.group(1)) * (1.0 if rate.group(2) == "deg" else 180 / math.pi)
-            if not math.isfinite(value) or value == 0:
-                raise ScriptError(f"{where}: rate `{step.rate}` must be a finite speed, not zero")
             state = view.states[names.index(name)]
+            value = self._rate(step.rate, state, where)
             exit_ = self._exit(step.exit, state, where)
             if (step.until is None) == (step.for_ is None):
                 raise ScriptError(f"{where}: give `until: SENSOR OP QUANTITY` or `for: DURATION`")
@@ -114,17 +119,44 @@ class ScriptOperator:
                 if not match:
                     raise ScriptError(f"{where}: `{step.until}` is not like `F_foot <= 0 N`")
                 sensor, op, number, unit = match.groups()
+                point = sensor.partition(".")[0] if "." in sensor else None
                 known = sensor in self.read[name] or sensor in units_of or sensor in \
-                    self.derived or sensor in self.joints or sensor in self.groups
+                    self.derived or sensor in self.joints or sensor in self.groups or \
+                    point in self.points
                 if not known:
                     raise ScriptError(f"{where}: unknown sensor `{sensor}`")
                 if not math.isfinite(float(number)):
                     raise ScriptError(f"{where}: `{step.until}`: the quantity is not finite")
-                condition = (sensor, op == "<=", float(number))
+                number = float(number)
+                if point is not None:  # a point's coordinate, in metres
+                    if unit not in _LENGTHS:
+                        raise ScriptError(f"{where}: `{step.until}`: `{sensor}` is a point's "
+                                          "coordinate, in m, cm or mm")
+                    number *= _LENGTHS[unit]
+                condition = (sensor, op == "<=", number)
             duration = _seconds(step.for_, where) if step.for_ is not None else None
             self.steps[name] = (value, condition, duration, _seconds(step.pause, where), exit_)
         self.index = None
         self.started = self.met_at = None
+
+    @staticmethod
+    def _rate(text: str, state, where: str) -> float:
+        """A rate in the state's target unit a second: deg/s or rad/s for a joint or a
+        group, m/s, cm/s or mm/s for a point."""
+        rate = _RATE.fullmatch(text)
+        if not rate or rate.group(2) not in _RATE_UNITS:
+            raise ScriptError(f"{where}: rate `{text}` is not like `-3 deg/s` (or `+2 cm/s` "
+                              "for a point)")
+        unit, factor = _RATE_UNITS[rate.group(2)]
+        wants = "m" if state["target_unit"] == "m" else "deg"
+        if unit != wants:
+            what = "a point's coordinate" if wants == "m" else "an angle"
+            raise ScriptError(f"{where}: rate `{text}`: `{state['target']}` is {what}: give "
+                              f"it in {'m/s, cm/s or mm/s' if wants == 'm' else 'deg/s'}")
+        value = float(rate.group(1)) * factor
+        if not math.isfinite(value) or value == 0:
+            raise ScriptError(f"{where}: rate `{text}` must be a finite speed, not zero")
+        return value
 
     @staticmethod
     def _exit(number, state, where) -> int | None:
@@ -158,6 +190,10 @@ class ScriptOperator:
             return sign * view.joints[joint]
         if sensor in self.joints:
             return view.joints[sensor]
+        if "." in sensor:  # a point's coordinate in the commanded posture
+            point, _, axis = sensor.partition(".")
+            model = kinematics.model(self.robot)
+            return float(model.position(point, model.vector(view.joints))["xyz".index(axis)])
         return view.sensors[sensor]
 
     def poll(self, view) -> list[tuple]:
@@ -189,7 +225,7 @@ class ScriptOperator:
                                   f"{view.time - self.started:.0f} s, time enough for `u` to "
                                   f"cross the target's whole range at {rate:g} "
                                   f"{state['target_unit']}/s")
-            return out + [("u", view.target_u + rate * dt)]
+            return out + [("u", view.u + rate * dt)]
         if self.met_at is None:
             self.met_at = view.time
         if view.time - self.met_at >= pause:

@@ -1,0 +1,33 @@
+motion: forward_taskspace
+robot: musashi_olegs
+source_sha256: 881a40b50ab6bdddba40893ba207e9c385614ccfc55bd0835f2b1ef1a8826fd4
+taught: {by: script motions/teach/examples/sim/forward_taskspace.yaml, backend: sim, at: '2026-12-15T16:20:50+00:00'}
+thresholds:
+  lean_back:
+    value: 0.0
+    unit: N
+    u: -32.8
+    tick: 95
+    time_s: 19.0
+    sensors: {F_lfoot: 0.0, F_rfoot: 0.0, F_lhip: 1.097695, F_rhip: 1.097695}
+  reach:
+    value: 0.714692
+    unit: m
+    u: 0.714692
+    tick: 134
+    time_s: 26.8
+    sensors: {F_lfoot: 0.0, F_rfoot: 0.0, F_lhip: 1.097695, F_rhip: 1.097695}
+  lean_fwd:
+    value: 80.446438
+    unit: N
+    u: 12.0
+    tick: 280
+    time_s: 56.0
+    sensors: {F_lfoot: 40.223203, F_rfoot: 40.223235, F_lhip: 0.829638, F_rhip: 0.829638}
+  pull:
+    value: 0.41255
+    unit: m
+    u: 0.41255
+    tick: 326
+    time_s: 65.2
+    sensors: {F_lfoot: 40.194339, F_rfoot: 40.194294, F_lhip: 0.827365, F_rhip: 0.827365}
