@@ -8,6 +8,8 @@ are bounded by the subprocess timeout, not by timed assertions.
 
 from __future__ import annotations
 
+from importlib import resources
+
 import json
 import os
 import subprocess
@@ -283,6 +285,33 @@ def test_yaml_aliases_in_a_robot_description(tmp_path, text):
     status, found, _ = lint_json(tmp_path, "m.sw", timeout=30)
     assert status == 1 and [d["code"] for d in found] == ["SW104"]
     assert "YAML aliases (`*" in found[0]["message"]
+
+
+SOLE = "lfoot: {link: l_foot, at: [0.04, 0, -0.055], chain: [lH-p, lK-p], axes: [x, z]}"
+
+
+@pytest.mark.parametrize("point,said", [
+    ("lfoot: {link: l_foot, at: [0.04, .nan, -0.055], chain: [lH-p, lK-p], axes: [x, z]}",
+     "body.points.lfoot.at.1"),
+    ("lfoot: {link: l_foot, at: [0, 0, 0], chain: [rK-p], axes: [x]}",
+     "joint `rK-p` of its chain does not move link `l_foot`"),
+    ("lfoot: {link: l_toe, chain: [lK-p], axes: [x]}", "no link `l_toe`"),
+    ("lfoot: {link: l_foot, chain: [lK-p], axes: [w]}", "body.points.lfoot.axes.0"),
+    ("lfoot: {link: l_foot, chain: [], axes: [x]}", "body.points.lfoot.chain"),
+    ("lfoot: {link: l_foot, chain: [lK-p, lK-p], axes: [x]}", "names a joint or an axis twice"),
+    ('"l.foot": {link: l_foot, chain: [lK-p], axes: [x]}', "a point's name is a letter"),
+    ("F_lfoot: {link: l_foot, chain: [lK-p], axes: [x]}", "has the name of a joint, group"),
+])
+def test_a_robot_description_with_a_bad_point(tmp_path, point, said):
+    """Task space's points are read as data like the rest: a bad one is SW104 at the
+    `robot` line, saying what is wrong, before any kinematics runs."""
+    text = resources.files("seatedwalk_dsl.robots").joinpath("musashi_olegs.yaml").read_text()
+    assert SOLE in text
+    (tmp_path / "r.yaml").write_text(text.replace(SOLE, point))
+    (tmp_path / "m.sw").write_text(MOTION.replace("robot musashi_olegs", 'robot "r.yaml"'))
+    status, found, _ = lint_json(tmp_path, "m.sw", timeout=30)
+    assert status == 1 and [d["code"] for d in found] == ["SW104"], found
+    assert said in found[0]["message"] and "Traceback" not in found[0]["message"]
 
 
 @pytest.mark.parametrize("text", [

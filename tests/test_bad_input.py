@@ -83,6 +83,9 @@ def _cases():
         ("run --set C_name", ["run", "motions/examples/paddle_left.sw", "--motion",
                               "paddle_left", "--set", "plant.{}=5N"],
          ["C_", "C_nope", ESC_NAME, "C_load.x"]),
+        # task space: a point state's taught value, in a length unit
+        ("run --set point", ["run", "motions/examples/forward_taskspace.sw", "--set",
+                             "reach={}"], ["nan m", "70deg", "1e309 cm", "-inf mm", "70"]),
         ("teach --param", ["teach", "motions/examples/paddle_left.sw", "--panel", "script",
                            "--script", "motions/teach/examples/paddle_left.yaml",
                            "--param", "knee={} deg"], numbers[:4]),

@@ -388,3 +388,45 @@ def test_number_keys_choose_the_exit_and_the_line_shows_it(tmp_path):
     line = out.read_text()  # cut to 80 columns: the screen is not a terminal
     assert "[2/5] pull: lK-p u=80.00 (-> 80.00) deg lH-p=-95.00  exit 2/3  F_lfoot=3.500 N" \
         in line
+
+
+@pytest.mark.skipif(not CHROMIUM.exists(), reason="needs Debian's chromium (.ci/run installs it)")
+@pytest.mark.slow
+def test_teach_a_point_in_metres_in_a_real_browser(tmp_path):
+    """A point state's slider runs in metres, at millimetre steps, over what IK reaches
+    from init; the taught value is the sole's x."""
+    from playwright.sync_api import sync_playwright
+
+    (tmp_path / "reach.sw").write_text("""\
+motion reach
+    rate 5 Hz
+    init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg, H-r = 0 deg
+    state reach: lfoot.x := u step +2 cm until lfoot.x >= C
+end
+""")
+    panel = Panel(tmp_path, file=tmp_path / "reach.sw")
+    text = "document.getElementById('{}').textContent"
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=[
+                "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                "--disable-component-update", "--disable-sync", "--no-first-run"])
+            page = browser.new_page()
+            page.goto(panel.url)
+            page.wait_for_function(f"() => {text.format('state-name')} === 'reach' && "
+                                   f"{text.format('phase')} === 'teaching'", timeout=20000)
+            slider = page.locator("#slider")
+            assert slider.get_attribute("step") == "0.001"
+            assert float(slider.get_attribute("max")) == pytest.approx(0.75, abs=0.006)
+            assert page.locator("#unit").text_content() == "m"
+            assert page.locator("#upper").text_content().endswith(" m")
+            slider.fill("0.55")
+            page.wait_for_function(f"() => {text.format('u')} === '0.550'", timeout=20000)
+            page.click("#next")
+            page.wait_for_function(f"() => {text.format('phase')} === 'done'", timeout=10000)
+            browser.close()
+    finally:
+        status, out, err = panel.close(wait=20)
+    assert status == 0, err
+    taught = yaml.safe_load(panel.out.read_text())["thresholds"]["reach"]
+    assert taught["unit"] == "m" and taught["value"] == pytest.approx(0.55, abs=1e-4)
