@@ -18,6 +18,13 @@ import yaml
 from helpers import CHROMIUM, REPO, Panel, latest_view, receive, sw, view_until
 
 
+def _chromium(playwright):
+    """Debian's chromium, headless, quiet (no network of its own, no sandbox as root)."""
+    return playwright.chromium.launch(executable_path=str(CHROMIUM), args=[
+        "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"])
+
+
 @pytest.fixture
 def panel(tmp_path):
     p = Panel(tmp_path)
@@ -132,9 +139,7 @@ def test_teach_in_a_real_browser(panel, tmp_path):
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=[
-            "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-            "--disable-component-update", "--disable-sync", "--no-first-run"])
+        browser = _chromium(p)
         page = browser.new_page(viewport={"width": 1280, "height": 760})
         page.goto(panel.url)
         page.wait_for_function("() => document.getElementById('state-name').textContent"
@@ -297,9 +302,7 @@ def test_choose_an_exit_and_teach_a_two_exit_state_in_a_real_browser(tmp_path):
     text = "document.getElementById('{}').textContent"
     try:
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=[
-                "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                "--disable-component-update", "--disable-sync", "--no-first-run"])
+            browser = _chromium(p)
             page = browser.new_page(viewport={"width": 1280, "height": 900})
             console = []
             page.on("console", lambda m: console.append(m.text))
@@ -408,9 +411,7 @@ end
     text = "document.getElementById('{}').textContent"
     try:
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=[
-                "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                "--disable-component-update", "--disable-sync", "--no-first-run"])
+            browser = _chromium(p)
             page = browser.new_page()
             page.goto(panel.url)
             page.wait_for_function(f"() => {text.format('state-name')} === 'reach' && "

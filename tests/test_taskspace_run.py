@@ -171,29 +171,30 @@ def test_in_the_simulator_a_foot_in_the_air_is_where_it_was_commanded():
 
 # -- teaching --------------------------------------------------------------------------
 
-def test_teaching_a_point_by_script(tmp_path):
-    """The script drives `lfoot.x` in cm/s; the taught value is the sole's x, in m."""
+def _teach(tmp_path, rate: str):
+    """`REACH` taught by a script driving `reach` at `rate`: (status, stderr, thresholds)."""
     (tmp_path / "m.sw").write_text(REACH.format(goal="C"))
     (tmp_path / "t.yaml").write_text(
         "states:\n  lean_back: {rate: -2 deg/s, until: F_foot <= 0 N}\n"
-        "  reach: {rate: +5 cm/s, until: lfoot.x >= 55 cm}\n")
+        f"  reach: {{rate: {rate}, until: lfoot.x >= 55 cm}}\n")
+    out = tmp_path / "m.thresholds.yaml"
     status, _, err = sw("teach", str(tmp_path / "m.sw"), "--panel", "script", "--script",
-                        str(tmp_path / "t.yaml"), "--out", str(tmp_path / "m.thresholds.yaml"),
+                        str(tmp_path / "t.yaml"), "--out", str(out),
                         "--log", str(tmp_path / "t.jsonl"))
+    return status, err, yaml.safe_load(out.read_text())["thresholds"] if status == 0 else None
+
+
+def test_teaching_a_point_by_script(tmp_path):
+    """The script drives `lfoot.x` in cm/s; the taught value is the sole's x, in m."""
+    status, err, taught = _teach(tmp_path, "+5 cm/s")
     assert status == 0, err
-    taught = yaml.safe_load((tmp_path / "m.thresholds.yaml").read_text())["thresholds"]
     assert taught["reach"]["unit"] == "m" and 0.55 <= taught["reach"]["value"] < 0.57
 
 
 def test_a_point_rate_in_degrees_is_refused(tmp_path):
-    (tmp_path / "m.sw").write_text(REACH.format(goal="C"))
-    (tmp_path / "t.yaml").write_text(
-        "states:\n  lean_back: {rate: -2 deg/s, until: F_foot <= 0 N}\n"
-        "  reach: {rate: +5 deg/s, until: lfoot.x >= 55 cm}\n")
-    status, _, err = sw("teach", str(tmp_path / "m.sw"), "--panel", "script", "--script",
-                        str(tmp_path / "t.yaml"), "--out", str(tmp_path / "o.yaml"),
-                        "--log", str(tmp_path / "t.jsonl"))
+    status, err, _ = _teach(tmp_path, "+5 deg/s")
     assert status == 2 and "`lfoot.x` is a point's coordinate: give it in m/s" in err
+    assert not (tmp_path / "m.thresholds.yaml").exists()
 
 
 def test_the_teaching_slider_stops_where_the_chain_does(tmp_path):
