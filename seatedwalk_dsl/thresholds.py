@@ -271,7 +271,8 @@ def _fill(motion: ir.Motion, robot: RobotDescription, entry: MotionThresholds, l
                 out.append(_untaught(state, key, comparison, value, loaded, path, filename,
                                      motion.file, severity))
                 continue
-            quantity = _quantity(key, comparison, value, loaded, path, filename, robot, out)
+            quantity = _quantity(key, comparison, value, loaded, path, filename, robot, out,
+                                 state)
             if quantity is not None:
                 found[key] = quantity
         if found:
@@ -295,10 +296,11 @@ def _untaught(state: ir.State, key: str, comparison: ir.Comparison, value: Value
 
 
 def _quantity(key: str, comparison: ir.Comparison, value: Value, loaded: Loaded, path: tuple,
-              filename: str, robot: RobotDescription, out: list[Diagnostic]
-              ) -> ir.Quantity | None:
+              filename: str, robot: RobotDescription, out: list[Diagnostic],
+              taught_in: ir.State) -> ir.Quantity | None:
     """A taught value in the unit of the sensor its comparison reads, or None after a
-    diagnostic (SW702 a unit, SW302 a joint angle outside the limits)."""
+    diagnostic (SW702 a unit, SW302 a joint angle outside the limits, or the state's own
+    point target's coordinate outside what IK reaches from init)."""
     sensor = comparison.sensor
     span = loaded.span(*path, "unit", value=True)
     state, dot, name = key.partition(".")
@@ -314,8 +316,16 @@ def _quantity(key: str, comparison: ir.Comparison, value: Value, loaded: Loaded,
                         f"write `unit: {sensor.unit}` if the number is right"))
         return None
     converted = units.convert(value.value, value.unit, sensor.unit)
+    limits = None
     if sensor.kind in ("joint", "group"):
-        lower, upper = robot.u_range((m.joint, m.sign) for m in sensor.members)
+        limits = robot.u_range((m.joint, m.sign) for m in sensor.members), "its joint limits"
+    elif sensor.kind == "point":  # the state's own target: its range is IK's reach
+        own = next((t for t, _ in taught_in.drives if t.kind == "point" and
+                    (t.point, t.axis) == (sensor.point, sensor.axis)), None)
+        if own is not None:
+            limits = (own.lower, own.upper), "what IK reaches from init"
+    if limits is not None:
+        (lower, upper), range_name = limits
         # the value as compared too (`C - 200 deg`), as `sw run --set` checks it
         compared = comparison.threshold.effective(converted)
         for shown, what in ((converted, "taught threshold"), (compared, "threshold")):
@@ -323,7 +333,7 @@ def _quantity(key: str, comparison: ir.Comparison, value: Value, loaded: Loaded,
                 as_compared = "" if shown == converted else \
                     f" (the taught {format_value(converted)} {sensor.unit} as compared)"
                 out.append(make("SW302", f"{what} {format_value(shown)} {sensor.unit}"
-                                f"{as_compared} for `{sensor.name}` is outside its joint limits "
+                                f"{as_compared} for `{sensor.name}` is outside {range_name} "
                                 f"[{format_value(lower)}, {format_value(upper)}] {sensor.unit}",
                                 filename, loaded.span(*path, "value", value=True)))
                 return None

@@ -443,3 +443,17 @@ def test_param_on_the_command_line_for_a_length(tmp_path, given, code, reach):
     if reach is not None:
         threshold = program.motions["m"].states[0].primary.threshold
         assert threshold.value.value == pytest.approx(reach)
+
+
+def test_a_taught_coordinate_outside_its_reach_in_a_thresholds_file(tmp_path):
+    """A thresholds file's value for the state's own point target is held to what IK
+    reaches from init, as a joint's is to its limits (SW302, at the value)."""
+    text = ("motion m\n    init K-p = 90 deg, H-p = -90 deg\n"
+            "    state reach: lfoot.x := u step +2 cm until lfoot.x >= C\nend\n")
+    entry = "motion: m\nthresholds:\n  reach: {value: %s, unit: %s}\n"
+    _, found = check_files(tmp_path, {"m.sw": text, "m.thresholds.yaml": entry % (5, "m")})
+    (d,) = found
+    assert d.code == "SW302" and d.filename.endswith("m.thresholds.yaml")
+    assert "taught threshold 5 m for `lfoot.x` is outside what IK reaches from init" in d.message
+    _, found = check_files(tmp_path, {"m.sw": text, "m.thresholds.yaml": entry % (60, "cm")})
+    assert found == []
