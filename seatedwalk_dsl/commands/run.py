@@ -81,8 +81,9 @@ def overrides_for(program, target: str, sets: list[str]) -> dict:
             if not math.isfinite(converted):
                 raise UsageError(f"--set {text}: not a finite quantity in {sensor.unit}")
             t = comparison.threshold
-            _within_limits(program, sensor, t.effective(converted) if t.kind == "taught"
-                           else converted, text)
+            compared = t.effective(converted) if t.kind == "taught" else converted
+            _within_limits(program, sensor, compared, text)
+            _within_reach(motions, key, sensor, compared, text)
         if motion_name is None:
             found[key] = converted
         else:
@@ -153,6 +154,22 @@ def _within_limits(program, sensor, value: float, text: str) -> None:
     if not lo <= value <= hi:
         raise UsageError(f"--set {text}: `{sensor.name}` reaches {lo:g} to {hi:g} "
                          f"{sensor.unit} (SW302): the condition could never hold")
+
+
+def _within_reach(motions, key: str, sensor, value: float, text: str) -> None:
+    """A threshold on the state's own point target must be a coordinate IK reaches from
+    the motion's init (SW302), as the checker holds a written one to it."""
+    if sensor.kind != "point":
+        return
+    name = key.partition(".")[0]
+    for motion in motions:
+        state = next((s for s in motion.states if s.name == name), None)
+        own = state and next((t for t, _ in state.drives if t.kind == "point" and
+                              (t.point, t.axis) == (sensor.point, sensor.axis)), None)
+        if own and not own.lower <= value <= own.upper:
+            raise UsageError(f"--set {text}: `{sensor.name}` reaches {own.lower:.3g} to "
+                             f"{own.upper:.3g} m from the init of `{motion.name}` (SW302): "
+                             "the condition could never hold")
 
 
 def missing_thresholds(program, plan_items, overrides) -> list[str]:
