@@ -140,9 +140,10 @@ class Engine:
 
     def sensor_value(self, state, values: list[float], cmd: list[float]) -> float:
         """The state's `s`: a sensor, a sum of sensors, or a joint's (group's) command;
-        a computed reading's value; NaN for a state that compares nothing (a posture state
-        without `until`). `states` inlines the first three; a test pins them together."""
-        if state.kind > JOINT:  # COMPUTED, NOTHING
+        a computed reading's value, a point's coordinate; NaN for a state that compares
+        nothing (a posture state without `until`). `states` inlines the first three; a test
+        pins them together."""
+        if state.kind > JOINT:  # COMPUTED, NOTHING, POINT
             return state.read(values, cmd)
         if state.kind == JOINT:
             j, sign = state.sources[0]

@@ -109,7 +109,7 @@ class Moves:
     its n-th step lands on the goal. A point's u is solved for by IK each step, with the
     point's other axes held where they were on entry, no joint faster than its speed."""
 
-    __slots__ = ("us", "rows", "goals", "ticks", "holds", "blocked")
+    __slots__ = ("us", "rows", "goals", "ticks", "holds", "blocked", "points")
 
     def __init__(self, state, cmd: list[float]):
         drives, go = state.drives, state.go
@@ -117,6 +117,7 @@ class Moves:
         self.holds = [d.ik.solver.held(d.ik.solver.position(cmd)) if d.ik else None
                       for d in drives]
         self.blocked = None  # (point target, u) IK could not reach
+        self.points = any(d.ik for d in drives)
         steps = [d.step for d in drives]
         self.goals, self.ticks = None, 0
         if go is not None:
@@ -128,15 +129,16 @@ class Moves:
                           for k, (d, dstep) in enumerate(zip(drives, steps)))
 
     def step(self, cmd: list[float], last: bool) -> float | None:
-        """Every target one step (onto its goal if `last`), clamped: the first one's u.
-        None, with `cmd` as it was, when IK cannot reach a point's next u (`blocked`)."""
-        us, goals, before = self.us, self.goals, None
-        for k, dstep, lower, upper, members, ik in self.rows:
+        """Every target one step (onto its goal if `last`), clamped: the first one's u. A
+        point IK cannot take a whole step goes as far as it can (half, a quarter, ... of
+        it, as a joint stops at its limit); None, with `cmd` and every target as they
+        were, when it cannot move at all (`blocked`)."""
+        us, goals, rows = self.us, self.goals, self.rows
+        before = (list(cmd), list(us)) if self.points else None
+        for k, dstep, lower, upper, members, ik in rows:
             u = goals[k] if last else us[k] + dstep
             if ik is not None:
-                if before is None:
-                    before = (list(cmd), list(us))
-                if ik.solver.solve(cmd, u, self.holds[k], ik.max_step) is not None:
+                if not _solve_towards(ik, cmd, us[k], u, self.holds[k]):
                     cmd[:], us[:] = before
                     self.blocked = (ik.name, u)
                     return None
@@ -157,6 +159,25 @@ class Moves:
         us = self.us
         return all(ik is None and (dstep > 0 and us[k] >= upper or dstep < 0 and us[k] <= lower)
                    for k, dstep, lower, upper, _, ik in self.rows)
+
+
+# a point's step IK cannot take is tried again at half its length, this often
+SHORTER = 4
+
+
+def _solve_towards(ik, cmd: list[float], u: float, goal: float, hold) -> bool:
+    """Move `ik`'s point from `u` towards `goal`, as far as IK reaches of the way (the
+    whole step, else its half, quarter, ...): whether its joints moved. (A solve that
+    moves no joint has not moved the point: IK's tolerance would call a step it cannot
+    take done; a joint's speed may hold a move to part of the way, in joint space.)"""
+    chain = ik.solver.chain
+    before = [cmd[j] for j in chain]
+    for _ in range(SHORTER + 1):
+        if ik.solver.solve(cmd, goal, hold, ik.max_step) is None and \
+                max(abs(cmd[j] - q) for j, q in zip(chain, before)) > 1e-9:
+            return True
+        goal = u + (goal - u) / 2
+    return False
 
 
 def _at_limit(state):

@@ -96,10 +96,9 @@ class StateCode:
     name: str
     index: int
     target: str
-    # the first target (`drives[0]`): the one `u` (in the records too) and teaching follow
+    # the first target (`drives[0]`): the one `u` (in the records too) and teaching follow;
+    # its u is `drives[0].u(cmd)`
     members: tuple[tuple[int, float], ...]  # (joint index, sign)
-    first: int  # u is read from this joint ...
-    first_sign: float  # ... times this sign
     step: float
     lower: float
     upper: float
@@ -238,7 +237,7 @@ class _Binding:
         first = drives[0]
         return StateCode(
             name=state.name, index=state.index, target=state.target.name,
-            members=first.members, first=first.first, first_sign=first.first_sign,
+            members=first.members,
             step=first.step, lower=first.lower, upper=first.upper, sensor=sensor,
             kind=kind, sources=sources, le=le, threshold=threshold,
             timeout_ticks=max(1, math.ceil(state.timeout_s * self.motion.rate_hz - 1e-9)),

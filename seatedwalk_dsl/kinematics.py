@@ -49,6 +49,8 @@ TOLERANCE = 1e-5
 REACH = 1e-3
 DAMPING = 0.01  # λ of damped least squares, metres (per radian of the chain)
 MAX_ITERATIONS = 30
+HALVINGS = 6  # a step that does not lower the error is cut in half at most this often
+NUDGE_RAD = 0.2  # a stalled solve starts again this far towards the middle of each range
 MAX_STEP_RAD = 0.2  # one iteration moves a joint at most this far
 
 
@@ -350,30 +352,52 @@ class Solver:
         `max_step` (angle units, per chain joint) no joint moves further than that: the
         point then gets part of the way. None when done, else why not (cmd unchanged).
 
-        Gauss-Newton steps, damped (`DAMPING`) and clamped to the joints' limits, until
-        within `TOLERANCE`, or until a step takes less than a tenth off the error (a
-        limit, or a straight leg, where more steps would buy micrometres): then within
-        `REACH` is done and beyond it out of reach."""
+        Gauss-Newton steps, damped (`DAMPING`) and clamped to the joints' limits, each cut
+        in half until it lowers the error (near a straight leg the first guess overshoots),
+        until within `TOLERANCE` or until no step lowers it (a limit, or the end of the
+        reach): then within `REACH` is done and beyond it out of reach."""
         model, task, chain, unit, limits = self.model, self.task, self.chain, \
             self.model.unit, self.limits
         goal = (value, *hold)
         start = [cmd[j] for j in chain]
         frames = model.frames(cmd, self.fixed)  # the links above the chain stay put
-        moving, worst, at = self.moving, math.inf, None
-        for _ in range(MAX_ITERATIONS):
+        moving = self.moving
+
+        def error_at(q):
+            for j, x in zip(chain, q):
+                cmd[j] = x
             model.frames(cmd, moving, frames)
             spots = self._spots(frames)
             at = self._at(spots)
             error = [g - at[a] for g, a in zip(goal, task)]
-            was, worst = worst, max(map(abs, error))
-            if worst < TOLERANCE or worst > 0.9 * was:
+            return max(map(abs, error)), error, spots, at
+
+        # from where the chain is; if that stalls beyond reach (at a straight leg the
+        # linear guess points nowhere), once more from a start nudged towards the middle
+        # of each joint's range
+        middle = [(lo + hi) / 2 for lo, hi in limits]
+        nudge = NUDGE_RAD / unit
+        starts = (start, [x + max(-nudge, min(nudge, m - x)) for x, m in zip(start, middle)])
+        for q in starts:
+            worst, error, spots, at = error_at(q)
+            for _ in range(MAX_ITERATIONS):
+                if worst < TOLERANCE:
+                    break
+                step = _dls([[col[a] for col in self._jacobian(frames, spots)] for a in task],
+                            error)
+                step = [max(-MAX_STEP_RAD, min(MAX_STEP_RAD, d)) / unit for d in step]
+                for _half in range(HALVINGS):
+                    trial = [min(hi, max(lo, x + d)) for x, d, (lo, hi) in zip(q, step, limits)]
+                    found = error_at(trial)
+                    if found[0] < worst:
+                        q, (worst, error, spots, at) = trial, found
+                        break
+                    step = [d / 2 for d in step]
+                else:  # no step lowers the error: put back the best found, and stop
+                    worst, error, spots, at = error_at(q)
+                    break
+            if worst <= REACH:
                 break
-            columns = self._jacobian(frames, spots)
-            step = _dls([[col[a] for col in columns] for a in task], error)
-            for k, j in enumerate(chain):
-                d = max(-MAX_STEP_RAD, min(MAX_STEP_RAD, step[k])) / unit
-                lower, upper = limits[k]
-                cmd[j] = min(upper, max(lower, cmd[j] + d))
         if worst > REACH:
             for j, q in zip(chain, start):
                 cmd[j] = q

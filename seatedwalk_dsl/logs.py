@@ -46,6 +46,7 @@ class Log:
     summary: dict | None
     torn: int | None = None  # the number of a last line cut off mid-write
     units: dict[tuple[str, str], str] = field(default_factory=dict)  # (motion, state) -> s unit
+    u_units: dict[tuple[str, str], str] = field(default_factory=dict)  # -> u's (deg, m)
 
     @property
     def teaching(self) -> bool:
@@ -343,6 +344,10 @@ def load(name: str) -> Log:
     """The log `name` as `read` gives it, with each state's unit."""
     log = read(name)
     log.units = _units(log)
+    log.u_units = {(motion, entry.get("name")): entry["u_unit"]
+                   for motion, states in (log.run.get("states") or {}).items()
+                   for entry in states if isinstance(entry, dict)
+                   and isinstance(entry.get("u_unit"), str)}
     return log
 
 

@@ -243,9 +243,15 @@ def _states(plt, log: Log, marks: list[float]):
     if not keys:
         return None
     units = list(dict.fromkeys(_plain(unit_of(log, *key)) for key in keys))
-    fig, axes = plt.subplots(1 + len(units), 1, figsize=(12, 1.6 + 2.4 * (1 + len(units))),
-                             sharex=True, squeeze=False)
-    au, panels = axes[0][0], [row[0] for row in axes[1:]]
+    # u in its own unit: an angle's, a point's metres (a log older than that: the angle's)
+    u_of = {key: _plain(log.u_units.get(key, "deg")) for key in keys}
+    u_units = list(dict.fromkeys(u_of.values()))
+    rows = len(u_units) + len(units)
+    fig, axes = plt.subplots(rows, 1, figsize=(12, 1.6 + 2.4 * rows), sharex=True,
+                             squeeze=False)
+    u_panels, panels = [row[0] for row in axes[:len(u_units)]], \
+        [row[0] for row in axes[len(u_units):]]
+    au = u_panels[0]
     cmap = plt.get_cmap("tab10" if len(keys) <= 10 else "tab20")
     several = len({m for m, _ in keys}) > 1
     labelled: dict[int, list[tuple[float, float]]] = {}  # the C labels drawn, per panel
@@ -256,7 +262,8 @@ def _states(plt, log: Log, marks: list[float]):
         name = _plain(f"{key[0]}.{key[1]}" if several else key[1])
         label = f"{name}: C = {num(c, '.4g')} {unit}" if c is not None else f"{name}: no C"
         times, us, ss = _series(spans)
-        au.plot(times, us, color=colour, linewidth=1.4, label=label)
+        u_panels[u_units.index(u_of[key])].plot(times, us, color=colour, linewidth=1.4,
+                                                label=label)
         panel = panels[units.index(unit)]
         panel.plot(times, ss, color=colour, linewidth=1.4)
         if c is not None:
@@ -269,15 +276,19 @@ def _states(plt, log: Log, marks: list[float]):
             panel.annotate(f"C = {num(c, '.4g')} {unit}", xy=(first[0]["time"], c),
                            xytext=(0, 4), textcoords="offset points", fontsize=7.5,
                            color=colour, fontweight="bold")
-    for ax in [au, *panels]:
+    for ax in [*u_panels, *panels]:
         for m in marks:
             ax.axvline(m, color="grey", linestyle=":", linewidth=0.8)
         ax.grid(True, axis="y", linewidth=0.4, alpha=0.6)
-    au.set_ylabel("u [deg]")
+    for unit, panel in zip(u_units, u_panels):
+        panel.set_ylabel(f"u [{unit}]")
+    # one legend of every state, beside the first u panel
+    handles = [h for p in u_panels for h in p.get_legend_handles_labels()[0]]
+    au.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+              title="state")
     for unit, panel in zip(units, panels):
         panel.set_ylabel(f"s [{unit}]" if not unit.startswith("(") else f"s {unit}")
     panels[-1].set_xlabel("time [s]")
-    au.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="state")
     dotted = "each next" if log.teaching else "loop ends"
     au.set_title(f"{_title(log)}: u and s of each state (dashed: its threshold C; dotted: "
                  f"{dotted})")

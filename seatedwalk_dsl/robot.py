@@ -172,6 +172,9 @@ class RobotDescription(_Model):
             for joint in point.chain:
                 if joint not in self.joints:
                     raise ValueError(f"point `{name}`: unknown joint `{joint}` in its chain")
+            if point.link == "com" and any(point.at):
+                raise ValueError(f"point `{name}`: the centre of mass (`link: com`) takes no "
+                                 "`at`")
             if len(set(point.chain)) != len(point.chain) or \
                     len(set(point.axes)) != len(point.axes):
                 raise ValueError(f"point `{name}` names a joint or an axis twice")

@@ -326,6 +326,8 @@ def _quantity(key: str, comparison: ir.Comparison, value: Value, loaded: Loaded,
             limits = (own.lower, own.upper), "what IK reaches from init"
     if limits is not None:
         (lower, upper), range_name = limits
+        # a point's reach from init binds the first state alone (check/taskspace.py)
+        soft = sensor.kind == "point" and taught_in.index > 0
         # the value as compared too (`C - 200 deg`), as `sw run --set` checks it
         compared = comparison.threshold.effective(converted)
         for shown, what in ((converted, "taught threshold"), (compared, "threshold")):
@@ -335,8 +337,11 @@ def _quantity(key: str, comparison: ir.Comparison, value: Value, loaded: Loaded,
                 out.append(make("SW302", f"{what} {format_value(shown)} {sensor.unit}"
                                 f"{as_compared} for `{sensor.name}` is outside {range_name} "
                                 f"[{format_value(lower)}, {format_value(upper)}] {sensor.unit}",
-                                filename, loaded.span(*path, "value", value=True)))
-                return None
+                                filename, loaded.span(*path, "value", value=True),
+                                severity="warning" if soft else None))
+                if not soft:
+                    return None
+                break
     return ir.Quantity(value=converted, unit=sensor.unit)
 
 

@@ -55,7 +55,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import ir
+from . import ir, kinematics
 from .logs import Log, LogError, load
 from .usage import UsageError
 
@@ -111,15 +111,16 @@ def judge(log: Log, program: ir.Program, noise_free: NoiseFree | None = None
             continue
         state = next((s for s in motion.states if s.name == tick["state"]), None)
         limits = _thresholds(motion, state, header.get(tick["motion"]))
-        now = _reading(tick, ticks[k - 1])
+        robot = program.robots.get(motion.robot)
+        now = _reading(tick, ticks[k - 1], robot)
         holds_now, s_now = _holds(exit_.condition, now, limits)
-        then = _reading(ticks[k + 1], tick) if k + 1 < len(ticks) else None
+        then = _reading(ticks[k + 1], tick, robot) if k + 1 < len(ticks) else None
         holds_then, s_then = _holds(exit_.condition, then, limits) if then else (None, None)
         verdict = UNJUDGED if holds_then is None else CONFIRMED if holds_then else PREMATURE
         clean = None
         if noise_free is not None and holds_now is not None:
             clean = _holds(exit_.condition, {**noise_free(ticks[k - 1]["joints"]),
-                                             **_joints(ticks[k - 1])}, limits)[0]
+                                             **_joints(ticks[k - 1], robot)}, limits)[0]
         out.append(Judged(**base, verdict=verdict, fired=s_now, again=s_then, noise_free=clean))
     return out
 
@@ -153,12 +154,22 @@ def _exit(motion: ir.Motion, state_name: str, fired: dict) -> ir.Exit | None:
     return exits[index] if isinstance(index, int) and 0 <= index < len(exits) else None
 
 
-def _joints(before: dict) -> dict[str, float]:
-    """A condition reads a joint's command as of the tick before."""
-    return {f"joint:{name}": value for name, value in (before.get("joints") or {}).items()}
+def _joints(before: dict, robot=None) -> dict[str, float]:
+    """A condition reads a joint's command as of the tick before, and a point's coordinate
+    (`point:lfoot.x`) in that posture (the robot's kinematic model, when it has points)."""
+    joints = before.get("joints") or {}
+    out = {f"joint:{name}": value for name, value in joints.items()}
+    points = robot.body.points if robot is not None and robot.body is not None else {}
+    if points and all(isinstance(joints.get(j), (int, float)) for j in robot.joints):
+        model = kinematics.model(robot)
+        q = model.vector(joints)
+        for point in points:
+            for axis, value in zip(kinematics.AXES, model.position(point, q)):
+                out[f"point:{point}.{axis}"] = float(value)
+    return out
 
 
-def _reading(tick: dict, before: dict) -> dict[str, float] | None:
+def _reading(tick: dict, before: dict, robot=None) -> dict[str, float] | None:
     """What a condition reads on `tick`: its snapshot, and the joints of `before`; None
     for a tick whose snapshot could not be read (a fault's: null or NaN readings)."""
     sensors = tick.get("sensors")
@@ -166,7 +177,7 @@ def _reading(tick: dict, before: dict) -> dict[str, float] | None:
         return None
     known = {name: v for name, v in sensors.items()
              if isinstance(v, (int, float)) and math.isfinite(v)}
-    return {**known, **_joints(before)}
+    return {**known, **_joints(before, robot)}
 
 
 def _thresholds(motion: ir.Motion, state: ir.State | None, header) -> dict[int, float]:
@@ -222,6 +233,8 @@ def _value(sensor: ir.SensorRef, values: dict) -> float | None:
         return None if None in parts else math.fsum(parts)
     if kind == "computed":
         return _expr(sensor.expr, values)
+    if kind == "point":
+        return values.get(f"point:{sensor.point}.{sensor.axis}")
     return values.get(sensor.name)
 
 

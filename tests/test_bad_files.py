@@ -301,6 +301,7 @@ SOLE = "lfoot: {link: l_foot, at: [0.04, 0, -0.055], chain: [lH-p, lK-p], axes: 
     ("lfoot: {link: l_foot, chain: [lK-p, lK-p], axes: [x]}", "names a joint or an axis twice"),
     ('"l.foot": {link: l_foot, chain: [lK-p], axes: [x]}', "a point's name is a letter"),
     ("F_lfoot: {link: l_foot, chain: [lK-p], axes: [x]}", "has the name of a joint, group"),
+    ("lfoot: {link: com, at: [0, 0, 0.1], chain: [T-p], axes: [x]}", "takes no `at`"),
 ])
 def test_a_robot_description_with_a_bad_point(tmp_path, point, said):
     """Task space's points are read as data like the rest: a bad one is SW104 at the

@@ -85,7 +85,7 @@ def _cases():
          ["C_", "C_nope", ESC_NAME, "C_load.x"]),
         # task space: a point state's taught value, in a length unit
         ("run --set point", ["run", "motions/examples/forward_taskspace.sw", "--set",
-                             "reach={}"], ["nan m", "70deg", "1e309 cm", "-inf mm", "70", "2 m"]),
+                             "reach={}"], ["nan m", "70deg", "1e309 cm", "-inf mm", "70"]),
         ("teach --param", ["teach", "motions/examples/paddle_left.sw", "--panel", "script",
                            "--script", "motions/teach/examples/paddle_left.yaml",
                            "--param", "knee={} deg"], numbers[:4]),

@@ -389,8 +389,9 @@ def test_a_posture_state_s_log_is_a_log_sw_report_reads(tmp_path):
     log.close({"loops": result.loops, "faults": result.faults, "ticks": result.ticks})
     read = logs.load(str(tmp_path / "run.jsonl"))
     assert read.run["states"]["m"] == [
-        {"name": "bend", "sensor": "lK-p", "op": "<=", "threshold": 60.0, "unit": "deg"},
-        {"name": "back"}]
+        {"name": "bend", "sensor": "lK-p", "op": "<=", "threshold": 60.0, "unit": "deg",
+         "u_unit": "deg"},
+        {"name": "back", "u_unit": "deg"}]
     arrival = [t for t in read.ticks if t["state"] == "back"][-1]
     assert arrival["exit"] == {"by": "arrive", "index": None, "to": "loop", "dwell": None}
     assert arrival["s"] is None and arrival["C"] is None

@@ -432,3 +432,18 @@ def test_a_good_point_of_ones_own_is_accepted_and_solvable():
     assert knee.solve(cmd, knee.value(q) + 0.02, ()) is None
     assert knee.value(cmd) == pytest.approx(knee.value(q) + 0.02, abs=1e-3)
     assert cmd[model.jindex["lH-p"]] < q[model.jindex["lH-p"]]  # the thigh raised
+
+
+def test_a_pull_from_a_nearly_straight_knee_is_solved():
+    """At knee 5 deg the sole's x is near its fold: the linear guess of one step barely
+    moves it, yet a pull of 1 to 5 cm with the height held exists (the knee bends, the
+    thigh rises); the solver finds it."""
+    q = [j.default for j in ROBOT.joints.values()]
+    q[MODEL.jindex["lK-p"]] = 5.0
+    solver = MODEL.solver("lfoot", "x")
+    start = solver.position(q)
+    for pull in (0.01, 0.02, 0.05):
+        cmd = list(q)
+        assert solver.solve(cmd, start[0] - pull, solver.held(start)) is None, pull
+        x, _, z = solver.position(cmd)
+        assert abs(x - (start[0] - pull)) < 1e-3 and abs(z - start[2]) < 1e-3

@@ -105,6 +105,40 @@ def test_out_of_reach_with_at_limit_leaves_by_it(tmp_path):
     assert result.faults == [] and result.transitions[-1].by == "at limit"
 
 
+def test_out_of_reach_holds_what_was_last_written_with_a_joint_target_beside(tmp_path):
+    """A joint target stepped ahead of the point on the failing tick is put back too: the
+    hold writes the posture of the last tick that moved, never a step more."""
+    text = OUT.format(more="").replace("lfoot.x := u step +2 cm", "T-p := u step -1 deg, "
+                                       "lfoot.x := u step +2 cm")
+    program, diagnostics = check_files(tmp_path, {"m.sw": text})
+    assert [d.code for d in diagnostics] == []
+    result, ticks = _run(program, "reach", balance=False)
+    assert result.faults[0].startswith("IK: out of reach: lfoot.x")
+    moved, fault = [t for t in ticks if t["state"] == "reach"][-2:]
+    assert fault["joints"] == moved["joints"]
+
+
+def test_a_point_near_the_end_of_its_reach_gets_there_in_part_steps(tmp_path):
+    """5 cm steps towards 0.74 m, which IK reaches (0.75 m from init) but not by a whole
+    step from 0.72 m: the last step goes as far as the chain does, as a joint stops at its
+    limit."""
+    text = REACH.format(goal="0.74 m").replace("step +2 cm", "step +5 cm")
+    program, _ = check_files(tmp_path, {"m.sw": text})
+    result, ticks = _run(program, "reach")
+    assert result.faults == [] and ticks[-1]["s"] >= 0.74
+
+
+def test_a_point_pulled_from_a_straight_knee(tmp_path):
+    """Near a straight leg the first linear guess of IK points nowhere: the solver starts
+    again nearer the middle of the joints' ranges, and the pull goes on."""
+    text = ("motion m\n    init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg, H-r = 0 deg\n"
+            "    state ext: lK-p := u step -5 deg until lK-p <= 5 deg\n"
+            "    state pull: lfoot.x := u step -1 cm until lfoot.x <= 0.85 m\nend\n")
+    program, _ = check_files(tmp_path, {"m.sw": text})
+    result, ticks = _run(program, "m")
+    assert result.faults == [] and ticks[-1]["s"] <= 0.85
+
+
 @pytest.mark.sim
 def test_out_of_reach_in_the_simulator(tmp_path):
     pytest.importorskip("mujoco")
@@ -198,9 +232,9 @@ def test_a_point_rate_in_degrees_is_refused(tmp_path):
 
 
 def test_the_teaching_slider_stops_where_the_chain_does(tmp_path):
-    """A point's slider is in metres, bounded by what IK reaches from init; asking for
-    more than the chain reaches from where it is (here the sole pressed 12 cm down first)
-    leaves the robot where it is and says so: teaching goes on, no fault."""
+    """A point's slider is in metres, over what IK reaches from where its state began
+    (here the sole pressed 12 cm down first: less than from init); asking for more goes
+    as far as the chain does, and teaching goes on, no fault."""
     text = OUT.format(more="").replace("<= -0.57 m", "<= C").replace(">= 0.72 m", ">= C")
     program, _ = check_files(tmp_path, {"m.sw": text}, "m.sw", with_thresholds=False)
     motion = program.motions["reach"]
@@ -211,7 +245,7 @@ def test_the_teaching_slider_stops_where_the_chain_does(tmp_path):
 
     class Operator:
         def poll(self, view):
-            seen.append((view.index, view.phase, view.u, view.message))
+            seen.append((view.index, view.phase, view.u, view.message, view.upper))
             if view.phase != "teaching":
                 return []
             if view.index == 0:  # the sole down to -0.57 m, then next
@@ -223,10 +257,60 @@ def test_the_teaching_slider_stops_where_the_chain_does(tmp_path):
     assert reach["target_unit"] == "m" and reach["upper"] == pytest.approx(0.75, abs=0.006)
     result = Teacher(Engine(ROBOT, mock, clock), code, Operator(), view).teach()
     assert result.status == "stopped" and result.faults == []
-    us = [u for index, phase, u, _ in seen if index == 1 and phase == "teaching"]
-    assert 0.6 < max(us) < 0.65  # as far as the pressed leg reaches, and held there
-    assert any(m.startswith("IK: out of reach: lfoot.x") and "slider stops here" in m
-               for _, _, _, m in seen)
+    taught = [(u, upper) for index, phase, u, _, upper in seen
+              if index == 1 and phase == "teaching"]
+    upper = taught[0][1]
+    assert upper == pytest.approx(0.64, abs=0.006)  # the pressed leg's reach, not init's
+    assert max(u for u, _ in taught) == pytest.approx(upper, abs=0.006)  # and it got there
+    assert not any(m.startswith("IK") for *_, m, _ in seen if m)
+
+
+def test_teaching_a_point_with_a_joint_beside_keeps_the_joint_to_the_safe_speed(tmp_path):
+    """`lfoot.x := u step +1 cm, T-p := u step -5 deg`: the slider moves the point at most
+    its step a tick, and the joint, by its ratio, no faster than the safe joint speed."""
+    text = ("motion m\n    rate 5 Hz\n    init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg\n"
+            "    state mix: lfoot.x := u step +1 cm, T-p := u step -5 deg "
+            "until lfoot.x >= C\nend\n")
+    program, _ = check_files(tmp_path, {"m.sw": text}, "m.sw", with_thresholds=False)
+    motion = program.motions["m"]
+    clock = SimulatedClock()
+    mock = MockRobot(ROBOT, clock)
+    code = compile_motion(motion, ROBOT, mock.sensors.names, untaught_ok=True)
+    records = []
+
+    class Operator:
+        def poll(self, view):
+            if view.phase != "teaching":
+                return []
+            return [("stop",)] if len(records) > 60 else [("u", 0.6)]
+
+    engine = Engine(ROBOT, mock, clock)
+    engine.attach(records.append)
+    Teacher(engine, code, Operator(), view_for(code, motion, {})).teach()
+    tp = [r["joints"]["T-p"] for r in records if r["state"] == "mix"]
+    steps = [abs(b - a) for a, b in zip(tp, tp[1:])]
+    assert max(steps) <= ROBOT.safety.safe_joint_speed / 5 + 1e-9 and min(tp) < -5
+
+
+def test_the_mock_takes_a_robot_whose_sole_point_sits_at_the_hip(tmp_path):
+    """A description of its own may put `lfoot` anywhere: the mock's pressing model does
+    not divide by the leg it does not have."""
+    from importlib import resources
+
+    text = resources.files("seatedwalk_dsl.robots").joinpath("musashi_olegs.yaml").read_text()
+    for side in "lr":
+        text = text.replace(f"{side}foot: {{link: {side}_foot, at: [0.04, 0, -0.055], chain: "
+                            f"[{side}H-p, {side}K-p], axes: [x, z]}}",
+                            f"{side}foot: {{link: {side}_thigh, chain: [{side}H-p], axes: [x]}}")
+    (tmp_path / "r.yaml").write_text(text)
+    program, _ = check_files(tmp_path, {"m.sw": 'motion m\n    robot "r.yaml"\n'
+                                        "    init H-p = -90 deg\n"
+                                        "    state down: H-p := u step +2 deg until H-p >= -80 deg"
+                                        "\nend\n"})
+    robot = next(iter(program.robots.values()))
+    with Session(robot, "mock") as session:
+        result = session.run(session.plan(program, "m"))
+    assert result.faults == []
 
 
 # -- the example -----------------------------------------------------------------------

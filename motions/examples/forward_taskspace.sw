@@ -20,6 +20,5 @@ motion forward_taskspace
     state reach:     lfoot.x := u step +2 cm, rfoot.x := u step +2 cm until lfoot.x >= C
     state lean_fwd:  T-p := u step +2 deg until F_foot >= C
     # Pull the soles back along the floor at their height: the chair comes forward.
-    state pull:      lfoot.x := u step -1 cm, rfoot.x := u step -1 cm until lfoot.x <= C
-        within 60 s
+    state pull:      lfoot.x := u step -1 cm, rfoot.x := u step -1 cm until lfoot.x <= C within 60 s
 end

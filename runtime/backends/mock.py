@@ -124,6 +124,8 @@ class MockRobot:
         model, _, _, zero, seated_down = geometry = self._soles[side]
         forward, down = self._sole(geometry, cmd, side)
         reach = math.hypot(forward, down)
+        if reach < 1e-6:  # a "sole" at the hip (a description of its own): no leg to turn
+            return level
         # the turn a of (forward, down) about the hip's y axis that brings its height back to
         # seated_down: -sin(a) forward + cos(a) down = reach cos(a + phi)
         phi = math.atan2(forward, down)

@@ -145,6 +145,7 @@ class Teacher:
         state = motion.states[index]
         balancer = motion.balancer if engine.balance else None
         move = _Move(state, cmd, engine.safe_speed / motion.rate_hz, motion.name)
+        view.lower, view.upper = move.bounds
         u = target = move.u0
         chosen = view.states[index]["exit"]
         view.phase, view.message = "teaching", ""
@@ -230,7 +231,7 @@ class Teacher:
                 if value is None:
                     raise SafeStop(f"operator: state `{state.name}`: u = {_shown(item[1:])} is "
                                    f"not a number; stopped with the robot held")
-                target = min(state.upper, max(state.lower, value))
+                target = min(self.view.upper, max(self.view.lower, value))
             elif kind == "exit":
                 k = item[1] if len(item) == 2 else None
                 if not isinstance(k, numbers.Integral) or isinstance(k, bool):
@@ -374,10 +375,11 @@ def _unknown(node: tuple) -> bool:
 class _Move:
     """A state's targets driven by one slider: the first follows `u`; each other one moves
     by Δu x (its step / the first's) from where it was when the state began; each is clamped
-    to its own limits (a point's: what IK reaches from the motion's init, in m). `max_du`
-    bounds u's change a tick so that no joint target moves faster than the safe joint
-    speed; a point's chain is held to that speed by IK, the point then getting part of
-    the way (and the slider's u following where it got)."""
+    to its own range: a joint's limits, a point's reach from where the state began (IK,
+    its other axes held there). `max_du` bounds u's change a tick so that no joint target
+    moves faster than the safe joint speed, and a point at most its own step (IK follows a
+    stream of small steps, as a run does); a point's chain is held to the safe speed by
+    IK, the point then getting part of the way (and the slider's u following)."""
 
     def __init__(self, state: StateCode, cmd: list[float], max_step: float, motion: str):
         self.drives, self.state, self.motion = state.drives, state.name, motion
@@ -385,21 +387,23 @@ class _Move:
         self.starts = [d.u(cmd) for d in self.drives]
         self.holds = [d.ik.solver.held(d.ik.solver.position(cmd)) if d.ik else None
                       for d in self.drives]
+        self.ranges = [d.ik.solver.model.reach(d.ik.solver.point, d.ik.solver.axis, cmd)
+                       if d.ik else (d.lower, d.upper) for d in self.drives]
+        self.bounds = self.ranges[0]  # the slider's
         self.max_step = max_step
         self.u0 = self.positions_u = self.starts[0]  # the first's u, as last applied
         self.ratios = [d.step / first.step if first.step else float(k == 0)
                        for k, d in enumerate(self.drives)]
-        # a point's slider moves it at most its own step a tick (IK follows a stream of
-        # small steps, as a run does), its joints at most the safe speed
-        self.max_du = abs(first.step) if first.ik else \
-            max_step / max(1.0, max(abs(r) for r in self.ratios))
+        self.max_du = min([abs(first.step) if first.ik else max_step] +
+                          [max_step / abs(r) for d, r in zip(self.drives[1:], self.ratios[1:])
+                           if d.ik is None and r])
 
     def positions(self, u: float) -> list[float]:
         """Every target's value for the first's `u`."""
         out = []
-        for d, start, ratio in zip(self.drives, self.starts, self.ratios):
+        for start, ratio, (lower, upper) in zip(self.starts, self.ratios, self.ranges):
             value = start + (u - self.u0) * ratio
-            out.append(d.upper if value > d.upper else d.lower if value < d.lower else value)
+            out.append(upper if value > upper else lower if value < lower else value)
         return out
 
     def apply(self, u: float, cmd: list[float]) -> tuple[float, str | None]:

@@ -23,6 +23,10 @@ class View:
     exit: int | None = None  # the exit being demonstrated; None: the state runs by itself
     u: float = 0.0
     target_u: float = 0.0
+    # the slider's range in the state being taught: its first target's limits, a point's
+    # reach from where the state began (its `states` entry has the reach from init)
+    lower: float = math.nan
+    upper: float = math.nan
     s: float = math.nan  # the reading of the demonstrated exit's first taught comparison
     readings: dict[str, float] = field(default_factory=dict)  # every taught key's, this tick
     drives: list[float] = field(default_factory=list)  # every target's value

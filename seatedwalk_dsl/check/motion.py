@@ -50,8 +50,8 @@ def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, re
                 report("SW401", f"state `{state.name}` has a zero step: `{target.name}` never "
                        "moves", step_span, "give `step` a non-zero value")
             if target.kind == "point":
-                check_point_drive(target, step, facts, report, rate_flag, target_span,
-                                      step_span)
+                check_point_drive(target, step, facts, report, rate_flag, state.index == 0,
+                                  target_span, step_span)
                 continue
             _check_speed(target, abs(step.value) * motion.rate_hz, motion, robot, report,
                          rate_flag, step_span, f"step {format_value(step.value)} {unit} at "
@@ -69,7 +69,7 @@ def _check_state(state: ir.State, motion: ir.Motion, robot: RobotDescription, re
             if cmp.sensor.kind == "point":
                 check_point_limits(cmp, state, facts, report)
             else:
-                _check_limits(cmp, robot, unit, report)
+                _check_limits(cmp, robot, report)
         if state.go is None and all(step.value != 0 for _, step in state.drives):
             _check_reachable(exit_.condition, state, motion, report, facts)
     _check_exits(state, report)
@@ -111,12 +111,13 @@ def _check_go(state: ir.State, motion: ir.Motion, robot: RobotDescription, repor
                          f"({format_value(distance)} {unit} away)")
 
 
-def _check_limits(cmp: ir.Comparison, robot: RobotDescription, unit: str, report) -> None:
+def _check_limits(cmp: ir.Comparison, robot: RobotDescription, report) -> None:
     """A fixed threshold on a joint or group must lie within its limits (SW302)."""
     sensor, threshold = cmp.sensor, cmp.threshold
     if sensor.kind in ("joint", "group") and isinstance(threshold, ir.FixedThreshold):
         lower, upper = robot.u_range((m.joint, m.sign) for m in sensor.members)
         value = threshold.value.value
+        unit = sensor.unit  # the joint's (the state's first target may be a point, in m)
         if not lower <= value <= upper:
             report("SW302", f"threshold {format_value(value)} {unit} for `{sensor.name}` is "
                    f"outside its joint limits {_range_text(lower, upper, unit)}", cmp.span,

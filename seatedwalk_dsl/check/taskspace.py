@@ -80,10 +80,18 @@ def _range(lower: float, upper: float) -> str:
     return f"[{_m(lower)[:-2]}, {_m(upper)[:-2]}] m"
 
 
+def severity(first: bool) -> str:
+    """A range from init binds the first state (entered at init, in the first loop at
+    least): an error there; any other begins where the states before it leave the robot,
+    so it is a warning (IK stops the robot safely if it cannot get there)."""
+    return "error" if first else "warning"
+
+
 def check_point_drive(target: ir.Target, step: ir.Quantity, facts: Facts, report,
-                       rate_flag: bool, target_span: ir.Loc, step_span: ir.Loc) -> None:
+                      rate_flag: bool, first: bool, target_span: ir.Loc, step_span: ir.Loc
+                      ) -> None:
     """A point target's first step from init: within its reach (SW304), its joints no
-    faster than theirs (SW303)."""
+    faster than theirs (SW303). `first`: the motion's first state (`severity`)."""
     if step.value == 0:
         return  # SW401 says so
     start = facts.value(target.point, target.axis)
@@ -93,7 +101,9 @@ def check_point_drive(target: ir.Target, step: ir.Quantity, facts: Facts, report
                f"it is {_m(start)} there, and IK reaches {_range(target.lower, target.upper)} "
                "from init", target_span,
                "step the other way, or start from an init where its chain "
-               f"({', '.join(m.joint for m in target.members)}) has room")
+               f"({', '.join(m.joint for m in target.members)}) has room"
+               + ("" if first else " (the state begins where the states before it leave "
+                  "the robot: this is the reach from init)"), severity(first))
     _check_point_speed(target, step, facts, report, rate_flag, step_span)
 
 
@@ -143,8 +153,9 @@ def check_point_limits(cmp: ir.Comparison, state: ir.State, facts: Facts, report
         if not target.lower - _SLACK <= value <= target.upper + _SLACK:
             report("SW302", f"threshold {_m(value)} for `{sensor.name}` is outside what IK "
                    f"reaches from init {_range(target.lower, target.upper)}", cmp.span,
-                   "that is its range from the motion's init, its other axes held there "
-                   "(teaching's slider stops at its ends)")
+                   "that is its range from the motion's init, its other axes held there"
+                   + ("" if state.index == 0 else "; the state begins where the states "
+                      "before it leave the robot"), severity(state.index == 0))
         return
     point = facts.model.points[sensor.point]
     if sensor.axis not in point.axes:

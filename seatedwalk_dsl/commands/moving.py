@@ -69,14 +69,17 @@ def units_of(program) -> dict[tuple[str, str], tuple[str, str | None]]:
             primary = state.primary
             unit = None if primary is None else angle \
                 if primary.sensor.kind in ("joint", "group") else primary.sensor.unit
-            out[key, state.name] = (angle, unit)
+            # u is the first target's: an angle, or a point's coordinate in m
+            out[key, state.name] = ("m" if state.target.kind == "point" else angle, unit)
     return out
 
 
 def states_of(items, units) -> dict[str, list[dict]]:
     """What the log's first line says of each motion's states: the condition, in units
-    (the threshold as compared); a state that compares nothing, its name alone."""
-    return {m.name: [{"name": s.name} if not s.sensor else
+    (the threshold as compared), and the unit of u; a state that compares nothing, its
+    name and the unit of u."""
+    return {m.name: [{"name": s.name, "u_unit": units[m.name, s.name][0]} if not s.sensor else
                      {"name": s.name, "sensor": s.sensor, "op": "<=" if s.le else ">=",
-                      "threshold": s.threshold, "unit": units[m.name, s.name][1]}
+                      "threshold": s.threshold, "unit": units[m.name, s.name][1],
+                      "u_unit": units[m.name, s.name][0]}
                      for s in m.states] for m, _ in items}

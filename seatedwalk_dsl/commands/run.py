@@ -157,13 +157,13 @@ def _within_limits(program, sensor, value: float, text: str) -> None:
 
 
 def _within_reach(motions, key: str, sensor, value: float, text: str) -> None:
-    """A threshold on the state's own point target must be a coordinate IK reaches from
-    the motion's init (SW302), as the checker holds a written one to it."""
+    """A threshold on the first state's own point target must be a coordinate IK reaches
+    from the motion's init (SW302), as the checker holds a written one to it."""
     if sensor.kind != "point":
         return
     name = key.partition(".")[0]
-    for motion in motions:
-        state = next((s for s in motion.states if s.name == name), None)
+    for motion in motions:  # it binds the first state alone (check/taskspace.py)
+        state = next((s for s in motion.states[:1] if s.name == name), None)
         own = state and next((t for t, _ in state.drives if t.kind == "point" and
                               (t.point, t.axis) == (sensor.point, sensor.axis)), None)
         if own and not own.lower <= value <= own.upper:

@@ -218,7 +218,10 @@ class ScriptOperator:
             met = self.met_at is not None or view.time - self.started >= duration
         if not met:
             self.met_at = None
-            sweep = (state["upper"] - state["lower"]) / abs(rate) + pause + SLACK_S
+            span = view.upper - view.lower  # the slider's range from where the state began
+            if not math.isfinite(span):
+                span = state["upper"] - state["lower"]
+            sweep = span / abs(rate) + pause + SLACK_S
             if condition is not None and view.time - self.started > sweep:
                 raise ScriptError(f"script: state `{state['name']}`: "
                                   f"`{self.untils[state['name']]}` not met after "

@@ -158,9 +158,12 @@ class WebOperator:
                     if view["phase"] == "replay" else
                     f"`{state['name']}` runs by itself: wait for it to finish")
         if isinstance(message, SetU):
-            if not state["lower"] <= message.value <= state["upper"]:
-                return (f"u = {message.value:g} is outside [{state['lower']:g}, "
-                        f"{state['upper']:g}] {state['target_unit']}")
+            lower, upper = view["lower"], view["upper"]  # where the state began: this tick's
+            if lower is None or upper is None or not math.isfinite(lower + upper):
+                lower, upper = state["lower"], state["upper"]
+            if not lower <= message.value <= upper:
+                return (f"u = {message.value:g} is outside [{lower:g}, {upper:g}] "
+                        f"{state['target_unit']}")
             self.commands.put(("u", message.value))
         elif isinstance(message, ChooseExit):
             problem = exit_problem(state, message.index)

@@ -1,7 +1,7 @@
 motion: forward_taskspace
 robot: musashi_olegs
-source_sha256: 881a40b50ab6bdddba40893ba207e9c385614ccfc55bd0835f2b1ef1a8826fd4
-taught: {by: script motions/teach/examples/sim/forward_taskspace.yaml, backend: sim, at: '2026-12-15T16:20:50+00:00'}
+source_sha256: e327f3a770f33a949799903ff9a13fa603f8772a4be641bf9f5470c5dca6f7d2
+taught: {by: script motions/teach/examples/sim/forward_taskspace.yaml, backend: sim, at: '2026-12-15T16:57:52+00:00'}
 thresholds:
   lean_back:
     value: 0.0
