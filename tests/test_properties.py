@@ -123,6 +123,8 @@ def test_what_a_syntax_error_expects_is_what_larks_parser_accepts(text):
     except UnexpectedToken as err:
         if err.token.start_pos == ours.token.start_pos:  # else a glued keyword (below)
             assert set(ours.expected) == err.interactive_parser.accepts(), text
+    except UnexpectedInput:  # lark's contextual lexer split a glued keyword (`within0`)
+        assert _glued_keyword(text), text  # and stopped at a character further on
 
 
 def _glued_keyword(text: str) -> bool:

@@ -247,12 +247,13 @@ def test_the_start_must_be_reachable_from_init(tmp_path):
 
 
 def test_a_point_step_too_fast_for_a_joint_of_its_chain_warns_naming_it(tmp_path):
-    """10 cm of the sole forward a tick at 5 Hz turns the knee at about 11.5 deg a tick."""
+    """10 cm of the sole forward a tick at 5 Hz turns the knee about 13 deg a tick (one step
+    solved by IK, as a run solves it)."""
     text = motion_with("lfoot.x := u step +10 cm until F_lfoot >= 5 N")
     _, found = lint(tmp_path, text)
     d = only(found, "SW303")
     assert d.severity == "warning"
-    assert d.message == ("step +0.1 m of `lfoot.x` at rate 5 Hz moves `lK-p` at about 57.4 "
+    assert d.message == ("step +0.1 m of `lfoot.x` at rate 5 Hz moves `lK-p` at about 65.6 "
                          "deg/s from init, above its maximum speed 40 deg/s")
     assert underlined(text, d) == "+10 cm" and d.help == "use a smaller step or a lower rate"
     _, found = lint(tmp_path / "slow", motion_with(

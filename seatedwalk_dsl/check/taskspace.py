@@ -3,7 +3,7 @@
 A point target's `u` is the coordinate itself; its range is what IK reaches from the
 motion's init (`ir.Target.lower`/`upper`, `kinematics.Model.reach` at p_init, with the
 point's other axes held). From there the checks mirror the joints': its first step must
-fit in that range (SW304); its joints' speeds at init, one step solved as J⁺·Δu, within
+fit in that range (SW304); its joints' speeds at init, one step solved by IK, within
 theirs (SW303); a fixed threshold on it within the range (SW302); a comparison on it ahead
 of its step (SW402); a point no joint of the state moves, or one whose axis IK holds, read
 as true on entry or never (SW403). A threshold on another point beyond what its own chain
@@ -48,7 +48,7 @@ class Facts:
     def value(self, point: str, axis: str) -> float:
         """The coordinate at p_init, in m."""
         if point not in self._positions:
-            self._positions[point] = tuple(self.model.position(point, self.q))
+            self._positions[point] = self.model.solver(point, "x").position(self.q)
         return float(self._positions[point][kinematics.AXES.index(axis)])
 
     def reach(self, point: str, axis: str) -> tuple[float, float]:
@@ -109,20 +109,17 @@ def check_point_drive(target: ir.Target, step: ir.Quantity, facts: Facts, report
 
 def _check_point_speed(target: ir.Target, step: ir.Quantity, facts: Facts, report,
                        rate_flag: bool, step_span: ir.Loc) -> None:
-    """SW303: the chain's joint steps at init (J⁺·Δu, the point's other axes held) times
-    the rate, against each joint's maximum speed."""
+    """SW303: the chain's joints' moves for one step from init, solved as a run solves it
+    (the point's other axes held), times the rate, against each joint's maximum speed."""
     model, robot, rate = facts.model, facts.robot, facts.motion.rate_hz
-    point = model.points[target.point]
-    rows = [kinematics.AXES.index(a) for a in (target.axis, *(a for a in point.axes
-                                                               if a != target.axis))]
-    jacobian = model.jacobian(target.point, facts.q)[rows]  # m per angle unit
-    import numpy as np  # here: a motion without a point target never needs it
-
-    wanted = np.zeros(len(rows))
-    wanted[0] = step.value
-    speeds = np.abs(np.linalg.pinv(jacobian) @ wanted) * rate
-    for joint, speed in zip(point.chain, speeds):
-        limit = robot.joints[joint].max_speed
+    solver = model.solver(target.point, target.axis)
+    q = list(facts.q)
+    start = solver.position(q)
+    if solver.solve(q, start[kinematics.AXES.index(target.axis)] + step.value,
+                    solver.held(start)) is not None:
+        return  # beyond reach in one step: SW304 says so
+    for joint, j in zip(model.points[target.point].chain, solver.chain):
+        speed, limit = abs(q[j] - facts.q[j]) * rate, robot.joints[joint].max_speed
         if speed > limit:
             at = "--rate" if rate_flag else "rate"
             unit = robot.angle_unit
