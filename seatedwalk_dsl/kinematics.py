@@ -383,8 +383,8 @@ class Solver:
             for _ in range(MAX_ITERATIONS):
                 if worst < TOLERANCE:
                     break
-                step = _dls([[col[a] for col in self._jacobian(frames, spots)] for a in task],
-                            error)
+                columns = self._jacobian(frames, spots)
+                step = _dls([[col[a] for col in columns] for a in task], error)
                 step = [max(-MAX_STEP_RAD, min(MAX_STEP_RAD, d)) / unit for d in step]
                 for _half in range(HALVINGS):
                     trial = [min(hi, max(lo, x + d)) for x, d, (lo, hi) in zip(q, step, limits)]
