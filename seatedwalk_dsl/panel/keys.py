@@ -106,10 +106,11 @@ class KeysOperator:
             "unit": state["unit"]}
         name = watch["key"].partition(".")[2] or "C" if watch["key"] else "C"
         was = state["values"].get(watch["key"]) if watch["key"] else None
-        others = "".join(f" {t['name']}={x:.2f}" for t, x in zip(state["targets"][1:],
-                                                                  view.drives[1:]))
+        others = "".join(f" {t['name']}={x:.{_digits(t['unit'])}f}"
+                         for t, x in zip(state["targets"][1:], view.drives[1:]))
         chosen = f"exit {k + 1}/{len(exits)}  " if len(exits) > 1 and k is not None else ""
-        return (f"{state['target']} u={view.u:.2f} (-> {target:.2f}) {state['target_unit']}"
+        d = _digits(state["target_unit"])
+        return (f"{state['target']} u={view.u:.{d}f} (-> {target:.{d}f}) {state['target_unit']}"
                 f"{others}  {chosen}{watch['sensor']}={view.s:.3f} {watch['unit']} waiting for "
                 f"{watch['op']} {name}"
                 + (f"  ({name} was {was:.3f} {watch['unit']})" if was is not None else "")
@@ -120,7 +121,8 @@ class KeysOperator:
     def _running(state, view) -> str:
         """The line's middle while a state runs by itself."""
         return (f"runs by itself ({'go' if state['go'] else 'nothing to teach'}) "
-                f"u={view.u:.2f} {state['target_unit']}   q stop  Esc E-STOP")
+                f"u={view.u:.{_digits(state['target_unit'])}f} {state['target_unit']}   q stop  "
+                "Esc E-STOP")
 
     def close(self) -> None:
         self._stop = True
@@ -128,3 +130,8 @@ class KeysOperator:
         termios.tcsetattr(self.fd, termios.TCSADRAIN, self._saved)
         self.out.write("\n")
         self.out.flush()
+
+
+def _digits(unit: str) -> int:
+    """Decimals of a target's value on the line: millimetres for a point's metres."""
+    return 3 if unit == "m" else 2
