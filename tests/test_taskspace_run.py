@@ -231,16 +231,22 @@ def test_a_point_rate_in_degrees_is_refused(tmp_path):
     assert not (tmp_path / "m.thresholds.yaml").exists()
 
 
+def _teacher(tmp_path, text: str, operator):
+    """A teacher of the one motion of `text` on the mock: (teacher, its engine)."""
+    program, _ = check_files(tmp_path, {"m.sw": text}, "m.sw", with_thresholds=False)
+    (motion,) = program.motions.values()
+    clock = SimulatedClock()
+    mock = MockRobot(ROBOT, clock)
+    code = compile_motion(motion, ROBOT, mock.sensors.names, untaught_ok=True)
+    engine = Engine(ROBOT, mock, clock)
+    return Teacher(engine, code, operator, view_for(code, motion, {})), engine
+
+
 def test_the_teaching_slider_stops_where_the_chain_does(tmp_path):
     """A point's slider is in metres, over what IK reaches from where its state began
     (here the sole pressed 12 cm down first: less than from init); asking for more goes
     as far as the chain does, and teaching goes on, no fault."""
     text = OUT.format(more="").replace("<= -0.57 m", "<= C").replace(">= 0.72 m", ">= C")
-    program, _ = check_files(tmp_path, {"m.sw": text}, "m.sw", with_thresholds=False)
-    motion = program.motions["reach"]
-    clock = SimulatedClock()
-    mock = MockRobot(ROBOT, clock)
-    code = compile_motion(motion, ROBOT, mock.sensors.names, untaught_ok=True)
     seen = []
 
     class Operator:
@@ -252,10 +258,10 @@ def test_the_teaching_slider_stops_where_the_chain_does(tmp_path):
                 return [("next",)] if view.u <= -0.569 or len(seen) > 200 else [("u", -0.57)]
             return [("stop",)] if len(seen) > 300 else [("u", 5.0)]  # far beyond reach
 
-    view = view_for(code, motion, {})
-    reach = view.states[1]
+    teacher, _ = _teacher(tmp_path, text, Operator())
+    reach = teacher.view.states[1]
     assert reach["target_unit"] == "m" and reach["upper"] == pytest.approx(0.75, abs=0.006)
-    result = Teacher(Engine(ROBOT, mock, clock), code, Operator(), view).teach()
+    result = teacher.teach()
     assert result.status == "stopped" and result.faults == []
     taught = [(u, upper) for index, phase, u, _, upper in seen
               if index == 1 and phase == "teaching"]
@@ -271,11 +277,6 @@ def test_teaching_a_point_with_a_joint_beside_keeps_the_joint_to_the_safe_speed(
     text = ("motion m\n    rate 5 Hz\n    init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg\n"
             "    state mix: lfoot.x := u step +1 cm, T-p := u step -5 deg "
             "until lfoot.x >= C\nend\n")
-    program, _ = check_files(tmp_path, {"m.sw": text}, "m.sw", with_thresholds=False)
-    motion = program.motions["m"]
-    clock = SimulatedClock()
-    mock = MockRobot(ROBOT, clock)
-    code = compile_motion(motion, ROBOT, mock.sensors.names, untaught_ok=True)
     records = []
 
     class Operator:
@@ -284,9 +285,9 @@ def test_teaching_a_point_with_a_joint_beside_keeps_the_joint_to_the_safe_speed(
                 return []
             return [("stop",)] if len(records) > 60 else [("u", 0.6)]
 
-    engine = Engine(ROBOT, mock, clock)
+    teacher, engine = _teacher(tmp_path, text, Operator())
     engine.attach(records.append)
-    Teacher(engine, code, Operator(), view_for(code, motion, {})).teach()
+    teacher.teach()
     tp = [r["joints"]["T-p"] for r in records if r["state"] == "mix"]
     steps = [abs(b - a) for a, b in zip(tp, tp[1:])]
     assert max(steps) <= ROBOT.safety.safe_joint_speed / 5 + 1e-9 and min(tp) < -5
