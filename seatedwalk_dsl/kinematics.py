@@ -51,6 +51,7 @@ DAMPING = 0.01  # λ of damped least squares, metres (per radian of the chain)
 MAX_ITERATIONS = 30
 HALVINGS = 6  # a step that does not lower the error is cut in half at most this often
 NUDGE_RAD = 0.2  # a stalled solve starts again this far towards the middle of each range
+SHORTER_STEPS = 4  # a step too fast for a joint is tried this often, shorter each time
 MAX_STEP_RAD = 0.2  # one iteration moves a joint at most this far
 
 
@@ -350,7 +351,8 @@ class Solver:
               max_step: tuple[float, ...] | None = None) -> str | None:
         """Move the chain so the target axis is `value` and the held axes `hold`; with
         `max_step` (angle units, per chain joint) no joint moves further than that: the
-        point then gets part of the way. None when done, else why not (cmd unchanged).
+        point then gets part of the way along its axis (`_part_way`), the others held. None
+        when done, else why not (cmd unchanged).
 
         Gauss-Newton steps, damped (`DAMPING`) and clamped to the joints' limits, each cut
         in half until it lowers the error (near a straight leg the first guess overshoots),
@@ -403,14 +405,34 @@ class Solver:
                 cmd[j] = q
             return "out of reach"
         self.reached = at[task[0]]
-        if max_step is not None:
-            moved = [cmd[j] - q for j, q in zip(chain, start)]
-            scale = min([1.0] + [m / abs(d) for d, m in zip(moved, max_step) if abs(d) > m])
-            if scale < 1.0:  # part of the way, on the line to the solution
-                for j, q, d in zip(chain, start, moved):
-                    cmd[j] = q + scale * d
-                self.reached = self._at(self._spots(model.frames(cmd, moving, frames)))[task[0]]
+        if max_step is not None and not self._within(cmd, start, max_step):
+            self._part_way(cmd, start, value, hold, max_step)
         return None
+
+    def _within(self, cmd, start, max_step) -> bool:
+        return all(abs(cmd[j] - q) <= m for j, q, m in zip(self.chain, start, max_step))
+
+    def _part_way(self, cmd, start, value, hold, max_step) -> None:
+        """The joints faster than `max_step` to `value`: a shorter step of the axis, its
+        other axes still held (a fraction of the way, from the joints' ratio, then less);
+        failing that, part of the way on the line to the solution in joint space."""
+        chain = self.chain
+        solution = [cmd[j] for j in chain]
+        scale = min(m / abs(x - q) for x, q, m in zip(solution, start, max_step)
+                    if abs(x - q) > m)
+        for j, q in zip(chain, start):
+            cmd[j] = q
+        begin = self.value(cmd)
+        for _ in range(SHORTER_STEPS):
+            if self.solve(cmd, begin + scale * (value - begin), hold) is None and \
+                    self._within(cmd, start, max_step):
+                return
+            for j, q in zip(chain, start):
+                cmd[j] = q
+            scale *= 0.7
+        for j, q, x in zip(chain, start, solution):
+            cmd[j] = q + scale * (x - q)
+        self.reached = self.value(cmd)
 
 
 def _dls(rows: list[list[float]], error: list[float]) -> list[float]:

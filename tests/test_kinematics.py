@@ -17,7 +17,7 @@ from importlib import resources
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, assume, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from seatedwalk_dsl import kinematics as kin
 from seatedwalk_dsl.robot import RobotError, builtin, parse_robot
@@ -322,8 +322,9 @@ def test_beyond_reach_of_the_seated_posture_is_out_of_reach(target):
 @given(postures, targets, moves,
        st.lists(st.floats(0.001, 5), min_size=2, max_size=2).map(tuple))
 def test_max_step_bounds_each_joints_move(q, target, move, max_step):
-    """With `max_step` (a tick's worth of each joint's speed) no chain joint moves further;
-    a solve that needs less than that is the same as without it."""
+    """With `max_step` (a tick's worth of each joint's speed) no chain joint moves further,
+    the point getting part of the way along its axis; a solve that needs less than that is
+    the same as without it."""
     name, axis = target
     solver = MODEL.solver(name, axis)
     bounds = max_step[:len(solver.chain)]
@@ -336,14 +337,10 @@ def test_max_step_bounds_each_joints_move(q, target, move, max_step):
     if why is None and all(abs(free[j] - q[j]) <= bound for j, bound in zip(solver.chain,
                                                                            bounds)):
         assert capped == pytest.approx(free, abs=1e-9)
-    elif why is None:  # part of the way: on the line from the start to the solution
-        moved = [capped[j] - q[j] for j in solver.chain]
-        full = [free[j] - q[j] for j in solver.chain]
-        k = max(range(len(full)), key=lambda i: abs(full[i]))
-        assume(abs(full[k]) > 1e-6)
-        scale = moved[k] / full[k]
-        assert 0 < scale < 1
-        assert moved == pytest.approx([scale * d for d in full], abs=1e-9)
+    elif why is None:  # part of the way: the axis between where it was and the value
+        a = kin.AXES.index(axis)
+        was, got = solver.position(q)[a], solver.position(capped)[a]
+        assert min(was, value) - 1e-6 <= got <= max(was, value) + 1e-6
 
 
 def test_a_target_on_a_point_the_robot_lacks_says_so():

@@ -18,6 +18,8 @@ import json
 import numpy as np
 import pytest
 import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from helpers import MOTIONS, REPO, check_files, sw
 from seatedwalk_dsl import kinematics
@@ -343,3 +345,50 @@ def test_the_shipped_example_profiles_name_the_example():
         assert data["motion"] == "forward_taskspace"
         assert data["thresholds"]["reach"]["unit"] == "m"
     assert (REPO / "motions" / "teach" / "examples" / "forward_taskspace.yaml").is_file()
+
+
+# -- the engine's invariants with a point target ------------------------------------------
+
+POINT_STATE = """\
+motion m
+    rate {rate} Hz
+    init T-p = 0 deg, K-p = {knee} deg, H-p = {hip} deg, H-r = 0 deg
+    state s: {point}.{axis} := u step {step} mm until {point}.{axis} {op} {goal} m within 3 s
+end
+"""
+
+
+@settings(max_examples=40, deadline=None)
+@given(point=st.sampled_from(["lfoot", "rfoot"]), axis=st.sampled_from(["x", "z"]),
+       step=st.integers(-80, 80).filter(lambda s: s != 0), rate=st.sampled_from([5, 10, 20]),
+       knee=st.sampled_from([30, 60, 90, 120]), hip=st.sampled_from([-110, -90, -70]),
+       goal=st.floats(-1.0, 1.0))
+def test_a_point_target_keeps_every_joint_within_its_limits_and_speed(
+        tmp_path_factory, point, axis, step, rate, knee, hip, goal):
+    """Whatever the step, the start and the goal: every commanded angle within its joint's
+    limits, the chain's joints no faster than their speed, the point's other axis held
+    while it moves, and a run that ends in a fault holds the posture it last wrote."""
+    text = POINT_STATE.format(rate=rate, knee=knee, hip=hip, point=point, axis=axis,
+                              step=f"{step:+d}", op=">=" if step > 0 else "<=",
+                              goal=f"{goal:.3f}")
+    program, _ = check_files(tmp_path_factory.mktemp("p"), {"m.sw": text})
+    if program is None:  # the checker refused it (SW302, SW304 in the first state)
+        return
+    result, ticks = _run(program, "m")
+    moving = [t for t in ticks if t["state"] == "s"]
+    for t in ticks:
+        for name, value in t["joints"].items():
+            joint = ROBOT.joints[name]
+            assert joint.lower - 1e-9 <= value <= joint.upper + 1e-9, (name, value)
+    chain = MODEL.points[point].chain
+    for a, b in zip(moving, moving[1:]):
+        for name in chain:
+            assert abs(b["joints"][name] - a["joints"][name]) <= \
+                ROBOT.joints[name].max_speed / rate + 1e-9
+    held = "z" if axis == "x" else "x"
+    k = "xyz".index(held)
+    if moving:
+        start = _sole(moving[0], point)[k]
+        assert all(abs(_sole(t, point)[k] - start) < 1e-3 for t in moving if not t["fault"])
+    if result.faults and len(moving) > 1:
+        assert moving[-1]["joints"] == moving[-2]["joints"]  # the hold: nothing moved
