@@ -114,7 +114,7 @@ class Moves:
     def __init__(self, state, cmd: list[float]):
         drives, go = state.drives, state.go
         self.us = [d.u(cmd) for d in drives]
-        self.holds = [d.ik.solver.held(d.ik.solver.position(cmd)) if d.ik else None
+        self.holds = [d.ik.hold(cmd) if d.ik else None
                       for d in drives]
         self.blocked = None  # (point target, u) IK could not reach
         self.points = any(d.ik for d in drives)

@@ -59,6 +59,10 @@ class PointCode:
     solver: kinematics.Solver
     max_step: tuple[float, ...]
 
+    def hold(self, cmd: list[float]) -> tuple[float, ...]:
+        """The point's other controlled axes in posture `cmd`: what its state holds."""
+        return self.solver.held(self.solver.position(cmd))
+
 
 @dataclass(slots=True)
 class DriveCode:

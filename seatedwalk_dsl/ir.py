@@ -287,6 +287,12 @@ class State(_IR):
         """Every target with its step, the first first."""
         return ((self.target, self.step), *((d.target, d.step) for d in self.also))
 
+    def own_point(self, sensor: "SensorRef") -> "tuple[Target, Quantity] | None":
+        """The state's point target whose coordinate `sensor` reads (its `u`), with its
+        step; None when it reads no target of the state."""
+        return next(((t, q) for t, q in self.drives if t.kind == "point" and
+                     (t.point, t.axis) == (sensor.point, sensor.axis)), None)
+
     def taught(self) -> dict[str, Comparison]:
         """The taught values of the state by key (`STATE`, `STATE.C_name`): the first
         comparison that names each."""

@@ -320,10 +320,9 @@ def _quantity(key: str, comparison: ir.Comparison, value: Value, loaded: Loaded,
     if sensor.kind in ("joint", "group"):
         limits = robot.u_range((m.joint, m.sign) for m in sensor.members), "its joint limits"
     elif sensor.kind == "point":  # the state's own target: its range is IK's reach
-        own = next((t for t, _ in taught_in.drives if t.kind == "point" and
-                    (t.point, t.axis) == (sensor.point, sensor.axis)), None)
+        own = taught_in.own_point(sensor)
         if own is not None:
-            limits = (own.lower, own.upper), "what IK reaches from init"
+            limits = (own[0].lower, own[0].upper), "what IK reaches from init"
     if limits is not None:
         (lower, upper), range_name = limits
         # a point's reach from init binds the first state alone (check/taskspace.py)

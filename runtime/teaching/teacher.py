@@ -385,7 +385,7 @@ class _Move:
         self.drives, self.state, self.motion = state.drives, state.name, motion
         first = self.drives[0]
         self.starts = [d.u(cmd) for d in self.drives]
-        self.holds = [d.ik.solver.held(d.ik.solver.position(cmd)) if d.ik else None
+        self.holds = [d.ik.hold(cmd) if d.ik else None
                       for d in self.drives]
         self.ranges = [d.ik.solver.model.reach(d.ik.solver.point, d.ik.solver.axis, cmd)
                        if d.ik else (d.lower, d.upper) for d in self.drives]

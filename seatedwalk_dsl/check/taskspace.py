@@ -130,12 +130,6 @@ def _check_point_speed(target: ir.Target, step: ir.Quantity, facts: Facts, repor
             return
 
 
-def _own(sensor: ir.SensorRef, state: ir.State) -> tuple[ir.Target, ir.Quantity] | None:
-    """The state's target that is the point coordinate the reading reads, with its step."""
-    return next(((t, s) for t, s in state.drives if t.kind == "point"
-                 and t.point == sensor.point and t.axis == sensor.axis), None)
-
-
 def check_point_limits(cmp: ir.Comparison, state: ir.State, facts: Facts, report) -> None:
     """A fixed threshold on the state's own point target within its range, what IK reaches
     from init (SW302, as a joint's limits); on another point's controlled axis within what
@@ -144,7 +138,7 @@ def check_point_limits(cmp: ir.Comparison, state: ir.State, facts: Facts, report
     if not isinstance(threshold, ir.FixedThreshold):
         return
     value = threshold.value.value
-    own = _own(sensor, state)
+    own = state.own_point(sensor)
     if own is not None:
         target = own[0]
         if not target.lower - _SLACK <= value <= target.upper + _SLACK:
@@ -170,7 +164,7 @@ def point_direction(cmp: ir.Comparison, state: ir.State, motion: ir.Motion, fact
     """The diagnostic (as `report`'s arguments) of a comparison on a point's coordinate
     that can only hold on entry, or None."""
     sensor, name = cmp.sensor, cmp.sensor.name
-    own = _own(sensor, state)
+    own = state.own_point(sensor)
     if own is not None:  # the reading is the target's u: it moves as the step does
         target, step = own
         if (cmp.op == "<=" and step.value > 0) or (cmp.op == ">=" and step.value < 0):

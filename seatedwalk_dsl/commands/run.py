@@ -164,11 +164,10 @@ def _within_reach(motions, key: str, sensor, value: float, text: str) -> None:
     name = key.partition(".")[0]
     for motion in motions:  # it binds the first state alone (check/taskspace.py)
         state = next((s for s in motion.states[:1] if s.name == name), None)
-        own = state and next((t for t, _ in state.drives if t.kind == "point" and
-                              (t.point, t.axis) == (sensor.point, sensor.axis)), None)
-        if own and not own.lower <= value <= own.upper:
-            raise UsageError(f"--set {text}: `{sensor.name}` reaches {own.lower:.3g} to "
-                             f"{own.upper:.3g} m from the init of `{motion.name}` (SW302): "
+        own = state.own_point(sensor) if state is not None else None
+        if own and not own[0].lower <= value <= own[0].upper:
+            raise UsageError(f"--set {text}: `{sensor.name}` reaches {own[0].lower:.3g} to "
+                             f"{own[0].upper:.3g} m from the init of `{motion.name}` (SW302): "
                              "the condition could never hold")
 
 
