@@ -70,6 +70,7 @@ def _shapes(link: kin.Link, params: dict) -> str:
         ((at, kg),) = link.masses
         return f'<inertial pos="{_vec(at)}" mass="{_num(kg)}" diaginertia="{INERTIA}"/>'
     (at, kg), *pads = link.masses
+    kg *= params.get("mass_scale", {}).get(role, 1.0)  # a scene drawn around the nominal one
     if role == "pelvis":
         n = len(kin.BUTTOCK_PADS)
         names = [("lr"[k // n], k % n) for k in range(len(pads))]

@@ -14,4 +14,6 @@ gains:
   hip: {kp: 2400, kd: 69}
   knee: {kp: 1200, kd: 35}
 fsr_full_scale_n: 150.0  # the force at which one FSR406 reads 1023 counts (no saturation when leaning)
+# The links' masses (the robot description's) times these factors; 1.0: as described.
+mass_scale: {pelvis: 1.0, torso: 1.0, thigh: 1.0, shank: 1.0, foot: 1.0}
 payload: {mass_kg: 0.0, pos_m: [0.0, 0.2, 0.25]}   # a bag on the torso (torso frame); 0 kg: none
