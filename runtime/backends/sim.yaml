@@ -17,3 +17,13 @@ fsr_full_scale_n: 150.0  # the force at which one FSR406 reads 1023 counts (no s
 # The links' masses (the robot description's) times these factors; 1.0: as described.
 mass_scale: {pelvis: 1.0, torso: 1.0, thigh: 1.0, shank: 1.0, foot: 1.0}
 payload: {mass_kg: 0.0, pos_m: [0.0, 0.2, 0.25]}   # a bag on the torso (torso frame); 0 kg: none
+# Scenes drawn around this one (`sw experiments --robot sim --randomize N`): each scene
+# multiplies every value below by a factor drawn uniformly from its range, independently.
+randomize:
+  friction.foot: [0.8, 1.2]        # the soles on a clean or a dusty floor
+  friction.caster: [0.7, 1.3]      # casters: wheel tread, bearings, the floor's finish
+  chair.seat_height: [0.943, 1.057]  # +-2 cm: where the gas lift was left
+  mass_scale.torso: [0.9, 1.1]     # the upper body: cables, boards, batteries fitted or not
+  mass_scale.thigh: [0.9, 1.1]     # the legs' muscles and their drivers
+  mass_scale.shank: [0.9, 1.1]
+  mass_scale.foot: [0.9, 1.1]
