@@ -13,6 +13,12 @@ vertical at K-p = 90 deg). Touch sensors stand for the 4 loadcells under each fo
 4 FSRs under each buttock; the buttock-seat contacts are explicit pairs (MuJoCo ignores
 contacts between a body and its parent). Each named point on a link (`body.points`, the
 centre of mass aside) is a site `point_<name>` there, for tools to read the physical point.
+
+What the robot sits on (`sim.yaml`'s `seat` and `cushion`): the thighs rest on the seat
+behind its front edge as well as the buttocks; the buttocks' and thighs' skin and the
+soles are soft contacts; the seat carries a viscoelastic foam cushion, two strips a side
+running front to back, that creeps under a load it carries for seconds. A fall is the
+pelvis rolling on the seat to its stop (runtime/backends/sim.py).
 """
 
 from __future__ import annotations
@@ -23,8 +29,14 @@ from pathlib import Path
 from ... import kinematics as kin
 from ..params import load_params as _load
 
+GRAVITY = -9.81
 AXES = {0: "1 0 0", 1: "0 1 0", 2: "0 0 1"}  # a joint's axis, by kinematics.Link.axis
 INERTIA = "1e-4 1e-4 1e-4"  # a joint's small body (its mass: kinematics.JOINT_MASS)
+SEAT_HALF = (0.22, 0.22, 0.025)  # the seat's top: 44 cm square, 5 cm thick
+PAD_R = 0.02  # a buttock or thigh contact's sphere
+# a thigh's contact spheres hang below its axis so that they touch the seat's top when the
+# thigh is level (H-p = -90 deg): the hip joint's height over the seat, less a radius
+THIGH_PAD_Z = -(kin.PELVIS_Z + kin.HIP_Z - SEAT_HALF[2]) + PAD_R
 
 
 def load_params(path: Path | None = None) -> dict:
@@ -63,14 +75,23 @@ def _pads(side_names, pads, geom: str, site: str) -> str:
     return out
 
 
+def _role(link: kin.Link) -> str:
+    return link.name.split("_", 1)[1] if link.name[:2] in ("l_", "r_") else link.name
+
+
+def _scale(link: kin.Link, params: dict) -> float:
+    """`mass_scale` of a link's main mass (a scene drawn around the nominal one)."""
+    return params["mass_scale"].get(_role(link), 1.0)
+
+
 def _shapes(link: kin.Link, params: dict) -> str:
     """The geoms of a link's masses (where and how heavy: the kinematic model's)."""
-    role = link.name.split("_", 1)[1] if link.name[:2] in ("l_", "r_") else link.name
+    role = _role(link)
     if role in ("torso_roll", "torso_pitch", "hip_yaw", "hip_roll", "knee"):
         ((at, kg),) = link.masses
         return f'<inertial pos="{_vec(at)}" mass="{_num(kg)}" diaginertia="{INERTIA}"/>'
     (at, kg), *pads = link.masses
-    kg *= params.get("mass_scale", {}).get(role, 1.0)  # a scene drawn around the nominal one
+    kg *= _scale(link, params)
     if role == "pelvis":
         n = len(kin.BUTTOCK_PADS)
         names = [("lr"[k // n], k % n) for k in range(len(pads))]
@@ -81,8 +102,11 @@ def _shapes(link: kin.Link, params: dict) -> str:
                 f'size="0.04"/><geom class="vis" type="box" pos="{_vec(at)}" '
                 f'size="0.1 0.16 0.2" mass="{_num(kg)}"/>{_payload(params.get("payload"))}')
     if role in ("thigh", "shank"):  # a capsule from the joint, its mass at its middle
+        rest = "".join(f'<geom name="{link.name[0]}_thigh{i}" class="butt" pos="{_num(x)} 0 '
+                       f'{_num(THIGH_PAD_Z)}"/>' for i, x in enumerate(
+                           params["seat"]["thigh_rest_m"] if role == "thigh" else ()))
         return (f'<geom class="vis" type="capsule" fromto="0 0 0 {_vec(2 * x for x in at)}" '
-                f'size="{0.045 if role == "thigh" else 0.04}" mass="{_num(kg)}"/>')
+                f'size="{0.045 if role == "thigh" else 0.04}" mass="{_num(kg)}"/>{rest}')
     if role == "foot":
         names = [(link.name[0], k) for k in range(len(pads))]
         return (f'<geom class="vis" type="box" pos="{_vec(at)}" size="0.1 0.05 0.015" '
@@ -94,6 +118,54 @@ PELVIS_JOINTS = """
           <joint name="pelvis_z" type="slide" axis="0 0 1" range="-0.02 0.05" damping="20"/>
           <joint name="pelvis_pitch" type="hinge" axis="0 1 0" range="-0.2 0.2" damping="5"/>
           <joint name="pelvis_roll" type="hinge" axis="1 0 0" range="-0.2 0.2" damping="5"/>"""
+
+
+def _pelvis_joints(params: dict) -> str:
+    """The pelvis's freedom on the seat; on a cushion it may sink as deep as the foam goes."""
+    depth = _cushion_depth(params.get("cushion"))
+    if not depth:
+        return PELVIS_JOINTS
+    # it sinks as deep as the foam goes, and rolls about where the buttocks touch the foam
+    # (a roll about a higher axis would drag the buttocks sideways over the foam)
+    return (PELVIS_JOINTS.replace('range="-0.02 0.05"', f'range="{-0.02 - depth:.4f} 0.05"')
+            .replace('axis="1 0 0"', f'pos="0 0 {-kin.PELVIS_Z + SEAT_HALF[2]:.3f}" axis="1 0 0"'))
+
+
+def _cushion_depth(cushion: dict | None) -> float:
+    """How deep the seat's foam cushion lets a buttock sink (m); 0: none (a rigid seat)."""
+    if not cushion or not cushion.get("stiffness_n_per_m"):
+        return 0.0
+    return float(cushion["depth_m"])
+
+
+def _cushion(cushion: dict | None, weight_n: float) -> str:
+    """A viscoelastic foam cushion on the seat: under each buttock a strip of foam beneath
+    each row of its FSR pads (inner, outer: the foam gives locally across the seat, while a
+    strip is stiff fore and aft; a thigh rests on the strip nearest it), each a spring in parallel with a dashpot (time constant
+    `creep_s`, the foam's creep); `stiffness_n_per_m` is a whole buttock's, `depth_m` the
+    foam's thickness. Its free height is the sink under half the robot's weight per buttock,
+    so that the loaded foam holds the buttocks where the rigid seat does; under an
+    off-centre load the loaded side sinks further over seconds and the pelvis rolls toward
+    it. Nothing when its stiffness is 0."""
+    depth = _cushion_depth(cushion)
+    if not depth:
+        return ""
+    rows = sorted({abs(y) for _, y in kin.BUTTOCK_PADS})
+    k = float(cushion["stiffness_n_per_m"]) / len(rows)  # one strip's
+    damping = k * float(cushion["creep_s"])
+    free = min(weight_n / 2 / len(rows) / k, depth)  # the unloaded top above the loaded one
+    out = ""
+    for side, sy in (("l", 1), ("r", -1)):
+        for i, y in enumerate(rows):
+            # armature: the strip's inertia for the solver; without it MuJoCo softens the
+            # contact with a near-massless body and the robot bounces on it
+            out += (f'\n        <body name="{side}_cushion{i}" pos="0 {sy * y:.3f} 0">'
+                    f'<joint name="{side}_cushion{i}" type="slide" axis="0 0 1" '
+                    f'range="{free - depth:.4f} {free:.4f}" springref="{free:.4f}" '
+                    f'stiffness="{_num(k)}" damping="{_num(damping)}" armature="10"/>'
+                    f'<geom name="{side}_cushion{i}" type="box" pos="0 0 0.02" '
+                    f'size="0.2 0.024 0.005" mass="0.1" rgba="0.35 0.35 0.65 1"/></body>')
+    return out
 
 
 def _bodies(robot, tree, params: dict, angle) -> str:
@@ -109,7 +181,7 @@ def _bodies(robot, tree, params: dict, angle) -> str:
         link = tree[i]
         pos = f' pos="{_vec(link.pos)}"' if any(link.pos) else ""
         joint = (_joint(robot, link.joint, link.axis, angle) if link.joint
-                 else PELVIS_JOINTS if link.parent < 0 else "")
+                 else _pelvis_joints(params) if link.parent < 0 else "")
         inner = "".join(body(k, indent + "  ") for k, child in enumerate(tree)
                         if child.parent == i)
         return (f'\n{indent}<body name="{link.name}"{pos}>{joint}'
@@ -137,9 +209,23 @@ def scene_xml(robot, params: dict | None = None) -> str:
         f'<geom name="caster{i}" class="caster" pos="{c["caster_radius_m"] * math.cos(2 * math.pi * i / c["casters"]):.4f} '
         f'{c["caster_radius_m"] * math.sin(2 * math.pi * i / c["casters"]):.4f} -0.075"/>'
         for i in range(c["casters"]))
-    pairs = "".join(f'<pair geom1="{side}_butt{i}" geom2="seat_top" '
+    seat = p["seat"]
+    skin = f' solref="{_num(seat["skin_s"])} 1"' if seat["skin_s"] else ""
+    sole = f' solref="{_num(seat["sole_s"])} 1"' if seat["sole_s"] else ""
+    weight = -GRAVITY * (sum(kg * (_scale(link, p) if k == 0 else 1.0) for link in tree
+                             for k, (_, kg) in enumerate(link.masses))
+                         + (p.get("payload") or {}).get("mass_kg", 0.0))
+    cushion = _cushion(p.get("cushion"), weight)
+    rows = sorted({abs(y) for _, y in kin.BUTTOCK_PADS})  # a pad's strip of the cushion
+    rests = [(f"{side}_butt{i}", f"{side}_cushion{rows.index(abs(y))}" if cushion else "seat_top")
+             for side in "lr" for i, (_, y) in enumerate(kin.BUTTOCK_PADS)]
+    hip_y = robot.body.lengths["hip_spacing"] / 2  # a thigh rests on its nearest strip
+    strip = min(range(len(rows)), key=lambda k: abs(rows[k] - hip_y))
+    rests += [(f"{side}_thigh{i}", f"{side}_cushion{strip}" if cushion else "seat_top")
+              for side in "lr" for i in range(len(seat["thigh_rest_m"]))]
+    pairs = "".join(f'<pair geom1="{pad}" geom2="{under}"{skin} '
                     f'friction="{f["buttock"]} {f["buttock"]} 0.005 0.0001 0.0001"/>'
-                    for side in "lr" for i in range(len(kin.BUTTOCK_PADS)))
+                    for pad, under in rests)
     g = p["gains"]
     actuators = "".join(
         f'<position name="a_{link.joint}" joint="{link.joint}" '
@@ -161,7 +247,7 @@ def scene_xml(robot, params: dict | None = None) -> str:
   <default>
     <geom contype="0" conaffinity="0" density="0"/>
     <default class="vis"><geom rgba="0.7 0.7 0.8 1"/></default>
-    <default class="pad"><geom type="sphere" size="0.01" contype="1" conaffinity="1" priority="1" friction="{f['foot']} 0.005 0.0001" rgba="1 0.3 0.3 1"/></default>
+    <default class="pad"><geom type="sphere" size="0.01" contype="1" conaffinity="1" priority="1" friction="{f['foot']} 0.005 0.0001"{sole} rgba="1 0.3 0.3 1"/></default>
     <default class="caster"><geom type="sphere" size="0.025" contype="1" conaffinity="1" priority="1" friction="{f['caster']} 0.005 0.0001" mass="0.1" rgba="0.2 0.2 0.2 1"/></default>
     <default class="butt"><geom type="sphere" size="0.02" rgba="1 0.6 0.2 1"/></default>
     <default class="lc"><site type="sphere" size="0.016" rgba="0 1 0 0.3"/></default>
@@ -182,7 +268,7 @@ def scene_xml(robot, params: dict | None = None) -> str:
       {casters}
       <body name="seat" pos="0 0 {c['seat_height']}">
         <joint name="swivel" type="hinge" axis="0 0 1" damping="2" frictionloss="1"/>
-        <geom name="seat_top" type="box" size="0.22 0.22 0.025" mass="{c['seat_mass']}" rgba="0.3 0.3 0.6 1"/>{_bodies(robot, tree, p, rad)}
+        <geom name="seat_top" type="box" size="{_vec(SEAT_HALF)}" mass="{c['seat_mass']}" rgba="0.3 0.3 0.6 1"/>{cushion}{_bodies(robot, tree, p, rad)}
       </body>
     </body>
   </worldbody>

@@ -51,6 +51,8 @@ class SimBackend:
         self.touch = {name: self.model.sensor(name).adr[0] for name in
                       [f"{s}_{k}{i}" for s in "lr" for k in ("lc", "fsr") for i in range(4)]}
         self.swivel = self.model.joint("swivel").qposadr[0]
+        roll = self.model.joint("pelvis_roll")
+        self.roll, self.roll_stop = roll.qposadr[0], 0.95 * float(roll.range[1])
         self.cmd = [j.default for j in robot.joints.values()]
         self.goal = self.start = self._scene_angles(self.cmd)
         self.ramp_t0, self.ramp_s, self.last_command = 0.0, 0.0, None
@@ -121,7 +123,17 @@ class SimBackend:
     def snapshot(self) -> Snapshot:
         self._advance()
         values = self.values()
-        return Snapshot(self.clock.now(), [values[n] for n in self.sensor_names])
+        return Snapshot(self.clock.now(), [values[n] for n in self.sensor_names], self.fallen())
+
+    def fallen(self) -> str | None:
+        """A fall: the pelvis rolled on the seat to the scene's roll stop (pelvis_roll's
+        range, 11.5 deg), past which the stop, not the robot's buttocks, would hold the
+        body up: the robot is tipping off the chair."""
+        roll = float(self.data.qpos[self.roll])
+        if abs(roll) < self.roll_stop:
+            return None
+        return (f"fall: the pelvis rolled {math.degrees(roll):+.1f} deg on the seat, to its "
+                "stop (the robot tipped off the chair)")
 
     def pose(self) -> Pose:
         x, y, _, w, qx, qy, qz = self.data.qpos[:7]

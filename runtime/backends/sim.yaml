@@ -4,7 +4,7 @@
 timestep_s: 0.002
 # Sliding friction; the foot pads and casters take precedence over the floor (priority), so
 # their values are the ones that act. Casters 0.02-0.05 are workable.
-friction: {floor: 1.0, foot: 1.0, caster: 0.02, buttock: 0.8}
+friction: {floor: 1.0, foot: 0.5, caster: 0.07, buttock: 0.8}
 chair: {base_mass: 6.0, seat_mass: 3.0, seat_height: 0.35, casters: 5, caster_radius_m: 0.3}
 # Position servos: stiffness (N m/rad) and joint damping (N m s/rad). A leg held out in the
 # air sags under its own weight by torque / kp: the hips and knees are stiff enough that a
@@ -13,6 +13,13 @@ gains:
   torso: {kp: 1500, kd: 60}
   hip: {kp: 2400, kd: 69}
   knee: {kp: 1200, kd: 35}
+# What the robot sits on and with. `skin_s`: the soft skin over the buttock sensors and
+# under the thighs, as MuJoCo's contact time constant (s; 0: rigid, MuJoCo's default).
+# `thigh_rest_m`: where each thigh rests on the seat, from the hip (m; []: it does not).
+seat: {skin_s: 0.15, sole_s: 0.1, thigh_rest_m: [0.06, 0.12]}
+# A viscoelastic foam cushion (scene.py, _cushion), per buttock: its stiffness (N/m; 0:
+# none, a rigid seat), its creep time constant (s), its thickness (m).
+cushion: {stiffness_n_per_m: 10000.0, creep_s: 8.0, depth_m: 0.06}
 fsr_full_scale_n: 150.0  # the force at which one FSR406 reads 1023 counts (no saturation when leaning)
 # The links' masses (the robot description's) times these factors; 1.0: as described.
 mass_scale: {pelvis: 1.0, torso: 1.0, thigh: 1.0, shank: 1.0, foot: 1.0}
