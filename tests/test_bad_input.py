@@ -106,6 +106,15 @@ def _cases():
         ("emulate --rate", ["emulate", "--config", "e.yaml", "--rate", "{}"], numbers),
         ("sensors --config", ["sensors", "--once", "--config", "{}"], paths),
         ("experiments --motions", ["experiments", "--motions", "{}"], paths),
+        # the robustness study's flags: refused before a scene is drawn
+        ("experiments --randomize", ["experiments", "--robot", "sim", "--randomize", "{}"],
+         numbers),
+        ("experiments --seed", ["experiments", "--robot", "sim", "--randomize", "1",
+                                "--seed", "{}"], ["nan", "-5", "1e309", "9" * 4301]),
+        ("experiments --jobs", ["experiments", "--robot", "sim", "--randomize", "1",
+                                "--jobs", "{}"], ["0", "-5", "nan", "inf"]),
+        ("experiments --ray", ["experiments", "--robot", "sim", "--randomize", "1",
+                               "--ray", "{}"], ["", ESC_NAME]),
     ]
 
 

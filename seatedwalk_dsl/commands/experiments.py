@@ -7,6 +7,9 @@ taught in the simulator (the profile `motions/sim/`, teaching scripts in
 `motions/teach/sim/`), each result checked for direction and order of magnitude, printed
 beside the mock's and the paper's. With `--robot sim` (seconds, not a blink) each
 experiment says on stderr when it starts and what it gave, as plain lines.
+
+With `--robot sim --randomize N` the command runs a robustness study instead (the module
+`robustness`): the paper's motions over N scenes drawn around the nominal one.
 """
 
 from __future__ import annotations
@@ -19,8 +22,11 @@ from pathlib import Path
 
 from ..loader import Loader
 from ..usage import EXIT_ERRORS, EXIT_OK, UsageError
+from . import options
 
 BAG = {"mass_kg": 2.0, "pos_m": [0.0, 0.2, 0.25]}  # E5 in physics: a bag on the torso's left
+MAX_SCENES = 100_000  # --randomize N: at most
+LOCAL_RAY = "local"  # `--ray` without an address: a Ray instance of this machine's own
 TOLERANCES = ("E1-E3 within 20% of the paper's figure, E7 within 0.15 m; E4-E6 as the paper "
               "describes them")
 
@@ -301,18 +307,62 @@ def arguments(parser) -> None:
                           "taught there (DIR/sim/), each checked for the paper's direction and "
                           "order of magnitude; that takes a while, so each experiment prints a "
                           "plain line on stderr as it starts and as it ends (stdout keeps only "
-                          "the table, or the JSON). Exit 1 if any check fails.")
+                          "the table, or the JSON). Exit 1 if any check fails. "
+                          "With --randomize N (and --robot sim) it runs a robustness study "
+                          "instead (below).")
     parser.add_argument("--robot", choices=("mock", "sim"), default="mock",
                         help="mock (default), or sim: the mock and the simulator side by side")
     parser.add_argument("--motions", default="motions", metavar="DIR",
                         help="the paper's motions, thresholds and teaching scripts "
                         "(default: motions)")
-    parser.add_argument("--json", action="store_true", help="print the rows as JSON")
+    parser.add_argument("--json", action="store_true",
+                        help="print the rows (or the study's report) as JSON")
+    study = parser.add_argument_group(
+        "robustness study (--robot sim --randomize N)",
+        "move_forward, move_backward, rotate_left and rotate_right, 3 loops each with the "
+        "thresholds of DIR/sim/, balancer on, run in the nominal scene and in N scenes drawn "
+        "around it: each scene multiplies every value named in the `randomize` section of "
+        "the simulator's sim.yaml (foot and caster friction, seat height, link masses) by a "
+        "factor drawn uniformly from its range. A run succeeds with no fault and a mean "
+        "progress per loop (dx, or yaw) of the paper's direction and within 5x of its size "
+        "(+0.20 m, -0.15 m, +23 deg, -23 deg). Printed per motion: the nominal scene's "
+        "progress and success; over the N scenes the success rate, the median progress per "
+        "loop and its 10th-90th percentile, the median and max of a run's mean buttock "
+        "imbalance |F_lhip - F_rhip|; --json adds every scene's drawn factors and values "
+        "and each run. A line on stderr as each scene is done. Exit 0 once the study has "
+        "run, whatever the drawn scenes' success, or 1 if a motion fails in the nominal "
+        "scene itself (its thresholds do not fit the scene: re-teach them).")
+    study.add_argument("--randomize", type=scenes, metavar="N",
+                       help=f"run the study over N scenes (1 to {MAX_SCENES})")
+    study.add_argument("--seed", type=options.seed, metavar="S",
+                       help="which scenes: scene i of seed S is the same whatever N, --jobs "
+                       "or --ray (default 0)")
+    study.add_argument("--jobs", type=options.positive_int, metavar="N",
+                       help="runs at once: worker processes of this machine, or the CPUs of a "
+                       "local Ray instance (default: the machine's cores)")
+    study.add_argument("--ray", nargs="?", const=LOCAL_RAY, metavar="ADDRESS",
+                       help="run the scenes as Ray tasks (pip install 'seatedwalk_dsl[ray]'): "
+                       "on a Ray instance started for the study, or with ADDRESS on that "
+                       "cluster (e.g. auto, or ray://HEAD:10001; every node needs "
+                       "'seatedwalk_dsl[sim,ray]' installed). On one machine the report is "
+                       "that of the local run, to the last bit")
+
+
+def scenes(text: str) -> int:
+    return options.integer(text, 1, MAX_SCENES)
 
 
 def run(args) -> int:
     import tempfile
 
+    if args.randomize is not None:
+        from .robustness import run as robustness
+
+        return robustness(args)
+    given = [flag for flag, value in (("--seed", args.seed), ("--jobs", args.jobs),
+                                      ("--ray", args.ray)) if value is not None]
+    if given:
+        raise UsageError(f"{given[0]} goes with --randomize N (a robustness study)")
     folder = Path(args.motions)
     progress = Progress() if args.robot == "sim" else None  # the mock alone takes a second
     with tempfile.TemporaryDirectory() as scratch:
