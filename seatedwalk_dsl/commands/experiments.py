@@ -77,19 +77,22 @@ class _Lab:
             thresholds: Path | None = None, payload: dict | None = None):
         """(result, buttock imbalance F_lhip - F_rhip per tick) of a run.
 
-        `self.ends` keeps, per state, the sensors of the last tick spent in it.
+        `self.ends` keeps, per state, the sensors of the last tick spent in it;
+        `self.by_loop` the imbalance of each loop's ticks.
         """
         from ..runtime.session import SessionError
 
         program = self.program(name, thresholds)
         robot = next(iter(program.robots.values()))
-        imbalance, self.ends = [], {}
+        imbalance, self.ends, self.by_loop = [], {}, {}
 
         def record(tick):
             sensors = tick["sensors"]
             self.ends[tick["state"]] = sensors
             if not math.isnan(sensors["F_lhip"]):
                 imbalance.append(sensors["F_lhip"] - sensors["F_rhip"])
+                if tick["loop"] >= 1:  # not the move to `init` (loop 0)
+                    self.by_loop.setdefault(tick["loop"], []).append(imbalance[-1])
 
         try:
             with self._session(robot, payload, balance) as session:
@@ -211,11 +214,9 @@ def _e4_low_threshold(lab: _Lab, scratch: Path):
     r, _ = lab.run("move_forward", 3, overrides={"lean_fwd": low})
     dx = max(abs(lp.dx) for lp in r.per_loop)
     note = ""
-    if lab.sim and dx >= 0.02 and "lean_fwd" in lab.ends:
-        landed = lab.ends["lean_fwd"]["F_lfoot"] + lab.ends["lean_fwd"]["F_rfoot"]
-        note = (f"the feet grip: they land with {landed:.0f} N, far above C_3, within one "
-                "2-degree step of the lean (the robot rocks forward off its buttocks onto "
-                "them), and that load pulls the chair")
+    if lab.sim and dx >= 0.02 and "bend_knees" in lab.ends:
+        held = lab.ends["bend_knees"]["F_lfoot"] + lab.ends["bend_knees"]["F_rfoot"]
+        note = f"the feet held the pull: it ended with {held:.0f} N on them"
     return ("38 N: feet slip, no progress", f"{low:.1f} N: |dx| <= {dx:.3f} m",
             not r.faults and dx < 0.02, note)
 
@@ -229,19 +230,25 @@ def _e5_balancer(lab: _Lab, scratch: Path):
         bounded = max(abs(d) for d in steady)
         return (paper, f"{'falls in loop 3' if fell else 'no fall in loop 3'} / |d| <= "
                 f"{bounded:.2f} raw", fell and not on.faults and bounded < 0.5, "")
-    off, level = lab.run("move_forward", 3, balance=False, payload=BAG)
+    # In physics the asymmetry is a bag on the torso's left (sim.yaml's `payload`); the
+    # seat's foam creeps under the heavier side (sim.yaml's `cushion`).
+    off, _ = lab.run("move_forward", 3, balance=False, payload=BAG)
+    growth = [_mean(lab.by_loop[n]) for n in sorted(lab.by_loop)]
     on, steady = lab.run("move_forward", 3, payload=BAG)
-    last_off, last_on = _mean(level[-len(level) // 3:]), _mean(steady[-len(steady) // 3:])
+    bounded = max(abs(d) for d in steady)
+    fell = bool(off.faults) and off.faults[0].startswith("fall")
+    grows = len(growth) >= 2 and all(abs(b) > abs(a) for a, b in zip(growth, growth[1:]))
     _, turn_off = lab.run("rotate_right", 2, balance=False)
     _, turn_on = lab.run("rotate_right", 2)
+    where = f"falls in loop {off.loops + 1}" if fell else "no fall"
     return (paper,
-            f"{'a fall' if off.faults else 'no fall'}, loop 3 d {last_off:+.2f} / {last_on:+.2f}",
-            not off.faults and not on.faults and abs(last_on) < abs(last_off) / 2,
-            "holds in part: with a 2 kg bag on the torso's left, the balancer removes the mean "
-            "imbalance d = F_lhip - F_rhip (raw) of loop 3; but without it nothing makes d "
-            "grow, so the robot "
-            f"does not fall. rotate_right: rms d {_rms(turn_off):.2f} off / {_rms(turn_on):.2f} "
-            "on (the paper: no significant difference)")
+            f"{where}, d {' -> '.join(f'{d:+.2f}' for d in growth)} / |d| <= {bounded:.2f} raw",
+            fell and grows and not on.faults and on.loops == 3 and bounded < 0.5,
+            "with a 2 kg bag on the torso's left: without the balancer the mean imbalance "
+            "d = F_lhip - F_rhip (raw) of each loop grows as the seat's foam creeps under the "
+            "heavier side, until the pelvis rolls to its stop; with it d stays near 0. "
+            f"rotate_right: rms d {_rms(turn_off):.2f} off / {_rms(turn_on):.2f} on (the "
+            "paper: no significant difference)")
 
 
 def _e6_teaching(lab: _Lab, scratch: Path):
