@@ -1,19 +1,24 @@
-"""How the feet take the robot's weight in the simulator while move_forward leans forward.
+"""How the feet take the robot's weight in the simulator, and whether they hold the pull.
 
 Runs move_forward (`--loops`, balancer on, the thresholds taught in the simulator,
-`motions/sim/`) and records, at every tick of its `lean_fwd` state: the commanded torso
-pitch `T-p`, the torso's and the pelvis's pitch in the world, the feet's height (the lowest
-sole pad above the floor), the feet's load (the loadcells, N), and what the seat carries:
-the load of every contact on the seat's top (N) and its centre of pressure along the seat
-(x, forward, in the seat's frame). Prints one JSON object: per loop, where the feet touched
-down and the largest rise of their load in one tick, then the ticks themselves.
+`motions/sim/`) twice per scene: with its taught `lean_fwd` threshold C_3 and with C_3
+halved (the paper's E4). At every tick of `lean_fwd` it records the commanded torso pitch
+`T-p`, the torso's and the pelvis's pitch in the world, the feet's height (the lowest sole
+pad above the floor), the feet's load (the loadcells, N), and what the seat carries: the
+load of every contact on the seat's top or its cushion (N) and its centre of pressure
+along the seat (x, forward, in the seat's frame); at every tick of `bend_knees` (the pull)
+the feet's load and how far the left sole slid on the floor. Prints one JSON object: per
+run and loop, where the feet touched down, the largest rise of their load in one tick, the
+load the pull began with and its least, how far the soles slid, and the chair's travel;
+then the ticks themselves.
 
-`--set PATH=VALUE` changes one value of sim.yaml for the run (a dotted path, e.g.
-`friction.caster=0.02`); `--compare PATH=VALUE,...` runs a second scene beside it, and
-`--plot PNG` draws both, load and height against the lean. The figures are the simulated
-clock's: the same on any machine.
+`--set PATH=VALUE` changes one value of sim.yaml (a dotted path, VALUE in YAML, e.g.
+`friction.caster=0.02` or `seat.thigh_rest_m=[]`); `--compare LABEL:PATH=VALUE,...` adds
+a second scene, the first with those values set; `--plot PNG` draws them. The figures are
+the simulated clock's: the same on any machine.
 
-Usage: python bench/loading.py [--loops N] [--set P=V ...] [--compare P=V,...] [--plot PNG]
+Usage: python bench/loading.py [--loops N] [--set P=V ...] [--compare LABEL:P=V,...]
+                               [--plot PNG]
 """
 
 from __future__ import annotations
@@ -24,31 +29,35 @@ import json
 import math
 from pathlib import Path
 
+import yaml
+
 from seatedwalk_dsl.loader import Loader
 from seatedwalk_dsl.runtime.backends.scene import load_params
 from seatedwalk_dsl.runtime.session import Session
 
 REPO = Path(__file__).resolve().parent.parent
-STATE = "lean_fwd"
 
 
 def changed(params: dict, settings: list[str]) -> dict:
-    """`params` with each `PATH=VALUE` of `settings` set (VALUE a number)."""
+    """`params` with each `PATH=VALUE` of `settings` set."""
     out = copy.deepcopy(params)
     for setting in settings:
         path, _, value = setting.partition("=")
         *parents, leaf = path.split(".")
         node = out
         for key in parents:
-            node = node[key]
+            node = node.get(key) if isinstance(node, dict) else None
+            if node is None:
+                raise SystemExit(f"{setting}: sim.yaml has no `{path}`")
         if leaf not in node:
-            raise SystemExit(f"--set {setting}: sim.yaml has no `{path}`")
-        node[leaf] = float(value)
+            raise SystemExit(f"{setting}: sim.yaml has no `{path}`")
+        node[leaf] = yaml.safe_load(value)
     return out
 
 
-def _seat_contacts(model, data, mujoco, seat: int):
-    """(load N, centre of pressure x in the seat's frame m) of the contacts on the seat."""
+def _seat_contacts(model, data, mujoco, seat: int, under: set[int]):
+    """(load N, centre of pressure x in the seat's frame m) of the contacts on the seat's
+    top or its cushion (the geoms `under`)."""
     import numpy as np
 
     force = np.zeros(6)
@@ -56,26 +65,31 @@ def _seat_contacts(model, data, mujoco, seat: int):
     origin, frame = data.geom_xpos[seat], data.geom_xmat[seat].reshape(3, 3)
     for i in range(data.ncon):
         contact = data.contact[i]
-        if seat not in (contact.geom1, contact.geom2):
+        if contact.geom1 not in under and contact.geom2 not in under:
             continue
         mujoco.mj_contactForce(model, data, i, force)
-        normal = abs(force[0])
-        total += normal
-        moment += normal * float(frame[:, 0] @ (contact.pos - origin))
+        total += abs(force[0])
+        moment += abs(force[0]) * float(frame[:, 0] @ (contact.pos - origin))
     return total, (moment / total if total else math.nan)
 
 
-def measure(params: dict, loops: int) -> dict:
+def measure(params: dict, loops: int, halved: bool) -> dict:
     program, diagnostics = Loader().program(REPO / "motions" / "move_forward.sw",
                                             REPO / "motions" / "sim", missing_is_error=True)
     if program is None:
         raise SystemExit(diagnostics[0].message)
     robot = program.robots["musashi_olegs"]
+    motion = program.motions["move_forward"]
+    taught = next(s.primary.threshold.value.value for s in motion.states
+                  if s.name == "lean_fwd")
+    c3 = taught / 2 if halved else taught
     ticks: list[dict] = []
     with Session(robot, "sim", sim_params=params) as session:
         sim = session.backend
         mujoco, model, data = sim.mujoco, sim.model, sim.data
         seat = model.geom("seat_top").id
+        under = {seat} | {g for g in range(model.ngeom)
+                          if (model.geom(g).name or "").startswith(("l_cushion", "r_cushion"))}
         pads = [model.geom(f"{s}_pad{i}").id for s in "lr" for i in range(4)]
         radius = model.geom_size[pads[0]][0]
         torso = model.body("torso").id
@@ -86,88 +100,107 @@ def measure(params: dict, loops: int) -> dict:
             return math.degrees(math.atan2(r[0, 2], r[2, 2]))
 
         def record(tick):
-            if tick["state"] != STATE:
+            if tick["state"] not in ("lean_fwd", "bend_knees"):
                 return
-            load, cop = _seat_contacts(model, data, mujoco, seat)
             sensors = tick["sensors"]
-            ticks.append({
-                "loop": tick["loop"], "t_s": round(tick["time"], 2),
-                "T_p_deg": round(tick["u"], 2),
-                "torso_pitch_deg": round(pitch(torso), 2),
-                "pelvis_pitch_deg": round(math.degrees(data.qpos[pitch_adr]), 2),
-                "foot_height_mm": round(1000 * (min(data.geom_xpos[p][2] for p in pads)
-                                                - radius), 1),
-                "foot_load_n": round(sensors["F_lfoot"] + sensors["F_rfoot"], 1),
-                "seat_load_n": round(load, 1),
-                "seat_cop_x_mm": round(1000 * cop, 1),
-            })
+            row = {"loop": tick["loop"], "state": tick["state"], "t_s": round(tick["time"], 2),
+                   "u": round(tick["u"], 2),
+                   "foot_load_n": round(sensors["F_lfoot"] + sensors["F_rfoot"], 1),
+                   "sole_x_mm": round(1000 * float(data.geom_xpos[pads[0]][0]), 1),
+                   "chair_x_mm": round(1000 * tick["pose"]["x"], 1)}
+            if tick["state"] == "lean_fwd":
+                load, cop = _seat_contacts(model, data, mujoco, seat, under)
+                row.update({
+                    "torso_pitch_deg": round(pitch(torso), 2),
+                    "pelvis_pitch_deg": round(math.degrees(data.qpos[pitch_adr]), 2),
+                    "foot_height_mm": round(1000 * (min(data.geom_xpos[p][2] for p in pads)
+                                                    - radius), 1),
+                    "seat_load_n": round(load, 1), "seat_cop_x_mm": round(1000 * cop, 1)})
+            ticks.append(row)
 
         session.attach(record)
-        result = session.run(session.plan(program, "move_forward", loops))
-    return {"per_loop_dx_m": [round(lp.dx, 4) for lp in result.per_loop],
+        result = session.run(session.plan(program, "move_forward", loops, {"lean_fwd": c3}))
+    return {"C_3_n": round(c3, 1), "per_loop_dx_m": [round(lp.dx, 4) for lp in result.per_loop],
             "faults": result.faults, "loops": summary(ticks), "ticks": ticks}
 
 
 def summary(ticks: list[dict]) -> list[dict]:
-    """Per loop: where the feet touched down, and the largest rise of their load in a tick."""
+    """Per loop: the touchdown, the largest rise of the feet's load in one tick of
+    lean_fwd, the load the pull began with and its least, the soles' slide, the travel."""
     out = []
     for n in sorted({t["loop"] for t in ticks}):
-        mine = [t for t in ticks if t["loop"] == n]
-        down = next((t for t in mine if t["foot_load_n"] > 1.0), None)
-        rises = [(b["foot_load_n"] - a["foot_load_n"], b) for a, b in zip(mine, mine[1:])]
-        rise, at = max(rises, key=lambda r: r[0]) if rises else (0.0, mine[0])
-        out.append({"loop": n, "touchdown_T_p_deg": down and down["T_p_deg"],
-                    "touchdown_load_n": down and down["foot_load_n"],
-                    "largest_rise_n_per_tick": round(rise, 1), "at_T_p_deg": at["T_p_deg"],
-                    "end_load_n": mine[-1]["foot_load_n"]})
+        lean = [t for t in ticks if t["loop"] == n and t["state"] == "lean_fwd"]
+        pull = [t for t in ticks if t["loop"] == n and t["state"] == "bend_knees"]
+        down = next((t for t in lean if t["foot_load_n"] > 1.0), None)
+        rises = [b["foot_load_n"] - a["foot_load_n"] for a, b in zip(lean, lean[1:])]
+        row = {"loop": n, "touchdown_T_p_deg": down and down["u"],
+               "touchdown_load_n": down and down["foot_load_n"],
+               "largest_rise_n_per_tick": round(max(rises), 1) if rises else None}
+        if pull:
+            row.update({"pull_start_load_n": pull[0]["foot_load_n"],
+                        "pull_least_load_n": min(t["foot_load_n"] for t in pull),
+                        "soles_slid_mm": round(pull[-1]["sole_x_mm"] - pull[0]["sole_x_mm"], 1),
+                        "chair_moved_mm": round(pull[-1]["chair_x_mm"] - pull[0]["chair_x_mm"],
+                                                1)})
+        out.append(row)
     return out
 
 
-def plot(runs: dict[str, dict], path: Path) -> None:
+def plot(scenes: dict[str, dict], path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
-    for (label, run), style in zip(runs.items(), ("-o", "--s")):
-        first = [t for t in run["ticks"] if t["loop"] == 1]
-        x = [t["T_p_deg"] for t in first]
-        axes[0].plot(x, [t["foot_load_n"] for t in first], style, ms=3, label=label)
-        axes[1].plot(x, [t["foot_height_mm"] for t in first], style, ms=3, label=label)
-        axes[2].plot(x, [t["seat_cop_x_mm"] for t in first], style, ms=3,
-                     label=f"{label}: seat's centre of pressure")
-        axes[2].plot(x, [t["pelvis_pitch_deg"] * 10 for t in first], style, ms=2, alpha=0.5,
-                     label=f"{label}: pelvis pitch x10 (deg)")
-    axes[0].set_ylabel("feet's load (N)")
-    axes[1].set_ylabel("lowest sole above floor (mm)")
-    axes[2].set_ylabel("mm (seat frame, + forward)")
-    axes[2].set_xlabel("commanded torso pitch T-p (deg), lean_fwd of the first loop")
-    for ax in axes:
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7))
+    styles = ("-o", "--s")
+    for (label, runs), style in zip(scenes.items(), styles):
+        lean = [t for t in runs["taught"]["ticks"] if t["loop"] == 1 and t["state"] == "lean_fwd"]
+        x = [t["u"] for t in lean]
+        axes[0, 0].plot(x, [t["foot_load_n"] for t in lean], style, ms=3, label=label)
+        axes[1, 0].plot(x, [t["foot_height_mm"] for t in lean], style, ms=3, label=label)
+        axes[0, 1].plot(x, [t["seat_cop_x_mm"] for t in lean], style, ms=3, label=label)
+        axes[0, 1].plot(x, [t["pelvis_pitch_deg"] * 10 for t in lean], style, ms=2, alpha=0.4,
+                        label=f"{label}: pelvis pitch x10 (deg)")
+        for key, alpha in (("taught", 1.0), ("halved", 0.5)):
+            run = runs[key]
+            pull = [t for t in run["ticks"] if t["loop"] == 1 and t["state"] == "bend_knees"]
+            axes[1, 1].plot([t["u"] for t in pull], [t["foot_load_n"] for t in pull], style,
+                            ms=3, alpha=alpha, label=f"{label}, C_3 {run['C_3_n']} N: "
+                            f"{run['per_loop_dx_m'][0]:+.3f} m")
+    axes[0, 0].set_ylabel("feet's load (N)")
+    axes[1, 0].set_ylabel("lowest sole above the floor (mm)")
+    axes[0, 1].set_ylabel("seat's centre of pressure x (mm, + forward)")
+    axes[1, 1].set_ylabel("feet's load in the pull (N)")
+    for ax in (axes[0, 0], axes[1, 0], axes[0, 1]):
+        ax.set_xlabel("commanded torso pitch T-p (deg), lean_fwd, loop 1")
+    axes[1, 1].set_xlabel("commanded knee K-p (deg), bend_knees, loop 1")
+    for ax in axes.flat:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle("move_forward in the simulator: the feet take the weight during lean_fwd")
+    fig.suptitle("move_forward in the simulator: how the feet take the weight, and hold the pull")
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=80)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--loops", type=int, default=3)
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE")
-    parser.add_argument("--compare", metavar="PATH=VALUE,...",
+    parser.add_argument("--compare", metavar="LABEL:PATH=VALUE,...",
                         help="a second scene: the first with these values set")
     parser.add_argument("--plot", type=Path, metavar="PNG")
     args = parser.parse_args()
     params = changed(load_params(), args.set)
-    runs = {"shipped" if not args.set else "with " + ", ".join(args.set):
-            measure(params, args.loops)}
+    scenes = {"sim.yaml" + ("".join(f", {s}" for s in args.set)): params}
     if args.compare:
-        runs["with " + args.compare] = measure(changed(params, args.compare.split(",")),
-                                               args.loops)
+        label, _, settings = args.compare.partition(":")
+        scenes[label] = changed(params, settings.split(","))
+    out = {label: {"taught": measure(p, args.loops, False),
+                   "halved": measure(p, args.loops, True)} for label, p in scenes.items()}
     if args.plot:
-        plot(runs, args.plot)
-    print(json.dumps({"bench": "loading", "runs": runs}, indent=1))
+        plot(out, args.plot)
+    print(json.dumps({"bench": "loading", "scenes": out}, indent=1))
 
 
 if __name__ == "__main__":

@@ -120,6 +120,31 @@ PELVIS_JOINTS = """
           <joint name="pelvis_roll" type="hinge" axis="1 0 0" range="-0.2 0.2" damping="5"/>"""
 
 
+def _checked_seat(p: dict, tree) -> dict:
+    """sim.yaml's `seat` and `cushion`, refused (SceneError) where the physics would be
+    nonsense rather than merely unusual."""
+    seat, cushion = p["seat"], p.get("cushion") or {}
+    for key, value in (("seat.skin_s", seat["skin_s"]), ("seat.sole_s", seat["sole_s"]),
+                       *((f"cushion.{k}", cushion[k]) for k in ("stiffness_n_per_m",
+                                                                 "creep_s", "depth_m")
+                         if k in cushion)):
+        if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+            raise SceneError(f"sim.yaml `{key}`: {value!r} is not a number >= 0")
+    if cushion.get("stiffness_n_per_m") and not 0 < cushion["depth_m"] <= 0.2:
+        raise SceneError(f"sim.yaml `cushion.depth_m`: {cushion['depth_m']!r} m is not a foam's "
+                         "thickness (more than 0, at most 0.2)")
+    rest = seat["thigh_rest_m"]
+    thigh = next(link for link in tree if link.name == "l_knee").pos[0]
+    room = SEAT_HALF[0] - kin.HIP_X  # from the hip to the seat's front edge
+    if not isinstance(rest, list) or not all(
+            isinstance(x, (int, float)) and math.isfinite(x) and 0 <= x <= min(room, thigh)
+            for x in rest):
+        raise SceneError(f"sim.yaml `seat.thigh_rest_m`: {rest!r} is not a list of distances "
+                         f"along the thigh from the hip, each from 0 to {min(room, thigh):.2f} m "
+                         "(where the thigh is over the seat)")
+    return seat
+
+
 def _pelvis_joints(params: dict) -> str:
     """The pelvis's freedom on the seat; on a cushion it may sink as deep as the foam goes."""
     depth = _cushion_depth(params.get("cushion"))
@@ -209,7 +234,7 @@ def scene_xml(robot, params: dict | None = None) -> str:
         f'<geom name="caster{i}" class="caster" pos="{c["caster_radius_m"] * math.cos(2 * math.pi * i / c["casters"]):.4f} '
         f'{c["caster_radius_m"] * math.sin(2 * math.pi * i / c["casters"]):.4f} -0.075"/>'
         for i in range(c["casters"]))
-    seat = p["seat"]
+    seat = _checked_seat(p, tree)
     skin = f' solref="{_num(seat["skin_s"])} 1"' if seat["skin_s"] else ""
     sole = f' solref="{_num(seat["sole_s"])} 1"' if seat["sole_s"] else ""
     weight = -GRAVITY * (sum(kg * (_scale(link, p) if k == 0 else 1.0) for link in tree
