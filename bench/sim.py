@@ -1,8 +1,10 @@
-"""The simulator's real-time factor under the engine (target: at least 20x).
+"""The simulator's real-time factor under the engine (targets: at least 20x, and at least
+0.8x MuJoCo's raw stepping of the same scene, measured beside it).
 
 Prints one JSON object: simulated seconds per wall second of the paper's move_forward
 (balancer on, the thresholds taught in the simulator, `motions/sim/`) on `--robot sim`,
-beside MuJoCo's raw stepping speed for the same scene.
+beside MuJoCo's raw stepping speed for the same scene (a Python loop of `mj_step`, the
+servos holding the seated posture), and their ratio.
 
 Usage: python bench/sim.py [--loops N]
 """
@@ -53,8 +55,10 @@ def main() -> None:
         "physics_steps": steps,
         "ticks": result.ticks,
         "loops": result.loops,
+        "vs_raw": round(result.duration_s / wall / raw, 2),
         "target_real_time_factor": 20,
-        "meets": result.duration_s / wall >= 20,
+        "target_vs_raw": 0.8,
+        "meets": result.duration_s / wall >= 20 and result.duration_s / wall / raw >= 0.8,
     }, indent=2))
 
 

@@ -54,10 +54,11 @@ class SimBackend:
         roll = self.model.joint("pelvis_roll")
         self.roll, self.roll_stop = roll.qposadr[0], 0.95 * float(roll.range[1])
         self.cmd = [j.default for j in robot.joints.values()]
-        self.goal = self.start = self._scene_angles(self.cmd)
+        seated = self._scene_angles(self.cmd)
         self.ramp_t0, self.ramp_s, self.last_command = 0.0, 0.0, None
-        self.data.ctrl[self.actuator] = self.goal
-        for name, angle in zip(self.joint_names, self.goal):  # start seated, then let it settle
+        self.data.ctrl[self.actuator] = seated
+        self._ramp(seated)
+        for name, angle in zip(self.joint_names, seated):  # start seated, then let it settle
             self.data.qpos[self.model.joint(name).qposadr[0]] = angle
         mujoco.mj_forward(self.model, self.data)
         for _ in range(int(settle_s / self.model.opt.timestep)):
@@ -70,16 +71,19 @@ class SimBackend:
     def _advance(self) -> None:
         target = self.clock.now() - self.origin
         dt = self.model.opt.timestep
-        step = self.mujoco.mj_step
-        data, ctrl, actuator = self.data, self.data.ctrl, self.actuator
+        step, model, data = self.mujoco.mj_step, self.model, self.data
+        ctrl, start, rise, scratch = data.ctrl, self.ramp_from, self.ramp_rise, self.scratch
+        steps = 0
         while data.time + dt / 2 <= target:
-            if self.ramp_s:  # the target at the end of this step
+            if self.ramp_s:  # the target at the end of this step, written in place
                 frac = (data.time + dt - self.ramp_t0) / self.ramp_s
                 if frac >= 1.0:
                     frac, self.ramp_s = 1.0, 0.0
-                ctrl[actuator] = self.start + frac * (self.goal - self.start)
-            step(self.model, data)
-            self.steps += 1
+                np.multiply(rise, frac, out=scratch)
+                np.add(start, scratch, out=ctrl)
+            step(model, data)
+            steps += 1
+        self.steps += steps
 
     def command(self, angles: Sequence[float]) -> None:
         """New servo targets, reached by a linear ramp over one control period.
@@ -93,9 +97,16 @@ class SimBackend:
         now = self.data.time
         period = now - self.last_command if self.last_command is not None else 0.0
         self.last_command = now
-        self.start = self.data.ctrl[self.actuator].copy()
-        self.goal = self._scene_angles(angles)
+        self._ramp(self._scene_angles(angles))
         self.ramp_t0, self.ramp_s = now, min(max(period, self.model.opt.timestep), 0.5)
+
+    def _ramp(self, goal) -> None:
+        """A ramp from the servos' targets now to `goal` (in the actuators' order)."""
+        self.ramp_from = self.data.ctrl.copy()
+        end = self.ramp_from.copy()
+        end[self.actuator] = goal
+        self.ramp_rise = end - self.ramp_from  # 0 for any actuator the robot does not name
+        self.scratch = np.empty_like(end)
 
     def _scene_angles(self, angles: Sequence[float]):
         """Description angles -> the scene's joint angles (radians, from each link's straight)."""
