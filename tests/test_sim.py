@@ -2,23 +2,47 @@
 
 from __future__ import annotations
 
+import copy
 import json
 import math
+import re
+import statistics
 
 import pytest
 import yaml
 
-from helpers import REPO, sw
+from helpers import MOTIONS, REPO, sw
+from seatedwalk_dsl.commands.experiments import BAG
+from seatedwalk_dsl.loader import Loader
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.runtime.clock import SimulatedClock
 from seatedwalk_dsl.runtime.backends.frames import use_offscreen_gl
+from seatedwalk_dsl.runtime.session import Session, SessionError
 
 use_offscreen_gl()  # as the sim backend does, before MuJoCo is imported
 mujoco = pytest.importorskip("mujoco")
-from seatedwalk_dsl.runtime.backends.scene import scene_xml  # noqa: E402
+import numpy as np  # noqa: E402  (MuJoCo's own dependency)
+from seatedwalk_dsl.runtime.backends.scene import SceneError, load_params, scene_xml  # noqa: E402
 from seatedwalk_dsl.runtime.backends.sim import SimBackend  # noqa: E402
 
 ROBOT = builtin("musashi_olegs")
+# the seat before the robot sat on its thighs: no thigh rest, no cushion, rigid skin and
+# soles, the soles' and casters' friction of then
+RIGID = {"seat.skin_s": 0, "seat.sole_s": 0, "seat.thigh_rest_m": [],
+         "cushion.stiffness_n_per_m": 0, "friction.foot": 1.0, "friction.caster": 0.02}
+
+
+def scene(changes: dict | None = None) -> dict:
+    """sim.yaml with each dotted path of `changes` set to its value."""
+    params = copy.deepcopy(load_params())
+    for path, value in (changes or {}).items():
+        *parents, leaf = path.split(".")
+        node = params
+        for key in parents:
+            node = node[key]
+        assert leaf in node, path  # a change to a value sim.yaml has
+        node[leaf] = value
+    return params
 
 
 def test_scene_is_generated_from_the_robot_description():
@@ -37,15 +61,49 @@ def sim():
     return SimBackend(ROBOT, clock), clock
 
 
-def test_seated_robot_weighs_on_its_sensors(sim):
-    backend, _ = sim
-    total = float(sum(backend.data.sensordata))
-    assert total == pytest.approx(backend.weight_n(), rel=0.02)  # everything rests on them
-    values = backend.values()
+def thigh_loads(backend) -> dict[str, float]:
+    """Per side ("l", "r"), the normal force of the contacts of its thigh's rest (the
+    `<side>_thigh<i>` geoms) on the seat or its cushion (N)."""
+    model, data = backend.model, backend.data
+    side = {g: model.geom(g).name[0] for g in range(model.ngeom)
+            if re.fullmatch(r"[lr]_thigh\d+", model.geom(g).name or "")}
+    loads, force = dict.fromkeys(sorted(set(side.values())), 0.0), np.zeros(6)
+    for i in range(data.ncon):
+        contact = data.contact[i]
+        for geom in {contact.geom1, contact.geom2} & set(side):
+            mujoco.mj_contactForce(model, data, i, force)
+            loads[side[geom]] += float(force[0])
+    return loads
+
+
+def sits_symmetrically(values: dict) -> None:
+    """Both feet carry the legs alike, both buttocks read alike and little (raw)."""
     assert (values["F_lfoot"] == pytest.approx(values["F_rfoot"], rel=0.01)
             and values["F_lfoot"] > 10)
     assert (0 < values["F_lhip"] <= 4
             and values["F_lhip"] == pytest.approx(values["F_rhip"], rel=0.01))
+
+
+def test_seated_robot_weighs_on_its_sensors_and_thighs(sim):
+    """On the shipped seat the thighs rest on the cushion as well as the buttocks: the
+    loadcells, the buttock FSRs and the thighs' contacts carry the robot's weight."""
+    backend, _ = sim
+    weight, sensors = backend.weight_n(), float(sum(backend.data.sensordata))
+    thighs = thigh_loads(backend)
+    assert set(thighs) == {"l", "r"} and thighs["l"] == pytest.approx(thighs["r"], rel=0.01)
+    assert sum(thighs.values()) > 0.1 * weight  # their share (about 19%) ...
+    assert sensors + sum(thighs.values()) == pytest.approx(weight, rel=0.02)  # ... the rest
+    sits_symmetrically(backend.values())
+
+
+def test_without_thigh_rest_or_cushion_the_sensors_alone_carry_the_robot():
+    backend = SimBackend(ROBOT, SimulatedClock(),
+                         scene({"seat.thigh_rest_m": [], "cushion.stiffness_n_per_m": 0}))
+    assert thigh_loads(backend) == {}  # no thigh rests in the scene
+    assert "l_cushion0" not in {backend.model.geom(g).name for g in range(backend.model.ngeom)}
+    total = float(sum(backend.data.sensordata))
+    assert total == pytest.approx(backend.weight_n(), rel=0.02)  # everything rests on them
+    sits_symmetrically(backend.values())
 
 
 def settle(backend, clock, angles, seconds=1.5):
@@ -96,13 +154,13 @@ def test_the_papers_motions_in_physics(tmp_path):
     assert [r["id"] for r in tables["mock"]] == list(sim) == ["E1", "E2", "E3", "E4", "E5", "E6",
                                                               "E7"]
     assert all(r["ok"] for r in tables["mock"])
-    for eid in ("E1", "E2", "E3", "E5", "E6", "E7"):
+    for eid in sim:
         assert sim[eid]["ok"], sim[eid]
-    # The README says so: in physics the feet grip even with C_3 halved (E4 does not hold),
-    # and the balancer removes a bag's imbalance but nothing makes the robot fall (E5).
-    assert not sim["E4"]["ok"] and sim["E4"]["note"]
-    assert "no fall" in sim["E5"]["measured"]
-    assert status == 1  # E4 differs, and the exit status says so
+    # On the thigh-resting, cushioned seat the feet slip with C_3 halved (E4), and with a
+    # bag on the torso's left the robot falls without the balancer (E5).
+    assert sim["E4"]["note"] == ""  # a note says what the feet held when they did not slip
+    assert sim["E5"]["measured"].startswith("falls in loop")
+    assert status == 0
 
 
 @pytest.mark.parametrize("motion, key, sign", [("move_forward", "dx", +1),
@@ -119,6 +177,198 @@ def test_each_motion_moves_the_chair_its_way(tmp_path, motion, key, sign):
     assert result["faults"] == []
     threshold = 0.05 if key == "dx" else 5.0  # metres, degrees per loop
     assert all(sign * loop[key] > threshold for loop in result["per_loop"]), result["per_loop"]
+
+
+# -- what the seat does to a walk (move_forward, thresholds taught in motions/sim/) ------------
+
+
+@pytest.fixture(scope="module")
+def forward():
+    program, diagnostics = Loader().program(MOTIONS / "move_forward.sw", MOTIONS / "sim",
+                                            missing_is_error=True)
+    assert program is not None, diagnostics
+    return program
+
+
+def taught_c3(program) -> float:
+    """lean_fwd's threshold C_3 as taught in the simulator (N)."""
+    return next(s.primary.threshold.value.value for s in program.motions["move_forward"].states
+                if s.name == "lean_fwd")
+
+
+def walk(program, changes: dict | None = None, loops: int = 2, lean_fwd: float | None = None,
+         balance: bool = True):
+    """(result, ticks, writes) of move_forward in the scene `changes` makes of sim.yaml
+    (`lean_fwd`: C_3 in N instead of the taught one). Each tick's record carries the
+    physics beside it: `sole_mm`, the lowest sole pad above the floor, and `sole_x_m`, the
+    left front sole pad's place along the floor; `writes` are the joint commands sent."""
+    ticks, writes = [], []
+    overrides = None if lean_fwd is None else {"lean_fwd": lean_fwd}
+    with Session(ROBOT, "sim", sim_params=scene(changes), balance=balance) as session:
+        sim = session.backend
+        model, data = sim.model, sim.data
+        pads = [model.geom(f"{side}_pad{i}").id for side in "lr" for i in range(4)]
+        radius = float(model.geom_size[pads[0]][0])
+        write = sim.actuators.write
+
+        def sent(cmd):
+            writes.append(list(cmd))
+            write(cmd)
+
+        sim.actuators.write = sent
+        session.attach(lambda tick: ticks.append({
+            **tick, "sole_mm": 1000 * (min(data.geom_xpos[p][2] for p in pads) - radius),
+            "sole_x_m": float(data.geom_xpos[pads[0]][0])}))
+        result = session.run(session.plan(program, "move_forward", loops, overrides))
+    return result, ticks, writes
+
+
+@pytest.fixture(scope="module")
+def taught_walk(forward):
+    """2 loops of move_forward in the shipped scene, as taught."""
+    return walk(forward)
+
+
+def descents(ticks) -> list[list[float]]:
+    """Per loop, the lowest sole's height (mm) at each tick of lean_fwd, up to the tick the
+    feet touch down (the loadcells feel more than 1 N)."""
+    heights: dict[int, list[float]] = {}
+    landed = set()
+    for t in ticks:
+        if t["state"] == "lean_fwd" and t["loop"] not in landed:
+            heights.setdefault(t["loop"], []).append(t["sole_mm"])
+            if t["sensors"]["F_lfoot"] + t["sensors"]["F_rfoot"] > 1.0:
+                landed.add(t["loop"])
+    assert sorted(landed) == sorted(heights) == [1, 2]  # each loop's lean put them down
+    return [heights[n] for n in sorted(heights)]
+
+
+def test_the_soles_come_down_over_several_ticks_of_lean_fwd(forward, taught_walk):
+    """The cushion and the thigh rests let the body rock forward slowly: the soles come down
+    through the last 60 mm over 5 ticks, at most 17 mm a tick (measured); on the old rigid
+    seat the robot tips off its buttocks and they drop 38-44 mm in one tick."""
+    for name, changes, soft in (("shipped", None, True), ("rigid", RIGID, False)):
+        result, ticks, _ = taught_walk if soft else walk(forward, changes)
+        assert result.faults == [], name
+        for loop, heights in enumerate(descents(ticks), 1):
+            where = f"{name}, loop {loop}: {[round(h, 1) for h in heights]}"
+            assert heights[0] > 60 and heights[-1] < 1, where  # from the air to the floor
+            drops = [a - b for a, b in zip(heights, heights[1:])]
+            below = len(heights) - 1 - next(i for i, h in enumerate(heights) if h <= 60)
+            if soft:
+                assert max(drops) <= 20 and below >= 4, where
+            else:
+                assert max(drops) >= 30 and below <= 3, where
+
+
+def pull_slides(ticks) -> list[float]:
+    """Per loop, how far the soles slid along the floor during bend_knees (m, + forward)."""
+    pulls: dict[int, list[float]] = {}
+    for t in ticks:
+        if t["state"] == "bend_knees":
+            pulls.setdefault(t["loop"], []).append(t["sole_x_m"])
+    return [pulls[n][-1] - pulls[n][0] for n in sorted(pulls)]
+
+
+def test_e4_with_c3_halved_the_soles_slide_back_and_the_chair_stays(forward, taught_walk):
+    """E4 in physics: as taught, the soles hold the floor while the knees bend and the
+    chair travels (0.28 m a loop measured, the soles slid 18 mm); with C_3 halved the pull
+    starts on too little load, the soles slide back to the chair (250 mm) and it stays."""
+    c3 = taught_c3(forward)
+    result, ticks, _ = taught_walk
+    assert result.faults == [] and len(result.per_loop) == 2
+    assert all(loop.dx > 0.1 for loop in result.per_loop), result.per_loop
+    assert all(abs(slid) < 0.05 for slid in pull_slides(ticks))
+    halved, ticks, _ = walk(forward, lean_fwd=c3 / 2)
+    assert halved.faults == [] and len(halved.per_loop) == 2
+    leans = [t.s for t in halved.transitions if t.state == "lean_fwd"]
+    assert len(leans) == 2 and all(c3 / 2 <= s < c3 for s in leans)  # the pull began lighter
+    assert all(abs(loop.dx) < 0.02 for loop in halved.per_loop), halved.per_loop
+    slides = pull_slides(ticks)
+    assert len(slides) == 2 and all(slid < -0.15 for slid in slides), slides
+
+
+def loop_imbalance(ticks) -> list[float]:
+    """Per loop, the mean buttock imbalance d = F_lhip - F_rhip (raw) of its ticks."""
+    by_loop: dict[int, list[float]] = {}
+    for t in ticks:
+        d = t["sensors"]["F_lhip"] - t["sensors"]["F_rhip"]
+        if t["loop"] >= 1 and not math.isnan(d):  # not the move to init, nor a fault's tick
+            by_loop.setdefault(t["loop"], []).append(d)
+    return [statistics.mean(by_loop[n]) for n in sorted(by_loop)]
+
+
+def test_e5_a_bag_tips_the_robot_off_the_foam_without_the_balancer(forward):
+    """E5 in physics, 2 kg on the torso's left: without the balancer the foam creeps under
+    the heavier side, d grows loop over loop (+0.60 -> +1.21 measured) until the pelvis
+    rolls to its stop, and the run stops safely there; with the balancer, no fault."""
+    off, ticks, writes = walk(forward, {"payload": BAG}, loops=3, balance=False)
+    (fault,) = off.faults
+    assert re.fullmatch(r"fall: the pelvis rolled [+-]\d+\.\d deg on the seat, to its stop "
+                        r"\(the robot tipped off the chair\)", fault), fault
+    assert off.loops < 3
+    grows = loop_imbalance(ticks)
+    assert len(grows) >= 2 and all(b > a for a, b in zip(grows, grows[1:])), grows
+    assert grows[-1] > 1.5 * grows[0] > 0, grows
+    # the safe stop: the fault's tick is logged, the posture last written is held
+    assert ticks[-1]["fault"] == fault and ticks[-1]["loop"] == off.loops + 1
+    assert writes[-1] == writes[-2] == list(ticks[-1]["joints"].values())
+    on, ticks, _ = walk(forward, {"payload": BAG}, loops=3)
+    assert on.faults == [] and on.loops == 3
+    steady = [t["sensors"]["F_lhip"] - t["sensors"]["F_rhip"] for t in ticks if t["loop"] >= 1]
+    assert max(abs(d) for d in steady) < 0.5  # 0.23 measured
+
+
+def test_e5_without_the_foam_the_bag_does_not_tip_the_robot(forward):
+    """On the seat without its cushion the bag's imbalance stays as it was (+0.25 raw a
+    loop measured): no fall in 3 loops without the balancer. The creep is what tips it."""
+    result, ticks, _ = walk(forward, {"payload": BAG, "cushion.stiffness_n_per_m": 0},
+                            loops=3, balance=False)
+    assert result.faults == [] and result.loops == 3
+    imbalance = loop_imbalance(ticks)
+    assert len(imbalance) == 3 and all(d > 0.1 for d in imbalance), imbalance  # the bag weighs
+    assert max(imbalance) - min(imbalance) < 0.1, imbalance
+
+
+# -- a seat or cushion that makes no physical sense ----------------------------------------
+
+NONSENSE = [
+    ({"seat.skin_s": -0.1}, "seat.skin_s"),
+    ({"seat.skin_s": math.inf}, "seat.skin_s"),
+    ({"seat.sole_s": math.nan}, "seat.sole_s"),
+    ({"seat.sole_s": "soft"}, "seat.sole_s"),
+    ({"seat.thigh_rest_m": [0.06, 0.25]}, "seat.thigh_rest_m"),  # past the seat's front edge
+    ({"seat.thigh_rest_m": [-0.02]}, "seat.thigh_rest_m"),
+    ({"seat.thigh_rest_m": [math.nan]}, "seat.thigh_rest_m"),
+    ({"seat.thigh_rest_m": 0.06}, "seat.thigh_rest_m"),  # not a list
+    ({"cushion.stiffness_n_per_m": -10000.0}, "cushion.stiffness_n_per_m"),
+    ({"cushion.creep_s": math.nan}, "cushion.creep_s"),
+    ({"cushion.depth_m": -0.06}, "cushion.depth_m"),
+    ({"cushion.depth_m": 0}, "cushion.depth_m"),  # a foam with stiffness but no thickness
+    ({"cushion.depth_m": 0.5}, "cushion.depth_m"),
+]
+
+
+@pytest.mark.parametrize("changes, key", NONSENSE, ids=[f"{k}={v!r}" for (c, k) in NONSENSE
+                                                         for v in c.values()])
+def test_a_nonsense_seat_is_refused_naming_its_key(changes, key):
+    with pytest.raises(SceneError, match=re.escape(f"sim.yaml `{key}`: ")) as refused:
+        scene_xml(ROBOT, scene(changes))
+    entered = []
+    with pytest.raises(SessionError) as err:
+        with Session(ROBOT, "sim", sim_params=scene(changes)) as session:
+            entered.append(session)  # never: nothing moves
+    assert str(err.value) == str(refused.value) and entered == []
+
+
+@pytest.mark.parametrize("changes", [{}, {"cushion.stiffness_n_per_m": 0, "cushion.depth_m": 0},
+                                     {"seat.thigh_rest_m": [0.0, 0.2]},
+                                     {"seat.skin_s": 0, "seat.sole_s": 0}])
+def test_an_unusual_seat_is_not_refused(changes):
+    """The edges of what makes sense build a scene: no cushion at all, thigh rests from the
+    hip to the seat's front edge, rigid skin."""
+    model = mujoco.MjModel.from_xml_string(scene_xml(ROBOT, scene(changes)))
+    assert model.nsensor == 16
 
 
 @pytest.mark.slow
