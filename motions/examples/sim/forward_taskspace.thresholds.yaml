@@ -1,7 +1,7 @@
 motion: forward_taskspace
 robot: musashi_olegs
 source_sha256: e327f3a770f33a949799903ff9a13fa603f8772a4be641bf9f5470c5dca6f7d2
-taught: {by: script motions/teach/examples/sim/forward_taskspace.yaml, backend: sim, at: '2026-12-22T12:17:16+00:00'}
+taught: {by: script motions/teach/examples/sim/forward_taskspace.yaml, backend: sim, at: '2026-12-22T12:23:54+00:00'}
 thresholds:
   lean_back:
     value: 0.0
@@ -11,23 +11,23 @@ thresholds:
     time_s: 11.2
     sensors: {F_lfoot: 0.0, F_rfoot: 0.0, F_lhip: 0.953494, F_rhip: 0.953494}
   reach:
-    value: 0.717311
+    value: 0.677953
     unit: m
-    u: 0.717311
-    tick: 96
-    time_s: 19.2
-    sensors: {F_lfoot: 0.0, F_rfoot: 0.0, F_lhip: 0.630827, F_rhip: 0.630827}
+    u: 0.677953
+    tick: 90
+    time_s: 18.0
+    sensors: {F_lfoot: 0.0, F_rfoot: 0.0, F_lhip: 0.845066, F_rhip: 0.845066}
   lean_fwd:
-    value: 84.279093
+    value: 84.266331
     unit: N
-    u: 18.0
-    tick: 199
-    time_s: 39.8
-    sensors: {F_lfoot: 42.13968, F_rfoot: 42.139414, F_lhip: 0.699886, F_rhip: 0.699886}
+    u: 34.0
+    tick: 231
+    time_s: 46.2
+    sensors: {F_lfoot: 42.133166, F_rfoot: 42.133166, F_lhip: 0.267587, F_rhip: 0.267587}
   pull:
-    value: 0.418306
+    value: 0.412535
     unit: m
-    u: 0.418306
-    tick: 251
-    time_s: 50.2
-    sensors: {F_lfoot: 46.310638, F_rfoot: 46.310072, F_lhip: 0.580715, F_rhip: 0.580715}
+    u: 0.412535
+    tick: 274
+    time_s: 54.8
+    sensors: {F_lfoot: 66.86201, F_rfoot: 66.86201, F_lhip: 0.447256, F_rhip: 0.447256}
