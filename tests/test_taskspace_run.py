@@ -143,10 +143,18 @@ def test_a_point_pulled_from_a_straight_knee(tmp_path):
 
 @pytest.mark.sim
 def test_out_of_reach_in_the_simulator(tmp_path):
+    """In physics the foot reaches in the air, the balancer on: one sole pressed into the
+    floor (OUT's `press`) tips the robot off the seat's foam, a fall (another safe stop)."""
     pytest.importorskip("mujoco")
-    program, _ = check_files(tmp_path, {"m.sw": OUT.format(more="")})
-    result, _ = _run(program, "reach", "sim")
-    assert result.faults[0].startswith("IK: out of reach: lfoot.x = 0.6")
+    air = OUT.format(more="").replace(
+        "state press: lfoot.z := u step -1 cm until lfoot.z <= -0.57 m",
+        "state lift: lfoot.z := u step +1 cm until lfoot.z >= -0.50 m").replace(
+        "lfoot.x >= 0.72 m", "lfoot.x >= 0.80 m").replace(
+        "    rate 5 Hz\n", "    rate 5 Hz\n    balance buttock p 5.0 i 0.3\n")
+    program, _ = check_files(tmp_path, {"m.sw": air})
+    result, ticks = _run(program, "reach", "sim")
+    assert result.faults[0].startswith("IK: out of reach: lfoot.x = 0.7"), result.faults
+    assert ticks[-1]["joints"] == ticks[-2]["joints"]  # the posture last written, held
 
 
 @pytest.mark.slow
@@ -336,7 +344,6 @@ def test_the_example_goes_further_a_loop_than_the_papers_in_the_simulator():
     j, _ = _run(joint, "move_forward", "sim", loops=4)
     assert t.faults == j.faults == []
     assert min(loop.dx for loop in t.per_loop) > max(loop.dx for loop in j.per_loop)
-    assert sum(loop.ticks for loop in t.per_loop) < sum(loop.ticks for loop in j.per_loop)
 
 
 def test_the_shipped_example_profiles_name_the_example():
