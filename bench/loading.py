@@ -1,23 +1,23 @@
 """How the feet take the robot's weight in the simulator, and whether they hold the pull.
 
-Runs move_forward (`--loops`, balancer on, the thresholds taught in the simulator,
-`motions/sim/`) twice per scene: with its taught `lean_fwd` threshold C_3 and with C_3
-halved (the paper's E4). At every tick of `lean_fwd` it records the commanded torso pitch
-`T-p`, the torso's and the pelvis's pitch in the world, the feet's height (the lowest sole
-pad above the floor), the feet's load (the loadcells, N), and what the seat carries: the
-load of every contact on the seat's top or its cushion (N) and its centre of pressure
-along the seat (x, forward, in the seat's frame); at every tick of `bend_knees` (the pull)
-the feet's load and how far the left sole slid on the floor. Prints one JSON object: per
-run and loop, where the feet touched down, the largest rise of their load in one tick, the
-load the pull began with and its least, how far the soles slid, and the chair's travel;
-then the ticks themselves.
+Teaches move_forward in each scene with the simulator's teaching script
+(`motions/teach/sim/move_forward.yaml`), then runs it (`--loops`, balancer on) twice: with
+the `lean_fwd` threshold C_3 taught there and with C_3 halved (the paper's E4). At every
+tick of `lean_fwd` it records the commanded torso pitch `T-p`, the torso's and the
+pelvis's pitch in the world, the feet's height (the lowest sole pad above the floor), the
+feet's load (the loadcells, N), and what the seat carries: the load of every contact on the
+seat's top or its cushion (N) and its centre of pressure along the seat (x, forward, in the
+seat's frame); at every tick of `bend_knees` (the pull) the feet's load and how far the
+left sole slid on the floor. Prints one JSON object: per scene, run and loop, where the feet
+touched down, the largest rise of their load in one tick, the load the pull began with and
+its least, how far the soles slid, and the chair's travel; then the ticks themselves.
 
 `--set PATH=VALUE` changes one value of sim.yaml (a dotted path, VALUE in YAML, e.g.
-`friction.caster=0.02` or `seat.thigh_rest_m=[]`); `--compare LABEL:PATH=VALUE,...` adds
-a second scene, the first with those values set; `--plot PNG` draws them. The figures are
-the simulated clock's: the same on any machine.
+`friction.caster=0.02` or `seat.thigh_rest_m=[]`); each `--compare LABEL:PATH=VALUE,...`
+adds a scene, the first with those values set; `--plot PNG` draws the first two. The
+figures are the simulated clock's: the same on any machine.
 
-Usage: python bench/loading.py [--loops N] [--set P=V ...] [--compare LABEL:P=V,...]
+Usage: python bench/loading.py [--loops N] [--set P=V ...] [--compare LABEL:P=V,... ...]
                                [--plot PNG]
 """
 
@@ -27,10 +27,12 @@ import argparse
 import copy
 import json
 import math
+import tempfile
 from pathlib import Path
 
 import yaml
 
+from seatedwalk_dsl.commands.experiments import _Lab
 from seatedwalk_dsl.loader import Loader
 from seatedwalk_dsl.runtime.backends.scene import load_params
 from seatedwalk_dsl.runtime.session import Session
@@ -73,9 +75,11 @@ def _seat_contacts(model, data, mujoco, seat: int, under: set[int]):
     return total, (moment / total if total else math.nan)
 
 
-def measure(params: dict, loops: int, halved: bool) -> dict:
-    program, diagnostics = Loader().program(REPO / "motions" / "move_forward.sw",
-                                            REPO / "motions" / "sim", missing_is_error=True)
+def measure(params: dict, loops: int, halved: bool, profile: Path) -> dict:
+    """One run of move_forward in the scene `params`, with the thresholds of the folder
+    `profile` (C_3 halved if `halved`)."""
+    program, diagnostics = Loader().program(REPO / "motions" / "move_forward.sw", profile,
+                                            missing_is_error=True)
     if program is None:
         raise SystemExit(diagnostics[0].message)
     robot = program.robots["musashi_olegs"]
@@ -154,23 +158,27 @@ def plot(scenes: dict[str, dict], path: Path) -> None:
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 7))
     styles = ("-o", "--s")
-    for (label, runs), style in zip(scenes.items(), styles):
+    for k, ((label, runs), style) in enumerate(zip(list(scenes.items())[:2], styles)):
+        color = f"C{k}"
         lean = [t for t in runs["taught"]["ticks"] if t["loop"] == 1 and t["state"] == "lean_fwd"]
         x = [t["u"] for t in lean]
-        axes[0, 0].plot(x, [t["foot_load_n"] for t in lean], style, ms=3, label=label)
-        axes[1, 0].plot(x, [t["foot_height_mm"] for t in lean], style, ms=3, label=label)
-        axes[0, 1].plot(x, [t["seat_cop_x_mm"] for t in lean], style, ms=3, label=label)
-        axes[0, 1].plot(x, [t["pelvis_pitch_deg"] * 10 for t in lean], style, ms=2, alpha=0.4,
+        axes[0, 0].plot(x, [t["foot_load_n"] for t in lean], style, color=color, ms=3,
+                        label=label)
+        axes[1, 0].plot(x, [t["foot_height_mm"] for t in lean], style, color=color, ms=3,
+                        label=label)
+        axes[0, 1].plot(x, [t["seat_cop_x_mm"] for t in lean], style, color=color, ms=3,
+                        label=f"{label}: centre of pressure")
+        axes[0, 1].plot(x, [t["pelvis_pitch_deg"] * 10 for t in lean], ":", color=color,
                         label=f"{label}: pelvis pitch x10 (deg)")
-        for key, alpha in (("taught", 1.0), ("halved", 0.5)):
+        for key, alpha in (("taught", 1.0), ("halved", 0.45)):
             run = runs[key]
             pull = [t for t in run["ticks"] if t["loop"] == 1 and t["state"] == "bend_knees"]
             axes[1, 1].plot([t["u"] for t in pull], [t["foot_load_n"] for t in pull], style,
-                            ms=3, alpha=alpha, label=f"{label}, C_3 {run['C_3_n']} N: "
-                            f"{run['per_loop_dx_m'][0]:+.3f} m")
+                            color=color, ms=3, alpha=alpha, label=f"{label}, C_3 "
+                            f"{run['C_3_n']} N: {run['per_loop_dx_m'][0]:+.3f} m")
     axes[0, 0].set_ylabel("feet's load (N)")
     axes[1, 0].set_ylabel("lowest sole above the floor (mm)")
-    axes[0, 1].set_ylabel("seat's centre of pressure x (mm, + forward)")
+    axes[0, 1].set_ylabel("mm forward on the seat; deg x10")
     axes[1, 1].set_ylabel("feet's load in the pull (N)")
     for ax in (axes[0, 0], axes[1, 0], axes[0, 1]):
         ax.set_xlabel("commanded torso pitch T-p (deg), lean_fwd, loop 1")
@@ -187,17 +195,25 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--loops", type=int, default=3)
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE")
-    parser.add_argument("--compare", metavar="LABEL:PATH=VALUE,...",
-                        help="a second scene: the first with these values set")
+    parser.add_argument("--compare", action="append", default=[],
+                        metavar="LABEL:PATH=VALUE,...",
+                        help="another scene: the first with these values set (repeatable)")
     parser.add_argument("--plot", type=Path, metavar="PNG")
     args = parser.parse_args()
     params = changed(load_params(), args.set)
     scenes = {"sim.yaml" + ("".join(f", {s}" for s in args.set)): params}
-    if args.compare:
-        label, _, settings = args.compare.partition(":")
+    for compare in args.compare:
+        label, _, settings = compare.partition(":")
         scenes[label] = changed(params, settings.split(","))
-    out = {label: {"taught": measure(p, args.loops, False),
-                   "halved": measure(p, args.loops, True)} for label, p in scenes.items()}
+    out = {}
+    with tempfile.TemporaryDirectory() as scratch:
+        for k, (label, scene) in enumerate(scenes.items()):
+            profile = Path(scratch) / str(k)
+            profile.mkdir()
+            lab = _Lab(REPO / "motions", "sim", scene)
+            lab.teach("move_forward", profile / "move_forward.thresholds.yaml")
+            out[label] = {"taught": measure(scene, args.loops, False, profile),
+                          "halved": measure(scene, args.loops, True, profile)}
     if args.plot:
         plot(out, args.plot)
     print(json.dumps({"bench": "loading", "scenes": out}, indent=1))

@@ -34,10 +34,11 @@ TOLERANCES = ("E1-E3 within 20% of the paper's figure, E7 within 0.15 m; E4-E6 a
 class _Lab:
     """Runs and teaches the motions of a folder on one backend, in this process."""
 
-    def __init__(self, folder: Path, backend: str):
+    def __init__(self, folder: Path, backend: str, sim_params: dict | None = None):
         if backend not in ("mock", "sim"):
             raise UsageError(f"--robot {backend}: experiments run on the mock or the simulator")
         self.folder, self.backend, self.sim = folder, backend, backend == "sim"
+        self.sim_params = sim_params  # the simulator's scene (None: sim.yaml's)
         self.profile = folder / "sim" if self.sim else None
         self.scripts = folder / "teach" / ("sim" if self.sim else "")
         self.loader = Loader()
@@ -56,10 +57,10 @@ class _Lab:
         """A session on this runner's backend, on a simulated clock."""
         from ..runtime.session import Session
 
-        params = None
+        params = self.sim_params
         if payload is not None:
             from ..runtime.backends.scene import load_params
-            params = {**load_params(), "payload": payload}
+            params = {**(params or load_params()), "payload": payload}
         return Session(robot, self.backend, sim_params=params, balance=balance)
 
     def within(self, value: float, paper: float, tolerance: float) -> bool:
