@@ -7,6 +7,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from helpers import REPO
 
 
@@ -42,3 +44,24 @@ def test_ik_bench_prints_solve_and_tick_costs_side_by_side():
     assert result["targets"] == {"us_per_solve": 50.0}
     assert set(result["meets"]) == {"stream_us_per_solve", "cold_us_per_solve"}
     assert all(isinstance(m, bool) for m in result["meets"].values())
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_loading_bench_compares_scenes_taught_and_with_c3_halved():
+    pytest.importorskip("mujoco")
+    result = run_bench("loading.py", "--loops", "1", "--compare",
+                       "rigid:seat.skin_s=0,seat.thigh_rest_m=[],cushion.stiffness_n_per_m=0")
+    assert result["bench"] == "loading" and list(result["scenes"]) == ["sim.yaml", "rigid"]
+    for runs in result["scenes"].values():
+        taught, halved = runs["taught"], runs["halved"]
+        assert taught["C_3_n"] == pytest.approx(2 * halved["C_3_n"], abs=0.2)  # rounded
+        (loop,) = taught["loops"]
+        assert loop["touchdown_load_n"] > 1 and loop["pull_start_load_n"] >= taught["C_3_n"] / 2
+        lean = [t for t in taught["ticks"] if t["state"] == "lean_fwd"]
+        assert lean and all({"foot_height_mm", "seat_cop_x_mm", "pelvis_pitch_deg"} <= set(t)
+                            for t in lean)
+    # the shipped scene: the halved lean's pull slips back along the floor, the taught holds
+    shipped = result["scenes"]["sim.yaml"]
+    assert shipped["halved"]["loops"][0]["soles_slid_mm"] < -100
+    assert shipped["taught"]["loops"][0]["chair_moved_mm"] > 100
