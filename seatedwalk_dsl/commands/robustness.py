@@ -16,12 +16,10 @@ import json
 import math
 import os
 import re
-import sys
-import time
 from pathlib import Path
 
 from ..usage import EXIT_ERRORS, EXIT_OK, UsageError
-from .experiments import LOCAL_RAY, _Lab, same_order
+from .experiments import LOCAL_RAY, Progress, _Lab, same_order
 from .runner import LocalPool, RayTasks
 
 # each motion's progress per loop: (the loop result's field, the paper's figure, its unit)
@@ -141,11 +139,8 @@ def _mean(values):
 
 # -- the study ----------------------------------------------------------------------------
 
-class StudyProgress:
+class StudyProgress(Progress):
     """One plain line on `stream` as the study starts and as each scene is done."""
-
-    def __init__(self, stream=None, clock=time.monotonic):
-        self.stream, self.clock, self.started = stream or sys.stderr, clock, 0.0
 
     def start(self, scenes: int, runs: int, where: str) -> None:
         self.started = self.clock()
@@ -156,9 +151,6 @@ class StudyProgress:
         name = "nominal scene" if index is None else f"scene {index}"
         self._say(f"{name}: {succeeded}/{motions} motions succeed ({done}/{total} scenes, "
                   f"{self.clock() - self.started:.1f} s)")
-
-    def _say(self, text: str) -> None:
-        print(f"sw experiments: {text}", file=self.stream, flush=True)
 
 
 def study(folder: Path, scenes: int, seed: int, runner, *, motions=tuple(PAPER),
