@@ -337,10 +337,11 @@ def test_max_step_bounds_each_joints_move(q, target, move, max_step):
     if why is None and all(abs(free[j] - q[j]) <= bound for j, bound in zip(solver.chain,
                                                                            bounds)):
         assert capped == pytest.approx(free, abs=1e-9)
-    elif why is None:  # part of the way: the axis between where it was and the value
+    elif why is None:  # part of the way: the axis between where it was and the value,
+        # to the solver's tolerance (a step that arrives may end that far either side)
         a = kin.AXES.index(axis)
         was, got = solver.position(q)[a], solver.position(capped)[a]
-        assert min(was, value) - 1e-6 <= got <= max(was, value) + 1e-6
+        assert min(was, value) - kin.TOLERANCE <= got <= max(was, value) + kin.TOLERANCE
 
 
 def test_a_target_on_a_point_the_robot_lacks_says_so():
