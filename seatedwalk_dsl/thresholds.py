@@ -62,8 +62,17 @@ class Taught(_Model):
     at: str | None = None
 
 
+class Extracted(_Model):
+    """Where `sw extract` found a threshold: the stops it is the mean of."""
+
+    ticks: dict[str, list[StrictInt]]  # log -> the tick of each repetition's stop reading
+    mean: Number  # of the stop values (the value may keep a sensor's 0 within its noise)
+    spread: Number  # the largest stop value less the smallest
+    repetitions: StrictInt
+
+
 class Value(_Model):
-    """One state's threshold; teaching adds where it came from."""
+    """One state's threshold; teaching adds where it came from, extraction its stops."""
 
     value: Number | None
     unit: str
@@ -71,6 +80,7 @@ class Value(_Model):
     tick: StrictInt | None = None
     time_s: Number | None = None
     sensors: dict[str, Number] | None = None
+    extracted: Extracted | None = None
 
 
 class MotionThresholds(_Model):

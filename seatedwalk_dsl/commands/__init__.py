@@ -30,6 +30,7 @@ COMMANDS = {
     "sensors": "live readout of every sensor and board health",
     "experiments": "the paper's experiments next to the paper's figures",
     "report": "per-loop table and plots of a run's log",
+    "extract": "write a motion's states and thresholds from recorded demonstrations",
 }
 
 
