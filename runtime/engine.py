@@ -169,8 +169,9 @@ class Engine:
         return d, out
 
     def record(self, motion, state, loop, u, s, c, values, cmd, bal, fault=None,
-               exit_=None) -> None:
-        """Tell the listeners what this tick did (`exit_`: the exit a transition tick took)."""
+               exit_=None, mark: bool = False) -> None:
+        """Tell the listeners what this tick did (`exit_`: the exit a transition tick took;
+        `mark`: a recording's repetition boundary, noted by its operator on this tick)."""
         if not self.listeners:
             return
         pose = self.pose()
@@ -190,6 +191,8 @@ class Engine:
             }
             if exit_ is not None:
                 record["exit"] = exit_
+            if mark:
+                record["mark"] = True
             for listener in self.listeners:
                 listener(record)
         except Exception as err:  # a full disk: stop while the posture can still be held

@@ -23,9 +23,15 @@ class DataFileError(ValueError):
 
 def read_yaml(path: Path | str, what: str = "file"):
     """The data of the YAML file `path` (see the module docstring)."""
+    return read_yaml_nodes(path, what)[0]
+
+
+def read_yaml_nodes(path: Path | str, what: str = "file"):
+    """(data, root node) of the YAML file `path`, read as `read_yaml` reads it: the nodes
+    carry the lines that a file's later checks name."""
     try:
         text = read_bytes(path).decode("utf-8")
-        data, _ = load_yaml(text)
+        data, root = load_yaml(text)
     except OSError as err:
         raise DataFileError(f"{what} {path}: {err.strerror or err}") from None
     except UnicodeDecodeError:
@@ -34,7 +40,7 @@ def read_yaml(path: Path | str, what: str = "file"):
         raise DataFileError(f"{what} {path}: {err.message}") from None
     except YAMLProblem as err:
         raise DataFileError(f"{what} {path}:{err.line}:{err.column}: {err.message}") from None
-    return data
+    return data, root
 
 
 def validation_message(err) -> str:

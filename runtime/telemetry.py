@@ -38,6 +38,8 @@ TICK_SCHEMA = {
                                 "index": {"type": ["integer", "null"]},
                                 "to": {"type": "string"},
                                 "dwell": {"type": ["integer", "null"]}}},
+        "mark": {"const": True, "description": "a recording's (`sw record`) repetition "
+                 "boundary, noted by its operator on this tick; absent on every other tick"},
     },
 }
 

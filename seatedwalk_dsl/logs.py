@@ -1,5 +1,5 @@
-"""A telemetry log as data: read from the JSON Lines `sw run` and `sw teach` write, each
-record checked (`seatedwalk_dsl.report` computes what a run did from it).
+"""A telemetry log as data: read from the JSON Lines `sw run`, `sw teach` and `sw record`
+write, each record checked (`seatedwalk_dsl.report` computes what a run did from it).
 
 A log is read as a regular file only, line by line, each line checked; what is not a
 log written by `sw run` or `sw teach` is one error line naming the file and the line.
@@ -51,6 +51,11 @@ class Log:
     @property
     def teaching(self) -> bool:
         return "teach" in self.run
+
+    @property
+    def recording(self) -> bool:
+        """A free-teaching recording (`sw record`): its ticks may carry `mark`."""
+        return "record" in self.run
 
     @property
     def pose_known(self) -> bool:
@@ -203,6 +208,9 @@ def _header(record, name: str, number: int) -> dict:
     if "teach" in run and not isinstance(run["teach"], str):
         raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's teach is "
                        f"{_type(run['teach'])}, not a motion's name")
+    if "record" in run and not isinstance(run["record"], str):
+        raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's record is "
+                       f"{_type(run['record'])}, not a recording's name")
     states = run.get("states")
     if states is not None and not isinstance(states, dict):
         raise LogError(f"{name}:{number}: {NOT_A_LOG}: the header's states is "
@@ -335,6 +343,11 @@ def _tick(record: dict, name: str, number: int) -> dict:
             raise LogError(f"{name}:{number}: {NOT_A_LOG}: a tick whose `exit` is not what "
                            f"the telemetry writes ({_type(record['exit'])})")
         tick["exit"] = record["exit"]
+    if "mark" in record:  # a recording's repetition boundary
+        if record["mark"] is not True:
+            raise LogError(f"{name}:{number}: {NOT_A_LOG}: a tick whose `mark` is not true "
+                           f"({_type(record['mark'])})")
+        tick["mark"] = True
     return tick
 
 

@@ -136,7 +136,8 @@ def _plain(text: str) -> str:
 
 
 def _title(log: Log) -> str:
-    return _plain(f"teaching {log.text('teach')}" if log.teaching else log.text("plan"))
+    return _plain(f"teaching {log.text('teach')}" if log.teaching else
+                  f"recording {log.text('record')}" if log.recording else log.text("plan"))
 
 
 def _imbalance(plt, log: Log, marks: list[float]):

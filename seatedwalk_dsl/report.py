@@ -41,10 +41,11 @@ class Loop:
 
 
 def _groups(ticks: list[dict]) -> list[tuple[int, list[dict]]]:
-    """(index of the tick before, ticks) of every run of state ticks of one (item, loop)."""
+    """(index of the tick before, ticks) of every run of state ticks of one (item, loop);
+    loop 0 is no loop (p_init; a recording's ticks before its first mark)."""
     out, current = [], None
     for i, tick in enumerate(ticks):
-        if tick["state"] == "p_init":
+        if tick["state"] == "p_init" or tick["loop"] == 0:
             current = None
             continue
         key = (tick["item"], tick["loop"])
@@ -228,6 +229,8 @@ def table(log: Log) -> str:
     width = max([16] + [len(shown(r.motion)) for r in rows])
     lines = [f"{log.text('plan')} on {log.text('robot')} ({log.text('backend')}, "
              f"{log.text('clock')} clock, balancer {'on' if log.run.get('balance') else 'off'})"]
+    if log.recording:
+        lines = [_recorded(log)]
     if not pose and log.ticks:
         lines.append(f"{no_pose(log)}: loops and times only, no displacement")
     lines.append("")
@@ -246,6 +249,14 @@ def table(log: Log) -> str:
         lines.append(" (no complete loop)")
     lines += _per_motion(log, rows) + _branches(log)
     cut = everything[-1] if everything and not everything[-1].complete else None
+    if log.recording:  # a loop is a repetition: the ticks from one mark to the next
+        marks = sum(1 for t in log.ticks if t.get("mark"))
+        lines.append(f" {marks} mark{'s' if marks != 1 else ''}: each loop above is a "
+                     "repetition, from one mark to the next")
+        if cut:
+            lines.append(f" after the last mark: {cut.ticks} tick{'s' if cut.ticks != 1 else ''}"
+                         f" ({num(_seconds(log, cut), '.1f')} s), not a repetition")
+        cut = None
     if cut:
         lines.append(f" not a loop: {shown(cut.motion)} loop {cut.loop} stopped in "
                      f"`{shown(cut.state)}` after "
@@ -270,6 +281,16 @@ def table(log: Log) -> str:
     if log.summary is None:
         lines.append(" (the run did not end by itself: no summary in the log)")
     return "\n".join(lines + _torn(log))
+
+
+def _recorded(log: Log) -> str:
+    """A recording's first line: what, where, how."""
+    script = log.run.get("script")
+    how = f"script {shown(script)}" if isinstance(script, str) else \
+        f"{log.text('panel')} panel"
+    return (f"recording {log.text('record')} on {log.text('robot')} ({log.text('backend')}, "
+            f"{how}, {log.text('clock')} clock, balancer "
+            f"{'on' if log.run.get('balance') else 'off'})")
 
 
 def _cell(value: float | None, spec: str, width: int) -> str:

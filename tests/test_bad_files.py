@@ -384,3 +384,55 @@ def test_a_thresholds_file_that_cannot_be_used_is_not_called_missing(tmp_path):
     assert status == 1 and sorted(d["code"] for d in found) == ["SW701", "SW705"]
     (warning,) = [d for d in found if d["code"] == "SW701"]
     assert "cannot be used" in warning["message"] and "no thresholds file" not in warning["message"]
+
+
+# -- demonstration scripts (`sw record --panel script`) ---------------------------------------
+
+MOVE = "  - {move: T-p, rate: -2 deg/s, for: 1 s}\n"
+
+
+@pytest.mark.parametrize("text,said", [
+    ("moves:\n  - {move: T-q, rate: -2 deg/s, for: 1 s}\n",
+     ":2: move: unknown joint or group `T-q`"),
+    ("moves:\n  - {move: T-p, rate: -2 deg/s, until: F_feet <= 0 N}\n",
+     ":2: unknown sensor, joint or group `F_feet`"),
+    ("moves:\n  - {move: T-p, rate: -2 deg/s, until: F_foot <= 0 deg}\n",
+     ":2: `F_foot <= 0 deg`: `F_foot` reads in N, not deg"),
+    ("moves:\n  - {move: T-p, rate: -2 degs/s, for: 1 s}\n", ":2: unknown unit 'degs'"),
+    ("moves:\n  - {move: T-p, rate: -2 N/s, for: 1 s}\n",
+     ":2: rate `-2 N/s`: `T-p` moves by an angle"),
+    ("init:\n  T-p: 50 deg\n" + "moves:\n" + MOVE, ":2: `T-p: 50 deg` is outside its limits"),
+    ("moves:\n" + MOVE + "  - {go: {lK-p: 150 deg}, in: 2 s}\n",
+     ":3: `lK-p: 150 deg` is outside its limits [0, 140] deg"),
+    ("moves:\n  - {move: T-p, rate: -2 deg/s}\n", ":2: give `until: SENSOR OP QUANTITY` or `for"),
+    ("moves:\n  - {move: T-p, rate: 0 deg/s, for: 1 s}\n", ":2: rate `0 deg/s` must not be zero"),
+    ("moves:\n  - {move: T-p, rate: -2 deg/s, for: 1e309 s}\n", ":2: `1e309 s` is not a finite"),
+    ("moves:\n  - {move: T-p, rate: -2 deg/s, for: 1 s, speed: 3}\n",
+     ":2: `moves.0.speed`: Extra inputs are not permitted"),
+    ("moves:\n" + MOVE + "repeat: '3'\n", ":3: `repeat`: Input should be a valid integer"),
+    ("robot: other_robot\nmoves:\n" + MOVE, ":1: the script is for `other_robot`"),
+    ("x: &a {move: T-p, rate: -2 deg/s, for: 1 s}\nmoves:\n  - *a\n", ":3:5: YAML aliases"),
+    ("moves:\n  - {move: T-p, move: K-p, rate: -2 deg/s, for: 1 s}\n", ":2:17: duplicate key"),
+    ("- move\n", ":1: a demonstration script is a mapping"),
+])
+def test_a_bad_demonstration_script_is_refused_by_line_before_anything_moves(tmp_path, text,
+                                                                              said):
+    (tmp_path / "demo.yaml").write_text(text)
+    status, out, err = sw("record", "--panel", "script", "--script", "demo.yaml", cwd=tmp_path)
+    assert status == 2 and not out, out + err
+    assert err.startswith("sw record: error: demonstration script demo.yaml") and said in err, err
+    assert len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "runs").exists()  # nothing moved: no log
+
+
+def test_a_secret_given_as_a_demonstration_script_is_not_shown(tmp_path, secret):
+    status, out, err = sw("record", "--panel", "script", "--script", str(secret), cwd=tmp_path)
+    assert status == 2 and "demonstration script" in err
+    undisclosed(out + err)
+
+
+def test_a_script_not_named_yaml_is_judged_by_line_but_never_quoted(tmp_path):
+    (tmp_path / "notes.txt").write_text("moves:\n  - {move: hunter2, rate: -2 deg/s, for: 1 s}\n")
+    status, out, err = sw("record", "--panel", "script", "--script", "notes.txt", cwd=tmp_path)
+    assert status == 2 and "demonstration script notes.txt:2: not a valid" in err, err
+    undisclosed(out + err)

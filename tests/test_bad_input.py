@@ -100,6 +100,22 @@ def _cases():
          ["folder", "fifo", "/dev/zero", "/dev/null"]),
         ("teach --port", ["teach", "motions/move_forward.sw", "--port", "{}"],
          ["nan", "-5", "70000", "1e309"]),
+        # free teaching: the script, the log, the robot, the flags, before anything moves
+        ("record --script", ["record", "--panel", "script", "--script", "{}"], paths),
+        ("record --log", ["record", "--panel", "script", "--script", "demo.yaml", "--log",
+                          "{}"], ["folder", "fifo", "/dev/zero", "/dev/null"]),
+        ("record --robot-description", ["record", "--panel", "script", "--script",
+                                        "demo.yaml", "--robot-description", "{}"],
+         [k for k in paths if k != "missing"] + ["missing.yaml", "nope"]),
+        ("record --config", ["record", "--robot", "hardware", "--panel", "script", "--script",
+                             "demo.yaml", "--config", "{}"], paths),
+        ("record --rate", ["record", "--panel", "script", "--script", "demo.yaml", "--rate",
+                           "{}"], numbers),
+        ("record --seed", ["record", "--panel", "script", "--script", "demo.yaml", "--seed",
+                           "{}"], numbers[:4] + ["-5"]),
+        ("record --balance", ["record", "--panel", "script", "--script", "demo.yaml",
+                              "--balance", "{}"], ["nan,0.3", "5,inf", "-1,0.3", "5", "x,y"]),
+        ("record --port", ["record", "--port", "{}"], ["nan", "-5", "70000", "1e309"]),
         ("report", ["report", "{}"], paths),
         ("report --plots", ["report", "runs-ok.jsonl", "--plots", "{}"], ["fifo", "/dev/null"]),
         ("extract", ["extract", "{}", "--out", "out/x.sw"], paths),
@@ -141,6 +157,7 @@ def workdir(tmp_path, good_log):
     folder = tmp_path / "work"
     shutil.copytree(REPO / "motions", folder / "motions")
     shutil.copy(good_log, folder / good_log.name)
+    (folder / "demo.yaml").write_text("moves:\n  - {move: T-p, rate: -2 deg/s, for: 1 s}\n")
     return folder
 
 

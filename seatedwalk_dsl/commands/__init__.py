@@ -26,6 +26,7 @@ COMMANDS = {
     "compile": "print the checked IR or its JSON Schema",
     "run": "reproduce a motion or sequence on a robot",
     "teach": "teach a motion's thresholds",
+    "record": "free teaching: move any joint, every tick logged like a run",
     "emulate": "emulated FSR, loadcell and muscle boards on pseudo-terminals",
     "sensors": "live readout of every sensor and board health",
     "experiments": "the paper's experiments next to the paper's figures",

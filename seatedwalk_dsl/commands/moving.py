@@ -10,15 +10,18 @@ from ..usage import UsageError
 from . import options
 
 
-def backend_arguments(parser, fast: str, realtime: str) -> None:
-    """What `sw run` and `sw teach` share: the backend, the balancer, the clock."""
+def backend_arguments(parser, fast: str, realtime: str, balance: bool = True) -> None:
+    """What `sw run`, `sw teach` and `sw record` share: the backend, the balancer (`balance`:
+    `--no-balance`, for the commands whose motions say whether it runs), the clock."""
     from ..runtime.backends import KINDS
 
     parser.add_argument("--robot", choices=KINDS, default="mock",
                         help="backend (default: mock)")
     parser.add_argument("--config", metavar="FILE",
                         help="hardware configuration (--robot hardware)")
-    parser.add_argument("--no-balance", action="store_true", help="turn the buttock balancer off")
+    if balance:
+        parser.add_argument("--no-balance", action="store_true",
+                            help="turn the buttock balancer off")
     speed = parser.add_mutually_exclusive_group()
     speed.add_argument("--fast", dest="realtime", action="store_false", default=None, help=fast)
     speed.add_argument("--realtime", dest="realtime", action="store_true", help=realtime)

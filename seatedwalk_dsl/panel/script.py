@@ -37,6 +37,7 @@ _RATE = re.compile(rf"\s*({_QUANTITY})\s*([a-z]+)\s*/\s*s\s*")
 _SECONDS = re.compile(rf"\s*({_QUANTITY})\s*s\s*")
 _CONDITION = re.compile(rf"\s*([A-Za-z_][A-Za-z0-9_-]*(?:\.[xyz])?)\s*(<=|>=)\s*({_QUANTITY})"
                         rf"\s*([A-Za-z]+)\s*")
+CONDITION = _CONDITION  # `SENSOR OP QUANTITY UNIT`: also a demonstration script's (`demo`)
 # a rate's unit: an angle's for a joint or a group, a length's for a point (task space)
 _RATE_UNITS = {"deg": ("deg", 1.0), "rad": ("deg", 180 / math.pi),
                "m": ("m", 1.0), "cm": ("m", 0.01), "mm": ("m", 0.001)}

@@ -283,9 +283,10 @@ class Guard:
             await send({"type": "websocket.close", "code": 1008})
 
 
-def _page() -> tuple[str, str]:
-    """The page, and its Content-Security-Policy (its inline script by hash, nothing else)."""
-    page = resources.files("seatedwalk_dsl.panel").joinpath("static/index.html").read_text("utf-8")
+def _page(name: str = "index.html") -> tuple[str, str]:
+    """The page `static/NAME`, and its Content-Security-Policy (its inline script by hash,
+    nothing else)."""
+    page = resources.files("seatedwalk_dsl.panel").joinpath(f"static/{name}").read_text("utf-8")
     hashes = " ".join(
         "'sha256-" + base64.b64encode(hashlib.sha256(s.encode("utf-8")).digest()).decode() + "'"
         for s in re.findall(r"<script>(.*?)</script>", page, re.DOTALL))
@@ -295,13 +296,16 @@ def _page() -> tuple[str, str]:
     return page, policy
 
 
-def make_app(operator: WebOperator, token: str, host: str = "127.0.0.1"):
+def make_app(operator: WebOperator, token: str, host: str = "127.0.0.1",
+             page: str = "index.html"):
+    """The panel's app: `page` (the teaching page; `record.html` for free teaching, whose
+    operator is `free.FreeOperator`) and its websocket, behind the `Guard`."""
     from starlette.applications import Starlette
     from starlette.responses import HTMLResponse
     from starlette.routing import Route, WebSocketRoute
     from starlette.websockets import WebSocketDisconnect
 
-    page, policy = _page()
+    page, policy = _page(page)
     page_headers = {"Content-Security-Policy": policy, "X-Frame-Options": "DENY",
                     "Referrer-Policy": "no-referrer", "Cache-Control": "no-store",
                     "X-Content-Type-Options": "nosniff"}

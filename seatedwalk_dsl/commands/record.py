@@ -1,0 +1,212 @@
+"""`sw record`: free teaching. The operator moves any joint or group directly, from the
+web panel or a demonstration script, and every tick is logged like a run (the header
+says it is a recording), with *mark* noting repetition boundaries for `sw extract`."""
+
+from __future__ import annotations
+
+import re
+import sys
+import threading
+from datetime import datetime, timezone
+from pathlib import Path
+
+from ..paths import display_name, input_path
+from ..render import printable
+from ..usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, UsageError
+from . import moving, options
+
+
+def arguments(parser) -> None:
+    parser.description = (
+        "Free teaching: go to the initial posture (the robot's seated posture, or a script's "
+        "init) at the safe joint speed, then move any joint or group directly: from the web "
+        "panel (a slider per joint and group, live sensors and chair pose, mark, stop, "
+        "e-stop) or a demonstration script (moves at a rate until a sensor condition holds "
+        "or for a time, postures reached in a time, repeated). Every command is clamped to "
+        "the joint's limits and followed no faster than the robot's safe joint speed; stale "
+        "sensor data, a board's fault or a fall is a safe stop, and so are e-stop, Ctrl-C "
+        "and SIGTERM (exit 130). Every tick is logged like a run, with `\"mark\": true` on "
+        "the ticks where a repetition starts (and where the last ends); `sw report` reads "
+        "the log.")
+    parser.epilog = (
+        "demonstration script (YAML): robot: NAME (optional); init: {JOINT: ANGLE, ...} "
+        "(optional); moves: a list of {move: JOINT|GROUP, rate: -2 deg/s, until: SENSOR <= "
+        "QUANTITY | for: DURATION, pause: DURATION} and {go: {JOINT: ANGLE, ...}, in: "
+        "DURATION, pause: DURATION}; repeat: N (optional, default 1). exit status: 0 done, "
+        "1 a fault, 2 a usage problem (a bad script: FILE:LINE), 130 e-stop.")
+    moving.backend_arguments(parser, fast="simulated clock (default with --panel script)",
+                             realtime="wall clock (default with a person at the panel)",
+                             balance=False)
+    parser.add_argument("--robot-description", default="musashi_olegs", metavar="NAME|FILE",
+                        help="the robot (default: musashi_olegs)")
+    parser.add_argument("--panel", choices=("web", "script"), default="web",
+                        help="operator input (default: web)")
+    parser.add_argument("--script", metavar="FILE", help="demonstration script (--panel script)")
+    parser.add_argument("--rate", type=options.control_rate, default=5.0, metavar="HZ",
+                        help="control rate: ticks a second (default 5, as a motion's)")
+    parser.add_argument("--balance", metavar="P,I", type=_gains,
+                        help="run the buttock balancer on T-r with these gains, as a motion's "
+                        "`balance buttock p P i I` (default: off; the operator then cannot "
+                        "move T-r)")
+    parser.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
+    parser.add_argument("--port", type=options.port, default=0,
+                        help="web panel port (default: a free one)")
+    parser.add_argument("--token", type=options.token,
+                        help="web panel access token (default: a random one per session; "
+                        "always required, printed in the address)")
+    parser.add_argument("--log", metavar="FILE",
+                        help="the recording's log (default: runs/record-<name>-<UTC time>.jsonl, "
+                        "<name> the script's stem, or `free`)")
+
+
+def _gains(text: str) -> tuple[float, float]:
+    import argparse
+    import math
+
+    match = re.fullmatch(r"\s*([^,]+),([^,]+)\s*", text)
+    try:
+        p, i = (float(match.group(1)), float(match.group(2))) if match else (None, None)
+    except ValueError:
+        p = i = None
+    if p is None or not (math.isfinite(p) and math.isfinite(i) and p >= 0 and i >= 0):
+        raise argparse.ArgumentTypeError(f"not two finite gains of at least 0, like 5.0,0.3: "
+                                         f"{text!r}")
+    return p, i
+
+
+def run(args) -> int:
+    from ..runtime.session import SessionError
+    from ..runtime.teaching.recorder import Recorder, RecordView, Targets
+
+    config = input_path("--config", args.config)
+    script = input_path("--script", args.script)
+    moving.check_backend_args(args)
+    if args.panel == "script" and not args.script:
+        raise UsageError("--panel script needs --script FILE")
+    if args.panel == "web" and args.script:
+        raise UsageError("--script is for --panel script")
+    robot = options.robot_description(args.robot_description)
+    if args.balance is not None and robot.buttock is None:
+        raise UsageError("--balance: the robot has no buttock sensors")
+    args.no_balance = args.balance is None
+    held = robot.buttock.joint if args.balance is not None else None
+    demo = _demo(script, robot, held) if script else None
+    name = re.sub(r"[^A-Za-z0-9_.-]", "_", script.stem) if script else "free"
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
+    log = moving.open_log(args.log, Path("runs") / f"record-{name}-{stamp}.jsonl")
+    try:
+        with moving.session_for(args, robot, config=config,
+                                realtime=args.panel != "script") as session:
+            view = RecordView(name)
+            targets = Targets(robot, held)
+            p_init = _p_init(robot, demo)
+            operator, closer = _operator(args, demo, view, robot, targets)
+            session.on_exit(closer)
+            try:
+                log.start(_header(args, robot, name, demo, p_init, session))
+            except OSError as err:
+                raise SessionError(f"--log: {err}") from None
+            session.attach(log)
+            recorder = Recorder(session.engine, robot, operator, view, args.rate, p_init,
+                                args.balance)
+            result = session.drive(recorder.record)
+            notes = (demo.notes if demo else []) + result.notes
+            log.close({"loops": result.repetitions, "faults": result.faults,
+                       "duration_s": round(result.duration_s, 3), "ticks": result.ticks,
+                       "recording": {"status": result.status, "marks": result.marks,
+                                     "repetitions": result.repetitions, "notes": notes}})
+            return _finish(result, notes, log.path)
+    except SessionError as err:
+        log.discard()
+        raise UsageError(str(err)) from None
+    except UsageError:
+        log.discard()
+        raise
+
+
+def _demo(script: Path, robot, held):
+    from ..panel.demo import Demo, DemoError
+
+    units = {n: s.unit for n, s in robot.sensors.items()}
+    try:
+        return Demo(script, robot, units, held)
+    except DemoError as err:
+        raise UsageError(str(err)) from None
+
+
+def _p_init(robot, demo) -> list[float]:
+    """The initial posture: the robot's seated one (every joint's default), a script's
+    `init` over it (a group's members mirrored)."""
+    posture = {name: j.default for name, j in robot.joints.items()}
+    for name, value in (demo.init.items() if demo else ()):
+        members = robot.members(name) if name in robot.groups else ((name, 1),)
+        for joint, sign in members:
+            posture[joint] = sign * value
+    return [posture[name] for name in robot.joints]
+
+
+def _header(args, robot, name, demo, p_init, session) -> dict:
+    """The recording log's first line: a run's header, saying it is a recording."""
+    angle = robot.angle_unit
+    states = demo.states() if demo else [{"name": "free", "u_unit": angle}]
+    return {"record": name, "plan": name, "robot": robot.name, "backend": args.robot,
+            "panel": args.panel, "script": display_name(Path(args.script)) if args.script
+            else None, "repeat": demo.repeat if demo else None,
+            "clock": "simulated" if session.clock.simulated else "wall",
+            "balance": args.balance is not None,
+            "balancer": None if args.balance is None else
+            {"kind": "buttock", "p": args.balance[0], "i": args.balance[1]},
+            "rates_hz": [args.rate], "angle_unit": angle,
+            "p_init": dict(zip(robot.joints, p_init)),
+            "joints": {n: {"lower": j.lower, "upper": j.upper, "max_speed": j.max_speed}
+                       for n, j in robot.joints.items()},
+            "groups": {n: list(m) for n, m in robot.groups.items()},
+            "safe_joint_speed": robot.safety.safe_joint_speed,
+            "states": {name: states},
+            "started": datetime.now(timezone.utc).isoformat(timespec="seconds")}
+
+
+def _finish(result, notes: list[str], log_path: Path) -> int:
+    for note in notes:
+        print(printable(f"note: {note}"), file=sys.stderr)
+    reps = result.repetitions
+    line = (f"recorded {reps} repetition{'s' if reps != 1 else ''} ({result.marks} "
+            f"mark{'s' if result.marks != 1 else ''}) in {result.duration_s:.1f} s, "
+            f"{result.ticks} ticks -> {display_name(log_path)}")
+    if result.status == "done":
+        print(printable(line))
+        return EXIT_OK
+    print(printable(f"recording {result.status}: {line}"), file=sys.stderr)
+    for fault in result.faults:
+        print(printable(f"  {fault}"), file=sys.stderr)
+    return EXIT_INTERRUPTED if result.status == "e-stop" else EXIT_ERRORS
+
+
+def _operator(args, demo, view, robot, targets):
+    """The operator for --panel, and what to call when the session ends."""
+    if demo is not None:
+        from ..panel.demo import DemoOperator
+
+        return DemoOperator(demo, targets.ranges, robot.safety.safe_joint_speed), lambda: None
+    from ..panel.free import FreeOperator
+    from ..panel.web import PanelServer, is_loopback, make_app, new_token, url
+
+    token = args.token if args.token is not None else new_token()
+    operator = FreeOperator(view, robot, targets)
+    server = PanelServer(make_app(operator, token, args.host, page="record.html"), args.host,
+                         args.port)
+    try:
+        port = server.start()
+    except OSError as err:
+        raise UsageError(str(err)) from None
+    print(f"recording panel: {url(args.host, port, token)}", flush=True)
+    if not is_loopback(args.host):
+        print(f"note: the panel listens on {args.host}, off loopback, unencrypted: whoever "
+              f"learns the address can drive the robot", file=sys.stderr)
+
+    def close():
+        operator.publish(view)  # the page shows how the recording ended
+        threading.Event().wait(0.5)
+        server.stop()
+
+    return operator, close
