@@ -65,3 +65,11 @@ def test_loading_bench_compares_scenes_taught_and_with_c3_halved():
     shipped = result["scenes"]["sim.yaml"]
     assert shipped["halved"]["loops"][0]["soles_slid_mm"] < -100
     assert shipped["taught"]["loops"][0]["chair_moved_mm"] > 100
+
+
+def test_extract_bench_prints_the_extraction_beside_the_reading():
+    result = run_bench("extract.py", "--quick")
+    assert result["bench"] == "extract" and result["recordings"] == 3
+    assert result["ticks"] == [600, 600, 600] and result["states"] == 4
+    assert result["repetitions"] >= 3
+    assert result["read_s"] > 0 and result["extract_s"] > 0 and result["extract_target_s"] == 2.0

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import json
 import re
 from pathlib import Path
 
@@ -279,3 +280,58 @@ def test_an_out_that_is_not_a_motion_file_is_a_usage_error(tmp_path):
     status, _, err = sw_in_process("extract", str(_header_only(tmp_path / "h.jsonl")),
                                    "--out", str(tmp_path / "o.txt"))
     assert status == 2 and ".sw" in err
+
+
+POSTURE = """motion home
+    balance buttock p 5.0 i 0.3
+    init T-p = 0 deg, K-p = 90 deg, H-p = -90 deg, H-r = 0 deg
+    state lean_back: T-p := u step -2 deg until F_foot <= 0 N
+    state extend:    K-p := u step -3 deg until lK-p <= 60 deg
+    state home:      go T-p = 0 deg, K-p = 90 deg
+end
+"""
+
+
+def _eased(log: Path) -> Path:
+    """The run's log with the knees of `home` eased in (their share of the way is the
+    square root of the torso's): an operator bringing both home in a changing ratio."""
+    lines = log.read_text().splitlines()
+    out, start, previous = [], None, {}
+    for line in lines:
+        record = json.loads(line)
+        if record.get("state") == "home":
+            joints = record["joints"]
+            if start is None:
+                start = dict(previous)
+            share = (joints["T-p"] - start["T-p"]) / (0 - start["T-p"])
+            for knee in ("lK-p", "rK-p"):
+                joints[knee] = start[knee] + (90 - start[knee]) * share ** 0.5
+        elif "joints" in record:
+            start = None
+        previous = record.get("joints", {})
+        out.append(json.dumps(record))
+    eased = log.with_name("eased.jsonl")
+    eased.write_text("\n".join(out) + "\n")
+    return eased
+
+
+def test_a_posture_the_joints_reach_in_a_changing_ratio_is_extracted_as_go(tmp_path):
+    (tmp_path / "home.sw").write_text(POSTURE)
+    log = tmp_path / "home.jsonl"
+    status, _, err = sw_in_process("run", str(tmp_path / "home.sw"), "--loops", "3", "--seed",
+                                   "4", "--no-mcap", "--json", "--log", str(log))
+    assert status == 0, err
+    out = tmp_path / "x" / "home_extracted.sw"
+    status, report, err = sw_in_process("extract", str(_eased(log)), "--out", str(out),
+                                        "--plots", str(tmp_path / "plots"))
+    assert status == 0, err
+    text = out.read_text()
+    assert "state T-p_down: T-p := u step -2 deg until F_foot <= C" in text
+    assert "state K-p_down: K-p := u step -3 deg until lK-p <= C" in text
+    assert re.search(r"state posture: +go T-p = 0 deg, K-p = 90 deg in [\d.]+ s", text), text
+    assert "a posture" in report
+    assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == \
+        ["state-01-T-p_down.png", "state-02-K-p_down.png", "state-03-posture.png"]
+    status, _, err = sw_in_process("run", str(out), "--loops", "2", "--no-mcap", "--json",
+                                   "--log", str(tmp_path / "replay.jsonl"))
+    assert status == 0, err

@@ -145,10 +145,15 @@ def _posture(name, recs, alignment, e) -> State:
         for j in seg.moved:
             values.setdefault(j, []).append(rec.cmd[s.end, j])
     rec = recs[0]
-    posture = _grouped({rec.joint_names[j]: float(np.mean(v)) for j, v in values.items()},
-                       rec.robot)
-    return State(name, "go", posture=posture,
-                 duration_s=max(0.2, round(float(np.median(durations)), 1)), exit=e)
+    angles = {rec.joint_names[j]: round(float(np.mean(v)), 3) for j, v in values.items()}
+    # a posture state may be entered from anywhere: no faster than a joint's maximum speed
+    # from the far end of its range
+    joints = rec.robot.joints
+    safe = max(max(a - joints[j].lower, joints[j].upper - a) / joints[j].max_speed
+               for j, a in angles.items())
+    duration = max(float(np.median(durations)), safe)
+    return State(name, "go", posture=_grouped(angles, rec.robot),
+                 duration_s=math.ceil(duration * 10 - 1e-9) / 10, exit=e)
 
 
 def _grouped(values: dict[str, float], robot) -> list[tuple[str, float]]:
