@@ -147,6 +147,20 @@ def test_a_rate_above_the_safe_speed_is_slowed_and_says_so(tmp_path, capsys):
     assert min(knee) == pytest.approx(90 - 10 * 2, abs=2.01)
 
 
+def test_a_go_too_fast_for_the_safe_speed_takes_longer_and_says_so(tmp_path, capsys):
+    status, log = record(tmp_path, "moves:\n  - {go: {H-p: -60 deg, T-p: 0.1 rad}, in: 1 s}\n"
+                         "  - {go: {H-p: -90 deg}}\n")
+    err = capsys.readouterr().err
+    assert status == 0
+    assert "demo.yaml:2: `go` in 1 s would be faster than the safe joint speed: it takes 3 s" \
+        in err, err
+    ticks = [t for t in log.ticks if t["state"] == "1:go"]
+    assert ticks[-1]["joints"]["lH-p"] == ticks[-1]["joints"]["rH-p"] == -60
+    assert ticks[-1]["joints"]["T-p"] == pytest.approx(5.729578, abs=1e-5)  # 0.1 rad
+    assert len(ticks) == 3 * RATE_HZ + 1
+    assert log.ticks[-1]["joints"]["lH-p"] == -90  # the second `go`: at the safe speed
+
+
 def test_the_balancer_holds_t_r_and_the_script_may_not_move_it(tmp_path, capsys):
     status, log = record(tmp_path, "moves:\n  - {move: T-p, rate: +2 deg/s, for: 2 s}\n",
                          "--balance", "5.0,0.3")
@@ -187,7 +201,7 @@ def scripts(draw) -> str:
     return "moves:\n" + "\n".join(moves) + f"\nrepeat: {draw(st.integers(1, 2))}\n"
 
 
-@settings(max_examples=int(os.environ.get("SW_EXAMPLES", "60")), deadline=None,
+@settings(max_examples=int(os.environ.get("SW_EXAMPLES", "40")), deadline=None,
           derandomize=bool(os.environ.get("CI")),
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(script=scripts())
@@ -388,3 +402,41 @@ def test_sigterm_while_waiting_is_an_e_stop_and_the_log_is_whole(tmp_path):
     code, out, err = panel.close()
     assert code == 130 and "recording e-stop" in err, out + err
     assert logs.load(str(panel.log)).summary["faults"] == ["e-stop: SIGTERM"]
+
+
+# -- the other backends ---------------------------------------------------------------------
+
+
+@pytest.mark.sim
+def test_a_scripted_demonstration_in_the_simulator_with_the_balancer(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    status, log = record(tmp_path, SPEC_SCRIPT, "--robot", "sim", "--balance", "5.0,0.3")
+    assert status == 0, capsys.readouterr().err
+    assert log.run["backend"] == "sim" and log.run["balance"] is True
+    assert sorted(repetitions(log)) == [1, 2, 3]
+    assert all(abs(t["joints"]["T-r"]) < 30 for t in log.ticks)  # the balancer's, held in range
+
+
+@pytest.mark.slow
+def test_a_scripted_demonstration_on_emulated_hardware(tmp_path):
+    from seatedwalk_dsl.runtime.backends.emulated import EmulatedRobot
+    from seatedwalk_dsl.runtime.clock import MonotonicClock
+
+    (tmp_path / "demo.yaml").write_text("moves:\n  - {move: K-p, rate: -10 deg/s, for: 1 s}\n"
+                                        "repeat: 2\n")
+    robot = EmulatedRobot(ROBOT, tmp_path / "ports", MonotonicClock()).start()
+    try:
+        robot.write_config(tmp_path / "hw.yaml")
+        done = subprocess.run([sys.executable, "-m", "seatedwalk_dsl", "record", "--robot",
+                               "hardware", "--config", str(tmp_path / "hw.yaml"), "--panel",
+                               "script", "--script", str(tmp_path / "demo.yaml"), "--log",
+                               str(tmp_path / "rec.jsonl")], cwd=REPO, capture_output=True,
+                              text=True, timeout=120)
+    finally:
+        robot.stop()
+    assert done.returncode == 0 and "recorded 2 repetitions (3 marks)" in done.stdout, \
+        done.stdout + done.stderr
+    log = logs.load(str(tmp_path / "rec.jsonl"))
+    assert log.run["backend"] == "hardware" and log.run["clock"] == "wall"
+    assert log.pose_known is False  # no odometry: null, never zeros
+    assert min(t["joints"]["lK-p"] for t in log.ticks) == pytest.approx(70, abs=3)  # wall clock

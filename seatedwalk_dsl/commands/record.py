@@ -26,15 +26,21 @@ def arguments(parser) -> None:
         "the joint's limits and followed no faster than the robot's safe joint speed; stale "
         "sensor data, a board's fault or a fall is a safe stop, and so are e-stop, Ctrl-C "
         "and SIGTERM (exit 130). Every tick is logged like a run, with `\"mark\": true` on "
-        "the ticks where a repetition starts (and where the last ends); `sw report` reads "
-        "the log.")
+        "each tick where a repetition boundary was marked (the panel's mark button; a script "
+        "marks where each repetition starts and where the last ends); `sw report` reads the "
+        "log.")
     parser.epilog = (
         "demonstration script (YAML): robot: NAME (optional); init: {JOINT: ANGLE, ...} "
-        "(optional); moves: a list of {move: JOINT|GROUP, rate: -2 deg/s, until: SENSOR <= "
-        "QUANTITY | for: DURATION, pause: DURATION} and {go: {JOINT: ANGLE, ...}, in: "
-        "DURATION, pause: DURATION}; repeat: N (optional, default 1). exit status: 0 done, "
-        "1 a fault, 2 a usage problem (a bad script: FILE:LINE), 130 e-stop.")
-    moving.backend_arguments(parser, fast="simulated clock (default with --panel script)",
+        "(optional; joints or groups); moves: a list of {move: JOINT|GROUP, rate: -2 deg/s, "
+        "until: READING <=|>= QUANTITY | for: DURATION, pause: DURATION} and {go: {JOINT: "
+        "ANGLE, ...}, in: DURATION, pause: DURATION}; repeat: N (optional, default 1). "
+        "READING is a sensor, a derived sensor (F_foot), a joint or a group. A rate above "
+        "the safe joint speed is slowed to it, a `go` too fast for it takes longer, a `for` "
+        "move stops at a joint limit (each with a note); an `until` move that reaches a limit "
+        "first is a safe stop. exit status: 0 done, 1 a fault, 2 a usage problem (a bad "
+        "script: FILE:LINE), 130 e-stop.")
+    moving.backend_arguments(parser, fast="simulated clock (default with --panel script, "
+                             "but for --robot hardware)",
                              realtime="wall clock (default with a person at the panel)",
                              balance=False)
     parser.add_argument("--robot-description", default="musashi_olegs", metavar="NAME|FILE",
@@ -46,8 +52,8 @@ def arguments(parser) -> None:
                         help="control rate: ticks a second (default 5, as a motion's)")
     parser.add_argument("--balance", metavar="P,I", type=_gains,
                         help="run the buttock balancer on T-r with these gains, as a motion's "
-                        "`balance buttock p P i I` (default: off; the operator then cannot "
-                        "move T-r)")
+                        "`balance buttock p P i I` (default: off; while it is on, T-r is "
+                        "the balancer's and the operator cannot move it)")
     parser.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
     parser.add_argument("--port", type=options.port, default=0,
                         help="web panel port (default: a free one)")
@@ -95,8 +101,10 @@ def run(args) -> int:
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
     log = moving.open_log(args.log, Path("runs") / f"record-{name}-{stamp}.jsonl")
     try:
-        with moving.session_for(args, robot, config=config,
-                                realtime=args.panel != "script") as session:
+        # a script's demonstration goes as fast as the mock or the simulator can, unless
+        # --realtime; the hardware's boards keep the wall clock's time
+        with moving.session_for(args, robot, config=config, realtime=args.panel != "script"
+                                or args.robot == "hardware") as session:
             view = RecordView(name)
             targets = Targets(robot, held)
             p_init = _p_init(robot, demo)
