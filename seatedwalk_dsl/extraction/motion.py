@@ -4,7 +4,8 @@
 explains. Steps per tick: each repetition's median speed (in its own log's rate), the
 median of those over the repetitions, at the rate of the written motion (the logs' rate),
 rounded to two significant digits and never faster than the joints allow. The balancer's
-gains are fitted to the logged torso roll (`T-r = p d + i D`, least squares).
+gains are the ones the headers give (`sw record` writes them), else fitted to the logged
+torso roll (`T-r = p d + i D`, least squares).
 """
 
 from __future__ import annotations
@@ -198,6 +199,10 @@ def _balance(recordings: list[Recording]) -> tuple[tuple[float, float] | None, s
     recs = [r for r in recordings if r.balance and r.robot.buttock]
     if not recs:
         return None, "the logs' headers say the balancer was off"
+    given = {r.gains for r in recs}
+    if len(given) == 1 and None not in given:
+        p, i = given.pop()
+        return (p, i), f"the gains the logs' headers give (p {p:g}, i {i:g})"
     b = recs[0].robot.buttock
     rows, outs = [], []
     for rec in recs:

@@ -42,7 +42,7 @@ class Recording:
     all_joints: dict[str, np.ndarray]  # every joint's command, the balancer's too
     readings: dict[str, np.ndarray]  # sensors and derived sensors, NaN where missing
     marks: np.ndarray  # (T,) bool: a repetition starts at this tick
-    noise: dict[str, float | None] = None  # measured standard deviation per reading
+    gains: tuple[float, float] | None = None  # the balancer's (p, i), if the header says
 
 
 def describe(name: str, base: Path | None = None) -> RobotDescription:
@@ -93,16 +93,25 @@ def from_log(log: Log) -> Recording:
         readings[s] = np.array([_num(t["sensors"].get(s)) for t in log.ticks])
     for d, derived in robot.derived.items():
         readings[d] = np.sum([readings[p] for p in derived.sum], axis=0)
-    rec = Recording(
+    return Recording(
         name=log.name, robot_name=robot_name, robot=robot, rate=float(rates[0]),
         balance=balance, backend=str(log.run.get("backend", "?")),
         times=np.array([t["time"] for t in log.ticks], dtype=float),
         ticks=np.array([t.get("tick", k) for k, t in enumerate(log.ticks)]),
         joint_names=names, cmd=np.stack([all_joints[j] for j in names], axis=1),
         all_joints=all_joints, readings=readings,
-        marks=np.array([t.get("mark") is True for t in log.ticks]))
-    rec.noise = measure_noise(rec)
-    return rec
+        marks=np.array([t.get("mark") is True for t in log.ticks]),
+        gains=_gains(log.run.get("balancer")) if balance else None)
+
+
+def _gains(balancer) -> tuple[float, float] | None:
+    """A header's balancer gains (`sw record` writes `{kind, p, i}`), if it has them."""
+    if not isinstance(balancer, dict):
+        return None
+    p, i = balancer.get("p"), balancer.get("i")
+    ok = all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+             and v >= 0 for v in (p, i))
+    return (float(p), float(i)) if ok else None
 
 
 def _num(value) -> float:
@@ -121,23 +130,6 @@ def unit(robot: RobotDescription, reading: str) -> str:
     if reading in robot.derived:
         return robot.derived[reading].unit
     return robot.angle_unit
-
-
-def measure_noise(rec: Recording) -> dict[str, float | None]:
-    """Each reading's noise (standard deviation), from pairs of readings of one posture."""
-    from .segment import moving
-
-    _, moved = moving(rec.cmd)
-    # tick k is still: the readings of ticks k and k + 1 are of one posture
-    still = np.flatnonzero(~moved[1:-1]) + 1 if len(moved) > 2 else np.array([], dtype=int)
-    out = {}
-    for name, values in rec.readings.items():
-        a, b = values[still], values[still + 1]
-        floor = lower_bound(rec.robot, name)
-        ok = np.isfinite(a) & np.isfinite(b) & (a > floor) & (b > floor)
-        diff = (b - a)[ok]
-        out[name] = float(np.std(diff) / np.sqrt(2)) if len(diff) >= 2 else None
-    return out
 
 
 def _still_pairs(rec: Recording, name: str) -> np.ndarray:

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..logs import shown
+from .exits import ZERO_SIGMA
 from .motion import Extraction
 from .write import num
 
@@ -60,9 +61,9 @@ def text(ex: Extraction) -> str:
             out.append(f" {mark}{c.reading + ' ' + c.op:<16} {num(c.threshold):>10} "
                        f"{_cell(c.spread, 3):>8} {_cell(c.u_spread):>7} {noise:>7} "
                        f"{travel:>9} {c.early:>5}  {c.verdict}"
-                       + (f" ({c.threshold and 'kept at'} the bottom of its range: the "
-                          f"stops' mean {num(float(np.mean(c.stops)))} is within "
-                          f"{2:g} noise widths)" if c.zero_kept else ""))
+                       + (f" (C kept at the bottom of its range: the stops' mean "
+                          f"{num(float(np.mean(c.stops)))} is within {ZERO_SIGMA:g} noise "
+                          "widths of it)" if c.zero_kept else ""))
         if e.winner is not None:
             out.append(f"  chosen: {e.winner.reading} {e.winner.op} {num(e.winner.threshold)} "
                        f"{e.winner.unit}: {e.why}")
