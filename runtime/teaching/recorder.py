@@ -6,8 +6,9 @@ p_init at the safe joint speed, then every tick read a checked snapshot (stale d
 board's fault, a fall: a safe stop), ask the operator, move each joint towards its target
 (clamped to its limits, no faster than the robot's safe joint speed nor its own
 `max_speed`), run the buttock balancer when it is on, write every joint once and record
-the tick. *mark* notes a repetition boundary on the tick's record (`"mark": true`), *stop*
-ends the recording, *e-stop* is a safe stop.
+the tick. *mark* notes a repetition boundary on the tick's record (`"mark": true`; the
+record's `loop` is the number of marks so far), *stop* ends the recording, *e-stop* is a
+safe stop.
 
 Operators (the web panel, a demonstration script) implement `poll(view) -> commands`:
 
@@ -105,15 +106,16 @@ class Recorder:
                  p_init: list[float], balancer: tuple[float, float] | None = None):
         self.engine, self.robot, self.operator, self.view = engine, robot, operator, view
         self.rate_hz = rate_hz
-        code = None
+        code, held = None, None
         if balancer is not None:
             b = robot.buttock
+            held = b.joint
             names = list(engine.sensor_names)
             j = robot.joints[b.joint]
             code = BalancerCode(list(robot.joints).index(b.joint), names.index(b.left),
                                 names.index(b.right), balancer[0], balancer[1], j.lower, j.upper)
         self.motion = MotionCode(view.name, rate_hz, list(p_init), [], code)
-        self.targets = Targets(robot, b.joint if balancer is not None else None)
+        self.targets = Targets(robot, held)
         self.max_step = [speed / rate_hz for speed in self.targets.steps_per_s]
         self.notes: list[str] = []
         self.marks = 0
