@@ -9,7 +9,8 @@ only be true on entry or never). For each, over the repetitions of the state:
   the last move reads it); the *entry* value the reading of the posture the state began
   at; the direction is `<=` if the reading fell from entry to stop, else `>=`;
 - the threshold C is the mean of the stop values; a sensor stopped at the bottom of its
-  range (0 N) within its measured noise keeps exactly that value;
+  range (most of its stops read 0 N, and their mean is within two noise widths of it)
+  keeps exactly that value, and is judged with it;
 - **consistency**: the spread of the stop values, translated into the control `u` by the
   reading's change per unit of `u` over the state — how far apart, in the target's own
   unit, the postures are at which this candidate says "stop". A command has no noise:
@@ -202,7 +203,8 @@ def _candidate(name, kind, unit_, series, reps, stops, du, sigma, floor) -> Cand
             c.travel_sigma = 0.0
             c.verdict = "noise not measured"
         else:
-            if floor is not None and abs(c.threshold - floor) <= ZERO_SIGMA * sigma:
+            at_floor = np.count_nonzero(stops_ <= floor) * 2 > len(stops_)
+            if floor is not None and at_floor and abs(c.threshold - floor) <= ZERO_SIGMA * sigma:
                 c.threshold, c.zero_kept = float(floor), c.threshold != floor
             c.travel_sigma = abs(c.threshold - float(np.mean(entries))) / sigma
     c.sensitivity = abs(change) / abs(du) if du else math.nan
