@@ -245,7 +245,8 @@ def choose(cands: list[Candidate], tick_travel: float) -> tuple[Candidate | None
                    if len(tied) > 1 else ""))
     else:
         sensed = [c.u_spread for c in pool if c.kind == "sensor"]
+        others = (f"the best sensor's agree within {min(sensed):.2f}" if sensed else
+                  "no sensor is clear of its noise and never early")
         why = (f"no sensor explains the stop as well: its stops agree within "
-               f"{winner.u_spread:.2f} of u (one tick travels {tick_travel:.2f}), the "
-               f"sensors' best is {min(sensed, default=math.inf):.2f}")
+               f"{winner.u_spread:.2f} of u (one tick travels {tick_travel:.2f}); {others}")
     return winner, why
