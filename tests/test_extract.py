@@ -335,3 +335,14 @@ def test_a_posture_the_joints_reach_in_a_changing_ratio_is_extracted_as_go(tmp_p
     status, _, err = sw_in_process("run", str(out), "--loops", "2", "--no-mcap", "--json",
                                    "--log", str(tmp_path / "replay.jsonl"))
     assert status == 0, err
+
+
+def test_a_log_in_which_nothing_moved_is_a_clear_error(tmp_path):
+    log = tmp_path / "a.jsonl"
+    status, _, err = sw_in_process("run", "motions/move_forward.sw", "--no-mcap", "--json",
+                                   "--log", str(log))
+    assert status == 0, err
+    still = tmp_path / "still.jsonl"
+    still.write_text("".join(log.read_text().splitlines(keepends=True)[:2]))  # p_init only
+    status, _, err = sw_in_process("extract", str(still), "--out", str(tmp_path / "o.sw"))
+    assert status == 1 and "nothing moved" in err, err
