@@ -422,7 +422,7 @@ def test_a_scripted_demonstration_on_emulated_hardware(tmp_path):
     from seatedwalk_dsl.runtime.backends.emulated import EmulatedRobot
     from seatedwalk_dsl.runtime.clock import MonotonicClock
 
-    (tmp_path / "demo.yaml").write_text("moves:\n  - {move: K-p, rate: -10 deg/s, for: 1 s}\n"
+    (tmp_path / "demo.yaml").write_text("moves:\n  - {move: K-p, rate: -5 deg/s, for: 2 s}\n"
                                         "repeat: 2\n")
     robot = EmulatedRobot(ROBOT, tmp_path / "ports", MonotonicClock()).start()
     try:
@@ -440,3 +440,34 @@ def test_a_scripted_demonstration_on_emulated_hardware(tmp_path):
     assert log.run["backend"] == "hardware" and log.run["clock"] == "wall"
     assert log.pose_known is False  # no odometry: null, never zeros
     assert min(t["joints"]["lK-p"] for t in log.ticks) == pytest.approx(70, abs=3)  # wall clock
+
+
+class _EStopAt:
+    """An operator that presses e-stop at its `n`-th poll, and records the phases it saw."""
+
+    def __init__(self, n: int):
+        self.n, self.phases = n, []
+
+    def poll(self, view):
+        self.phases.append(view.phase)
+        return [("estop",)] if len(self.phases) == self.n else []
+
+
+def test_e_stop_is_heard_while_going_to_the_initial_posture(tmp_path):
+    from seatedwalk_dsl.runtime.session import Session
+    from seatedwalk_dsl.runtime.teaching.recorder import Recorder, RecordView
+
+    ticks = []
+    with Session(ROBOT, "mock") as session:
+        start = list(session.backend.commanded())
+        start[list(ROBOT.joints).index("T-p")] = 30.0  # 3 s from the seated posture
+        session.backend.actuators.write(start)
+        session.attach(ticks.append)
+        operator = _EStopAt(4)
+        p_init = [j.default for j in ROBOT.joints.values()]
+        result = session.drive(Recorder(session.engine, ROBOT, operator, RecordView("r"),
+                                        RATE_HZ, p_init).record)
+    assert result.status == "e-stop" and result.faults == ["e-stop: operator"]
+    assert operator.phases == ["p_init"] * 4
+    assert [t["state"] for t in ticks] == ["p_init"] * 3  # the e-stop's tick moves nothing
+    assert [t["joints"]["T-p"] for t in ticks] == [28.0, 26.0, 24.0]

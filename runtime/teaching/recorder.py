@@ -2,7 +2,8 @@
 tick is logged as a run logs it, for `sw extract` to find the states in.
 
 The recorder composes the engine's steps as the teacher does (`teacher.Teacher`): go to
-p_init at the safe joint speed, then every tick read a checked snapshot (stale data, a
+p_init at the safe joint speed (as `Engine.ramp` does, the operator heard for *stop* and
+*e-stop*), then every tick read a checked snapshot (stale data, a
 board's fault, a fall: a safe stop), ask the operator, move each joint towards its target
 (clamped to its limits, no faster than the robot's safe joint speed nor its own
 `max_speed`), run the buttock balancer when it is on, write every joint once and record
@@ -130,9 +131,9 @@ class Recorder:
         status = "done"
         try:
             view.phase = "p_init"
-            engine.ramp(self.motion, cmd, scheduler)
-            view.phase = "recording"
-            self._ticks(cmd, scheduler)
+            if self._ticks(cmd, scheduler, list(self.motion.p_init)):
+                view.phase = "recording"
+                self._ticks(cmd, scheduler, list(cmd))
         except SafeStop as stop:
             status = "fault"
             result.faults.append(stop.reason)
@@ -146,44 +147,58 @@ class Recorder:
         return RecordResult(status, result.faults, engine.tick, engine.clock.now() - start,
                             self.marks, self.notes)
 
-    def _ticks(self, cmd: list[float], scheduler: Scheduler) -> None:
-        engine = self.engine
-        goal = list(cmd)  # every joint's target
+    def _ticks(self, cmd: list[float], scheduler: Scheduler, goal: list[float]) -> bool:
+        """Ticks until the operator says *stop* (False) or, while going to p_init (the view's
+        phase), until every joint is at `goal` (True). Going to p_init is logged as a run
+        logs it (`p_init`, loop 0) and the operator is heard for *stop* and *e-stop* alone."""
+        engine, approach = self.engine, self.view.phase == "p_init"
         balancer = self.motion.balancer
         while True:
             now = scheduler.wait()
+            state = "p_init" if approach else self.label[0] or "free"
             try:
                 snap = engine.read(now)
             except SafeStop as stop:
-                engine.fault_record(self.view.name, self.label[0] or "free", self.marks,
-                                    None, None, cmd, stop.reason)
+                engine.fault_record(self.view.name, state, self.marks, None, None, cmd,
+                                    stop.reason)
                 raise
             self._show(snap.values, cmd, now)
-            mark, stop = self._poll(goal, cmd)
+            mark, stop = self._poll(goal if not approach else list(goal), cmd)
+            state = "p_init" if approach else self.label[0] or "free"  # as the operator says
+            mark = mark and not approach
             if mark:
                 self.marks += 1
+            arrived = True
             for j, target in enumerate(goal):  # towards the goal, at the safe speed
                 if balancer is not None and j == balancer.joint:
                     continue
                 delta = target - cmd[j]
                 step = self.max_step[j]
-                cmd[j] = target if -step <= delta <= step else cmd[j] + math.copysign(step, delta)
+                if -step <= delta <= step:
+                    cmd[j] = target
+                else:
+                    cmd[j] += math.copysign(step, delta)
+                    arrived = False
             bal = engine.balance_step(self.motion, snap.values, cmd) if balancer else None
             try:
                 engine.backend.actuators.write(cmd)
             except Exception as err:
                 reason = f"actuator write failed: {err}"
-                engine.fault_record(self.view.name, self.label[0] or "free", self.marks,
-                                    None, None, cmd, reason)
+                engine.fault_record(self.view.name, state, self.marks, None, None, cmd, reason)
                 raise SafeStop(reason) from err
-            state, target, sensor, threshold = self.label
-            u = self.targets.value(target, cmd) if target is not None else None
-            s = self.reading(sensor, snap.values, cmd) if sensor is not None else None
-            engine.record(self.view.name, state or "free", self.marks, u, s, threshold,
-                          snap.values, cmd, bal, mark=mark)
+            if approach:
+                engine.record(self.view.name, state, 0, None, None, None, snap.values, cmd, bal)
+            else:
+                _, target, sensor, threshold = self.label
+                u = self.targets.value(target, cmd) if target is not None else None
+                s = self.reading(sensor, snap.values, cmd) if sensor is not None else None
+                engine.record(self.view.name, state, self.marks, u, s, threshold, snap.values,
+                              cmd, bal, mark=mark)
             engine.tick += 1
             if stop:
-                return
+                return False
+            if approach and arrived:
+                return True
 
     def reading(self, name: str, values: list[float], cmd: list[float]) -> float:
         """A sensor's value, a derived sensor's sum, a joint's or a group's command."""

@@ -195,7 +195,8 @@ def _operator(args, demo, view, robot, targets):
     if demo is not None:
         from ..panel.demo import DemoOperator
 
-        return DemoOperator(demo, targets.ranges, robot.safety.safe_joint_speed), lambda: None
+        return DemoOperator(demo, targets.ranges, robot.safety.safe_joint_speed,
+                            1 / args.rate), lambda: None
     from ..panel.free import FreeOperator
     from ..panel.web import PanelServer, is_loopback, make_app, new_token, url
 

@@ -302,8 +302,10 @@ class Demo:
 class DemoOperator:
     """Plays a demonstration script: `poll(view)` for `recorder.Recorder`."""
 
-    def __init__(self, demo: Demo, ranges: dict[str, tuple[float, float]], safe_speed: float):
+    def __init__(self, demo: Demo, ranges: dict[str, tuple[float, float]], safe_speed: float,
+                 period_s: float):
         self.demo, self.ranges, self.safe_speed = demo, ranges, safe_speed
+        self.period_s = period_s  # a tick's: the first tick drives as far as any other
         self.robot = demo.robot
         self.repetition, self.index = 0, -1
         self.started = self.met_at = self.last = None
@@ -323,7 +325,9 @@ class DemoOperator:
         return view.sensors[name]
 
     def poll(self, view) -> list[tuple]:
-        dt = 0.0 if self.last is None else view.time - self.last  # since the last tick
+        if view.phase != "recording":  # going to p_init: the script starts at init
+            return []
+        dt = self.period_s if self.last is None else view.time - self.last  # since the last
         self.last = view.time
         out: list[tuple] = []
         if self.index < 0:  # the first tick: the first repetition starts
