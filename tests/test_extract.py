@@ -346,3 +346,33 @@ def test_a_log_in_which_nothing_moved_is_a_clear_error(tmp_path):
     still.write_text("".join(log.read_text().splitlines(keepends=True)[:2]))  # p_init only
     status, _, err = sw_in_process("extract", str(still), "--out", str(tmp_path / "o.sw"))
     assert status == 1 and "nothing moved" in err, err
+
+
+DEMONSTRATION = """init: {T-p: 0 deg, K-p: 90 deg, H-p: -90 deg}
+moves:
+  - {move: T-p, rate: -3 deg/s, until: F_foot <= 0 N, pause: 2 s}
+  - {move: K-p, rate: -4 deg/s, until: lK-p <= 51.3 deg, pause: 1 s}
+  - {move: T-p, rate: +2 deg/s, until: F_foot >= 75.8 N, pause: 2 s}
+  - {move: K-p, rate: +3 deg/s, until: lK-p >= 90 deg, pause: 2 s}
+repeat: 3
+"""
+
+
+def test_a_recording_with_marks_and_pauses_makes_move_forward(tmp_path):
+    """Free teaching's log (`sw record`, a scripted operator with pauses, marks at each
+    repetition's start): the marks align the repetitions, the pauses measure the noise."""
+    (tmp_path / "demo.yaml").write_text(DEMONSTRATION)
+    log = tmp_path / "rec.jsonl"
+    status, _, err = sw_in_process("record", "--panel", "script", "--script",
+                                   str(tmp_path / "demo.yaml"), "--seed", "3", "--balance",
+                                   "5,0.3", "--log", str(log))
+    assert status == 0, err
+    recs = [recording.from_log(load(str(log)))]
+    assert recs[0].marks.sum() >= 3
+    ex = motion.extract(recs, "forward")
+    assert len(ex.alignment.repetitions) == 3 and not ex.alignment.skipped
+    assert [(s.steps[0][0], s.steps[0][1] > 0, s.exit.winner.reading, s.exit.winner.op)
+            for s in ex.states] == [("T-p", False, "F_foot", "<="), ("K-p", False, "lK-p", "<="),
+                                    ("T-p", True, "F_foot", ">="), ("K-p", True, "lK-p", ">=")]
+    assert ex.noise["F_lfoot"][1] > 50  # pairs of readings over the pauses
+    assert ex.balance == (5.0, 0.3)
