@@ -37,7 +37,7 @@ def main() -> None:
         start = time.perf_counter()
         result = session.run(run_plan)
         wall = time.perf_counter() - start
-        steps = session.backend.steps
+        physics_steps = session.backend.steps
 
     model = mujoco.MjModel.from_xml_string(scene_xml(robot))
     data = mujoco.MjData(model)
@@ -52,7 +52,7 @@ def main() -> None:
         "wall_s": round(wall, 3),
         "real_time_factor": round(result.duration_s / wall, 1),
         "raw_mujoco_real_time_factor": round(raw, 1),
-        "physics_steps": steps,
+        "physics_steps": physics_steps,
         "ticks": result.ticks,
         "loops": result.loops,
         "vs_raw": round(result.duration_s / wall / raw, 2),

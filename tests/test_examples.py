@@ -8,8 +8,8 @@
   paper's move_forward and travels no less a loop: on the mock with seeded sensor noise,
   at the shipped noise and with the noisy loadcells of motions/examples/mock-noisy.yaml
   (the comparison shown able to fail: the paper's motion is not better than itself); in
-  the simulator (marked sim) neither makes a premature transition and robust_forward
-  travels nearly as far.
+  the simulator (marked sim) robust_forward makes no more than the paper's and travels
+  nearly as far.
 - Without the balancer, robust_forward's guard stops it before the mock falls.
 - The mock's per-leg foot loads are the paper's model of both feet together wherever the
   paper's motions go (knees together, no thigh pushed past level), and a leg's own knee
@@ -191,9 +191,10 @@ def test_robust_forward_in_the_simulator():
                      [_run(paper_program, "move_forward", LOOPS, "sim")])
     robust = _figures(robust_program, "robust_forward",
                       [_run(robust_program, "robust_forward", LOOPS, "sim")])
-    # the simulator's servos are stiff (task space holds a foot within 1 cm): the feet
-    # land without overshoot, so neither fires early, and the dwell costs little travel
-    assert paper[0] == robust[0] == 0
+    # no noise to outwait there: the loads the measure finds lower on a second look are the
+    # seat's foam settling after each step of the lean, which a dwell does not change; the
+    # dwell costs little travel
+    assert robust[0] <= paper[0]
     assert robust[2] >= 0.97 * paper[2] and robust[3] >= 0.8 * paper[3]
 
 

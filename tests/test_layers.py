@@ -24,8 +24,8 @@ COMPILER = {"syntax", "lalr", "nodes", "lower", "exits", "ir", "check", "robot",
             "loader", "fmt", "render", "grammars"}
 PARSER_AND_CHECKER = {"syntax", "lalr", "grammars", "nodes", "lower", "exits", "check", "loader",
                       "fmt", "render"}
-# on top: the commands, the teaching panels (operators), the log reports
-TOP = {"commands", "panel", "logs", "report", "plots", "transitions", "__main__"}
+# on top: the commands, the teaching panels (operators), the log reports, extraction from logs
+TOP = {"commands", "panel", "logs", "report", "plots", "transitions", "extraction", "__main__"}
 # what drives or is a robot: protocols, clock, data files, backends, boards
 DRIVERS = {"runtime.protocols", "runtime.clock", "runtime.params", "runtime.backends",
            "runtime.boards"}
@@ -120,6 +120,13 @@ def test_reports_read_logs_alone():
     allowed = {"loader", "render", "ir", "logs", "report", "plots", "transitions"}
     assert _broken(files, lambda layer: _runtime(layer)
                    or layer in (COMPILER | TOP) - allowed) == []
+
+
+def test_extraction_reads_logs_and_writes_motions_without_the_runtime():
+    """`sw extract` needs no robot: logs in, a motion's text and thresholds out."""
+    files = _files("seatedwalk_dsl/extraction")
+    assert len(files) > 5
+    assert _broken(files, lambda layer: _runtime(layer) or layer in {"commands", "panel"}) == []
 
 
 def test_nothing_below_the_commands_imports_one():

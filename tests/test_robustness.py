@@ -276,8 +276,11 @@ def test_sw_experiments_randomize_prints_the_report_and_says_each_scene_on_stder
 
 @pytest.mark.slow
 @pytest.mark.sim
-def test_ctrl_c_stops_the_study_and_its_workers():
-    """About 4 s: Ctrl-C, to the terminal's process group, once the workers are running."""
+@pytest.mark.parametrize("how", ["ctrl-c", "sigterm-to-the-command", "sighup-to-the-command"])
+def test_ctrl_c_stops_the_study_and_its_workers(how):
+    """About 4 s each: Ctrl-C to the terminal's process group, or SIGTERM (a `timeout`, a
+    service manager) or SIGHUP (the terminal closed) to the command alone, once the
+    workers are running: exit 130, and no worker left behind."""
     pytest.importorskip("mujoco")
     if not os.path.isdir("/proc/self"):
         pytest.skip("reads the process group's members from /proc")
@@ -294,7 +297,10 @@ def test_ctrl_c_stops_the_study_and_its_workers():
     reader.start()
     try:
         wait_until(lambda: len(lines) >= 2, 60, "the nominal scene's line on stderr", proc=proc)
-        os.killpg(proc.pid, signal.SIGINT)
+        if how == "ctrl-c":
+            os.killpg(proc.pid, signal.SIGINT)
+        else:
+            proc.send_signal(signal.SIGTERM if how.startswith("sigterm") else signal.SIGHUP)
         assert proc.wait(timeout=30) == 130
         wait_until(lambda: not _running_in_group(proc.pid), 10, "the workers' exit")
     finally:
@@ -326,3 +332,26 @@ def test_a_worker_that_dies_is_a_clear_error_not_a_traceback():
     with pytest.raises(UsageError, match="a worker process died .* with 1 task under way"):
         with LocalPool(1) as pool:
             pool.run(os._exit, [("k", (3,))], lambda key, result: None)
+
+
+def test_a_drawn_scene_the_simulator_refuses_stops_the_study_before_any_run(monkeypatch):
+    """A range that draws a nonsense scene (here a foam thicker than the scene allows) is a
+    usage error naming the scene and its factors, before a single run is spent."""
+    import seatedwalk_dsl.runtime.backends.scene as scene
+
+    wide = copy.deepcopy(PARAMS)
+    wide["randomize"] = {"cushion.depth_m": [4.0, 5.0]}  # 0.24-0.30 m: more than 0.2
+    monkeypatch.setattr(scene, "load_params", lambda path=None: wide)
+
+    class Refusing:
+        where = "nowhere"
+
+        def __enter__(self):
+            raise AssertionError("a run was started")
+
+        def __exit__(self, *exc):
+            pass
+
+    with pytest.raises(UsageError, match=r"scene 0 of seed 3 cannot be simulated: sim.yaml "
+                       r"`cushion.depth_m`: .* \(its factors: cushion.depth_m x4"):
+        study(MOTIONS, 2, 3, Refusing(), motions=("move_forward",), loops=1)

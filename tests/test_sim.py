@@ -245,7 +245,7 @@ def descents(ticks) -> list[list[float]]:
 
 def test_the_soles_come_down_over_several_ticks_of_lean_fwd(forward, taught_walk):
     """The cushion and the thigh rests let the body rock forward slowly: the soles come down
-    through the last 60 mm over 5 ticks, at most 17 mm a tick (measured); on the old rigid
+    through the last 60 mm over 5 ticks, at most 19 mm a tick (measured); on the old rigid
     seat the robot tips off its buttocks and they drop 38-44 mm in one tick."""
     for name, changes, soft in (("shipped", None, True), ("rigid", RIGID, False)):
         result, ticks, _ = taught_walk if soft else walk(forward, changes)
@@ -253,7 +253,8 @@ def test_the_soles_come_down_over_several_ticks_of_lean_fwd(forward, taught_walk
         for loop, heights in enumerate(descents(ticks), 1):
             where = f"{name}, loop {loop}: {[round(h, 1) for h in heights]}"
             assert heights[0] > 60 and heights[-1] < 1, where  # from the air to the floor
-            drops = [a - b for a, b in zip(heights, heights[1:])]
+            above = [max(h, 0.0) for h in heights]  # not the soft sole's give on the floor
+            drops = [a - b for a, b in zip(above, above[1:])]
             below = len(heights) - 1 - next(i for i, h in enumerate(heights) if h <= 60)
             if soft:
                 assert max(drops) <= 20 and below >= 4, where
@@ -300,7 +301,7 @@ def loop_imbalance(ticks) -> list[float]:
 
 def test_e5_a_bag_tips_the_robot_off_the_foam_without_the_balancer(forward):
     """E5 in physics, 2 kg on the torso's left: without the balancer the foam creeps under
-    the heavier side, d grows loop over loop (+0.60 -> +1.21 measured) until the pelvis
+    the heavier side, d grows loop over loop (+0.42 -> +0.49 measured) until the pelvis
     rolls to its stop, and the run stops safely there; with the balancer, no fault."""
     off, ticks, writes = walk(forward, {"payload": BAG}, loops=3, balance=False)
     (fault,) = off.faults
@@ -309,14 +310,14 @@ def test_e5_a_bag_tips_the_robot_off_the_foam_without_the_balancer(forward):
     assert off.loops < 3
     grows = loop_imbalance(ticks)
     assert len(grows) >= 2 and all(b > a for a, b in zip(grows, grows[1:])), grows
-    assert grows[-1] > 1.5 * grows[0] > 0, grows
+    assert grows[-1] > 1.1 * grows[0] > 0, grows  # +0.42 -> +0.49 measured, then the fall
     # the safe stop: the fault's tick is logged, the posture last written is held
     assert ticks[-1]["fault"] == fault and ticks[-1]["loop"] == off.loops + 1
     assert writes[-1] == writes[-2] == list(ticks[-1]["joints"].values())
     on, ticks, _ = walk(forward, {"payload": BAG}, loops=3)
     assert on.faults == [] and on.loops == 3
     steady = [t["sensors"]["F_lhip"] - t["sensors"]["F_rhip"] for t in ticks if t["loop"] >= 1]
-    assert max(abs(d) for d in steady) < 0.5  # 0.23 measured
+    assert max(abs(d) for d in steady) < 0.5  # 0.26 measured
 
 
 def test_e5_without_the_foam_the_bag_does_not_tip_the_robot(forward):
@@ -346,6 +347,10 @@ NONSENSE = [
     ({"cushion.depth_m": -0.06}, "cushion.depth_m"),
     ({"cushion.depth_m": 0}, "cushion.depth_m"),  # a foam with stiffness but no thickness
     ({"cushion.depth_m": 0.5}, "cushion.depth_m"),
+    ({"seat.skin_s": True}, "seat.skin_s"),  # a YAML `true` is not a time
+    ({"mass_scale.torso": 0}, "mass_scale.torso"),
+    ({"mass_scale.foot": math.nan}, "mass_scale.foot"),
+    ({"payload.mass_kg": -2.0}, "payload.mass_kg"),
 ]
 
 
@@ -359,6 +364,14 @@ def test_a_nonsense_seat_is_refused_naming_its_key(changes, key):
         with Session(ROBOT, "sim", sim_params=scene(changes)) as session:
             entered.append(session)  # never: nothing moves
     assert str(err.value) == str(refused.value) and entered == []
+
+
+def test_a_mass_scale_of_a_link_the_robot_lacks_is_refused():
+    """A factor on no link would silently scale nothing."""
+    params = scene()
+    params["mass_scale"]["knee"] = 1.1  # the knee is a joint's small body, not a link mass
+    with pytest.raises(SceneError, match=r"sim.yaml `mass_scale.knee`: the robot has no link"):
+        scene_xml(ROBOT, params)
 
 
 @pytest.mark.parametrize("changes", [{}, {"cushion.stiffness_n_per_m": 0, "cushion.depth_m": 0},
@@ -396,7 +409,8 @@ def test_web_panel_teaches_on_the_simulator(tmp_path):
     assert status == 0, err
     partial = yaml.safe_load(panel.out.with_name(panel.out.name + ".partial").read_text())
     taught = partial["thresholds"]["lean_back"]
-    assert taught["value"] <= 0.5 and -40 <= taught["u"] < -20  # leaned well back, feet off
+    # leaned well back, feet off (from about -17 deg: the thighs rest on the seat too)
+    assert taught["value"] <= 0.5 and -40 <= taught["u"] < -12
 
 
 @pytest.mark.slow

@@ -1,47 +1,47 @@
 motion: rotate_left
 robot: musashi_olegs
 source_sha256: 38a748b1c20a5fb43e0342352f651d078d31a89de74f1364a57735ea4f49bf44
-taught: {by: script motions/teach/sim/rotate_left.yaml, backend: sim, at: '2026-12-22T12:12:18+00:00'}
+taught: {by: script motions/teach/sim/rotate_left.yaml, backend: sim, at: '2026-12-22T12:54:24+00:00'}
 thresholds:
   lift_left:
     value: 0.0
     unit: N
-    u: -92.4
-    tick: 15
-    time_s: 3.0
-    sensors: {F_lfoot: 0.0, F_rfoot: 54.033962, F_lhip: 0.854973, F_rhip: 0.592748}
+    u: -91.6
+    tick: 14
+    time_s: 2.8
+    sensors: {F_lfoot: 0.0, F_rfoot: 41.19948, F_lhip: 0.707923, F_rhip: 0.512464}
   open_legs:
     value: 30.4
     unit: deg
     u: 30.4
-    tick: 66
-    time_s: 13.2
-    sensors: {F_lfoot: 14.976982, F_rfoot: 18.721859, F_lhip: 0.675042, F_rhip: 0.528234}
+    tick: 65
+    time_s: 13.0
+    sensors: {F_lfoot: 14.095713, F_rfoot: 18.883768, F_lhip: 0.649473, F_rhip: 0.536978}
   plant_left:
-    value: 17.820755
+    value: 16.735465
     unit: N
-    u: -92.4
-    tick: 78
-    time_s: 15.6
-    sensors: {F_lfoot: 17.820755, F_rfoot: 20.732235, F_lhip: 0.661807, F_rhip: 0.522671}
+    u: -91.6
+    tick: 77
+    time_s: 15.4
+    sensors: {F_lfoot: 16.735465, F_rfoot: 20.538346, F_lhip: 0.63901, F_rhip: 0.53287}
   lift_right:
     value: 0.0
     unit: N
     u: -100.4
-    tick: 108
-    time_s: 21.6
-    sensors: {F_lfoot: 19.680965, F_rfoot: 0.0, F_lhip: 0.404374, F_rhip: 0.906508}
+    tick: 103
+    time_s: 20.6
+    sensors: {F_lfoot: 24.974754, F_rfoot: 0.0, F_lhip: 0.332043, F_rhip: 0.912304}
   close_legs:
     value: 3.2
     unit: deg
     u: 3.2
-    tick: 155
-    time_s: 31.0
-    sensors: {F_lfoot: 54.111212, F_rfoot: 0.0, F_lhip: 0.167068, F_rhip: 1.275272}
+    tick: 150
+    time_s: 30.0
+    sensors: {F_lfoot: 51.058506, F_rfoot: 0.0, F_lhip: 0.163762, F_rhip: 1.236792}
   plant_right:
-    value: 9.601976
+    value: 8.338388
     unit: N
-    u: -98.8
+    u: -94.8
     tick: 170
     time_s: 34.0
-    sensors: {F_lfoot: 50.746043, F_rfoot: 9.601976, F_lhip: 0.198007, F_rhip: 1.145798}
+    sensors: {F_lfoot: 38.796956, F_rfoot: 8.338388, F_lhip: 0.350786, F_rhip: 0.819237}

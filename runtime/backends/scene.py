@@ -32,6 +32,7 @@ from ..params import load_params as _load
 GRAVITY = -9.81
 AXES = {0: "1 0 0", 1: "0 1 0", 2: "0 0 1"}  # a joint's axis, by kinematics.Link.axis
 INERTIA = "1e-4 1e-4 1e-4"  # a joint's small body (its mass: kinematics.JOINT_MASS)
+JOINT_BODIES = ("torso_roll", "torso_pitch", "hip_yaw", "hip_roll", "knee")  # a joint's, small
 SEAT_HALF = (0.22, 0.22, 0.025)  # the seat's top: 44 cm square, 5 cm thick
 PAD_R = 0.02  # a buttock or thigh contact's sphere
 # a thigh's contact spheres hang below its axis so that they touch the seat's top when the
@@ -87,7 +88,7 @@ def _scale(link: kin.Link, params: dict) -> float:
 def _shapes(link: kin.Link, params: dict) -> str:
     """The geoms of a link's masses (where and how heavy: the kinematic model's)."""
     role = _role(link)
-    if role in ("torso_roll", "torso_pitch", "hip_yaw", "hip_roll", "knee"):
+    if role in JOINT_BODIES:
         ((at, kg),) = link.masses
         return f'<inertial pos="{_vec(at)}" mass="{_num(kg)}" diaginertia="{INERTIA}"/>'
     (at, kg), *pads = link.masses
@@ -128,21 +129,36 @@ def _checked_seat(p: dict, tree) -> dict:
                        *((f"cushion.{k}", cushion[k]) for k in ("stiffness_n_per_m",
                                                                  "creep_s", "depth_m")
                          if k in cushion)):
-        if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+        if not _number(value) or value < 0:
             raise SceneError(f"sim.yaml `{key}`: {value!r} is not a number >= 0")
     if cushion.get("stiffness_n_per_m") and not 0 < cushion["depth_m"] <= 0.2:
         raise SceneError(f"sim.yaml `cushion.depth_m`: {cushion['depth_m']!r} m is not a foam's "
                          "thickness (more than 0, at most 0.2)")
+    roles = {_role(link) for link in tree} - set(JOINT_BODIES)  # the links of a mass
+    for role, factor in (p.get("mass_scale") or {}).items():
+        if role not in roles:
+            raise SceneError(f"sim.yaml `mass_scale.{role}`: the robot has no link `{role}` "
+                             f"(its links: {', '.join(sorted(roles))})")
+        if not _number(factor) or factor <= 0:
+            raise SceneError(f"sim.yaml `mass_scale.{role}`: {factor!r} is not a number > 0")
+    payload = p.get("payload") or {}
+    if "mass_kg" in payload and (not _number(payload["mass_kg"]) or payload["mass_kg"] < 0):
+        raise SceneError(f"sim.yaml `payload.mass_kg`: {payload['mass_kg']!r} is not a number >= 0")
     rest = seat["thigh_rest_m"]
     thigh = next(link for link in tree if link.name == "l_knee").pos[0]
     room = SEAT_HALF[0] - kin.HIP_X  # from the hip to the seat's front edge
     if not isinstance(rest, list) or not all(
-            isinstance(x, (int, float)) and math.isfinite(x) and 0 <= x <= min(room, thigh)
+            _number(x) and 0 <= x <= min(room, thigh)
             for x in rest):
         raise SceneError(f"sim.yaml `seat.thigh_rest_m`: {rest!r} is not a list of distances "
                          f"along the thigh from the hip, each from 0 to {min(room, thigh):.2f} m "
                          "(where the thigh is over the seat)")
     return seat
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) \
+        and math.isfinite(value)
 
 
 def _pelvis_joints(params: dict) -> str:
@@ -166,7 +182,7 @@ def _cushion_depth(cushion: dict | None) -> float:
 def _cushion(cushion: dict | None, weight_n: float) -> str:
     """A viscoelastic foam cushion on the seat: under each buttock a strip of foam beneath
     each row of its FSR pads (inner, outer: the foam gives locally across the seat, while a
-    strip is stiff fore and aft; a thigh rests on the strip nearest it), each a spring in parallel with a dashpot (time constant
+    strip is stiff fore and aft; a thigh rests on whichever is under it), each a spring in parallel with a dashpot (time constant
     `creep_s`, the foam's creep); `stiffness_n_per_m` is a whole buttock's, `depth_m` the
     foam's thickness. Its free height is the sink under half the robot's weight per buttock,
     so that the loaded foam holds the buttocks where the rigid seat does; under an
@@ -237,17 +253,17 @@ def scene_xml(robot, params: dict | None = None) -> str:
     seat = _checked_seat(p, tree)
     skin = f' solref="{_num(seat["skin_s"])} 1"' if seat["skin_s"] else ""
     sole = f' solref="{_num(seat["sole_s"])} 1"' if seat["sole_s"] else ""
-    weight = -GRAVITY * (sum(kg * (_scale(link, p) if k == 0 else 1.0) for link in tree
-                             for k, (_, kg) in enumerate(link.masses))
-                         + (p.get("payload") or {}).get("mass_kg", 0.0))
+    # the foam is made for the robot as described: a heavier one (mass_scale, a payload)
+    # sinks deeper into it
+    weight = -GRAVITY * sum(kg for link in tree for _, kg in link.masses)
     cushion = _cushion(p.get("cushion"), weight)
     rows = sorted({abs(y) for _, y in kin.BUTTOCK_PADS})  # a pad's strip of the cushion
     rests = [(f"{side}_butt{i}", f"{side}_cushion{rows.index(abs(y))}" if cushion else "seat_top")
              for side in "lr" for i, (_, y) in enumerate(kin.BUTTOCK_PADS)]
-    hip_y = robot.body.lengths["hip_spacing"] / 2  # a thigh rests on its nearest strip
-    strip = min(range(len(rows)), key=lambda k: abs(rows[k] - hip_y))
-    rests += [(f"{side}_thigh{i}", f"{side}_cushion{strip}" if cushion else "seat_top")
-              for side in "lr" for i in range(len(seat["thigh_rest_m"]))]
+    rests += [(f"{side}_thigh{i}", under) for side in "lr"
+              for i in range(len(seat["thigh_rest_m"]))
+              for under in ([f"{side}_cushion{k}" for k in range(len(rows))] if cushion
+                            else ["seat_top"])]
     pairs = "".join(f'<pair geom1="{pad}" geom2="{under}"{skin} '
                     f'friction="{f["buttock"]} {f["buttock"]} 0.005 0.0001 0.0001"/>'
                     for pad, under in rests)

@@ -18,7 +18,9 @@ from typing import Sequence
 import numpy as np
 
 from ..protocols import Actuators, Pose, Sensors, Snapshot
-from .scene import load_params, scene_xml
+from .scene import SceneError, load_params, scene_xml
+
+SETTLE_CREEP = 0.02  # the foam's damping while the robot settles (8 s of creep in 0.16 s)
 
 
 
@@ -40,7 +42,10 @@ class SimBackend:
         self.mujoco = mujoco
         self.robot, self.clock = robot, clock
         self.params = params or load_params()
-        self.model = mujoco.MjModel.from_xml_string(scene_xml(robot, self.params))
+        try:
+            self.model = mujoco.MjModel.from_xml_string(scene_xml(robot, self.params))
+        except ValueError as err:  # MuJoCo refuses what the scene's checks let through
+            raise SceneError(f"MuJoCo cannot build the scene: {err}") from None
         self.data = mujoco.MjData(self.model)
         self.joint_names = tuple(robot.joints)
         self.sensor_names = tuple(robot.sensors)
@@ -61,12 +66,24 @@ class SimBackend:
         for name, angle in zip(self.joint_names, seated):  # start seated, then let it settle
             self.data.qpos[self.model.joint(name).qposadr[0]] = angle
         mujoco.mj_forward(self.model, self.data)
-        for _ in range(int(settle_s / self.model.opt.timestep)):
-            mujoco.mj_step(self.model, self.data)
+        self._settle(settle_s)
         self.origin = self.clock.now() - self.data.time  # physics time on the engine's clock
         self.steps = 0
         self.sensors = Sensors(self.sensor_names, self.snapshot)
         self.actuators = Actuators(self.joint_names, self.command)
+
+    def _settle(self, seconds: float) -> None:
+        """Let the seated robot come to rest, as one that has sat a while has: the foam's
+        creep (seconds) is sped up meanwhile, so that its strips start where their load
+        holds them rather than creeping through the motion's first loop."""
+        model, step = self.model, self.mujoco.mj_step
+        foam = [model.joint(j).dofadr[0] for j in range(model.njnt)
+                if "_cushion" in (model.joint(j).name or "")]
+        creep = model.dof_damping[foam].copy()
+        model.dof_damping[foam] = creep * SETTLE_CREEP
+        for _ in range(int(seconds / model.opt.timestep)):
+            step(model, self.data)
+        model.dof_damping[foam] = creep
 
     def _advance(self) -> None:
         target = self.clock.now() - self.origin
@@ -137,10 +154,12 @@ class SimBackend:
         return Snapshot(self.clock.now(), [values[n] for n in self.sensor_names], self.fallen())
 
     def fallen(self) -> str | None:
-        """A fall: the pelvis rolled on the seat to the scene's roll stop (pelvis_roll's
-        range, 11.5 deg), past which the stop, not the robot's buttocks, would hold the
-        body up: the robot is tipping off the chair."""
+        """A fall: the pelvis rolled on the seat to 95% of the scene's roll stop
+        (pelvis_roll's range, 11.5 deg: at 10.9 deg), past which the stop, not the robot's
+        buttocks, would hold the body up: the robot is tipping off the chair."""
         roll = float(self.data.qpos[self.roll])
+        if not math.isfinite(roll):
+            return "the physics diverged (the pelvis's roll is not a number): stopped"
         if abs(roll) < self.roll_stop:
             return None
         return (f"fall: the pelvis rolled {math.degrees(roll):+.1f} deg on the seat, to its "

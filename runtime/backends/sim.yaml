@@ -22,10 +22,10 @@ gains:
 # soles' rubber, as MuJoCo contact time constants (s; 0: MuJoCo's default, nearly rigid).
 seat: {skin_s: 0.15, sole_s: 0.1, thigh_rest_m: [0.06, 0.12]}
 # A viscoelastic foam cushion: under each buttock two strips running front to back (a
-# thigh rests on the outer one). Per buttock: its stiffness (N/m; 10000: the robot sinks
-# 16 mm into it; 0: no cushion, a rigid seat), its creep time constant (s: seat foam gives
+# thigh rests on whichever is under it). Per buttock: its stiffness (N/m; 14000: the robot sinks
+# 12 mm into it; 0: no cushion, a rigid seat), its creep time constant (s: seat foam gives
 # under a load over seconds), its thickness (m).
-cushion: {stiffness_n_per_m: 10000.0, creep_s: 8.0, depth_m: 0.06}
+cushion: {stiffness_n_per_m: 14000.0, creep_s: 8.0, depth_m: 0.06}
 fsr_full_scale_n: 150.0  # the force at which one FSR406 reads 1023 counts (no saturation when leaning)
 # The links' masses (the robot description's) times these factors; 1.0: as described.
 mass_scale: {pelvis: 1.0, torso: 1.0, thigh: 1.0, shank: 1.0, foot: 1.0}

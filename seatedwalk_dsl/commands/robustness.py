@@ -10,6 +10,7 @@ motion in a scene, as plain data), `study` (every task run, the report as data),
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import itertools
 import json
@@ -166,6 +167,7 @@ def study(folder: Path, scenes: int, seed: int, runner, *, motions=tuple(PAPER),
     params = load_params()
     spans = ranges(params)
     drawn: list[dict] = []
+    _simulable(next(iter(programs.values())), params, seed, scenes)
 
     def calls():
         for name in motions:
@@ -204,6 +206,23 @@ def study(folder: Path, scenes: int, seed: int, runner, *, motions=tuple(PAPER),
             "summary": {name: _summary(name, results[None][name],
                                        [d["motions"][name] for d in drawn])
                         for name in motions}}
+
+
+def _simulable(program, params: dict, seed: int, scenes: int) -> None:
+    """Every scene to be drawn builds (the scene's own checks), or a usage error naming the
+    first that does not, before anything runs."""
+    from ..runtime.backends.scene import SceneError, scene_xml
+
+    robot = next(iter(program.robots.values()))
+    for index in range(scenes):
+        scene, factors = draw(params, seed, index)
+        try:
+            scene_xml(robot, scene)
+        except SceneError as err:
+            drawn = ", ".join(f"{path} x{f:.3g}" for path, f in factors.items())
+            raise UsageError(f"scene {index} of seed {seed} cannot be simulated: {err} "
+                             f"(its factors: {drawn}); narrow sim.yaml's randomize ranges"
+                             ) from None
 
 
 def _success(motion: str, result: dict) -> bool:
@@ -288,6 +307,23 @@ def _figure(value, unit: str, with_unit: bool = True) -> str:
     return f"{text} {unit}" if with_unit else text
 
 
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """SIGTERM and SIGHUP (a terminal closed) stop a study as Ctrl-C does: the runs under way
+    stop, the rest never start, the workers (or the local Ray instance) exit, exit 130."""
+    import signal
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    before = {sig: signal.signal(sig, interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        yield
+    finally:
+        for sig, handler in before.items():
+            signal.signal(sig, handler)
+
+
 def _raw(value) -> str:
     return "-" if value is None else f"{value:.3f}"
 
@@ -312,8 +348,9 @@ def run(args) -> int:
     jobs = args.jobs or os.cpu_count() or 1
     runner = LocalPool(jobs) if args.ray is None else \
         RayTasks(None if args.ray == LOCAL_RAY else args.ray, jobs)
-    report = study(Path(args.motions), args.randomize, args.seed or 0, runner,
-                   progress=StudyProgress())
+    with _terminate_as_interrupt():
+        report = study(Path(args.motions), args.randomize, args.seed or 0, runner,
+                       progress=StudyProgress())
     print(json.dumps(report, indent=2) if args.json else table(report))
     return EXIT_OK if all(m["nominal"]["success"] for m in report["summary"].values()) \
         else EXIT_ERRORS

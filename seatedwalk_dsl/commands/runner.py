@@ -64,10 +64,19 @@ class LocalPool:
 
 def _worker_starts() -> None:
     """A worker leaves Ctrl-C to the command (it gets it too, as one of its group): an idle
-    one ignores it; in a run, the run's session stops the run."""
+    one ignores it; in a run, the run's session stops the run. A worker whose command is
+    gone, however it went, goes too (Linux: the kernel kills it), rather than idling on."""
+    import ctypes
+    import os
     import signal
+    import sys
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL))
+    if os.getppid() == 1:  # the command went before the line above
+        os._exit(1)
 
 
 class RayTasks:
