@@ -32,8 +32,9 @@ from seatedwalk_dsl.syntax import parse
 
 ROBOT = builtin("musashi_olegs")
 # per motion: (step scale, seed, rate) of each recording, and the loops of each. Slow
-# operators: a threshold is the mean of the first readings past it, so each tick's change
-# must be small against 10% of it (the rotations' 1.92 N and 5.24 N: steps of 0.1 deg).
+# operators: a threshold lies between the last readings before the stops and the first
+# past it, so each tick's change must be small against 10% of it (the rotations' 1.92 N
+# and 5.24 N: steps of 0.1 deg).
 DEMOS = {
     "move_forward": ([(0.5, 1, 5.0), (0.35, 2, 5.0), (0.25, 3, 10.0)], 3),
     "move_backward": ([(0.2, 1, 5.0), (0.15, 2, 5.0), (0.1, 3, 10.0)], 3),
@@ -108,9 +109,10 @@ def test_the_extracted_program_has_the_papers_structure(extracted):
 
 
 def test_thresholds_are_near_the_papers(extracted):
-    """Within 10% of the paper's; a threshold at 0 within the measured noise; one so small
-    that 10% of it is below the sensor's noise (1.92 N, 5.24 N against 0.5 N) within two
-    noise widths: a threshold is the mean of the first readings past it."""
+    """Within 10% of the paper's; a threshold at 0 within the measured noise. The rotations'
+    1.92 N and 5.24 N too, though 10% of them is below the loadcells' 0.5 N noise: the
+    threshold is the middle of the bracket between the readings before the stops and the
+    stops, not the mean of the stops (which a first reading past a level is above)."""
     name, paper, ex, out, _ = extracted
     program, _ = Loader().program(out)
     mine = list(program.motions.values())[0]
@@ -121,7 +123,7 @@ def test_thresholds_are_near_the_papers(extracted):
         if want == 0:
             assert abs(got) <= noise, (ours.name, got)
         else:
-            assert abs(got - want) <= max(0.1 * abs(want), 2 * noise), (ours.name, got, want)
+            assert abs(got - want) <= 0.1 * abs(want), (ours.name, got, want)
 
 
 def test_it_lints_clean_formats_unchanged_and_replays(extracted):
@@ -236,6 +238,41 @@ def test_the_cycle_is_the_motions_own_and_a_first_loop_that_skipped_a_state_is_s
     assert [s[1] for s in found.cycle] == [x for x in ((a, b, c, d))] or \
         [sig[1][0] for sig in found.cycle] == [a, b, c, d]
     assert len(found.repetitions) == 6 and len(found.skipped) == 9
+
+
+def test_a_threshold_is_the_middle_of_the_bracket_between_the_readings_and_the_stops():
+    """The operator stops at the first reading that meets the condition: every reading
+    before a stop is below C (for >=), every stop at or above it."""
+    from seatedwalk_dsl.extraction import exits
+
+    before = [np.array([0.0, 1.0, 1.8]), np.array([0.4, 1.9])]
+    assert exits._bracketed(">=", np.array([2.6, 2.0]), before) == pytest.approx(1.95)
+    assert exits._bracketed("<=", np.array([0.5, 0.3]), [np.array([3.0, 0.9])]) == \
+        pytest.approx(0.7)
+    # no bracket (a reading before a stop already past one of them): the stops' mean
+    assert exits._bracketed(">=", np.array([2.0, 3.0]), [np.array([2.5])]) == 2.5
+
+
+def test_the_step_is_the_pace_of_the_travel_not_of_the_slow_last_ticks():
+    from seatedwalk_dsl.extraction import exits
+
+    assert exits._pace(np.array([2.0] * 5 + [0.2] * 10)) == 2.0
+    assert exits._pace(np.array([1.0, 1.0, 1.0])) == 1.0
+
+
+def test_marks_only_around_the_whole_demonstration_bound_it_and_the_cycle_is_found():
+    def seg(name, up, start):
+        return segment.Segment(start, start + 1, "drive", (segment.Target(name, ((0, 1),),
+                                                                          1.0 if up else -1.0),))
+    order = [("K-p", False)] + [("T-p", False), ("K-p", True), ("T-p", True),
+                                ("K-p", False)] * 3
+    segs = [seg(n, u, 3 * i + 1) for i, (n, u) in enumerate(order)]
+    marks = np.zeros(45, dtype=bool)
+    marks[[3, 40]] = True  # the script's: where it starts (after going to init), its end
+    found = align.align([segs], [marks])
+    assert [sig[1][0] for sig in found.cycle] == [("T-p", False), ("K-p", True),
+                                                  ("T-p", True), ("K-p", False)]
+    assert len(found.repetitions) == 3 and [s.start for _, s in found.skipped] == [1]
 
 
 def test_marks_start_repetitions():

@@ -1,6 +1,8 @@
 """Repetitions: which segment of which recording is state i of the motion.
 
-With marks (a recording's ticks that start a repetition), each mark starts one. Without,
+With marks (a recording's ticks that start a repetition), each mark starts one (if the
+marked spans repeat one sequence of states at least twice). Without (or when they do not:
+marks only where the demonstration starts and ends, which then bound it),
 the repetitions are found as the sequence of segment signatures (what moved, which way)
 that repeats most: every window of consecutive signatures of every recording is a
 candidate cycle, and a recording is read from its start, taking the cycle wherever it
@@ -54,7 +56,10 @@ def _take(sigs: list, cycle: tuple) -> list[int]:
 def by_marks(per_rec: list[list[Segment]], marks: list[np.ndarray]) -> Alignment | None:
     """Repetitions from marks, if any recording has them: each segment belongs to the
     repetition of the last mark at or before its start. The cycle is the most common
-    sequence of signatures among them; the others are set aside."""
+    sequence of signatures among them; the others are set aside. Marks whose spans never
+    repeat one sequence (a demonstration marked only where it starts and ends, as a
+    script without `repeat` is) say nothing of the repetitions: None, and the cycle is
+    found as without marks."""
     if not any(m.any() for m in marks):
         return None
     groups: list[tuple[int, list[Segment]]] = []
@@ -74,6 +79,8 @@ def by_marks(per_rec: list[list[Segment]], marks: list[np.ndarray]) -> Alignment
         key = tuple(s.signature for s in segs)
         counts[key] = counts.get(key, 0) + 1
     cycle = max(counts, key=lambda c: (counts[c], len(c)))
+    if counts[cycle] < 2:  # marks around the whole demonstration, not each repetition
+        return None
     reps = []
     for r, segs in groups:
         if tuple(s.signature for s in segs) == cycle:
@@ -113,5 +120,24 @@ def by_cycle(per_rec: list[list[Segment]]) -> Alignment:
     return Alignment(best or (), tuple(reps), tuple(skipped))
 
 
+def within_marks(per_rec: list[list[Segment]], marks: list[np.ndarray]):
+    """Each recording's segments from its first mark to its last (to its end with one
+    mark; all of them with none), and the (recording, segment) outside: the marks bound
+    the demonstration, so going to its initial posture is not part of it."""
+    inside, outside = [], []
+    for r, (segs, mark) in enumerate(zip(per_rec, marks)):
+        at = np.flatnonzero(mark)
+        first = at[0] if len(at) else -1
+        last = at[-1] if len(at) > 1 else np.inf
+        inside.append([s for s in segs if first <= s.start < last])
+        outside += [(r, s) for s in segs if not first <= s.start < last]
+    return inside, outside
+
+
 def align(per_rec: list[list[Segment]], marks: list[np.ndarray]) -> Alignment:
-    return by_marks(per_rec, marks) or by_cycle(per_rec)
+    found = by_marks(per_rec, marks)
+    if found is not None:
+        return found
+    inside, outside = within_marks(per_rec, marks)
+    found = by_cycle(inside)
+    return Alignment(found.cycle, found.repetitions, tuple(outside) + found.skipped)

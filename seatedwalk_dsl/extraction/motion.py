@@ -1,7 +1,8 @@
 """The extracted motion as data: recordings -> segments -> repetitions -> exits -> states.
 
 `extract(recordings)` runs the steps; what it returns is what `write` prints and `report`
-explains. Steps per tick: each repetition's median speed (in its own log's rate), the
+explains. Steps per tick: each repetition's pace (the speed at which half its travel was
+made, in its own log's rate: not the slow last ticks an operator stops on), the
 median of those over the repetitions, at the rate of the written motion (the logs' rate),
 rounded to two significant digits and never faster than the joints allow. The balancer's
 gains are the ones the headers give (`sw record` writes them), else fitted to the logged

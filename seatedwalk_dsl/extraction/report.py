@@ -47,8 +47,8 @@ def text(ex: Extraction) -> str:
             continue
         steps = ", ".join(f"{t} {num(q)}" for t, q in state.steps)
         speeds = ", ".join(num(s.speed) for s in e.stops)
-        out.append(f"state {state.name}: step {steps} per tick (median of the repetitions' "
-                   f"speeds {speeds} per s, at {num(ex.rate)} Hz)")
+        out.append(f"state {state.name}: step {steps} per tick (median of the repetitions' paces "
+                   f"{speeds} per s, at {num(ex.rate)} Hz)")
         out.append(f"  {'candidate':<16} {'C':>10} {'spread':>8} {'in u':>7} {'noise':>7} "
                    f"{'travel/σ':>9} {'early':>5}  verdict")
         ranked = sorted(e.candidates, key=lambda c: (c is not e.winner, not c.good,
