@@ -22,7 +22,8 @@ def arguments(parser) -> None:
         "the sequence of states that repeats. For each state the exit is the sensor, derived "
         "sensor or moved joint, with <= or >=, whose value at the stops agrees best across "
         "the repetitions, that travels clear of the noise measured in the logs, and that was "
-        "not already true before the stop; its threshold is the mean of the stop values. "
+        "not already true before the stop; its threshold is the middle of the bracket between "
+        "the readings before the stops and the stops (else their mean). "
         "Writes FILE.sw (each threshold a taught C), FILE.thresholds.yaml beside it (with "
         "the logs, ticks, mean and spread of each value) and prints a report of the "
         "candidates weighed.")
