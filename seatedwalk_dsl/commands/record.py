@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import re
 import sys
-import threading
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -198,24 +197,9 @@ def _operator(args, demo, view, robot, targets):
         return DemoOperator(demo, targets.ranges, robot.safety.safe_joint_speed,
                             1 / args.rate), lambda: None
     from ..panel.free import FreeOperator
-    from ..panel.web import PanelServer, is_loopback, make_app, new_token, url
+    from ..panel.web import new_token, serve
 
     token = args.token if args.token is not None else new_token()
     operator = FreeOperator(view, robot, targets)
-    server = PanelServer(make_app(operator, token, args.host, page="record.html"), args.host,
-                         args.port)
-    try:
-        port = server.start()
-    except OSError as err:
-        raise UsageError(str(err)) from None
-    print(f"recording panel: {url(args.host, port, token)}", flush=True)
-    if not is_loopback(args.host):
-        print(f"note: the panel listens on {args.host}, off loopback, unencrypted: whoever "
-              f"learns the address can drive the robot", file=sys.stderr)
-
-    def close():
-        operator.publish(view)  # the page shows how the recording ended
-        threading.Event().wait(0.5)
-        server.stop()
-
+    close = serve(operator, view, token, args.host, args.port, "recording", "record.html")
     return operator, close

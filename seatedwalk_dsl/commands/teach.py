@@ -10,7 +10,6 @@ others.
 from __future__ import annotations
 
 import sys
-import threading
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -365,25 +364,11 @@ def _operator(args, view, robot, backend):
         except ScriptError as err:
             raise UsageError(str(err)) from None
     if args.panel == "web":
-        from ..panel.web import PanelServer, WebOperator, is_loopback, make_app, new_token, url
+        from ..panel.web import WebOperator, new_token, serve
 
         token = args.token if args.token is not None else new_token()
         operator = WebOperator(view)
-        server = PanelServer(make_app(operator, token, args.host), args.host, args.port)
-        try:
-            port = server.start()
-        except OSError as err:
-            raise UsageError(str(err)) from None
-        print(f"teaching panel: {url(args.host, port, token)}", flush=True)
-        if not is_loopback(args.host):
-            print(f"note: the panel listens on {args.host}, off loopback, unencrypted: whoever "
-                  f"learns the address can drive the robot", file=sys.stderr)
-
-        def close():
-            operator.publish(view)  # the page shows how the session ended
-            threading.Event().wait(0.5)
-            server.stop()
-
+        close = serve(operator, view, token, args.host, args.port, "teaching")
         return operator, close
     from ..panel.keys import KeysOperator
 

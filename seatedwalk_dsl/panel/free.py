@@ -16,9 +16,9 @@ import queue
 import threading
 from typing import Annotated, Literal
 
-from pydantic import Field, StrictFloat, StrictStr, TypeAdapter, ValidationError
+from pydantic import Field, StrictFloat, StrictStr, TypeAdapter
 
-from .web import MAX_MESSAGE, _Msg, plain
+from .web import _Msg, parse, plain
 
 
 class SetJoint(_Msg):
@@ -80,14 +80,9 @@ class FreeOperator:
 
     def accept(self, raw: str) -> str | None:
         """Validate one message from the page; queue it, or say what is wrong with it."""
-        if len(raw.encode("utf-8", "replace")) > MAX_MESSAGE:
-            return f"message too long (at most {MAX_MESSAGE} bytes)"
-        try:
-            message = Message.validate_json(raw)
-        except ValidationError as err:
-            problem = err.errors()[0]
-            where = ".".join(map(str, problem["loc"])) or "-"
-            return f"invalid message: {problem['msg']} at {where}"
+        message, problem = parse(raw, Message)
+        if problem:
+            return problem
         phase = self.view()["phase"]
         if phase != "recording" and message.type not in ("stop", "estop"):
             return ("going to the initial posture: wait" if phase == "p_init" else

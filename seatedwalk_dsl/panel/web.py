@@ -73,6 +73,44 @@ class Button(_Msg):
 Message = TypeAdapter(Annotated[SetU | ChooseExit | Button, Field(discriminator="type")])
 
 
+def parse(raw: str, kind: TypeAdapter):
+    """(the message, None) from one frame of the page, or (None, what is wrong with it)."""
+    if len(raw.encode("utf-8", "replace")) > MAX_MESSAGE:
+        return None, f"message too long (at most {MAX_MESSAGE} bytes)"
+    try:
+        return kind.validate_json(raw), None
+    except ValidationError as err:
+        problem = err.errors()[0]
+        where = ".".join(map(str, problem["loc"])) or "-"
+        return None, f"invalid message: {problem['msg']} at {where}"
+
+
+def serve(operator, view, token: str, host: str, port: int, what: str,
+          page: str = "index.html"):
+    """Start the panel's server for `operator`; print its address (and a warning off
+    loopback); the `close` that shows the page how the session ended (`view`) and stops it."""
+    import sys
+
+    from ..usage import UsageError
+
+    server = PanelServer(make_app(operator, token, host, page), host, port)
+    try:
+        bound = server.start()
+    except OSError as err:
+        raise UsageError(str(err)) from None
+    print(f"{what} panel: {url(host, bound, token)}", flush=True)
+    if not is_loopback(host):
+        print(f"note: the panel listens on {host}, off loopback, unencrypted: whoever "
+              f"learns the address can drive the robot", file=sys.stderr)
+
+    def close():
+        operator.publish(view)  # the page shows how the session ended
+        threading.Event().wait(0.5)
+        server.stop()
+
+    return close
+
+
 def is_loopback(host: str) -> bool:
     if host.lower() == "localhost":
         return True
@@ -143,14 +181,9 @@ class WebOperator:
 
     def accept(self, raw: str) -> str | None:
         """Validate one message from the page; queue it, or say what is wrong with it."""
-        if len(raw.encode("utf-8", "replace")) > MAX_MESSAGE:
-            return f"message too long (at most {MAX_MESSAGE} bytes)"
-        try:
-            message = Message.validate_json(raw)
-        except ValidationError as err:
-            problem = err.errors()[0]
-            where = ".".join(map(str, problem["loc"])) or "-"
-            return f"invalid message: {problem['msg']} at {where}"
+        message, problem = parse(raw, Message)
+        if problem:
+            return problem
         view = self.view()
         state = self.description["states"][view["index"]]
         if view["phase"] in ("running", "replay") and message.type not in ("stop", "estop"):
