@@ -240,9 +240,8 @@ def test_a_small_study_in_worker_processes(local_report):
     # the nominal scene is the one `sw experiments --robot sim` runs E1 in
     result, _ = _Lab(MOTIONS, "sim").run("move_forward", 1)
     nominal_run = local_report["nominal"]["move_forward"]
-    assert nominal_run["loops"] == result.loops
-    if result.loops:
-        assert nominal_run["progress"] == sum(lp.dx for lp in result.per_loop) / result.loops
+    assert nominal_run["loops"] == result.loops == 1  # the taught thresholds fit the scene
+    assert nominal_run["progress"] == result.per_loop[0].dx
     assert json.loads(json.dumps(local_report)) == local_report  # plain data
 
 
@@ -264,8 +263,8 @@ def test_sw_experiments_randomize_prints_the_report_and_says_each_scene_on_stder
                           "--json")
     report = json.loads(out)  # stdout is the JSON alone
     assert "Traceback" not in err
-    assert status == (0 if all(m["nominal"]["success"] for m in report["summary"].values())
-                      else 1)
+    # the nominal scene is the shipped one, whose taught motions all succeed: exit 0
+    assert status == 0 and all(m["nominal"]["success"] for m in report["summary"].values())
     assert list(report["summary"]) == list(PAPER) and report["study"]["loops"] == 3
     assert report["scenes"][0]["factors"] == draw(PARAMS, 4, 0)[1]
     lines = err.splitlines()
