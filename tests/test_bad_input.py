@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from helpers import REPO
+from helpers import REPO, sw
 
 SECRET = "TOP-SECRET-LINE-7f3a"
 CLEAR = re.compile(r"^(sw( \w+)?: error: |error\[SW\d{3}\]: |[^:\s]+:\d+:\d+: SW\d{3} )", re.M)
@@ -211,3 +211,21 @@ def test_no_escape_sequence_reaches_the_terminal(workdir, argv):
     said = done.stdout + done.stderr
     assert done.returncode in (1, 2) and b"\x1b" not in said and b"\x07" not in said, said
     assert b"\\x1b" in said or b"SW401" in said
+
+
+@pytest.mark.parametrize("argv", [
+    ["run", "motions/move_forward.sw"],
+    ["teach", "motions/move_forward.sw", "--panel", "script", "--script",
+     "motions/teach/move_forward.yaml"],
+    ["record", "--panel", "script", "--script", "demo.yaml"],
+], ids=["run", "teach", "record"])
+def test_the_hardware_never_runs_on_a_simulated_clock(workdir, argv):
+    """--fast ticks as fast as the machine allows: a step sized for a control period would
+    reach real joints at once. Refused before the config is read, nothing moved."""
+    (workdir / "hw.yaml").write_text("not read\n")
+    before = _digest(workdir)
+    status, out, err = sw(*argv, "--robot", "hardware", "--config", "hw.yaml", "--fast",
+                          cwd=workdir)
+    assert status == 2 and "Traceback" not in err, err
+    assert "--robot hardware always runs on the wall clock" in err
+    assert _digest(workdir) == before

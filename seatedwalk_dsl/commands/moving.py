@@ -32,17 +32,24 @@ def check_backend_args(args) -> None:
     """What the backend flags must agree on, found before anything is opened."""
     if args.robot != "mock" and (args.seed is not None or getattr(args, "mock_params", None)):
         raise UsageError(f"--seed and --mock-params are for the mock, not --robot {args.robot}")
+    if args.robot == "hardware" and getattr(args, "realtime", None) is False:
+        raise UsageError("--fast is a simulated clock: the robot's joints move in real time, "
+                         "so --robot hardware always runs on the wall clock")
 
 
 def session_for(args, robot, mock_params=None, config=None, realtime: bool | None = None):
     """The session `--robot`, `--realtime`/`--fast`, `--seed` and `--no-balance` ask for;
-    without `--realtime`/`--fast` the wall clock is `realtime`'s choice, or the hardware's."""
+    without `--realtime`/`--fast` the wall clock is `realtime`'s choice. The hardware is
+    always on the wall clock: a simulated one would tick as fast as the machine allows, and
+    each tick's step, sized for a control period, would reach the joints at once."""
     from ..runtime.session import Session
 
-    if args.realtime is not None:
+    if args.robot == "hardware":
+        realtime = True
+    elif args.realtime is not None:
         realtime = args.realtime
     elif realtime is None:
-        realtime = args.robot == "hardware"
+        realtime = False  # the mock and the simulator: as fast as the machine allows
     return Session(robot, args.robot, realtime=realtime, seed=args.seed,
                    mock_params=mock_params, config=config, balance=not args.no_balance)
 

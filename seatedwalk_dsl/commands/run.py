@@ -32,7 +32,7 @@ def arguments(parser) -> None:
                         "motion's <stem>.thresholds.yaml (default: beside each motion)")
     moving.backend_arguments(
         parser, fast="simulated clock, as fast as possible (default on mock and sim)",
-        realtime="wall clock (default on hardware)")
+        realtime="wall clock (always on hardware)")
     parser.add_argument("--loops", type=options.positive_int, metavar="N",
                         help="loops of a motion, runs of a sequence (default 1)")
     parser.add_argument("--set", action="append", metavar="STATE=QUANTITY",

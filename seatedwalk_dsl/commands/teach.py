@@ -30,8 +30,11 @@ def arguments(parser) -> None:
     parser.add_argument("file", metavar="FILE", help="a .sw file")
     parser.add_argument("--motion", metavar="NAME",
                         help="motion to teach (default: the file's only or last one)")
-    moving.backend_arguments(parser, fast="simulated clock (default with --panel script)",
-                             realtime="wall clock (default with a person at the panel)")
+    moving.backend_arguments(parser,
+                             fast="simulated clock (default with --panel script; never on "
+                             "hardware)",
+                             realtime="wall clock (default with a person at the panel, and "
+                             "always on hardware)")
     parser.add_argument("--panel", choices=("web", "keys", "script"), default="web",
                         help="operator input (default: web)")
     parser.add_argument("--script", metavar="FILE", help="teaching script (--panel script)")
