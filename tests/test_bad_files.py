@@ -414,6 +414,9 @@ MOVE = "  - {move: T-p, rate: -2 deg/s, for: 1 s}\n"
     ("x: &a {move: T-p, rate: -2 deg/s, for: 1 s}\nmoves:\n  - *a\n", ":3:5: YAML aliases"),
     ("moves:\n  - {move: T-p, move: K-p, rate: -2 deg/s, for: 1 s}\n", ":2:17: duplicate key"),
     ("- move\n", ":1: a demonstration script is a mapping"),
+    # a group and one of its members: two targets for one joint, a `go` that never arrives
+    ("moves:\n  - {go: {K-p: 10 deg, lK-p: 80 deg}, in: 1 s}\n",
+     ":2: `go` moves lK-p twice (by K-p and by lK-p)"),
 ])
 def test_a_bad_demonstration_script_is_refused_by_line_before_anything_moves(tmp_path, text,
                                                                               said):

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from helpers import REPO
+from helpers import REPO, sw
 from seatedwalk_dsl.commands import main
 from seatedwalk_dsl.extraction import align, motion, recording, segment
 from seatedwalk_dsl.fmt import format_module
@@ -413,3 +413,21 @@ def test_a_recording_with_marks_and_pauses_makes_move_forward(tmp_path):
                                     ("T-p", True, "F_foot", ">="), ("K-p", True, "lK-p", ">=")]
     assert ex.noise["F_lfoot"][1] > 50  # pairs of readings over the pauses
     assert ex.balance == (5.0, 0.3)
+
+
+def test_extract_never_writes_over_what_it_should_keep(tmp_path):
+    """A report given the motion's (or its thresholds') path is refused before anything is
+    written; a motion already at --out is kept as a numbered backup, as a thresholds file is."""
+    status, _, err = sw("run", str(REPO / "motions" / "move_forward.sw"), "--loops", "2",
+                        "--no-mcap", "--log", str(tmp_path / "r.jsonl"))
+    assert status == 0, err
+    mine = (REPO / "motions" / "move_forward.sw").read_text()
+    (tmp_path / "m.sw").write_text(mine)
+    for report in ("m.sw", "m.thresholds.yaml"):
+        status, _, err = sw("extract", "r.jsonl", "--out", "m.sw", "--report", report,
+                            cwd=tmp_path)
+        assert status == 2 and "give the report a file of its own" in err, err
+        assert (tmp_path / "m.sw").read_text() == mine
+    status, _, err = sw("extract", "r.jsonl", "--out", "m.sw", cwd=tmp_path)
+    assert status == 0 and "kept the old m.sw as" in err, err
+    assert (tmp_path / "m.sw.~1~").read_text() == mine

@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from helpers import CHROMIUM, REPO, receive, wait_until
+from helpers import CHROMIUM, REPO, receive, sw, wait_until
 
 from seatedwalk_dsl import logs
 from seatedwalk_dsl.commands import main
@@ -471,3 +471,17 @@ def test_e_stop_is_heard_while_going_to_the_initial_posture(tmp_path):
     assert operator.phases == ["p_init"] * 4
     assert [t["state"] for t in ticks] == ["p_init"] * 3  # the e-stop's tick moves nothing
     assert [t["joints"]["T-p"] for t in ticks] == [28.0, 26.0, 24.0]
+
+
+def test_the_balancer_too_is_followed_at_the_safe_speed(tmp_path):
+    """Huge gains ask T-r for tens of degrees in one tick; it moves at most the safe step."""
+    (tmp_path / "lean.yaml").write_text(
+        "moves:\n  - {move: T-p, rate: -2 deg/s, for: 4 s}\n"
+        "  - {move: T-p, rate: 2 deg/s, for: 4 s}\n")
+    status, _, err = sw("record", "--panel", "script", "--script", "lean.yaml", "--balance",
+                        "100,0", "--seed", "1", "--log", "r.jsonl", cwd=tmp_path)
+    assert status == 0, err
+    rows = [json.loads(line) for line in (tmp_path / "r.jsonl").read_text().splitlines()]
+    roll = [r["joints"]["T-r"] for r in rows if r.get("joints")]
+    steps = [abs(b - a) for a, b in zip(roll, roll[1:])]
+    assert len(roll) > 30 and max(steps) <= 2.0 + 1e-9 and max(steps) > 1.0  # 10 deg/s at 5 Hz

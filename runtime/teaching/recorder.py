@@ -179,7 +179,13 @@ class Recorder:
                 else:
                     cmd[j] += math.copysign(step, delta)
                     arrived = False
-            bal = engine.balance_step(self.motion, snap.values, cmd) if balancer else None
+            if balancer is not None:  # the PI's output, followed at the safe speed too
+                was = cmd[balancer.joint]
+                bal = engine.balance_step(self.motion, snap.values, cmd)
+                step = self.max_step[balancer.joint]
+                cmd[balancer.joint] = was + max(-step, min(step, cmd[balancer.joint] - was))
+            else:
+                bal = None
             try:
                 engine.backend.actuators.write(cmd)
             except Exception as err:

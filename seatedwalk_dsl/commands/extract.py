@@ -58,6 +58,9 @@ def _outputs(args) -> tuple[Path, Path]:
             check_output(path, what)
         except OutputError as err:
             raise UsageError(f"cannot write {shown(err)}") from None
+    if args.report and Path(args.report).resolve() in (out.resolve(), beside.resolve()):
+        raise UsageError(f"--report {shown(args.report)}: that is where the motion or its "
+                         "thresholds go; give the report a file of its own")
     return out, beside
 
 
@@ -89,7 +92,9 @@ def run(args) -> int:
     from ..atomic import write_atomic
 
     out.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(out, text)
+    old = write_atomic(out, text, backup=out.exists())  # a motion there is kept, not lost
+    if old is not None:
+        print(printable(f"kept the old {out.name} as {old}"), file=sys.stderr)
     try:
         kept = thresholds.write(beside, ex.name, write.entry(ex, text))
     except ValueError as err:

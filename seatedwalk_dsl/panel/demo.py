@@ -222,6 +222,16 @@ class Demo:
                 raise DemoError(f"{self._where(line)}: `go` names no joint")
             posture = {name: self._angle(text, name, self.line("moves", k, "go", name), "go")
                        for name, text in move.go.items()}
+            named: dict[str, str] = {}  # joint -> the name in the `go` that moves it
+            for name in posture:
+                members = self.robot.members(name) if name in self.robot.groups \
+                    else ((name, 1),)
+                for joint, _ in members:
+                    if joint in named:  # two targets for one joint: it could never arrive
+                        raise DemoError(f"{self._where(self.line('moves', k, 'go', name))}: "
+                                        f"`go` moves {joint} twice (by {named[joint]} and by "
+                                        f"{name}): name each joint once")
+                    named[joint] = name
             in_s = None if move.in_ is None else \
                 self._seconds(move.in_, self.line("moves", k, "in"), "in", zero=False)
             return Go(f"{k + 1}:go", line, posture, in_s, pause)
