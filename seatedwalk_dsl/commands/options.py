@@ -32,6 +32,15 @@ def motion_files(paths: list[str]) -> list[Path]:
     return files
 
 
+def add_panel_server(parser) -> None:
+    """--host, --port, --token: where the web panel listens and the token it asks for."""
+    parser.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
+    parser.add_argument("--port", type=port, default=0, help="web panel port (default: a free one)")
+    parser.add_argument("--token", type=token,
+                        help="web panel access token (default: a random one per session; "
+                        "always required, printed in the address)")
+
+
 def add_param(parser, sequences: bool = True) -> None:
     """`--param NAME=QUANTITY`, for the commands that run a motion (`sequences`: and run
     sequences, whose own arguments win)."""

@@ -53,12 +53,7 @@ def arguments(parser) -> None:
                         help="run the buttock balancer on T-r with these gains, as a motion's "
                         "`balance buttock p P i I` (default: off; while it is on, T-r is "
                         "the balancer's and the operator cannot move it)")
-    parser.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
-    parser.add_argument("--port", type=options.port, default=0,
-                        help="web panel port (default: a free one)")
-    parser.add_argument("--token", type=options.token,
-                        help="web panel access token (default: a random one per session; "
-                        "always required, printed in the address)")
+    options.add_panel_server(parser)
     parser.add_argument("--log", metavar="FILE",
                         help="the recording's log (default: runs/record-<name>-<UTC time>.jsonl, "
                         "<name> the script's stem, or `free`)")

@@ -44,12 +44,7 @@ def arguments(parser) -> None:
     parser.add_argument("--state", metavar="NAME", help="re-teach this state only; keep the others")
     options.add_param(parser, sequences=False)
     parser.add_argument("--resume", action="store_true", help="go on from <out>.partial")
-    parser.add_argument("--host", default="127.0.0.1", help="web panel address (default 127.0.0.1)")
-    parser.add_argument("--port", type=options.port, default=0,
-                        help="web panel port (default: a free one)")
-    parser.add_argument("--token", type=options.token,
-                        help="web panel access token (default: a random one per session; "
-                        "always required, printed in the address)")
+    options.add_panel_server(parser)
     parser.add_argument("--log", metavar="FILE",
                         help="teaching log (default: runs/teach-<motion>-<UTC time>.jsonl)")
 

@@ -10,15 +10,12 @@ is answered with an error and never moves a joint.
 
 from __future__ import annotations
 
-import dataclasses
 import math
-import queue
-import threading
 from typing import Annotated, Literal
 
 from pydantic import Field, StrictFloat, StrictStr, TypeAdapter
 
-from .web import _Msg, parse, plain
+from .web import PageOperator, _Msg, parse, plain
 
 
 class SetJoint(_Msg):
@@ -51,32 +48,13 @@ def description(view, robot, targets) -> dict:
                   "units": units, "derived": {n: list(d.sum) for n, d in robot.derived.items()}})
 
 
-class FreeOperator:
+class FreeOperator(PageOperator):
     """Commands from the page, queued until the recorder's next tick; the view, for the page."""
 
     def __init__(self, view, robot, targets):
-        self.commands: queue.SimpleQueue = queue.SimpleQueue()
-        self._lock = threading.Lock()
+        super().__init__(view)
         self.targets = targets
         self.description = description(view, robot, targets)
-        self._view = plain(dataclasses.asdict(view))
-
-    def poll(self, view) -> list[tuple]:
-        self.publish(view)
-        out = []
-        while True:
-            try:
-                out.append(self.commands.get_nowait())
-            except queue.Empty:
-                return out
-
-    def publish(self, view) -> None:
-        with self._lock:
-            self._view = plain(dataclasses.asdict(view))
-
-    def view(self) -> dict:
-        with self._lock:
-            return self._view
 
     def accept(self, raw: str) -> str | None:
         """Validate one message from the page; queue it, or say what is wrong with it."""

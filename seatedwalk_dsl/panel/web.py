@@ -145,25 +145,21 @@ def dumps(data) -> str:
     return json.dumps(plain(data), allow_nan=False)
 
 
-class WebOperator:
-    """Commands from the page, queued until the teacher's next tick; the view, for the page."""
+class PageOperator:
+    """An operator at a page: its commands queued until the next tick; the view, published
+    each tick for the page (`_encode`: the view as the page reads it)."""
 
     def __init__(self, view):
         self.commands: queue.SimpleQueue = queue.SimpleQueue()
         self._lock = threading.Lock()
         self._view = self._encode(view)
-        self.description = plain({"motion": view.motion, "states": view.states})
 
     @staticmethod
     def _encode(view) -> dict:
-        data = dataclasses.asdict(view)
-        data["states"] = [{"name": s["name"], "taught": s["taught"], "values": s["values"]}
-                          for s in view.states]
-        return plain(data)
+        return plain(dataclasses.asdict(view))
 
     def poll(self, view) -> list[tuple]:
-        with self._lock:
-            self._view = self._encode(view)
+        self.publish(view)
         out = []
         while True:
             try:
@@ -178,6 +174,21 @@ class WebOperator:
     def view(self) -> dict:
         with self._lock:
             return self._view
+
+
+class WebOperator(PageOperator):
+    """The teaching page's operator: the teacher's view, the states without their code."""
+
+    def __init__(self, view):
+        super().__init__(view)
+        self.description = plain({"motion": view.motion, "states": view.states})
+
+    @staticmethod
+    def _encode(view) -> dict:
+        data = dataclasses.asdict(view)
+        data["states"] = [{"name": s["name"], "taught": s["taught"], "values": s["values"]}
+                          for s in view.states]
+        return plain(data)
 
     def accept(self, raw: str) -> str | None:
         """Validate one message from the page; queue it, or say what is wrong with it."""
