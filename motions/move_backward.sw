@@ -1,5 +1,5 @@
 # motions/move_backward.sw — Move-Backward of seated walk (paper, section IV-C)
-motion move_backward
+motion move_backward(shorten = 0 deg)  # a shorter push: the knees extend this much less
     robot musashi_olegs
     rate 5 Hz
     balance buttock p 5.0 i 0.3
@@ -10,5 +10,5 @@ motion move_backward
     state lean_back:    T-p := u step -2 deg until F_foot <= C
     state bend_knees:   K-p := u step +3 deg until K-p >= C
     state lean_fwd:     T-p := u step +2 deg until F_foot >= C
-    state extend_knees: K-p := u step -1 deg until K-p <= C
+    state extend_knees: K-p := u step -1 deg until K-p <= C + shorten
 end

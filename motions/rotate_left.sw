@@ -1,5 +1,5 @@
 # motions/rotate_left.sw — Rotate-Left of seated walk (paper, section IV-C)
-motion rotate_left
+motion rotate_left(narrow = 0 deg)  # a smaller turn: the legs open this much less
     robot musashi_olegs
     rate 5 Hz
     balance buttock p 5.0 i 0.03  # rotations use a smaller integral gain
@@ -8,7 +8,7 @@ motion rotate_left
     # Lift the left foot and open the legs; plant it; lift the right foot and
     # close the legs: the chair swivels about the planted foot.
     state lift_left:   lH-p := u step -2 deg until F_lfoot <= C
-    state open_legs:   H-r := u step +2 deg until lH-r >= C
+    state open_legs:   H-r := u step +2 deg until lH-r >= C - narrow
     state plant_left:  lH-p := u step +2 deg until F_lfoot >= C
     state lift_right:  rH-p := u step -2 deg until F_rfoot <= C
     state close_legs:  H-r := u step -2 deg until lH-r <= C

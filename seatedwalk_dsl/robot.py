@@ -80,6 +80,11 @@ class Safety(_Model):
     safe_joint_speed: float = Field(gt=0, description="angle_unit per second")
 
 
+class Chair(_Model):
+    """The caster chair the robot sits on, as navigation sees it: a disc about the pose."""
+    radius_m: float = Field(0.35, gt=0, le=5, description="footprint: the base and the feet")
+
+
 class Muscle(_Model):
     name: str
     arms: dict[str, float] = Field(description="metres per radian, by joint")
@@ -121,6 +126,7 @@ class RobotDescription(_Model):
     safety: Safety
     muscles: tuple[Muscle, ...] = ()
     body: Body | None = None
+    chair: Chair = Chair.model_construct(radius_m=0.35)  # the default, unvalidated as FSR
 
     @model_validator(mode="after")
     def _consistent(self) -> "RobotDescription":

@@ -1,6 +1,6 @@
 motion: move_backward
 robot: musashi_olegs
-source_sha256: 49afa7e150c84571b1b651c85957623b497db600b403329177737bf0f4568299
+source_sha256: 296582173104f388c98ffadf25e3a17bd7b123f472fb2c02aa97b086c7d317e9
 taught: {by: script motions/teach/sim/move_backward.yaml, backend: sim, at: '2026-12-22T12:54:22+00:00'}
 thresholds:
   lean_back:

@@ -1,6 +1,6 @@
 motion: move_forward
 robot: musashi_olegs
-source_sha256: 2267312968324b359b5447a9da8559f691f4688eaba5b2682f2061d9d3ac69ec
+source_sha256: d7e41e15f015efc8ff74fd1e9700e5821a08075d4201ff3111fbb47a045efe89
 taught: {by: script motions/teach/sim/move_forward.yaml, backend: sim, at: '2026-12-22T12:54:21+00:00'}
 thresholds:
   lean_back:

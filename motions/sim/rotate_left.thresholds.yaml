@@ -1,6 +1,6 @@
 motion: rotate_left
 robot: musashi_olegs
-source_sha256: 38a748b1c20a5fb43e0342352f651d078d31a89de74f1364a57735ea4f49bf44
+source_sha256: d991937540fec0fb5b615a392f21121dff0e5c16b2a80f262c63b0d6d1f6d761
 taught: {by: script motions/teach/sim/rotate_left.yaml, backend: sim, at: '2026-12-22T12:54:24+00:00'}
 thresholds:
   lift_left:

@@ -1,6 +1,6 @@
 motion: rotate_right
 robot: musashi_olegs
-source_sha256: 00cd6e5f1e40ab236fbb54af74842d6246e51639d2f997f7a633f5b0e7906efe
+source_sha256: 14d665e854e01deb82b1394a336e53e820a0c9b5c183ec65e7613fa807610d21
 taught: {by: script motions/teach/sim/rotate_right.yaml, backend: sim, at: '2026-12-22T12:54:25+00:00'}
 thresholds:
   lift_right:

@@ -64,6 +64,11 @@ buttock:
   left: F_lhip
   right: F_rhip
 
+# The chair as navigation plans with it (sw plan, sw go): a disc about the chair's pose
+# that holds the five-star base (0.65 m across) and the feet reaching forward of it.
+chair:
+  radius_m: 0.40
+
 safety:
   state_timeout_s: 60       # a state without `within` ends in a fault after this long
   stale_after_s: 0.5        # sensor data older than this is a fault
