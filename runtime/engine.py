@@ -80,20 +80,25 @@ class Engine:
 
     # -- run -------------------------------------------------------------------------
 
-    def begin(self) -> list[float]:
-        """A run starts here: the chair's pose now is the run's frame; the joints' commands
-        now are where stepping starts (returned, to be stepped in place)."""
-        self._origin = self.backend.pose()
+    def begin(self, resume: bool = False) -> list[float]:
+        """A run starts here: the chair's pose now is the run's frame (`resume`: the frame of
+        the run before, if there was one); the joints' commands now are where stepping
+        starts (returned, to be stepped in place)."""
+        if not resume or self._origin is None:
+            self._origin = self.backend.pose()
         return list(self.backend.commanded())
 
-    def run(self, plan: Plan) -> RunResult:
+    def run(self, plan: Plan, resume: bool = False) -> RunResult:
+        """Run `plan`. `resume`: it goes on from the run before on this engine (`sw go`
+        runs one loop at a time): the same frame for the pose, the items numbered on."""
         result = RunResult(plan.name)
-        cmd = self.begin()
+        first = self.item + 1 if resume and self.tick else 0
+        cmd = self.begin(resume)
         start = self.clock.now()
         scheduler = Scheduler(self.clock, plan.items[0][0].rate_hz if plan.items else 5.0,
                               self.keep_lateness)
         try:
-            for self.item, (motion, loops) in enumerate(plan.items):
+            for self.item, (motion, loops) in enumerate(plan.items, first):
                 scheduler.set_rate(motion.rate_hz)
                 self.ramp(motion, cmd, scheduler)
                 self.states(motion, loops, cmd, scheduler, result)

@@ -97,9 +97,10 @@ class Session:
             self.on_exit(close)
         return listener
 
-    def run(self, plan: Plan) -> RunResult:
-        """Run the plan; the first signal is an e-stop, later ones are ignored."""
-        return self.drive(self.engine.run, plan)
+    def run(self, plan: Plan, resume: bool = False) -> RunResult:
+        """Run the plan (`resume`: on from the run before, `Engine.run`); the first signal
+        is an e-stop, later ones are ignored."""
+        return self.drive(self.engine.run, plan, resume)
 
     def drive(self, moves, *args):
         """Call `moves(*args)`, which moves the robot through this session's engine (a

@@ -32,6 +32,10 @@ COMMANDS = {
     "experiments": "the paper's experiments next to the paper's figures",
     "report": "per-loop table and plots of a run's log",
     "extract": "write a motion's states and thresholds from recorded demonstrations",
+    "sweep": "run a motion's loops over a range of one of its parameters",
+    "model": "learn what one loop of each motion moves the chair, from run logs",
+    "plan": "compose motion loops that reach a pose on a map",
+    "go": "reach a pose: run a loop, read the pose, plan again",
 }
 
 

@@ -12,7 +12,7 @@
         samples:                # one per parameter value run
           - value: 0.0
             loops: 5
-            mean: [0.2012, 0.0, 0.0]    # dx, dy (m), dyaw (deg): the chair's frame at the loop's start
+            mean: [0.2012, 0.0, 0.0]    # dx, dy (m), dyaw (deg), chair frame at loop start
             cov: [[1.0e-06, 0, 0], [0, 0, 0], [0, 0, 0]]   # of the same, in m and deg
             duration_s: 16.2
             duration_std_s: 0.4
