@@ -1,17 +1,26 @@
 """`--robot hardware --config FILE`: the real robot, composed from its boards.
 
-The configuration names each board's port, baud rate and channel map:
+The configuration names each board's port, baud rate and channel map, and the odometry:
 
     fsr:       {port: /dev/ttyACM0, baud: 1000000, left: [0, 1, 2, 3], right: [4, 5, 6, 7]}
     loadcells: {port: /dev/ttyACM1, baud: 1000000, left: [0, 1, 2, 3], right: [4, 5, 6, 7],
                 offsets: [0, 0, 0, 0, 0, 0, 0, 0], gains: [0.01, ...]}   # N per count
     muscles:   {port: /dev/ttyACM2, baud: 1000000}   # muscles in the robot description's order
+    odometry:  {tcp: "192.168.1.20:7010", offset: [-0.30, 0.0, 0.0]}   # optional
     max_errors: 0          # integrity errors tolerated per board before a safe stop
 
 Sensors: F_lfoot, F_rfoot from the loadcells; F_lhip, F_rhip from the FSRs. Joint
 commands go to the muscle modules as lengths (runtime/boards/muscles.py); while the muscle
-board is in fault every write is a RELAX. There is no odometry on the hardware backend
-yet: the chair pose is unknown (None).
+board is in fault every write is a RELAX.
+
+The chair's pose comes from `odometry` (runtime/boards/odometry.py: the tracking camera's
+POSE frames), on a serial port (`port`, `baud`, default 115200) or over TCP (`tcp:
+HOST:PORT`, the host connecting to the camera's forwarder), exactly one of them;
+`offset: [dx, dy, dyaw_deg]` is where the camera sits in the chair's frame (default
+none); `min_confidence` (1..3, default 1) the lowest tracker confidence a run goes on
+with. `start()` waits up to 2 s for the first pose; a configured odometry that goes
+stale, drops or loses tracking is a fault like a board's. Without `odometry` the chair
+pose is unknown (None).
 """
 
 from __future__ import annotations
@@ -19,10 +28,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (BaseModel, ConfigDict, Field, FiniteFloat, ValidationError,
+                      field_validator, model_validator)
 
+from ..boards.odometry import Odometry, parse_address
 from ..boards.port import SerialBoard
-from ..protocols import Actuators, Sensors, Snapshot
+from ..protocols import Actuators, Pose, Sensors, Snapshot
 from ..boards.fsr import FsrBoard
 from ..boards.loadcell import LoadcellBoard
 from ..boards.muscles import MomentArmModel, MuscleBoard
@@ -57,10 +68,34 @@ class LoadcellConfig(Link):
         return self
 
 
+class OdometryConfig(_Model):
+    port: str | None = None
+    baud: int = Field(115_200, gt=0)
+    tcp: str | None = None
+    offset: list[FiniteFloat] = Field([0.0, 0.0, 0.0], min_length=3, max_length=3)
+    min_confidence: int = Field(1, ge=1, le=3)
+
+    @field_validator("tcp")
+    @classmethod
+    def _address(cls, tcp: str | None) -> str | None:
+        if tcp is not None:
+            parse_address(tcp)
+        return tcp
+
+    @model_validator(mode="after")
+    def _one_link(self) -> "OdometryConfig":
+        if (self.port is None) == (self.tcp is None):
+            raise ValueError("give exactly one of `port` (a serial port) and `tcp` (HOST:PORT)")
+        if self.tcp is not None and "baud" in self.model_fields_set:
+            raise ValueError("`baud` is for a serial port, not `tcp`")
+        return self
+
+
 class HardwareConfig(_Model):
     fsr: FsrConfig
     loadcells: LoadcellConfig
     muscles: Link
+    odometry: OdometryConfig | None = None
     max_errors: int = Field(0, ge=0)
 
 
@@ -74,6 +109,12 @@ def load_config(path: Path) -> HardwareConfig:
         raise ValueError(f"{path}: {validation_message(err)}") from None
 
 
+def _odometry(config: OdometryConfig | None, clock, link: dict) -> Odometry | None:
+    if config is None:
+        return None
+    address = None if config.tcp is None else parse_address(config.tcp)
+    return Odometry(config.port, clock, address, offset=config.offset,
+                    min_confidence=config.min_confidence, baud=config.baud, **link)
 
 
 class HardwareBackend:
@@ -94,6 +135,9 @@ class HardwareBackend:
         self.muscles = MuscleBoard(config.muscles.port, robot, clock, baud=config.muscles.baud,
                                    **link)
         self.boards: list[SerialBoard] = [self.loadcells, self.fsr, self.muscles]
+        self.odometry = _odometry(config.odometry, clock, link)
+        if self.odometry is not None:
+            self.boards.append(self.odometry)
         self.cmd = [j.default for j in robot.joints.values()]  # assumed: seated, at rest
         self.relaxed = False
         self.sensors = Sensors(self.sensor_names, self.snapshot)
@@ -103,7 +147,8 @@ class HardwareBackend:
         started = []
         try:
             for board in self.boards:
-                started.append(board.start())
+                started.append(board)  # the one that fails has its reader running too
+                board.start()
         except OSError:
             for board in started:
                 board.close()
@@ -134,8 +179,10 @@ class HardwareBackend:
             return
         self.muscles.targets(self.model.lengths(angles))
 
-    def pose(self):
-        return None
+    def pose(self) -> Pose | None:
+        """The chair's latest pose from the odometry (yaw in deg); None without one."""
+        latest = self.odometry.latest() if self.odometry is not None else None
+        return None if latest is None else Pose(*latest[1][:3])
 
     def commanded(self) -> list[float]:
         return list(self.cmd)

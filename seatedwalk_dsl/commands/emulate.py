@@ -1,4 +1,5 @@
-"""`sw emulate`: the three boards on pseudo-terminals, driven by the mock robot."""
+"""`sw emulate`: the three boards on pseudo-terminals and the odometry, driven by the mock
+robot."""
 
 from __future__ import annotations
 
@@ -15,18 +16,22 @@ from . import options
 def arguments(parser) -> None:
     parser.description = ("Start emulated FSR, loadcell and muscle boards on "
                           "pseudo-terminals, driven by the mock robot model (the sensors "
-                          "respond to the commanded muscle lengths), write a hardware config "
-                          "pointing at them, and serve until stopped.")
+                          "respond to the commanded muscle lengths), and an emulated "
+                          "tracking camera sending the mock chair's pose, write a hardware "
+                          "config pointing at them, and serve until stopped.")
     parser.add_argument("--config", metavar="FILE", required=True, help="hardware config to write")
     parser.add_argument("--robot-description", default="musashi_olegs", metavar="NAME|FILE",
                         help="robot description (default: musashi_olegs)")
     parser.add_argument("--rate", type=options.rate, default=100.0, metavar="HZ",
                         help="frames per second of each board (default 100)")
     parser.add_argument("--seed", type=options.seed, metavar="N", help="seeded sensor noise")
+    parser.add_argument("--odometry", choices=("pty", "tcp", "none"), default="pty",
+                        help="the chair's pose stream: on a pseudo-terminal (default), on a "
+                             "loopback TCP port, or none (the pose unknown)")
 
 
 def run(args) -> int:
-    """Start the three boards on pseudo-terminals, write the config, serve until stopped."""
+    """Start the boards and the odometry, write the config, serve until stopped."""
     from ..runtime.clock import MonotonicClock
     from ..runtime.backends.emulated import EmulatedRobot
 
@@ -38,11 +43,14 @@ def run(args) -> int:
     folder = config.with_name(config.stem + ".ports")
     robot = options.robot_description(args.robot_description)
     emulated = EmulatedRobot(robot, folder, MonotonicClock(), rate_hz=args.rate,
-                             seed=args.seed).start()
+                             seed=args.seed, odometry=args.odometry).start()
     emulated.write_config(config)
+    link = emulated.odometry
+    odometry = ("none (the chair pose unknown)" if link is None else
+                f"tcp {link.port} (loopback)" if args.odometry == "tcp" else link.port)
     print(f"emulated boards (driven by the mock robot) on pseudo-terminals:\n"
           f"  FSR       {emulated.fsr.port}\n  loadcells {emulated.loadcells.port}\n"
-          f"  muscles   {emulated.muscles.port}\n"
+          f"  muscles   {emulated.muscles.port}\n  odometry  {odometry}\n"
           f"config: {display_name(config)}  (sw run FILE --robot hardware --config "
           f"{display_name(config)})\nCtrl-C to stop", flush=True)
     stop = {"now": False}
