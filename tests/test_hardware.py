@@ -50,7 +50,8 @@ def test_a_motion_runs_end_to_end_on_emulated_hardware(emulated, tmp_path):
                           str(config), "--rate", "12", "--json", "--log", str(tmp_path / "r.jsonl"))
     assert status == 0, err
     result = json.loads(out)
-    assert result["loops"] == 1 and result["faults"] == [] and result["final_pose"] is None
+    assert result["loops"] == 1 and result["faults"] == []
+    assert result["final_pose"]["x"] == pytest.approx(robot.mock.x, abs=0.02)
     assert robot.mock.x == pytest.approx(0.2, abs=0.04)  # the emulated chair did move
     _, ticks, _ = read_log(tmp_path / "r.jsonl")
     assert "muscle board.frames" in ticks[-1]["health"]
@@ -132,7 +133,8 @@ def test_tare_and_muscle_status_logged(emulated, tmp_path):
 def test_sw_emulate_then_run(tmp_path):
     config = tmp_path / "emulated.yaml"
     emulate = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "emulate", "--config",
-                                str(config)], cwd=REPO, stdout=subprocess.PIPE, text=True)
+                                str(config), "--odometry", "none"], cwd=REPO,
+                               stdout=subprocess.PIPE, text=True)
     try:
         wait_until(config.exists, 60, "sw emulate writing its config", proc=emulate)
         status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",

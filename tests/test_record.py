@@ -424,7 +424,7 @@ def test_a_scripted_demonstration_on_emulated_hardware(tmp_path):
 
     (tmp_path / "demo.yaml").write_text("moves:\n  - {move: K-p, rate: -5 deg/s, for: 2 s}\n"
                                         "repeat: 2\n")
-    robot = EmulatedRobot(ROBOT, tmp_path / "ports", MonotonicClock()).start()
+    robot = EmulatedRobot(ROBOT, tmp_path / "ports", MonotonicClock(), odometry="none").start()
     try:
         robot.write_config(tmp_path / "hw.yaml")
         done = subprocess.run([sys.executable, "-m", "seatedwalk_dsl", "record", "--robot",

@@ -40,9 +40,7 @@ import select
 import socket
 import struct
 import termios
-import time
 
-import serial
 
 from .port import BoardError, SerialBoard
 
@@ -150,39 +148,16 @@ class Odometry(SerialBoard):
             out["confidence"] = self.confidence
         return out
 
-    # SerialBoard's reader loop, with `_connect` in place of opening a serial port (the
-    # only difference; port.py has no hook for it)
-    def _run(self) -> None:
-        while not self._stop.is_set():
-            if self._serial is None:
-                try:
-                    self._serial = self._connect()
-                except (serial.SerialException, OSError, ValueError):
-                    time.sleep(0.05)
-                    continue
-                if self._was_connected:
-                    self.reconnects += 1
-                    self.parser.restart()  # frames sent while away are not a gap
-                self.connected = self._was_connected = True
-            try:
-                data = self._serial.read(max(1, min(4096, self._serial.in_waiting)))
-            except (serial.SerialException, OSError) as err:
-                gone = "port vanished" if self.address is None else "connection lost"
-                self._problem(f"{gone} ({err})")
-                self.connected = False
-                try:
-                    self._serial.close()
-                except Exception:
-                    pass
-                self._serial = None
-                continue
-            if data:
-                self._handle(data)
-
     def _connect(self):
+        """A serial port like the boards', or the forwarder's TCP stream."""
         if self.address is None:
-            return serial.Serial(self.port, self.baud, timeout=0.02)
+            return super()._connect()
         return SocketLink(self.address, timeout=0.02)
+
+    @property
+    def LOST(self) -> str:  # noqa: N802  (SerialBoard's name for losing the link)
+        return "port vanished" if self.address is None else "connection lost"
+
 
 
 _HOST = re.compile(r"^(?=.{1,253}$)[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?"

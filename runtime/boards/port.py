@@ -130,16 +130,22 @@ class SerialBoard(ABC):
             if self._fault is None:
                 self._fault = text
 
+    LOST = "port vanished"  # what losing the link is called in the fault
+
+    def _connect(self):
+        """The link, opened (a subclass may reach its device another way)."""
+        return serial.Serial(self.port, self.baud, timeout=0.02)
+
     def _run(self) -> None:
         while not self._stop.is_set():
             if self._serial is None:
                 try:
-                    self._serial = serial.Serial(self.port, self.baud, timeout=0.02)
+                    self._serial = self._connect()
                     if self._was_connected:
                         self.reconnects += 1
                         self.parser.restart()  # frames sent while away are not a gap
                     self.connected = self._was_connected = True
-                except (serial.SerialException, OSError):
+                except (serial.SerialException, OSError, ValueError):
                     time.sleep(0.05)
                     continue
             try:
@@ -147,7 +153,7 @@ class SerialBoard(ABC):
                 # a frame is handled as soon as it has arrived, not when a buffer fills
                 data = self._serial.read(max(1, min(4096, self._serial.in_waiting)))
             except (serial.SerialException, OSError) as err:
-                self._problem(f"port vanished ({err})")
+                self._problem(f"{self.LOST} ({err})")
                 self.connected = False
                 try:
                     self._serial.close()
