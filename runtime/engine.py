@@ -56,6 +56,7 @@ class Engine:
         self.stale_after = robot.safety.stale_after_s
         self.safe_speed = robot.safety.safe_joint_speed
         self.integral = 0.0  # the balancer's D, kept across the items of a sequence
+        self._i_gain = 0.0  # the integral gain D was summed for
         self.tick = 0
         self.item = 0  # which item of the plan is running
         self._origin: Pose | None = None
@@ -100,6 +101,7 @@ class Engine:
         try:
             for self.item, (motion, loops) in enumerate(plan.items, first):
                 scheduler.set_rate(motion.rate_hz)
+                self._carry_integral(motion)
                 self.ramp(motion, cmd, scheduler)
                 self.states(motion, loops, cmd, scheduler, result)
         except SafeStop as stop:
@@ -115,6 +117,18 @@ class Engine:
         result.lateness = scheduler.lateness
         result.final_pose = self.pose()
         return result
+
+    def _carry_integral(self, motion: MotionCode) -> None:
+        """An item whose balancer has another integral gain takes over the integral term,
+        not the sum: D is rescaled so that `i * D` is what it was (a rotation's small gain
+        sums a large D, which a walking motion's gain ten times larger would otherwise
+        turn into a jump of T-r to its limit)."""
+        b = motion.balancer if self.balance else None
+        if b is None or b.i_gain <= 0:
+            return
+        if self._i_gain > 0 and b.i_gain != self._i_gain:
+            self.integral *= self._i_gain / b.i_gain
+        self._i_gain = b.i_gain
 
     def hold(self, cmd: list[float], result: RunResult) -> None:
         """Safe stop: the last commanded posture, written once more and held."""

@@ -1,0 +1,157 @@
+"""Navigation end to end (`sw plan`, `sw go`): goals on the lab's map reached closed loop,
+never through an obstacle; the open-loop plan beside it; the paper's bag run as a goal."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from helpers import MOTIONS
+from seatedwalk_dsl.commands import main
+from seatedwalk_dsl.logs import load as load_log
+from seatedwalk_dsl.navigation.geometry import compose
+from seatedwalk_dsl.navigation.grid import load as load_map
+
+LAB = MOTIONS / "maps" / "lab.yaml"
+RADIUS = 0.40
+MARGIN = 0.05  # sw plan's and sw go's default
+
+
+def goals(count: int, within: float, seed: int = 16):
+    """`count` goals drawn within `within` m of the start, any yaw, where the chair fits."""
+    grid = load_map(LAB)
+    blocked = grid.blocked(RADIUS + MARGIN)
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < count:
+        r, a = within * math.sqrt(rng.uniform()), rng.uniform(-math.pi, math.pi)
+        x, y, yaw = r * math.cos(a), r * math.sin(a), rng.uniform(-180, 180)
+        cell = grid.cell(x, y)
+        if cell is not None and not blocked[cell] and r > 0.2:
+            out.append((round(x, 3), round(y, 3), round(yaw, 1)))
+    return out
+
+
+def go(tmp_path, capsys, to, *extra, name="go"):
+    log = tmp_path / f"{name}.jsonl"
+    status = main(["go", "--to", *map(str, to), "--map", str(LAB), "--json", "--log", str(log),
+                   "--no-mcap", *extra])
+    out = capsys.readouterr()
+    return status, json.loads(out.out), log
+
+
+def collisions(log_path, grid, start=(0.0, 0.0, 0.0)):
+    """Every tick's pose whose disc touches an occupied or unknown cell."""
+    from seatedwalk_dsl.navigation.geometry import Pose2
+
+    blocked = grid.blocked(RADIUS)
+    bad = []
+    for tick in load_log(str(log_path)).ticks:
+        p = tick["pose"]
+        at = compose(Pose2(*start), p["x"], p["y"], p["yaw_deg"])
+        cell = grid.cell(at.x, at.y)
+        if cell is None or blocked[cell]:
+            bad.append((at.x, at.y))
+    return bad
+
+
+@pytest.mark.slow
+def test_ten_goals_on_the_lab_map_are_reached_closed_loop_and_never_through_an_obstacle(
+        tmp_path, capsys):
+    grid = load_map(LAB)
+    closed_errors, open_errors = [], []
+    for i, to in enumerate(goals(10, 2.0)):
+        status, report, log = go(tmp_path, capsys, to, "--seed", str(i), name=f"c{i}")
+        assert status == 0 and report["reached"], (to, report["problem"], report["faults"])
+        assert report["error"]["dist_m"] <= 0.05 and report["error"]["yaw_deg"] <= 5.0
+        assert collisions(log, grid) == [], to
+        # after each loop the rest of the plan is checked from the pose reached; a new plan
+        # is made when it no longer reaches the goal
+        assert 1 <= len(report["plans"]) <= len(report["items"])
+        closed_errors.append(report["error"]["dist_m"])
+        status, report, log = go(tmp_path, capsys, to, "--seed", str(i), "--open-loop",
+                                 name=f"o{i}")
+        open_errors.append(report["error"]["dist_m"] + report["error"]["yaw_deg"] / 100)
+        assert len(report["plans"]) == 1
+    # the model's mean loop is not every loop (the first turn turns more): open loop drifts
+    assert np.mean(open_errors) > np.mean(closed_errors)
+
+
+def test_the_papers_bag_run_as_a_goal(tmp_path, capsys):
+    status, report, log = go(tmp_path, capsys, (1.14, -0.18, -23))
+    assert status == 0 and report["reached"], report["problem"]
+    motions = [item["motion"] for item in report["items"]]
+    assert motions.count("move_forward") >= 5 and "rotate_right" in motions
+    assert "move_backward" not in motions and "rotate_left" not in motions  # no detours
+    summary = json.loads(log.read_text().splitlines()[-1])["summary"]
+    assert summary["reached"] and summary["goal"] == {"x": 1.14, "y": -0.18, "yaw_deg": -23.0}
+    # the log reads like a run's: sw report takes it, sw model learns from it
+    assert main(["report", str(log)]) == 0
+    assert main(["model", str(log), "--out", str(tmp_path / "again.yaml")]) == 0
+
+
+def test_plan_writes_a_sequence_that_sw_run_runs_to_the_goal(tmp_path, capsys):
+    out, picture = tmp_path / "bag.sw", tmp_path / "bag.png"
+    assert main(["plan", "--to", "1.14", "-0.18", "-23", "--map", str(LAB), "--out", str(out),
+                 "--picture", str(picture)]) == 0
+    text = out.read_text()
+    assert "sequence to_goal" in text and 'use "' in text
+    assert main(["fmt", "--check", str(out)]) == 0 and main(["lint", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["run", str(out), "--json", "--log", str(tmp_path / "r.jsonl"),
+                 "--no-mcap"]) == 0
+    final = json.loads(capsys.readouterr().out)["final_pose"]
+    # open loop: near the goal, within what the plan's loops leave to chance
+    assert math.hypot(final["x"] - 1.14, final["y"] + 0.18) < 0.15
+    assert abs(final["yaw_deg"] + 23) < 6
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plan_json_and_errors(tmp_path, capsys):
+    assert main(["plan", "--to", "0.6", "0", "0", "--json"]) == 0
+    plan = json.loads(capsys.readouterr().out)
+    assert plan["items"][0]["item"].startswith("move_forward")
+    end = plan["poses"][-1]
+    assert abs(end["x"] - 0.6) <= 0.05 and abs(end["yaw_deg"]) <= 5
+    assert plan["time_s"] == pytest.approx(sum(s["predicted"]["duration_s"]
+                                               for s in plan["steps"]), abs=0.1)
+    # at the goal already: nothing to run
+    assert main(["plan", "--to", "0.01", "0", "1"]) == 0
+    assert "nothing to run" in capsys.readouterr().out
+    cases = [(["--to", "40", "0", "0", "--map", str(LAB)], 1, "off the map"),
+             (["--to", "1", "0", "0", "--tol", "5", ], 2, "write a distance and an angle"),
+             (["--to", "1", "0", "nan"], 2, "not a finite number"),
+             (["--to", "1", "0", "0", "--model", str(tmp_path / "none.yaml")], 2, "No such"),
+             (["--to", "1", "0", "0", "--robot", "hardware"], 2, "no model for --robot hardware"),
+             (["--to", "1", "0", "0", "--out", str(tmp_path / "x.txt")], 2, "name it .sw"),
+             (["--to", "1", "0", "0", "--picture", str(tmp_path / "x.jpg")], 2, "name it .png"),
+             (["--to", "1", "0", "0", "--map", str(tmp_path)], 2, "")]
+    for extra, status, message in cases:
+        try:
+            got = main(["plan", *extra])
+        except SystemExit as exit_:  # argparse's own usage errors
+            got = exit_.code
+        assert got == status, extra
+        assert message in capsys.readouterr().err, extra
+
+
+def test_go_stops_when_the_goal_cannot_be_reached(tmp_path, capsys):
+    status, report, log = go(tmp_path, capsys, (40, 0, 0))
+    assert status == 1 and not report["reached"] and "off the map" in report["problem"]
+    assert report["items"] == []
+    status, report, _ = go(tmp_path, capsys, (1.5, 0, 0), "--max-loops", "2", name="few")
+    assert status == 1 and len(report["items"]) == 2 and "--max-loops" in report["problem"]
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_three_goals_in_the_simulator(tmp_path, capsys):
+    for i, to in enumerate(goals(3, 1.5, seed=61)):
+        status, report, log = go(tmp_path, capsys, to, "--robot", "sim", "--tol", "15cm,10deg",
+                                 name=f"s{i}")
+        assert status == 0 and report["reached"], (to, report["problem"], report["faults"])
+        assert report["error"]["dist_m"] <= 0.15 and report["error"]["yaw_deg"] <= 10
+        assert collisions(log, load_map(LAB)) == []
