@@ -73,3 +73,18 @@ def test_extract_bench_prints_the_extraction_beside_the_reading():
     assert result["ticks"] == [600, 600, 600] and result["states"] == 4
     assert result["repetitions"] >= 3
     assert result["read_s"] > 0 and result["extract_s"] > 0 and result["extract_target_s"] == 2.0
+
+
+def test_plan_bench_times_the_search_beside_one_without_its_obstacle_map():
+    result = run_bench("plan.py", "--quick")
+    assert result["bench"] == "plan" and result["repeats"] == 1
+    assert result["target_s"] == 0.5 and "straight line" in result["peer"]
+    assert result["map"]["cells"] == [200, 200] and result["map"]["resolution_m"] == 0.05
+    assert len(result["goals"]) == 4
+    for goal in result["goals"]:
+        planner = goal["planner"]
+        assert planner["found"] is True and planner["time_s"] > 0 and planner["steps"] > 0
+        assert planner["expansions"] > 0
+        assert is_summary(planner["seconds"]) and is_summary(goal["peer"]["seconds"])
+        assert is_summary(goal["ratio"]) and isinstance(goal["meets"], bool)
+    assert isinstance(result["meets"], bool)

@@ -24,8 +24,10 @@ COMPILER = {"syntax", "lalr", "nodes", "lower", "exits", "ir", "check", "robot",
             "loader", "fmt", "render", "grammars"}
 PARSER_AND_CHECKER = {"syntax", "lalr", "grammars", "nodes", "lower", "exits", "check", "loader",
                       "fmt", "render"}
-# on top: the commands, the teaching panels (operators), the log reports, extraction from logs
-TOP = {"commands", "panel", "logs", "report", "plots", "transitions", "extraction", "__main__"}
+# on top: the commands, the teaching panels (operators), the log reports, extraction from logs,
+# navigation (models from logs, maps, plans)
+TOP = {"commands", "panel", "logs", "report", "plots", "transitions", "extraction", "navigation",
+       "__main__"}
 # what drives or is a robot: protocols, clock, data files, backends, boards
 DRIVERS = {"runtime.protocols", "runtime.clock", "runtime.params", "runtime.backends",
            "runtime.boards"}
@@ -127,6 +129,15 @@ def test_extraction_reads_logs_and_writes_motions_without_the_runtime():
     files = _files("seatedwalk_dsl/extraction")
     assert len(files) > 5
     assert _broken(files, lambda layer: _runtime(layer) or layer in {"commands", "panel"}) == []
+
+
+def test_navigation_plans_without_the_runtime():
+    """`sw model` and `sw plan` need no robot: logs and a map in, a model and a plan out;
+    only `sw go` (a command) runs the loops."""
+    files = _files("seatedwalk_dsl/navigation")
+    assert len(files) > 6
+    assert _broken(files, lambda layer: _runtime(layer)
+                   or layer in {"commands", "panel", "extraction"}) == []
 
 
 def test_nothing_below_the_commands_imports_one():

@@ -114,7 +114,8 @@ def test_sweep_usage_errors(tmp_path, capsys):
     cases = [
         (["--param", "nope=0..3:1deg"], "has a parameter `nope` (parameters: shorten)"),
         ([], "give one --param"),
-        (["--param", "shorten=0..3:1deg", "--param", "shorten=0..6:3deg"], "one parameter at a time"),
+        (["--param", "shorten=0..3:1deg", "--param", "shorten=0..6:3deg"],
+         "one parameter at a time"),
         (["--param", "shorten=0..3:1deg", "--model", str(tmp_path)], "is a folder"),
     ]
     for extra, message in cases:

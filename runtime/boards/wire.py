@@ -20,6 +20,8 @@ Types, board -> host:
                    temperature c (deg C), tension f (N), length l (m)
     0x06 SAMPLES32 payload: channel count k, then k values, int32 little-endian
                    (a loadcell amplifier's signed counts, e.g. HX711)
+    0x07 POSE      payload: x, y float64 (m), yaw float64 (rad, CCW), confidence uint8
+                   0..3, little-endian: the tracking camera's pose (runtime/boards/odometry.py)
 Types, host -> board:
     0x10 PING      payload: empty
     0x11 VERSION?  payload: empty
