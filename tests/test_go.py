@@ -155,3 +155,61 @@ def test_three_goals_in_the_simulator(tmp_path, capsys):
         assert status == 0 and report["reached"], (to, report["problem"], report["faults"])
         assert report["error"]["dist_m"] <= 0.15 and report["error"]["yaw_deg"] <= 10
         assert collisions(log, load_map(LAB)) == []
+
+
+@pytest.fixture
+def hardware(tmp_path):
+    """Emulated boards and tracking camera (real pseudo-terminals, or a loopback socket)."""
+    from seatedwalk_dsl.robot import builtin
+    from seatedwalk_dsl.runtime.backends.emulated import EmulatedRobot
+    from seatedwalk_dsl.runtime.clock import MonotonicClock
+
+    started = []
+
+    def start(odometry: str):
+        robot = EmulatedRobot(builtin("musashi_olegs"), tmp_path / f"ports-{odometry}",
+                              MonotonicClock(), odometry=odometry).start()
+        started.append(robot)
+        return robot, robot.write_config(tmp_path / f"hw-{odometry}.yaml")
+
+    yield start
+    for robot in started:
+        robot.stop()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("odometry", ["pty", "tcp"])
+def test_go_on_the_hardware_reads_the_odometry_between_loops(hardware, tmp_path, capsys,
+                                                             odometry):
+    """On the hardware the pose comes from the config's `odometry:` source: here the
+    emulated camera, 30 cm behind the chair's centre, streaming the mock chair's pose."""
+    robot, config = hardware(odometry)
+    # no model of the real robot is shipped: the emulated boards are the mock's
+    status, report, log = go(tmp_path, capsys, (0, 0, 20), "--robot", "hardware", "--config",
+                             str(config), "--rate", "25", "--model",
+                             str(MOTIONS / "models" / "mock.yaml"), name=f"hw-{odometry}")
+    assert status == 0 and report["reached"], (report["problem"], report["faults"])
+    assert {i["motion"] for i in report["items"]} == {"rotate_left"}
+    assert robot.mock.yaw == pytest.approx(report["final_pose"]["yaw_deg"], abs=1.0)
+    assert abs(report["final_pose"]["yaw_deg"] - 20) <= 5
+    header = json.loads(log.read_text().splitlines()[0])["run"]
+    assert header["backend"] == "hardware" and header["clock"] == "wall"
+
+
+def test_go_needs_a_pose(hardware, tmp_path, capsys):
+    _, config = hardware("none")
+    assert main(["go", "--to", "0", "0", "20", "--robot", "hardware", "--config", str(config),
+                 "--model", str(MOTIONS / "models" / "mock.yaml"),
+                 "--log", str(tmp_path / "none.jsonl")]) == 2
+    assert "the chair's pose is unknown" in capsys.readouterr().err
+    assert not (tmp_path / "none.jsonl").exists()
+
+
+def test_go_draws_the_plans_against_the_path_driven(tmp_path, capsys):
+    import matplotlib.image
+
+    picture = tmp_path / "go.png"
+    status, report, _ = go(tmp_path, capsys, (0.6, -0.4, 45), "--picture", str(picture))
+    assert status == 0 and report["reached"]
+    image = matplotlib.image.imread(picture)
+    assert image.shape[0] > 400 and image.shape[1] > 400 and image.std() > 0.05

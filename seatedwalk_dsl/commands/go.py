@@ -30,6 +30,9 @@ def arguments(parser) -> None:
     moving.backend_arguments(parser, fast="simulated clock (default on mock and sim)",
                              realtime="wall clock (always on hardware)")
     parser.add_argument("--mock-params", metavar="FILE", help="mock: model parameters file")
+    parser.add_argument("--rate", type=options.control_rate, metavar="HZ",
+                        help="control rate instead of the motions' (as for sw run; the model's "
+                        "loops were measured at their own rate)")
     parser.add_argument("--max-loops", type=options.positive_int, default=100, metavar="N",
                         help="give up after this many loops (default 100)")
     parser.add_argument("--open-loop", action="store_true",
@@ -54,7 +57,8 @@ class _Loops:
             params = [] if step.param is None else [f"{step.param}={step.value!r}{step.unit}"]
             file = self.found.motion_file(step.motion)
             loader, program, diagnostics = options.load_program(
-                str(file), str(self.thresholds) if self.thresholds else None, params=params)
+                str(file), str(self.thresholds) if self.thresholds else None,
+                rate_hz=self.args.rate, params=params)
             if program is None:
                 print(render(diagnostics, "full", loader.sources, 1), file=sys.stderr)
                 raise UsageError(f"{step.label()} does not check ({display_name(file)})")
