@@ -109,3 +109,20 @@ def display_name(path: Path) -> str:
     except ValueError:
         return str(path)
     return relative if not relative.startswith("..") else str(Path(path).absolute())
+
+
+def write_regular(path: Path, data: bytes) -> None:
+    """`data` into `path`, a regular file (made if need be): a FIFO or a device put there
+    since it was checked is refused (OSError), never opened for writing."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0) | \
+        getattr(os, "O_CLOEXEC", 0)
+    fd = os.open(path, flags, 0o666)
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise OSError(0, "not a regular file")
+        os.ftruncate(fd, 0)
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view):]
+    finally:
+        os.close(fd)

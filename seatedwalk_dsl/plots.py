@@ -7,11 +7,10 @@ that cannot be made leaves no others behind.
 from __future__ import annotations
 
 import math
-import os
-import stat
 from pathlib import Path
 
 from .logs import Log, is_number, shown, teaching_summary
+from .paths import write_regular
 from .report import loops, no_pose, num, unit_of
 from .usage import UsageError
 
@@ -92,21 +91,8 @@ def _png(plt, fig) -> bytes:
 
 
 def _write(path: Path, png: bytes) -> None:
-    """`png` into `path`, a regular file (made if need be): a FIFO or a device put there
-    since it was checked is refused, never opened for writing."""
-    flags = os.O_WRONLY | os.O_CREAT | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0) | \
-        getattr(os, "O_CLOEXEC", 0)
     try:
-        fd = os.open(path, flags, 0o666)
-        try:
-            if not stat.S_ISREG(os.fstat(fd).st_mode):
-                raise OSError(0, "not a regular file")
-            os.ftruncate(fd, 0)
-            view = memoryview(png)
-            while view:
-                view = view[os.write(fd, view):]
-        finally:
-            os.close(fd)
+        write_regular(path, png)
     except OSError as err:
         raise UsageError(f"cannot write {shown(path)}: {err.strerror or err}") from None
 

@@ -3,13 +3,14 @@ never through an obstacle; the open-loop plan beside it; the paper's bag run as 
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 
 import numpy as np
 import pytest
 
-from helpers import MOTIONS
+from helpers import MOTIONS, REPO
 from seatedwalk_dsl.commands import main
 from seatedwalk_dsl.logs import load as load_log
 from seatedwalk_dsl.navigation.geometry import compose
@@ -21,18 +22,12 @@ MARGIN = 0.05  # sw plan's and sw go's default
 
 
 def goals(count: int, within: float, seed: int = 16):
-    """`count` goals drawn within `within` m of the start, any yaw, where the chair fits."""
-    grid = load_map(LAB)
-    blocked = grid.blocked(RADIUS + MARGIN)
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        r, a = within * math.sqrt(rng.uniform()), rng.uniform(-math.pi, math.pi)
-        x, y, yaw = r * math.cos(a), r * math.sin(a), rng.uniform(-180, 180)
-        cell = grid.cell(x, y)
-        if cell is not None and not blocked[cell] and r > 0.2:
-            out.append((round(x, 3), round(y, 3), round(yaw, 1)))
-    return out
+    """`count` goals drawn within `within` m of the start, any yaw, where the chair fits:
+    bench/goals.py's (the README's table)."""
+    spec = importlib.util.spec_from_file_location("bench_goals", REPO / "bench" / "goals.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    return bench.goals(count, within, seed, RADIUS + MARGIN)
 
 
 def go(tmp_path, capsys, to, *extra, name="go"):

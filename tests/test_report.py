@@ -147,7 +147,8 @@ def hardware_log(tmp_path_factory):
     folder = tmp_path_factory.mktemp("hardware")
     config, log = folder / "emulated.yaml", folder / "hw.jsonl"
     emulate = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "emulate", "--config",
-                                str(config)], cwd=REPO, stdout=subprocess.DEVNULL)
+                                str(config), "--odometry", "none"], cwd=REPO,
+                               stdout=subprocess.DEVNULL)
     try:
         wait_until(config.exists, 60, "sw emulate writing its config", proc=emulate)
         status, out, err = sw("run", "motions/move_forward.sw", "--robot", "hardware", "--config",

@@ -29,7 +29,7 @@ import yaml
 
 from ..boards import wire
 from ..boards.odometry import POSE, camera_pose, payload, wrap
-from ..boards.emulators import BoardEmulator
+from ..boards.emulators import BoardEmulator, damaged
 from .mock import MockRobot
 from ..boards.muscles import MomentArmModel
 
@@ -60,13 +60,7 @@ class PoseEmulator(BoardEmulator):
             self.seq = (self.seq + 3) & 0xFF
         yaw = math.radians(wrap(yaw))
         data = self._frame(self.kind, payload(x, y, yaw, 0 if self.lost else 3))
-        if "bad_crc" in faults:
-            data = data[:-1] + bytes((data[-1] ^ 0xFF,))
-        if "truncate" in faults:
-            data = data[: len(data) // 2]
-        if "garbage" in faults:
-            data = b"\x00\x13\x37garbage\xff" + data
-        return data
+        return damaged(data, faults)
 
 
 class TcpPoseEmulator(PoseEmulator):

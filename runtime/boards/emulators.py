@@ -20,6 +20,18 @@ from typing import Callable
 from . import wire
 
 
+def damaged(data: bytes, faults: list[str]) -> bytes:
+    """A frame as the faults injected into it damage it (a bad CRC, cut short, garbage
+    before it)."""
+    if "bad_crc" in faults:
+        data = data[:-1] + bytes((data[-1] ^ 0xFF,))
+    if "truncate" in faults:
+        data = data[: len(data) // 2]
+    if "garbage" in faults:
+        data = b"\x00\x13\x37garbage\xff" + data
+    return data
+
+
 class BoardEmulator:
     """A board that sends data frames at `rate_hz` and answers PING, VERSION? and SET_RATE.
 
@@ -124,13 +136,7 @@ class BoardEmulator:
             code = "H" if self.kind == wire.SAMPLES else "i"
             payload = bytes((len(values),)) + struct.pack(f"<{len(values)}{code}", *values)
         data = self._frame(self.kind, payload)
-        if "bad_crc" in faults:
-            data = data[:-1] + bytes((data[-1] ^ 0xFF,))
-        if "truncate" in faults:
-            data = data[: len(data) // 2]
-        if "garbage" in faults:
-            data = b"\x00\x13\x37garbage\xff" + data
-        return data
+        return damaged(data, faults)
 
     def _answer(self, buffer: bytearray, parser: wire.FrameParser) -> None:
         for kind, _, payload in parser.feed(bytes(buffer)):

@@ -12,13 +12,12 @@ from __future__ import annotations
 
 import io
 import math
-import os
-import stat
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
+from ..paths import write_regular
 from .geometry import Pose2
 from .grid import Grid
 
@@ -107,7 +106,7 @@ def draw(out: Path, grid: Grid | None, start: Pose2, goal: Pose2,
     png = render(grid, start, goal, planned, driven, radius=radius, title=title, tol_m=tol_m)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        _write(out, png)
+        write_regular(out, png)
     except OSError as err:
         raise OutputError(f"{out}: {err.strerror or err}") from None
     return out
@@ -152,20 +151,3 @@ def _plain(text: str) -> str:
     shown = "".join(c if c.isprintable() else f"\\x{ord(c):02x}" if ord(c) < 0x100
                     else f"\\u{ord(c):04x}" for c in str(text))
     return shown.replace("$", r"\$")
-
-
-def _write(path: Path, png: bytes) -> None:
-    """`png` into `path`, a regular file (made if need be): a FIFO or a device put there since
-    it was checked is refused, never written to."""
-    flags = os.O_WRONLY | os.O_CREAT | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0) | \
-        getattr(os, "O_CLOEXEC", 0)
-    fd = os.open(path, flags, 0o666)
-    try:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            raise OSError(0, "not a regular file")
-        os.ftruncate(fd, 0)
-        view = memoryview(png)
-        while view:
-            view = view[os.write(fd, view):]
-    finally:
-        os.close(fd)
