@@ -50,7 +50,7 @@ def go(to, seed: int, folder: Path, *extra) -> dict:
     r = json.loads(out.getvalue())
     return {"loops": len(r["items"]), "dist_m": r["error"]["dist_m"],
             "yaw_deg": r["error"]["yaw_deg"], "reached": r["reached"], "plans": len(r["plans"]),
-            "collision": (r["problem"] or "").startswith("collision")}
+            "collision": any(f.startswith("collision") for f in r["faults"])}
 
 
 def main_() -> None:

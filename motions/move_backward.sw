@@ -1,5 +1,6 @@
 # motions/move_backward.sw — Move-Backward of seated walk (paper, section IV-C)
-motion move_backward(shorten = 0 deg)  # a shorter push: the knees extend this much less
+# shorten: a shorter push, the knees extend this much less (navigation sweeps it)
+motion move_backward(shorten = 0 deg)
     robot musashi_olegs
     rate 5 Hz
     balance buttock p 5.0 i 0.3

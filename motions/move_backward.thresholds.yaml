@@ -1,7 +1,7 @@
 # motions/move_backward.thresholds.yaml — the paper's thresholds, taught on the real robot
 motion: move_backward
 robot: musashi_olegs
-source_sha256: 296582173104f388c98ffadf25e3a17bd7b123f472fb2c02aa97b086c7d317e9
+source_sha256: 507301fd8a38d1a6415c3e3bde61379527b58eaea889eb1515b7c07a5f262bf9
 taught: {by: paper, backend: hardware, at: "2024-04-01T00:00:00Z"}
 thresholds:
   lean_back:    {value: 0.0, unit: N}

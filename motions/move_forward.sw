@@ -1,5 +1,6 @@
 # motions/move_forward.sw — Move-Forward of seated walk (paper, section IV-C)
-motion move_forward(shorten = 0 deg)  # a shorter stride: the knees extend this much less
+# shorten: a shorter stride, the knees extend this much less (navigation sweeps it)
+motion move_forward(shorten = 0 deg)
     robot musashi_olegs          # built-in robot description, or a path: robot "robots/x.yaml"
     rate 5 Hz                    # control period (default 5 Hz)
     balance buttock p 5.0 i 0.3  # PI balancer on T-r; omit the line for none

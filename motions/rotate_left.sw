@@ -1,5 +1,6 @@
 # motions/rotate_left.sw — Rotate-Left of seated walk (paper, section IV-C)
-motion rotate_left(narrow = 0 deg)  # a smaller turn: the legs open this much less
+# narrow: a smaller turn, the legs open this much less (navigation sweeps it)
+motion rotate_left(narrow = 0 deg)
     robot musashi_olegs
     rate 5 Hz
     balance buttock p 5.0 i 0.03  # rotations use a smaller integral gain

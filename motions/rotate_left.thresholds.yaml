@@ -3,7 +3,7 @@
 # 0.0 N here; `sw lint` reports the slip as SW702.
 motion: rotate_left
 robot: musashi_olegs
-source_sha256: d991937540fec0fb5b615a392f21121dff0e5c16b2a80f262c63b0d6d1f6d761
+source_sha256: 7f82365e0968a58b5ae9200f2388a65d8ec19b9b76dd6b374c1fa39b8945a796
 taught: {by: paper, backend: hardware, at: "2024-04-01T00:00:00Z"}
 thresholds:
   lift_left:   {value: 0.0, unit: N}

@@ -1,6 +1,7 @@
 # motions/rotate_right.sw — Rotate-Right: the mirror of rotate_left (l and r swapped
 # in the controls and the foot sensors; the condition on lH-r is kept).
-motion rotate_right(narrow = 0 deg)  # a smaller turn: the legs open this much less
+# narrow: a smaller turn, the legs open this much less (navigation sweeps it)
+motion rotate_right(narrow = 0 deg)
     robot musashi_olegs
     rate 5 Hz
     balance buttock p 5.0 i 0.03  # rotations use a smaller integral gain

@@ -3,7 +3,7 @@
 # mirrored (the left foot's values on the right foot and back; lH-r kept).
 motion: rotate_right
 robot: musashi_olegs
-source_sha256: 14d665e854e01deb82b1394a336e53e820a0c9b5c183ec65e7613fa807610d21
+source_sha256: ab432cfd09f0bae5e1e33b9139f2236a3daf856b38630e96e3686ff357fceb26
 taught: {by: paper, backend: hardware, at: "2024-04-01T00:00:00Z"}
 thresholds:
   lift_right:  {value: 0.0, unit: N}

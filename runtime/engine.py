@@ -214,6 +214,8 @@ class Engine:
                 record["mark"] = True
             for listener in self.listeners:
                 listener(record)
+        except SafeStop:  # a listener that watches the robot (sw go: the map) stops it
+            raise
         except Exception as err:  # a full disk: stop while the posture can still be held
             what = "log write failed" if isinstance(err, OSError) else "telemetry failed"
             raise SafeStop(f"{what}: {err}") from err

@@ -102,6 +102,20 @@ class Session:
         is an e-stop, later ones are ignored."""
         return self.drive(self.engine.run, plan, resume)
 
+    def note_signals(self) -> None:
+        """From now on Ctrl-C, SIGTERM and SIGHUP are noted (`signalled`) while nothing
+        runs, and an e-stop while a run does: for a command that plans between runs."""
+        self._signals.install()
+        self._signals.armed = False
+
+    @property
+    def signalled(self) -> str | None:
+        """The first Ctrl-C, SIGTERM or SIGHUP since the session's first run, by name: one
+        that came between runs (while nothing moved) is an e-stop all the same for a
+        command that runs again (`sw go`)."""
+        fired = self._signals.fired
+        return signal.Signals(fired[0]).name if fired else None
+
     def drive(self, moves, *args):
         """Call `moves(*args)`, which moves the robot through this session's engine (a
         run, a teaching session), with the signals armed while it does."""

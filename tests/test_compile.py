@@ -24,7 +24,7 @@ def test_ir_round_trips_through_json():
                                     ir.Member(joint="rK-p", sign=1))
     assert state.primary.threshold.value == ir.Quantity(value=51.3, unit="deg")
     assert program.motions["move_forward"].file == "motions/move_forward.sw"
-    assert state.span == (11, 5, 11, 59)  # line, column, end line, end column
+    assert state.span == (12, 5, 12, 69)  # line, column, end line, end column
 
 
 def test_schema():

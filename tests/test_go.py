@@ -208,3 +208,70 @@ def test_go_draws_the_plans_against_the_path_driven(tmp_path, capsys):
     assert status == 0 and report["reached"]
     image = matplotlib.image.imread(picture)
     assert image.shape[0] > 400 and image.shape[1] > 400 and image.std() > 0.05
+
+
+def test_a_signal_between_loops_stops_go_as_an_e_stop(tmp_path, capsys, monkeypatch):
+    """Between two loops nothing moves and the engine's handler only notes a signal: sw go
+    must still stop there, exit 130, its log whole."""
+    import os
+    import signal
+
+    from seatedwalk_dsl.commands import go as go_command
+
+    keep = go_command._still_reaches
+
+    def terminated(*args):
+        os.kill(os.getpid(), signal.SIGTERM)  # while the rest of the plan is checked
+        return keep(*args)
+
+    monkeypatch.setattr(go_command, "_still_reaches", terminated)
+    status, report, log = go(tmp_path, capsys, (0.6, 0, 0))
+    assert status == 130 and len(report["items"]) == 1
+    assert report["problem"] == "e-stop: SIGTERM between loops" and not report["reached"]
+    assert json.loads(log.read_text().splitlines()[-1])["summary"]["problem"] == \
+        report["problem"]
+
+
+def test_the_map_stops_the_robot_on_the_tick_its_footprint_touches_an_obstacle(tmp_path,
+                                                                             capsys):
+    """Open loop the first plan drifts into the cabinet: stopped on that very tick."""
+    status, report, log = go(tmp_path, capsys, (-0.71, -1.64, 70), "--open-loop")
+    assert status == 1 and not report["reached"]
+    assert report["faults"] and report["faults"][0].startswith("collision: the chair's footprint")
+    hits = collisions(log, load_map(LAB))
+    assert len(hits) == 1  # the tick that touched it is the last that moved
+
+
+def test_a_loop_far_from_its_prediction_stops_go(tmp_path, capsys, monkeypatch):
+    """An odometry that jumps (a relocalisation) is not a loop: stop, do not chase it."""
+    from seatedwalk_dsl.runtime.backends.mock import MockRobot
+    from seatedwalk_dsl.runtime.protocols import Pose
+
+    real = MockRobot.pose
+
+    def jumping(self):
+        p = real(self)
+        return Pose(p.x - 0.45, p.y, p.yaw_deg + 40) if p.x > 0.5 else p
+
+    monkeypatch.setattr(MockRobot, "pose", jumping)
+    status, report, _ = go(tmp_path, capsys, (1.5, 0, 0))
+    assert status == 1 and "from where its plan predicted" in report["problem"]
+    assert len(report["items"]) == 3
+
+
+def test_a_cut_off_go_log_does_not_teach_a_model(tmp_path, capsys):
+    status, report, log = go(tmp_path, capsys, (0.6, -0.4, 45))
+    assert status == 0
+    torn = tmp_path / "torn.jsonl"
+    torn.write_text("\n".join(log.read_text().splitlines()[:-1]) + "\n")
+    assert main(["model", str(torn)]) == 1
+    assert "a sw go log without its summary" in capsys.readouterr().err
+
+
+def test_plans_have_a_bound(capsys):
+    assert main(["plan", "--to", "1000", "0", "0"]) == 1
+    assert "a plan has at most 1,000" in capsys.readouterr().err
+    for tol in ("1mm,5deg", "5cm,0.1deg"):
+        with pytest.raises(SystemExit):
+            main(["plan", "--to", "1", "0", "0", "--tol", tol])
+        assert "from 5 mm to 10 m" in capsys.readouterr().err

@@ -424,3 +424,22 @@ def test_devices_missing_huge_and_binary_map_files_are_refused(tmp_path):
     (tmp_path / "bin.yaml").write_bytes(b"\xff\xfe")
     with pytest.raises(MapError, match="bin.yaml: not a UTF-8 text file"):
         load(tmp_path / "bin.yaml")
+
+
+def test_a_map_too_large_for_the_memory_is_refused_before_it_is_decoded(tmp_path):
+    """A 5000 x 5000 PNG of one colour compresses to a few kB: refused by its header."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(
+            ">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    raw = b"".join(b"\x00" + b"\xff" * 5000 for _ in range(5000))
+    (tmp_path / "big.png").write_bytes(
+        b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 5000, 5000, 8, 0, 0, 0, 0))
+        + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
+    (tmp_path / "big.yaml").write_text("image: big.png\nresolution: 0.05\norigin: [0, 0, 0]\n"
+                                       "occupied_thresh: 0.65\nfree_thresh: 0.196\nnegate: 0\n")
+    with pytest.raises(MapError, match="a map has at most 16,000,000"):
+        load(tmp_path / "big.yaml")

@@ -149,7 +149,10 @@ def test_model_refuses_logs_that_cannot_teach_it(tmp_path, capsys):
     other = _write(tmp_path, "other.jsonl", lines[0].replace('"backend":"mock"',
                                                              '"backend":"sim"') + "\n"
                    + "\n".join(lines[1:]) + "\n")
+    gone = _write(tmp_path, "gone.jsonl", lines[0].replace('"file":"', '"file":"nowhere/')
+                  + "\n" + "\n".join(lines[1:]) + "\n")
     for logs, message in [([teach], "is a teaching session"),
+                          ([gone], "is not there (a relative name is read from"),
                           ([no_pose], "has no chair pose"),
                           ([cut], "has no whole loop"),
                           ([run, other], "different robots or backends"),
@@ -193,6 +196,13 @@ def _motion(data):
     (lambda d: _motion(d)["samples"][1].update(value=9.0), "outside"),
     (lambda d: _motion(d).update(param=None), "without a parameter"),
     (lambda d: _motion(d)["param"].update(lower=9.0), "above upper"),
+    # what the plan's .sw text is made of: names and units, never text to inject
+    (lambda d: _motion(d)["param"].update(unit="deg) x1\n    rotate_left(narrow = 0 deg"),
+     "not a unit"),
+    (lambda d: _motion(d)["param"].update(name="a b"), "not a name"),
+    (lambda d: d.update(motions={"move forward": _motion(d)}), "not a name"),
+    (lambda d: _motion(d)["samples"][0].update(mean=[1e300, 0, 0]), "one loop's displacement"),
+    (lambda d: _motion(d)["samples"][0].update(duration_s=1e9), "duration_s"),
 ])
 def test_bad_model_files(tmp_path, change, message):
     path = tmp_path / "m.yaml"

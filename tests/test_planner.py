@@ -149,8 +149,8 @@ def test_path_points_are_at_most_the_spacing_apart_from_start_to_end():
     (Pose2(-1.0, 1.0, 0), Pose2(1.0, 1.0, 0), "the start (-1.00, 1.00) is off the map"),
     (Pose2(1.0, 1.0, 0), Pose2(2.0, 2.0, 0), "the goal (2.00, 2.00) is inside an obstacle"),
     (Pose2(2.0, 2.0, 0), Pose2(1.0, 1.0, 0), "the start (2.00, 2.00) is inside an obstacle"),
-    (Pose2(1.0, 1.0, 0), Pose2(2.0, 2.45, 0), "is closer than the chair's radius 0.40 m"),
-    (Pose2(1.0, 1.0, 0), Pose2(0.2, 1.0, 0), "is closer than the chair's radius 0.40 m"),
+    (Pose2(1.0, 1.0, 0), Pose2(2.0, 2.45, 0), "is closer than the chair's footprint 0.40 m"),
+    (Pose2(1.0, 1.0, 0), Pose2(0.2, 1.0, 0), "is closer than the chair's footprint 0.40 m"),
 ])
 def test_a_start_or_goal_off_the_map_or_in_an_obstacle_is_refused_saying_where(start, goal,
                                                                                says):

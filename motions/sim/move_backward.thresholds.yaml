@@ -1,6 +1,6 @@
 motion: move_backward
 robot: musashi_olegs
-source_sha256: 296582173104f388c98ffadf25e3a17bd7b123f472fb2c02aa97b086c7d317e9
+source_sha256: 507301fd8a38d1a6415c3e3bde61379527b58eaea889eb1515b7c07a5f262bf9
 taught: {by: script motions/teach/sim/move_backward.yaml, backend: sim, at: '2026-12-22T12:54:22+00:00'}
 thresholds:
   lean_back:

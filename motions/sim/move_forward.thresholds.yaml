@@ -1,6 +1,6 @@
 motion: move_forward
 robot: musashi_olegs
-source_sha256: d7e41e15f015efc8ff74fd1e9700e5821a08075d4201ff3111fbb47a045efe89
+source_sha256: e6a80e4e43b4cb96e2799463a4a023e5985adb44ee8cd97d55d7614160145a85
 taught: {by: script motions/teach/sim/move_forward.yaml, backend: sim, at: '2026-12-22T12:54:21+00:00'}
 thresholds:
   lean_back:

@@ -1,6 +1,6 @@
 motion: rotate_left
 robot: musashi_olegs
-source_sha256: d991937540fec0fb5b615a392f21121dff0e5c16b2a80f262c63b0d6d1f6d761
+source_sha256: 7f82365e0968a58b5ae9200f2388a65d8ec19b9b76dd6b374c1fa39b8945a796
 taught: {by: script motions/teach/sim/rotate_left.yaml, backend: sim, at: '2026-12-22T12:54:24+00:00'}
 thresholds:
   lift_left:

@@ -1,6 +1,6 @@
 motion: rotate_right
 robot: musashi_olegs
-source_sha256: 14d665e854e01deb82b1394a336e53e820a0c9b5c183ec65e7613fa807610d21
+source_sha256: ab432cfd09f0bae5e1e33b9139f2236a3daf856b38630e96e3686ff357fceb26
 taught: {by: script motions/teach/sim/rotate_right.yaml, backend: sim, at: '2026-12-22T12:54:25+00:00'}
 thresholds:
   lift_right:

@@ -5,6 +5,7 @@ is within the tolerance of the goal."""
 from __future__ import annotations
 
 import json
+import math
 import sys
 from datetime import datetime, timezone
 from pathlib import Path
@@ -35,9 +36,14 @@ def arguments(parser) -> None:
                         "loops were measured at their own rate)")
     parser.add_argument("--max-loops", type=options.positive_int, default=100, metavar="N",
                         help="give up after this many loops (default 100)")
+    parser.add_argument("--max-miss", type=goal.tolerance, metavar="DIST,ANGLE",
+                        help="stop when a loop ends this far from where its plan predicted: "
+                        "a jump of the odometry, a chair held or pushed (default: farther "
+                        "than the model's longest loop goes, plus 10 cm and 10 deg)")
     parser.add_argument("--open-loop", action="store_true",
-                        help="plan once and run the whole plan without reading the pose "
-                        "between loops (to compare against closed loop)")
+                        help="plan once and run the whole plan without planning again (to "
+                        "compare against closed loop); the pose is still read, to stop at the "
+                        "goal, at an obstacle of the map or at a loop far from its prediction")
     parser.add_argument("--log", metavar="FILE",
                         help="telemetry log (default: runs/go-<UTC time>.jsonl; the MCAP "
                         "file goes beside it)")
@@ -85,6 +91,9 @@ def run(args) -> int:
     radius = goal.radius(args, found)
     robot = goal.robot(found)
     actions = found.actions()
+    max_miss = args.max_miss or (
+        max(math.hypot(a.mean[0], a.mean[1]) for a in actions) + 0.1,
+        max(abs(a.mean[2]) for a in actions) + 10.0)
     loops = _Loops(found, args)
     for step in {(a.motion, a.value): a for a in actions}.values():
         program = loops.program(step)  # every loop checked before the first moves
@@ -95,6 +104,14 @@ def run(args) -> int:
                              f"model's thresholds: {where})")
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
     log = moving.open_log(args.log, Path("runs") / f"go-{stamp}.jsonl")
+    if not args.no_mcap:
+        from ..paths import check_output
+
+        try:
+            check_output(log.path.with_suffix(".mcap"), "MCAP file")
+        except OSError as err:
+            log.discard()
+            raise UsageError(f"--log: {err}") from None
     tol_m, tol_deg = args.tol
     plans, driven, done = [], [start], []
     problem, reached = None, False
@@ -107,8 +124,10 @@ def run(args) -> int:
                 raise UsageError("the chair's pose is unknown on this backend (on hardware, "
                                  "name an `odometry:` source in the config): sw go needs it")
             first = next(iter(loops.cache.values()))
-            header = {"plan": "go", "file": display_name(found.motion_file(actions[0].motion)),
-                      "files": {m: display_name(found.motion_file(m)) for m in found.data.motions},
+            # absolute: `sw model` may read the log from another folder
+            header = {"plan": "go", "file": str(found.motion_file(actions[0].motion).resolve()),
+                      "files": {m: str(found.motion_file(m).resolve())
+                                for m in found.data.motions},
                       "robot": robot.name, "backend": args.robot,
                       "clock": "simulated" if session.clock.simulated else "wall",
                       "balance": not args.no_balance,
@@ -125,8 +144,9 @@ def run(args) -> int:
             except OSError as err:
                 raise SessionError(str(err)) from None
             session.attach(log)
-            ticks: list = []
-            session.attach(lambda record: ticks.append(record["pose"]))
+            session.note_signals()
+            if grid is not None:  # every tick: the footprint on the map, or a safe stop
+                session.attach(_MapWatch(grid, radius, start))
 
             def pose_now() -> Pose2:
                 p = session.backend.pose()
@@ -134,6 +154,7 @@ def run(args) -> int:
                                                 Pose2(p.x, p.y, p.yaw_deg)))
 
             queue = []
+            stopped = None  # a signal between loops, while nothing moved
             while True:
                 here = pose_now()
                 dist, turn = error(here, target)
@@ -154,22 +175,24 @@ def run(args) -> int:
                         made = plan(actions, here, target, grid=grid, radius=radius + args.margin,
                                     tol_m=tol_m, tol_deg=tol_deg)
                     except PlanError as err:
-                        problem = str(err)
+                        problem = goal.plan_problem(err, radius, args.margin)
                         break
                     plans.append(made)
                     queue = list(made.steps)
                 step = queue.pop(0)
+                if session.signalled:  # noted while planning: nothing moves after it
+                    stopped = f"e-stop: {session.signalled} between loops"
+                    break
                 program = loops.program(step)
-                ticks.clear()
                 result = _run(session, program, step.motion, result)
                 after = pose_now()
                 done.append((step, here, after))
                 driven.append(after)
                 if result.faults:
                     break
-                crossed = _collision(grid, radius, start, ticks)
-                if crossed:
-                    problem = crossed
+                missed = _missed(compose(here, *step.mean), after, max_miss)
+                if missed:
+                    problem = missed
                     break
             final = pose_now()
             report = summary(result, "go", args.robot, display_name(log.path)) if result else \
@@ -181,7 +204,7 @@ def run(args) -> int:
                 "goal": goal.pose_json(target), "start": goal.pose_json(start),
                 "final_pose": goal.pose_json(final),
                 "error": {"dist_m": round(dist, 4), "yaw_deg": round(turn, 2)},
-                "reached": reached, "problem": problem, "open_loop": args.open_loop,
+                "reached": reached, "problem": problem or stopped, "open_loop": args.open_loop,
                 "items": [{"motion": s.motion, "loops": 1,
                            **({"params": {s.param: [s.value, s.unit]}} if s.param else {})}
                           for s, _, _ in done],
@@ -193,6 +216,9 @@ def run(args) -> int:
     except SessionError as err:
         log.discard()
         raise UsageError(str(err)) from None
+    except KeyboardInterrupt:  # before the first loop (then a signal is noted): nothing moved
+        log.discard()
+        raise
     if not args.no_mcap:
         from .run import _mcap
 
@@ -208,7 +234,7 @@ def run(args) -> int:
         print(json.dumps(report, indent=2))
     else:
         _print_human(report)
-    if result is not None and result.interrupted:
+    if stopped or (result is not None and result.interrupted):
         return EXIT_INTERRUPTED
     return EXIT_OK if reached else EXIT_ERRORS
 
@@ -261,22 +287,38 @@ def _run(session, program, motion, before):
     return before
 
 
-def _collision(grid, radius, start, ticks) -> str | None:
-    """Where a tick of the loop put the chair's disc on an occupied or unknown cell (the
-    ticks' poses are in the run's frame, whose origin is the start)."""
-    if grid is None:
+class _MapWatch:
+    """A listener that stops the robot on the tick its footprint touches an occupied or
+    unknown cell of the map (the ticks' poses are in the run's frame, whose origin is the
+    start)."""
+
+    def __init__(self, grid, radius: float, start):
+        self.grid, self.blocked, self.start = grid, grid.blocked(radius), start
+
+    def __call__(self, record: dict) -> None:
+        from ..navigation.geometry import compose
+        from ..runtime.results import SafeStop
+
+        p = record["pose"]
+        if p is None:
+            return
+        at = compose(self.start, p["x"], p["y"], p["yaw_deg"])
+        cell = self.grid.cell(at.x, at.y)
+        if cell is None or self.blocked[cell]:
+            raise SafeStop(f"collision: the chair's footprint reached an occupied or unknown "
+                           f"cell of the map at x {at.x:+.2f} m, y {at.y:+.2f} m")
+
+
+def _missed(predicted, after, bound) -> str | None:
+    """Why a loop that ended far from its prediction stops `sw go`, or None."""
+    from ..navigation.geometry import error
+
+    dist, turn = error(after, predicted)
+    if dist <= bound[0] and turn <= bound[1]:
         return None
-    import numpy as np
-
-    from ..navigation.geometry import compose
-
-    for p in ticks:
-        if p is not None:
-            at = compose(start, p["x"], p["y"], p["yaw_deg"])
-            if not grid.free_path(radius, np.array([(at.x, at.y)])):
-                return (f"collision: the chair's footprint reached an occupied or unknown "
-                        f"cell of the map at x {at.x:+.2f} m, y {at.y:+.2f} m")
-    return None
+    return (f"the loop ended {dist * 100:.0f} cm and {turn:.0f} deg from where its plan "
+            f"predicted (--max-miss {bound[0] * 100:g}cm,{bound[1]:g}deg): a jump of the "
+            "odometry, or a chair held or stuck; stopped")
 
 
 def _print_human(report: dict) -> None:

@@ -14,10 +14,11 @@ from ..usage import UsageError
 REPO = Path(__file__).resolve().parents[2]  # a checkout's motions/ sit beside the package
 
 
-def arguments(parser, robot_default: bool = True) -> None:
+def arguments(parser) -> None:
     parser.add_argument("--to", nargs=3, type=_number, required=True,
                         metavar=("X", "Y", "YAW_DEG"),
-                        help="the goal pose: x forward and y left of the start (m), yaw (deg)")
+                        help="the goal pose in the map's frame: x, y (m), yaw (deg); without "
+                        "--map and --from, x forward and y left of the chair's start")
     parser.add_argument("--from", dest="start", nargs=3, type=_number, default=[0.0, 0.0, 0.0],
                         metavar=("X", "Y", "YAW_DEG"),
                         help="where the chair is on the map (default 0 0 0)")
@@ -73,9 +74,9 @@ def tolerance(text: str) -> tuple[float, float]:
                                          f"not {text!r}")
     dist = float(match.group(1)) * {"m": 1.0, "cm": 0.01, "mm": 0.001}[match.group(2)]
     angle = float(match.group(3)) * (1.0 if match.group(4) == "deg" else 180 / math.pi)
-    if not (0 < dist <= 10 and 0 < angle <= 180):
-        raise argparse.ArgumentTypeError(f"a distance above 0 and at most 10 m, an angle "
-                                         f"above 0 and at most 180 deg, not {text!r}")
+    if not (0.005 <= dist <= 10 and 0.5 <= angle <= 180):  # finer: no loop repeats that well
+        raise argparse.ArgumentTypeError(f"a distance from 5 mm to 10 m and an angle from "
+                                         f"0.5 to 180 deg, not {text!r}")
     return dist, angle
 
 
@@ -145,6 +146,13 @@ def robot(found):
     if program is None or not program.robots:
         raise UsageError(f"the robot of the model, {found.data.robot}, cannot be read")
     return next(iter(program.robots.values()))
+
+
+def plan_problem(err, radius: float, margin: float) -> str:
+    """A `PlanError` as the user reads it: the footprint the plan kept is the chair's and
+    the margin, said apart."""
+    return str(err).replace(f"footprint {radius + margin:.2f} m",
+                            f"footprint {radius:.2f} m and --margin {margin:g} m")
 
 
 def check_picture(args) -> None:

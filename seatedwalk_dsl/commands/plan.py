@@ -55,7 +55,8 @@ def run(args) -> int:
         made = plan(found.actions(), start, target, grid=grid, radius=radius + args.margin,
                     tol_m=args.tol[0], tol_deg=args.tol[1])
     except PlanError as err:
-        print(printable(f"sw plan: error: {err}"), file=sys.stderr)
+        print(printable(f"sw plan: error: {goal.plan_problem(err, radius, args.margin)}"),
+              file=sys.stderr)
         return EXIT_ERRORS
     files = {name: found.motion_file(name) for name in found.data.motions}
     out = Path(args.out) if args.out else None

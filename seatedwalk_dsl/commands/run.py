@@ -60,7 +60,7 @@ def overrides_for(program, target: str, sets: list[str]) -> dict:
     `STATE.C_name` for another taught value; `MOTION.` before either sets it in that
     motion only. What `plan` takes: {key: value} for every motion, {motion: {key: value}}."""
     found: dict = {}
-    motions = _items(program, target)
+    motions = motions_of(program, target)
     for text in sets:
         name, sep, quantity = text.partition("=")
         if not sep:
@@ -195,7 +195,9 @@ def _teach_hint(program, missing: list[str], robot: str) -> str:
     return hint
 
 
-def _items(program, target):
+def motions_of(program, target):
+    """The motions `target` runs: itself, or those of the sequence and of the sequences it
+    runs, once each."""
     if target in program.motions:
         return [program.motions[target]]
     seen, stack, out = set(), [target], []
@@ -296,7 +298,7 @@ def run(args) -> int:
         raise UsageError(f"no motion or sequence `{target}` in {args.file} "
                          f"(there are: {', '.join([*named, *program.sequences])})")
     overrides = overrides_for(program, target, args.set or [])
-    missing = missing_thresholds(program, _items(program, target), overrides)
+    missing = missing_thresholds(program, motions_of(program, target), overrides)
     if missing:
         print(f"sw run: error: taught thresholds without a value: {', '.join(missing)}\n"
               f"  teach them ({_teach_hint(program, missing, args.robot)}), write them in "
@@ -320,7 +322,7 @@ def run(args) -> int:
     log = moving.open_log(args.log, Path("runs") / f"{target}-{stamp}.jsonl")
     try:
         with moving.session_for(args, program.robots[robot_name], mock_params, config) as session:
-            plan, frames = _prepare(args, session, program, target, overrides, log,
+            plan, frames = prepare(args, session, program, target, overrides, log,
                                     {"plan": target, "file": display_name(path),
                                      "robot": robot_name})
             return _run(args, session, plan, frames, log, moving.units_of(program))
@@ -329,7 +331,7 @@ def run(args) -> int:
         raise UsageError(str(err)) from None
 
 
-def _prepare(args, session, program, target, overrides, log, header):
+def prepare(args, session, program, target, overrides, log, header):
     """Everything checked and opened before the run moves: (plan, key frames or None)."""
     from ..runtime.session import SessionError
 

@@ -89,7 +89,7 @@ def sweep_range(text: str) -> tuple[str, list[float], str]:
 
 def run(args) -> int:
     from ..runtime.session import SessionError
-    from .run import _items, missing_thresholds, summary, _prepare
+    from .run import missing_thresholds, motions_of, prepare, summary
 
     ranges = [p for p in args.param if ".." in p]
     fixed = [p for p in args.param if ".." not in p]
@@ -117,7 +117,7 @@ def run(args) -> int:
                              "not a sequence)")
         if name not in {p.name for p in program.motions[target].params}:
             raise UsageError(f"--param {name}: motion `{target}` has no parameter `{name}`")
-        missing = missing_thresholds(program, _items(program, target), {})
+        missing = missing_thresholds(program, motions_of(program, target), {})
         if missing:
             raise UsageError(f"taught thresholds without a value: {', '.join(missing)} (teach "
                              "them, or give --thresholds)")
@@ -144,8 +144,8 @@ def run(args) -> int:
         robot = program.robots[program.motions[target].robot]
         try:
             with moving.session_for(_seeded(args, index), robot, mock_params, config) as session:
-                plan, _ = _prepare(args_for(args), session, program, target, {}, log,
-                                   {"plan": target, "file": display_name(Path(args.file)),
+                plan, _ = prepare(args_for(args), session, program, target, {}, log,
+                                   {"plan": target, "file": str(Path(args.file).resolve()),
                                     "robot": robot.name, "sweep": {name: [value, unit]},
                                     **({"thresholds": args.thresholds} if args.thresholds
                                        else {})})
@@ -156,11 +156,10 @@ def run(args) -> int:
             log.discard()
             raise UsageError(str(err)) from None
         logs.append(log.path)
-        moved = [lp for lp in result.per_loop if lp.dx is not None]
         line = f"  {name} = {value:g} {unit}: {len(result.per_loop)} loops"
-        if moved:
-            mean = [sum(getattr(lp, k) for lp in moved) / len(moved)
-                    for k in ("dx", "dy", "dyaw_deg")]
+        moved = _moved(log.path) if result.final_pose is not None else []
+        if moved:  # as the model takes them: in the chair's frame at each loop's start
+            mean = [sum(m[k] for m in moved) / len(moved) for k in range(3)]
             line += (f", mean dx {mean[0]:+.3f} m  dy {mean[1]:+.3f} m  dyaw "
                      f"{mean[2]:+.1f} deg")
         print(line)
@@ -179,8 +178,16 @@ def run(args) -> int:
     return EXIT_OK
 
 
+def _moved(path: Path) -> list[tuple[float, float, float]]:
+    """Each whole loop's displacement in the log, in the chair's frame at its start."""
+    from ..logs import load
+    from ..navigation.learn import loops
+
+    return [loop.moved for loop in loops(load(str(path)))]
+
+
 def args_for(args):
-    """What `run._prepare` reads of the flags: a sweep logs no MCAP and draws no frames."""
+    """What `run.prepare` reads of the flags: a sweep logs no MCAP and draws no frames."""
     from types import SimpleNamespace
 
     return SimpleNamespace(robot=args.robot, no_balance=args.no_balance, no_mcap=True,

@@ -40,6 +40,7 @@ import numpy as np
 
 # Larger maps are refused before their cells are made (and before a PNG is decoded).
 MAX_CELLS_SIDE = 10_000
+MAX_CELLS = 16_000_000  # 200 m x 200 m at 5 cm: a PNG that small on disk cannot fill the memory
 # A disc that touches exactly counts as touching, whatever r / resolution rounds to.
 TOUCH_TOLERANCE = 1e-9
 
@@ -343,6 +344,7 @@ def _pgm(data: bytes, name: str) -> tuple[np.ndarray, int]:
                            "a side")
     if not 1 <= maxval <= 65535:
         raise MapError(f"{name}: maxval {maxval} must be within 1..65535")
+    _not_too_large(width, height, name)
     count = width * height
     if data[1:2] == b"5":
         if pos >= len(data) or not data[pos:pos + 1].isspace():
@@ -378,6 +380,12 @@ def _pgm(data: bytes, name: str) -> tuple[np.ndarray, int]:
     return samples.astype(np.int64), maxval
 
 
+def _not_too_large(width: int, height: int, name: str) -> None:
+    if width * height > MAX_CELLS:
+        raise MapError(f"{name}: {width} x {height} cells: a map has at most {MAX_CELLS:,} "
+                       "(4000 x 4000)")
+
+
 def _png(data: bytes, name: str) -> tuple[np.ndarray, int, np.ndarray | None]:
     """A PNG's samples (R, G, B averaged), maxval and opacity, decoded by matplotlib (which
     uses Pillow), after its header's size is checked."""
@@ -388,6 +396,7 @@ def _png(data: bytes, name: str) -> tuple[np.ndarray, int, np.ndarray | None]:
     if not (1 <= width <= MAX_CELLS_SIDE and 1 <= height <= MAX_CELLS_SIDE):
         raise MapError(f"{name}: {width} x {height}: a map is 1 to {MAX_CELLS_SIDE:,} cells "
                        "on a side")
+    _not_too_large(width, height, name)
     import io
 
     from matplotlib import image

@@ -41,7 +41,10 @@ def _items(log: Log) -> list[dict]:
     """What each item of the log ran: the header's items, or for `sw go` (which chooses
     each loop as it goes) the summary's."""
     items = log.run.get("items")
-    if not items and log.summary and isinstance(log.summary.get("items"), list):
+    if "go" in log.run:  # its loops are chosen as it goes: the summary says which ran
+        if not (log.summary and isinstance(log.summary.get("items"), list)):
+            raise LearnError(f"{shown(log.name)} is a sw go log without its summary (cut off): "
+                             "the parameter each loop ran with is in the summary")
         items = log.summary["items"]
     return [i if isinstance(i, dict) else {} for i in (items or [])]
 
@@ -119,6 +122,10 @@ def model(logs: list[Log], out: Path, degree: int = 2) -> ModelFile:
         for loop in found:
             gathered.setdefault(loop.motion, []).append(loop)
             files.setdefault(loop.motion, _motion_file(log, loop.motion))
+    for name, file in files.items():
+        if not Path(file).is_file():
+            raise LearnError(f"the file of `{shown(name)}` the logs name, {shown(file)}, is not "
+                             "there (a relative name is read from the folder sw model runs in)")
     folder = out.parent
     motions = {name: _motion(name, found, _relative(files[name], folder), degree)
                for name, found in sorted(gathered.items())}

@@ -25,14 +25,17 @@
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, ValidationError,
+                      field_validator, model_validator)
 
 FORMAT = 1
+NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(-[A-Za-z_][A-Za-z0-9_]*)*")  # the language's names
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,9 +70,23 @@ def _finite(values):
     return values
 
 
+def _name(text: str) -> str:
+    if not NAME.fullmatch(text):
+        raise ValueError(f"`{text[:40]}` is not a name (letters, digits, _ and -)")
+    return text
+
+
+def _unit(text: str) -> str:
+    from ..units import UNITS
+
+    if text not in UNITS:
+        raise ValueError(f"`{text[:40]}` is not a unit (one of {', '.join(UNITS)})")
+    return text
+
+
 class Param(_Model):
-    name: str = Field(min_length=1)
-    unit: str = Field(min_length=1)
+    name: Annotated[str, AfterValidator(_name)]
+    unit: Annotated[str, AfterValidator(_unit)]
     lower: float
     upper: float
 
@@ -87,13 +104,21 @@ class Sample(_Model):
     mean: tuple[float, float, float]
     cov: tuple[tuple[float, float, float], tuple[float, float, float],
                tuple[float, float, float]]
-    duration_s: float = Field(gt=0)
-    duration_std_s: float = Field(0.0, ge=0)
+    duration_s: float = Field(gt=0, le=3600)
+    duration_std_s: float = Field(0.0, ge=0, le=3600)
 
     @field_validator("mean", "cov")
     @classmethod
     def _numbers(cls, v):
         return _finite(v)
+
+    @field_validator("mean")
+    @classmethod
+    def _a_loop(cls, v):  # a loop of a seated walk: metres and a turn, not kilometres
+        if abs(v[0]) > 10 or abs(v[1]) > 10 or abs(v[2]) > 360:
+            raise ValueError("is not one loop's displacement (|dx|, |dy| at most 10 m, "
+                             "|dyaw| at most 360 deg)")
+        return v
 
     @field_validator("cov")
     @classmethod
@@ -154,7 +179,7 @@ class ModelFile(_Model):
     backend: str = Field(min_length=1)
     robot: str = Field(min_length=1)
     thresholds: str | None = None
-    motions: dict[str, MotionModel] = Field(min_length=1)
+    motions: dict[Annotated[str, AfterValidator(_name)], MotionModel] = Field(min_length=1)
 
 
 class ModelError(Exception):

@@ -61,6 +61,9 @@ LOOKAHEAD = 8  # coarse cells down the wavefront: the way to go
 ALIGN_SLACK_DEG = 20.0  # the way is rough: only a turn beyond this counts
 
 
+MAX_LOOPS = 1000  # a plan's loops at most: a day of walking, and a search that fits in memory
+
+
 class PlanError(Exception):
     """No plan: a sentence saying why (start or goal off the map or in an obstacle, or the
     goal out of reach)."""
@@ -559,6 +562,12 @@ def plan(actions: list[Action], start: Pose2, goal: Pose2, *, grid=None, radius:
     moving = [a for a in actions if any(a.mean) and a.duration_s > 0]
     if not moving:
         raise PlanError("no loop moves the chair: the model has no motion that goes anywhere")
+    longest = max(math.hypot(a.mean[0], a.mean[1]) for a in moving)
+    far = math.hypot(goal.x - start.x, goal.y - start.y)
+    if longest > 0 and far / longest > MAX_LOOPS:  # a search that long would fill the memory
+        raise PlanError(f"the goal is {far:.1f} m away: at least {math.ceil(far / longest):,} "
+                        f"loops of the longest ({longest:.3f} m); a plan has at most "
+                        f"{MAX_LOOPS:,}")
     search = _Search(moving, goal, free, tol_m, tol_deg)
     reach = f"no sequence of loops reaches the goal within {tol_m * 100:g} cm and {tol_deg:g} deg"
     if search.bound(start.x, start.y, start.yaw_deg) == math.inf:
@@ -593,7 +602,7 @@ def _on_the_map(grid, radius: float, what: str, pose: Pose2) -> None:
         elif grid.unknown[where]:
             inside = "is in a part of the map that is not known to be free"
         else:
-            inside = (f"is closer than the chair's radius {radius:.2f} m to an obstacle (or "
+            inside = (f"is closer than the chair's footprint {radius:.2f} m to an obstacle (or "
                       "to an unknown part, or the edge, of the map)")
         raise PlanError(f"{at} {inside} on {name}")
 
