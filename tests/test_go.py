@@ -15,6 +15,7 @@ from seatedwalk_dsl.commands import main
 from seatedwalk_dsl.logs import load as load_log
 from seatedwalk_dsl.navigation.geometry import compose
 from seatedwalk_dsl.navigation.grid import load as load_map
+from seatedwalk_dsl.navigation.model import load as load_model
 
 LAB = MOTIONS / "maps" / "lab.yaml"
 RADIUS = 0.40
@@ -189,6 +190,10 @@ def test_go_on_the_hardware_reads_the_odometry_between_loops(hardware, tmp_path,
     assert abs(report["final_pose"]["yaw_deg"] - 20) <= 5
     header = json.loads(log.read_text().splitlines()[0])["run"]
     assert header["backend"] == "hardware" and header["clock"] == "wall"
+    # the hardware's log knows the pose: a model of the hardware learns from it
+    assert main(["model", str(log), "--out", str(tmp_path / f"hw-{odometry}.yaml")]) == 0
+    learned = load_model(tmp_path / f"hw-{odometry}.yaml").data
+    assert learned.backend == "hardware" and 10 < learned.motions["rotate_left"].samples[0].mean[2]
 
 
 def test_go_needs_a_pose(hardware, tmp_path, capsys):

@@ -209,6 +209,7 @@ def test_a_link_that_comes_back_is_reconnected_the_fault_stays_latched(emulate, 
         backend.close()
 
 
+@pytest.mark.slow  # waits out the 2 s for a first pose
 def test_odometry_missing_at_start_is_a_clear_error_and_nothing_moves(emulate):
     robot, config = emulate("none")
     with socket.socket() as unused:  # a port nothing listens on
@@ -227,6 +228,7 @@ def test_odometry_missing_at_start_is_a_clear_error_and_nothing_moves(emulate):
     assert robot.lengths == lengths and robot.mock.x == 0.0  # no muscle was commanded
 
 
+@pytest.mark.slow  # waits out the 2 s for a first pose
 def test_a_camera_that_lost_tracking_before_the_start_is_named(emulate):
     robot, config = emulate("pty")
     robot.odometry.lose_tracking()
