@@ -38,7 +38,7 @@ if str(BENCH) not in sys.path:
 
 from ik import machine, summary  # noqa: E402  bench/ik.py: the machine, median/min/max
 
-from seatedwalk_dsl.navigation import model, planner  # noqa: E402
+from seatedwalk_dsl.navigation import model, planner, wavefront  # noqa: E402
 from seatedwalk_dsl.navigation.geometry import Pose2  # noqa: E402
 from seatedwalk_dsl.navigation.grid import Grid  # noqa: E402
 
@@ -76,7 +76,7 @@ def run(actions, goal: Pose2, max_expansions: int) -> tuple[float, dict]:
 
 def straight_line(free, gx, gy):
     """The peer's heuristic map: no distance beyond the straight line, no way to face."""
-    k = max(1, -(-max(free.rows, free.cols) // planner.COARSE_SIDE))
+    k = max(1, -(-max(free.rows, free.cols) // wavefront.COARSE_SIDE))
     cells = (-(-free.rows // k)) * (-(-free.cols // k))
     return [0.0] * cells, [float("nan")] * cells, k, -(-free.cols // k)
 
@@ -93,18 +93,18 @@ def main(argv=None) -> None:
         args.repeats, args.peer_expansions = 1, 2_000
 
     actions = model.load(REPO / "motions" / "models" / "mock.yaml").actions()
-    field = planner._distance_field
+    field = planner.distance_field
     goals = []
     for goal in GOALS:
         ours, peers, found, peer_found = [], [], None, None
         for _ in range(args.repeats):  # the two in turn, each round
             spent, found = run(actions, goal, 200_000)
             ours.append(spent)
-            planner._distance_field = straight_line
+            planner.distance_field = straight_line
             try:
                 spent, peer_found = run(actions, goal, args.peer_expansions)
             finally:
-                planner._distance_field = field
+                planner.distance_field = field
             peers.append(spent)
         goals.append({
             "goal": list(goal),
