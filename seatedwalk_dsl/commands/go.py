@@ -47,7 +47,9 @@ def arguments(parser) -> None:
     parser.add_argument("--log", metavar="FILE",
                         help="telemetry log (default: runs/go-<UTC time>.jsonl; the MCAP "
                         "file goes beside it)")
-    parser.add_argument("--no-mcap", action="store_true", help="write the JSON Lines log only")
+    parser.add_argument("--no-mcap", action="store_true",
+                        help="write no MCAP for Foxglove beside the log")
+    parser.add_argument("--ros2", action="store_true", help=moving.ROS2_HELP)
 
 
 class _Loops:
@@ -112,6 +114,7 @@ def run(args) -> int:
         except OSError as err:
             log.discard()
             raise UsageError(f"--log: {err}") from None
+    bag = moving.ros2_bag(args, log)
     tol_m, tol_deg = args.tol
     plans, driven, done = [], [start], []
     problem, reached = None, False
@@ -223,6 +226,7 @@ def run(args) -> int:
         from .run import _mcap
 
         _mcap(log.path, log.path.with_suffix(".mcap"))
+    moving.write_ros2("go", log.path, bag, robot.angle_unit)
     if args.picture:
         from .plan import _picture
 

@@ -1,13 +1,19 @@
 """What the commands that move a robot share (`sw run`, `sw teach`): the backend flags,
-the session they ask for, the log, and the units u and s are reported in."""
+the session they ask for, the log and the ROS 2 bag beside it, and the units u and s are
+reported in."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ..paths import check_output
 from ..usage import UsageError
 from . import options
+
+ROS2_HELP = ("also write the log as a ROS 2 bag, the folder <log stem>.ros2/ beside it "
+             "(metadata.yaml + MCAP; sensor_msgs/JointState, geometry_msgs/PoseStamped, "
+             "std_msgs: for ros2 bag, rosbags, PlotJuggler)")
 
 
 def backend_arguments(parser, fast: str, realtime: str, balance: bool = True) -> None:
@@ -67,6 +73,43 @@ def open_log(text: str | None, default: Path):
         return JsonlLog(Path(text) if text else default)
     except OSError as err:
         raise UsageError(f"--log: {err}") from None
+
+
+def ros2_bag(args, log) -> Path | None:
+    """`--ros2`: the bag folder beside the log, `<stem>.ros2/`, checked (rosbags installed,
+    the folder new, empty or an earlier bag) before anything moves; None without the flag.
+    A usage error discards the log this run made."""
+    if not getattr(args, "ros2", False):
+        return None
+    from ..paths import display_name
+    from ..runtime.ros2 import Ros2Unavailable, check_bag_folder, require_rosbags
+
+    bag = log.path.with_suffix(".ros2")
+    try:
+        require_rosbags()
+        if bag == log.path:
+            raise OSError(f"{display_name(bag)}: the ROS 2 bag goes to <log stem>.ros2/: "
+                          "name the log .jsonl")
+        return check_bag_folder(bag)
+    except (Ros2Unavailable, OSError) as err:
+        log.discard()
+        raise UsageError(f"--ros2: {err}") from None
+
+
+def write_ros2(command: str, log: Path, bag: Path | None, angle_unit: str) -> None:
+    """The bag from the finished log; a warning, not a failure, when it cannot be made:
+    the JSON Lines log is complete."""
+    if bag is None:
+        return
+    from ..paths import display_name
+    from ..render import printable
+    from ..runtime.ros2 import write_rosbag
+
+    try:
+        write_rosbag(log, bag, angle_unit)
+    except (OSError, ValueError) as err:
+        print(printable(f"sw {command}: warning: {display_name(bag)} not written: {err}; the "
+                        "JSON Lines log is complete"), file=sys.stderr)
 
 
 def units_of(program) -> dict[tuple[str, str], tuple[str, str | None]]:

@@ -46,7 +46,9 @@ def arguments(parser) -> None:
     parser.add_argument("--log", metavar="FILE",
                         help="telemetry log (default: runs/<name>-<UTC time>.jsonl; the MCAP "
                         "file goes beside it)")
-    parser.add_argument("--no-mcap", action="store_true", help="write the JSON Lines log only")
+    parser.add_argument("--no-mcap", action="store_true",
+                        help="write no MCAP for Foxglove beside the log")
+    parser.add_argument("--ros2", action="store_true", help=moving.ROS2_HELP)
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     parser.add_argument("--mock-params", metavar="FILE", help="mock: model parameters file")
     parser.add_argument("--frames", metavar="DIR",
@@ -320,12 +322,13 @@ def run(args) -> int:
                   else next(iter(program.robots)))
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
     log = moving.open_log(args.log, Path("runs") / f"{target}-{stamp}.jsonl")
+    bag = moving.ros2_bag(args, log)
     try:
         with moving.session_for(args, program.robots[robot_name], mock_params, config) as session:
             plan, frames = prepare(args, session, program, target, overrides, log,
                                     {"plan": target, "file": display_name(path),
                                      "robot": robot_name})
-            return _run(args, session, plan, frames, log, moving.units_of(program))
+            return _run(args, session, plan, frames, log, moving.units_of(program), bag)
     except SessionError as err:
         log.discard()
         raise UsageError(str(err)) from None
@@ -366,8 +369,9 @@ def _params(program, key: str) -> dict:
         if motion.params else {}
 
 
-def _run(args, session, plan, frames, log, units) -> int:
-    """Run, then say what happened: the summary in the log, the MCAP, the output."""
+def _run(args, session, plan, frames, log, units, bag=None) -> int:
+    """Run, then say what happened: the summary in the log, the MCAP, the ROS 2 bag, the
+    output."""
     progress = _Progress(sys.stderr, units) if sys.stderr.isatty() and not args.json else None
     session.attach(log)  # the log first: a frame or a live line never comes before it
     if frames:
@@ -384,6 +388,7 @@ def _run(args, session, plan, frames, log, units) -> int:
     log.close(report)
     if not args.no_mcap:
         _mcap(log.path, log.path.with_suffix(".mcap"))
+    moving.write_ros2("run", log.path, bag, session.robot.angle_unit)
     if progress:
         progress.done()
     if args.json:
