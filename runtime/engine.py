@@ -214,7 +214,9 @@ class Engine:
                 record["mark"] = True
             for listener in self.listeners:
                 listener(record)
-        except SafeStop:  # a listener that watches the robot (sw go: the map) stops it
+        except SafeStop as stop:  # a listener that watches the robot (sw go: the map) stops it
+            if fault is None:  # the tick is logged again with the fault, as a driver's is
+                self.fault_record(motion, state, loop, u, c, cmd, stop.reason)
             raise
         except Exception as err:  # a full disk: stop while the posture can still be held
             what = "log write failed" if isinstance(err, OSError) else "telemetry failed"

@@ -121,6 +121,7 @@ class Session:
         run, a teaching session), with the signals armed while it does."""
         self._signals.install()
         try:
+            self._signals.raise_noted()  # one noted while nothing ran: nothing moves now
             return moves(*args)
         finally:
             self._signals.armed = False  # from now on a signal is noted, never raised
@@ -134,6 +135,7 @@ class _Signals:
     def __init__(self):
         self.fired: list[int] = []
         self.armed = False
+        self.raised = False  # the e-stop has been raised: later signals are only noted
         self._previous: dict = {}
 
     def install(self) -> None:
@@ -146,10 +148,19 @@ class _Signals:
 
     def _handle(self, signum, frame) -> None:
         self.fired.append(signum)
-        if self.armed and len(self.fired) == 1:
-            if signum == signal.SIGINT:
-                raise KeyboardInterrupt
-            raise EStop(signal.Signals(signum).name)
+        if self.armed and not self.raised:
+            self._raise(signum)
+
+    def raise_noted(self) -> None:
+        """A signal noted while disarmed (between runs) and not raised yet, raised now."""
+        if self.fired and not self.raised:
+            self._raise(self.fired[0])
+
+    def _raise(self, signum: int) -> None:
+        self.raised = True
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        raise EStop(signal.Signals(signum).name)
 
     def restore(self) -> None:
         for kind, previous in self._previous.items():

@@ -244,7 +244,16 @@ def test_the_map_stops_the_robot_on_the_tick_its_footprint_touches_an_obstacle(t
     assert status == 1 and not report["reached"]
     assert report["faults"] and report["faults"][0].startswith("collision: the chair's footprint")
     hits = collisions(log, load_map(LAB))
-    assert len(hits) == 1  # the tick that touched it is the last that moved
+    assert len(hits) == 2  # the tick that touched it, logged again with the fault: the last
+    last = load_log(str(log)).ticks[-1]
+    assert last["fault"] == report["faults"][0]
+
+
+def test_a_chair_a_little_inside_the_plans_margin_plans_its_way_out(tmp_path, capsys):
+    """(1.0, 0.16) is 0.44 m from the table: inside the 5 cm margin, clear of the 0.40 m
+    footprint. The plan keeps what room is left rather than refuse to start."""
+    status, report, _ = go(tmp_path, capsys, (0.6, -0.6, 0), "--from", "1.0", "0.16", "0")
+    assert status == 0 and report["reached"], report["problem"]
 
 
 def test_a_loop_far_from_its_prediction_stops_go(tmp_path, capsys, monkeypatch):

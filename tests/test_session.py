@@ -11,6 +11,7 @@ from helpers import MOTION, MOTIONS, check_files
 from seatedwalk_dsl import ir
 from seatedwalk_dsl.loader import Loader
 from seatedwalk_dsl.runtime.backends.mock import MockRobot
+from seatedwalk_dsl.runtime.engine import EStop
 from seatedwalk_dsl.runtime.session import Session, SessionError
 
 
@@ -142,3 +143,23 @@ def test_signals_are_the_session_s_only_while_it_lasts():
         session.run(session.plan(program, "move_forward"))
         assert signal.getsignal(signal.SIGTERM) is not before  # still ignoring late ones
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+@pytest.mark.parametrize("kind,raised", [(signal.SIGINT, KeyboardInterrupt),
+                                         (signal.SIGTERM, EStop)])
+def test_a_signal_noted_between_runs_stops_the_next_one_before_it_moves(kind, raised):
+    """`sw go` plans between loops: a signal then is noted, and the next run raises it
+    before its first tick; later signals never raise outside a run."""
+    import os
+
+    program, robot = _program()
+    with Session(robot, "mock") as session:
+        session.note_signals()
+        os.kill(os.getpid(), kind)  # while nothing runs: noted
+        assert session.signalled == signal.Signals(kind).name
+        with pytest.raises(raised):
+            session.run(session.plan(program, "move_forward"))
+        assert session.engine.tick == 0  # nothing moved
+        os.kill(os.getpid(), kind)  # the e-stop was raised: only noted from now on
+        result = session.run(session.plan(program, "move_forward"))
+        assert result.loops == 1

@@ -80,6 +80,7 @@ class _Loops:
 def run(args) -> int:
     from ..navigation.geometry import Pose2, compose, error, relative
     from ..navigation.planner import PlanError, plan
+    from ..runtime.engine import EStop
     from ..runtime.session import SessionError
     from .run import missing_thresholds, summary
 
@@ -156,7 +157,7 @@ def run(args) -> int:
                 return compose(start, *relative(Pose2(origin.x, origin.y, origin.yaw_deg),
                                                 Pose2(p.x, p.y, p.yaw_deg)))
 
-            queue = []
+            queue, room = [], radius + args.margin
             stopped = None  # a signal between loops, while nothing moved
             while True:
                 here = pose_now()
@@ -168,26 +169,29 @@ def run(args) -> int:
                     problem = f"not reached after {len(done)} loops (--max-loops)"
                     break
                 if queue and not args.open_loop and not _still_reaches(
-                        queue, here, target, grid, radius + args.margin, tol_m, tol_deg):
+                        queue, here, target, grid, room, tol_m, tol_deg):
                     queue = []  # the loops drifted from the plan: plan again from here
                 if not queue:
                     if args.open_loop and plans:
                         problem = "the open-loop plan has run to its end"
                         break
                     try:
-                        made = plan(actions, here, target, grid=grid, radius=radius + args.margin,
-                                    tol_m=tol_m, tol_deg=tol_deg)
+                        made, room = _plan_from(plan, actions, here, target, grid, radius,
+                                                args.margin, tol_m, tol_deg)
                     except PlanError as err:
                         problem = goal.plan_problem(err, radius, args.margin)
+                        if done:  # the start of this plan is where the last loop ended
+                            problem = problem.replace("the start (", "the chair's pose after "
+                                                      f"loop {len(done)} (")
                         break
                     plans.append(made)
                     queue = list(made.steps)
                 step = queue.pop(0)
-                if session.signalled:  # noted while planning: nothing moves after it
+                try:  # a signal noted while planning is raised before the loop moves
+                    result = _run(session, loops.program(step), step.motion, result)
+                except (KeyboardInterrupt, EStop):
                     stopped = f"e-stop: {session.signalled} between loops"
                     break
-                program = loops.program(step)
-                result = _run(session, program, step.motion, result)
                 after = pose_now()
                 done.append((step, here, after))
                 driven.append(after)
@@ -216,31 +220,53 @@ def run(args) -> int:
                            for s, b, a in done],
                 "plans": [goal.plan_json(p) for p in plans]})
             log.close(report)
+            # still in the session: a signal now is noted, it cannot cut the files short
+            if not args.no_mcap:
+                from .run import _mcap
+
+                _mcap(log.path, log.path.with_suffix(".mcap"), "go")
+            moving.write_ros2("go", log.path, bag, robot.angle_unit)
+            if args.picture:
+                from .plan import _picture
+
+                verdict = "reached" if reached else "not reached"
+                _picture(args, grid, start, target, [p.poses for p in plans], driven, radius,
+                         f"sw go{' --open-loop' if args.open_loop else ''}: {verdict} in "
+                         f"{len(done)} loops, {len(plans)} plans")
+            if args.json:
+                print(json.dumps(report, indent=2))
+            else:
+                _print_human(report)
+            signalled = session.signalled
     except SessionError as err:
         log.discard()
         raise UsageError(str(err)) from None
     except KeyboardInterrupt:  # before the first loop (then a signal is noted): nothing moved
         log.discard()
         raise
-    if not args.no_mcap:
-        from .run import _mcap
-
-        _mcap(log.path, log.path.with_suffix(".mcap"))
-    moving.write_ros2("go", log.path, bag, robot.angle_unit)
-    if args.picture:
-        from .plan import _picture
-
-        verdict = "reached" if reached else "not reached"
-        _picture(args, grid, start, target, [p.poses for p in plans], driven, radius,
-                 f"sw go{' --open-loop' if args.open_loop else ''}: {verdict} in "
-                 f"{len(done)} loops, {len(plans)} plans")
-    if args.json:
-        print(json.dumps(report, indent=2))
-    else:
-        _print_human(report)
-    if stopped or (result is not None and result.interrupted):
+    if stopped or signalled or (result is not None and result.interrupted):
         return EXIT_INTERRUPTED
     return EXIT_OK if reached else EXIT_ERRORS
+
+
+def _plan_from(plan, actions, here, target, grid, radius, margin, tol_m, tol_deg):
+    """(the plan from `here`, the room it keeps): `margin` beyond the footprint; from a pose
+    already inside that band (a loop went a little wide) the footprint alone, so that the
+    chair can come out of it rather than stop (and the plan is kept to the room it had)."""
+    from ..navigation.planner import PlanError
+
+    try:
+        return plan(actions, here, target, grid=grid, radius=radius + margin, tol_m=tol_m,
+                    tol_deg=tol_deg), radius + margin
+    except PlanError:
+        if grid is None or margin <= 0:
+            raise
+        cell = grid.cell(here.x, here.y)
+        if cell is None or not grid.blocked(radius + margin)[cell] or \
+                grid.blocked(radius)[cell]:
+            raise  # not the band: the plan's own reason stands
+        return plan(actions, here, target, grid=grid, radius=radius, tol_m=tol_m,
+                    tol_deg=tol_deg), radius
 
 
 def _still_reaches(steps, here, target, grid, radius, tol_m, tol_deg) -> bool:

@@ -64,7 +64,7 @@ def run(args) -> int:
     if made.steps:
         hint = f"sw run {display_name(out) if out else 'FILE.sw'}" + (
             f" --robot {found.data.backend}" if found.data.backend != "mock" else "") + (
-            f" --thresholds {display_name(found.thresholds())}" if found.thresholds() else "")
+            f" --thresholds {found.thresholds().resolve()}" if found.thresholds() else "")
         text = sequence(made, files, out, args.name, start, target, hint)
     if out is not None and text is not None:
         from ..atomic import write_atomic

@@ -400,14 +400,14 @@ def _run(args, session, plan, frames, log, units, bag=None) -> int:
     return EXIT_ERRORS if result.faults else EXIT_OK
 
 
-def _mcap(log: Path, out: Path) -> None:
+def _mcap(log: Path, out: Path, command: str = "run") -> None:
     from ..runtime.telemetry import write_mcap
 
     try:
         write_mcap(log, out)
     except (OSError, ValueError) as err:
-        print(printable(f"sw run: warning: {display_name(out)} not written: {err}; the JSON "
-                        f"Lines log is complete"), file=sys.stderr)
+        print(printable(f"sw {command}: warning: {display_name(out)} not written: {err}; the "
+                        f"JSON Lines log is complete"), file=sys.stderr)
 
 
 def _frames(backend, folder: Path):
