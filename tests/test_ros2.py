@@ -186,3 +186,14 @@ def test_without_rosbags_a_clear_error(tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "rosbags.rosbag2", None)  # as if not installed
     err = _refused(tmp_path, capsys)
     assert "--ros2 needs the rosbags library: pip install 'seatedwalk_dsl[ros2]'" in err
+
+
+def test_sw_go_writes_its_loops_as_a_bag_too(tmp_path, capsys):
+    log = tmp_path / "go.jsonl"
+    assert main(["go", "--to", "0.4", "0", "0", "--log", str(log), "--no-mcap", "--ros2"]) == 0
+    capsys.readouterr()
+    messages = _messages(tmp_path / "go.ros2")
+    poses = [m.pose.position.x for _, m in messages["/chair/pose"]]
+    assert poses[-1] == pytest.approx(0.4, abs=0.05) and poses == sorted(poses)
+    states = [m.data for _, m in messages["/state"]]
+    assert any(s.startswith("move_forward") for s in states)

@@ -44,12 +44,7 @@ def arguments(parser) -> None:
                         help="plan once and run the whole plan without planning again (to "
                         "compare against closed loop); the pose is still read, to stop at the "
                         "goal, at an obstacle of the map or at a loop far from its prediction")
-    parser.add_argument("--log", metavar="FILE",
-                        help="telemetry log (default: runs/go-<UTC time>.jsonl; the MCAP "
-                        "file goes beside it)")
-    parser.add_argument("--no-mcap", action="store_true",
-                        help="write no MCAP for Foxglove beside the log")
-    parser.add_argument("--ros2", action="store_true", help=moving.ROS2_HELP)
+    moving.log_arguments(parser, "runs/go-<UTC time>.jsonl")
 
 
 class _Loops:

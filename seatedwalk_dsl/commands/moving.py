@@ -34,6 +34,15 @@ def backend_arguments(parser, fast: str, realtime: str, balance: bool = True) ->
     parser.add_argument("--seed", type=options.seed, metavar="N", help="mock: seeded sensor noise")
 
 
+def log_arguments(parser, default: str) -> None:
+    """--log, --no-mcap, --ros2: what `sw run` and `sw go` write."""
+    parser.add_argument("--log", metavar="FILE",
+                        help=f"telemetry log (default: {default}; the MCAP file goes beside it)")
+    parser.add_argument("--no-mcap", action="store_true",
+                        help="write no MCAP for Foxglove beside the log")
+    parser.add_argument("--ros2", action="store_true", help=ROS2_HELP)
+
+
 def check_backend_args(args) -> None:
     """What the backend flags must agree on, found before anything is opened."""
     if args.robot != "mock" and (args.seed is not None or getattr(args, "mock_params", None)):

@@ -43,12 +43,7 @@ def arguments(parser) -> None:
     parser.add_argument("--rate", type=options.control_rate, metavar="HZ",
                         help="control rate instead of the motion's (checked like `rate`: every "
                         "`within` stays a duration, step x rate against the joints' speeds)")
-    parser.add_argument("--log", metavar="FILE",
-                        help="telemetry log (default: runs/<name>-<UTC time>.jsonl; the MCAP "
-                        "file goes beside it)")
-    parser.add_argument("--no-mcap", action="store_true",
-                        help="write no MCAP for Foxglove beside the log")
-    parser.add_argument("--ros2", action="store_true", help=moving.ROS2_HELP)
+    moving.log_arguments(parser, "runs/<name>-<UTC time>.jsonl")
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     parser.add_argument("--mock-params", metavar="FILE", help="mock: model parameters file")
     parser.add_argument("--frames", metavar="DIR",
