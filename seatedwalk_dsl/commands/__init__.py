@@ -27,7 +27,7 @@ COMMANDS = {
     "run": "reproduce a motion or sequence on a robot",
     "teach": "teach a motion's thresholds",
     "record": "free teaching: move any joint, every tick logged like a run",
-    "emulate": "emulated FSR, loadcell and muscle boards on pseudo-terminals",
+    "emulate": "emulated boards and tracking camera on pseudo-terminals",
     "sensors": "live readout of every sensor and board health",
     "experiments": "the paper's experiments next to the paper's figures",
     "report": "per-loop table and plots of a run's log",
