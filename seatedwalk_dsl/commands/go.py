@@ -227,7 +227,7 @@ def run(args) -> int:
                 verdict = "reached" if reached else "not reached"
                 _picture(args, grid, start, target, [p.poses for p in plans], driven, radius,
                          f"sw go{' --open-loop' if args.open_loop else ''}: {verdict} in "
-                         f"{len(done)} loops, {len(plans)} plans")
+                         f"{_count(len(done), 'loop')}, {_count(len(plans), 'plan')}")
             if args.json:
                 print(json.dumps(report, indent=2))
             else:
@@ -346,13 +346,17 @@ def _missed(predicted, after, bound) -> str | None:
             "odometry, or a chair held or stuck; stopped")
 
 
+def _count(n: int, what: str) -> str:
+    return f"{n} {what}{'' if n == 1 else 's'}"
+
+
 def _print_human(report: dict) -> None:
     g, e = report["goal"], report["error"]
     verdict = "reached" if report["reached"] else "NOT reached"
     print(f"go to x {g['x']:+.3f} m, y {g['y']:+.3f} m, yaw {g['yaw_deg']:+.1f} deg on "
-          f"{report['robot']}: {verdict} in {len(report['items'])} loops, "
+          f"{report['robot']}: {verdict} in {_count(len(report['items']), 'loop')}, "
           f"{report['duration_s']:.1f} s; {e['dist_m'] * 100:.1f} cm and {e['yaw_deg']:.1f} deg "
-          f"from the goal ({len(report['plans'])} plans)")
+          f"from the goal ({_count(len(report['plans']), 'plan')})")
     for number, (item, moved) in enumerate(zip(report["items"], report["driven"]), 1):
         label = item["motion"] + "".join(f"({k} = {v[0]:g} {v[1]})"
                                          for k, v in item.get("params", {}).items())
