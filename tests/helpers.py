@@ -34,6 +34,15 @@ def check_files(folder: Path, files: dict[str, str], main: str | None = None, **
         os.chdir(cwd)
 
 
+def reads(robot, name: str) -> str:
+    """A reading as compared: a group and its first member read the same angle."""
+    for group in robot.groups:
+        first, sign = robot.members(group)[0]
+        if name == group and sign > 0:
+            return first
+    return name
+
+
 def codes(diagnostics) -> list[str]:
     return [d.code for d in diagnostics]
 

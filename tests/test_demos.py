@@ -25,7 +25,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from helpers import REPO
+from helpers import REPO, reads
 from seatedwalk_dsl.commands import main
 from seatedwalk_dsl.fmt import format_module
 from seatedwalk_dsl.loader import Loader
@@ -94,15 +94,6 @@ def demo(request, tmp_path_factory):
     return request.param, paper.motions[request.param], out, report
 
 
-def _reads(name: str) -> str:
-    """A reading as compared: a group and its first member read the same angle."""
-    for group in ROBOT.groups:
-        first, sign = ROBOT.members(group)[0]
-        if name == group and sign > 0:
-            return first
-    return name
-
-
 def _extracted(out: Path):
     program, found = Loader().program(out)
     assert found == []
@@ -123,7 +114,7 @@ def test_a_demonstration_extracts_to_the_papers_structure(demo):
     for theirs, ours in zip(paper.states, mine.states):
         assert [(t.name, q.value > 0) for t, q in ours.drives] == \
             [(t.name, q.value > 0) for t, q in theirs.drives], (ours.name, theirs.name)
-        assert _reads(ours.primary.sensor.name) == _reads(theirs.primary.sensor.name), \
+        assert reads(ROBOT, ours.primary.sensor.name) == reads(ROBOT, theirs.primary.sensor.name), \
             (ours.name, theirs.name)
         assert ours.primary.op == theirs.primary.op
     assert "3 repetition(s)" in out.read_text()

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from helpers import REPO, sw
+from helpers import REPO, reads, sw
 from seatedwalk_dsl.commands import main
 from seatedwalk_dsl.extraction import align, motion, recording, segment
 from seatedwalk_dsl.fmt import format_module
@@ -86,15 +86,6 @@ def extracted(request, tmp_path_factory):
     return request.param, paper.motions[request.param], ex, out, report
 
 
-def _reads(name: str) -> str:
-    """A reading as compared: a group and its first member read the same angle."""
-    for group in ROBOT.groups:
-        first, sign = ROBOT.members(group)[0]
-        if name == group and sign > 0:
-            return first
-    return name
-
-
 def test_the_extracted_program_has_the_papers_structure(extracted):
     name, paper, ex, out, _ = extracted
     program, found = Loader().program(out)
@@ -104,7 +95,7 @@ def test_the_extracted_program_has_the_papers_structure(extracted):
     for theirs, ours in zip(paper.states, mine.states):
         assert [(t.name, q.value > 0) for t, q in ours.drives] == \
             [(t.name, q.value > 0) for t, q in theirs.drives], (ours.name, theirs.name)
-        assert _reads(ours.primary.sensor.name) == _reads(theirs.primary.sensor.name)
+        assert reads(ROBOT, ours.primary.sensor.name) == reads(ROBOT, theirs.primary.sensor.name)
         assert ours.primary.op == theirs.primary.op
 
 
