@@ -38,11 +38,12 @@ class Session:
     def __init__(self, robot, backend="mock", *, realtime: bool = False, clock=None,
                  seed: int | None = None, mock_params: Path | None = None,
                  config: Path | None = None, sim_params: dict | None = None,
-                 balance: bool = True, keep_lateness: bool = False):
+                 balance: bool = True, keep_lateness: bool = False, network=None):
         self.robot = robot
+        self.network = network  # a `network.Network` the session closes last, or None
         self._backend_asked = backend
         self._backend_options = dict(seed=seed, mock_params=mock_params, config=config,
-                                     sim_params=sim_params)
+                                     sim_params=sim_params, network=network)
         self.clock = clock or (MonotonicClock() if realtime else SimulatedClock())
         self._engine_options = dict(balance=balance, keep_lateness=keep_lateness)
         self._on_exit: list = []
@@ -52,11 +53,14 @@ class Session:
     # -- the session's life -------------------------------------------------------------
 
     def __enter__(self) -> "Session":
+        if self.network is not None:
+            self.on_exit(self.network.close)  # after everything that uses it
         if isinstance(self._backend_asked, str):
             try:
                 self.backend = make_backend(self._backend_asked, self.robot, self.clock,
                                             **self._backend_options)
             except BackendUnavailable as err:
+                self.__exit__(None, None, None)
                 raise SessionError(str(err)) from None
         else:
             self.backend = self._backend_asked
@@ -79,6 +83,24 @@ class Session:
     def on_exit(self, close) -> None:
         """Call `close()` when the session ends, before what was opened earlier."""
         self._on_exit.append(close)
+
+    def watch(self, check) -> None:
+        """`check()` with every snapshot the engine reads: a fault it returns (a remote
+        operator gone) is the snapshot's, a safe stop; an `EStop` it raises (a remote
+        e-stop) is an e-stop. Before the first run."""
+        from .protocols import Sensors
+
+        sensors = self.backend.sensors
+        read = sensors.read
+
+        def watched():
+            snap = read()
+            fault = check()
+            if fault is not None and snap.fault is None:
+                snap.fault = fault
+            return snap
+
+        self.backend.sensors = Sensors(sensors.names, watched)
 
     # -- what runs ----------------------------------------------------------------------
 

@@ -13,7 +13,7 @@ class BackendUnavailable(Exception):
 
 def make_backend(kind: str, robot, clock, seed: int | None = None,
                  mock_params: Path | None = None, config: Path | None = None,
-                 sim_params: dict | None = None):
+                 sim_params: dict | None = None, network=None):
     if kind == "mock":
         from .mock import MockRobot, load_params
         from ..params import DataFileError
@@ -41,7 +41,7 @@ def make_backend(kind: str, robot, clock, seed: int | None = None,
                                      "maps; `sw emulate --config FILE` writes one for emulated "
                                      "boards)")
         try:
-            return HardwareBackend(robot, load_config(config), clock).start()
+            return HardwareBackend(robot, load_config(config), clock, network=network).start()
         except (ValueError, OSError) as err:
             raise BackendUnavailable(str(err)) from None
     raise BackendUnavailable(f"unknown backend `{kind}` (one of {', '.join(KINDS)})")

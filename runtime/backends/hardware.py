@@ -13,6 +13,10 @@ Sensors: F_lfoot, F_rfoot from the loadcells; F_lhip, F_rhip from the FSRs. Join
 commands go to the muscle modules as lengths (runtime/boards/muscles.py); while the muscle
 board is in fault every write is a RELAX.
 
+A port may be `zenoh:KEY` instead of a device: the board hangs off another machine, where
+`sw bridge --config FILE` serves it over Zenoh (runtime/boards/bridge.py); the command
+then needs a Zenoh session (`--zenoh-connect`, `--zenoh-listen`). The driver is the same.
+
 The chair's pose comes from `odometry` (runtime/boards/odometry.py: the tracking camera's
 POSE frames), on a serial port (`port`, `baud`, default 115200) or over TCP (`tcp:
 HOST:PORT`, the host connecting to the camera's forwarder), exactly one of them;
@@ -26,9 +30,9 @@ pose is unknown (None).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Sequence
+from typing import Annotated, Sequence
 
-from pydantic import (BaseModel, ConfigDict, Field, FiniteFloat, ValidationError,
+from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, FiniteFloat, ValidationError,
                       field_validator, model_validator)
 
 from ..boards.odometry import Odometry, parse_address
@@ -44,8 +48,23 @@ class _Model(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
 
 
+def _port(port: str | None) -> str | None:
+    """A serial device, or `zenoh:KEY`: a board that `sw bridge` serves over the network."""
+    if port is not None and port.startswith("zenoh:"):
+        from ..network import NetworkError, board_key
+
+        try:
+            board_key(port.removeprefix("zenoh:"))
+        except NetworkError as err:
+            raise ValueError(str(err)) from None
+    return port
+
+
+Port = Annotated[str, AfterValidator(_port)]
+
+
 class Link(_Model):
-    port: str
+    port: Port
     baud: int = Field(1_000_000, gt=0)
 
 
@@ -69,7 +88,7 @@ class LoadcellConfig(Link):
 
 
 class OdometryConfig(_Model):
-    port: str | None = None
+    port: Port | None = None
     baud: int = Field(115_200, gt=0)
     tcp: str | None = None
     offset: list[FiniteFloat] = Field([0.0, 0.0, 0.0], min_length=3, max_length=3)
@@ -98,6 +117,12 @@ class HardwareConfig(_Model):
     odometry: OdometryConfig | None = None
     max_errors: int = Field(0, ge=0)
 
+    def bridged(self) -> list[str]:
+        """The ports that are `zenoh:KEY` (boards `sw bridge` serves)."""
+        links = [self.fsr, self.loadcells, self.muscles, self.odometry]
+        return [link.port for link in links if link is not None and link.port is not None
+                and link.port.startswith("zenoh:")]
+
 
 def load_config(path: Path) -> HardwareConfig:
     """The config file, checked; `ValueError` naming the file and the field, never its
@@ -120,12 +145,16 @@ def _odometry(config: OdometryConfig | None, clock, link: dict) -> Odometry | No
 class HardwareBackend:
     name = "hardware"
 
-    def __init__(self, robot, config: HardwareConfig, clock, model=None):
+    def __init__(self, robot, config: HardwareConfig, clock, model=None, network=None):
         self.robot, self.clock = robot, clock
         self.joint_names = tuple(robot.joints)
         self.sensor_names = tuple(robot.sensors)
+        if config.bridged() and network is None:
+            raise ValueError(f"{', '.join(config.bridged())}: a bridged board is reached over "
+                             "Zenoh: give --zenoh-connect ENDPOINT (where `sw bridge` listens) "
+                             "or --zenoh-listen ENDPOINT")
         stale = robot.safety.stale_after_s
-        link = {"stale_after": stale, "max_errors": config.max_errors}
+        link = {"stale_after": stale, "max_errors": config.max_errors, "network": network}
         self.model = model or MomentArmModel(robot)
         self.fsr = FsrBoard(config.fsr.port, config.fsr.left, config.fsr.right, robot.fsr, clock,
                             baud=config.fsr.baud, **link)

@@ -26,8 +26,9 @@ class SerialBoard(ABC):
     data_types: tuple[int, ...] = (wire.SAMPLES,)
 
     def __init__(self, port: str, clock, baud: int = 1_000_000, stale_after: float = 0.5,
-                 max_errors: int = 0, name: str = "board"):
+                 max_errors: int = 0, name: str = "board", network=None):
         self.port, self.baud, self.name = port, baud, name
+        self.network = network  # `runtime.network.Network`, for a `zenoh:KEY` port
         self.clock, self.stale_after, self.max_errors = clock, stale_after, max_errors
         self.parser = wire.FrameParser()
         self.reconnects = 0
@@ -133,7 +134,13 @@ class SerialBoard(ABC):
     LOST = "port vanished"  # what losing the link is called in the fault
 
     def _connect(self):
-        """The link, opened (a subclass may reach its device another way)."""
+        """The link, opened: the serial port, or for `zenoh:KEY` the bridged board's
+        (runtime/boards/bridge.py); a subclass may reach its device another way."""
+        if self.port.startswith("zenoh:"):
+            if self.network is None:
+                raise OSError(f"{self.port}: a bridged board needs the command's Zenoh "
+                              "session (--zenoh-connect or --zenoh-listen)")
+            return self.network.port(self.port)
         return serial.Serial(self.port, self.baud, timeout=0.02)
 
     def _run(self) -> None:

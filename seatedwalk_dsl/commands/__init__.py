@@ -36,6 +36,8 @@ COMMANDS = {
     "model": "learn what one loop of each motion moves the chair, from run logs",
     "plan": "compose motion loops that reach a pose on a map",
     "go": "reach a pose: run a loop, read the pose, plan again",
+    "bridge": "serve this machine's serial boards to a robot over Zenoh",
+    "panel": "the web teaching panel here, for a robot teaching on another machine",
 }
 
 

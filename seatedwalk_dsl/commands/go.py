@@ -13,7 +13,7 @@ from pathlib import Path
 from ..paths import display_name
 from ..render import printable, render
 from ..usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, UsageError
-from . import goal, moving, options
+from . import goal, live, moving, options
 
 
 def arguments(parser) -> None:
@@ -143,6 +143,7 @@ def run(args) -> int:
             except OSError as err:
                 raise SessionError(str(err)) from None
             session.attach(log)
+            shown = live.go_live(args, session, header)
             session.note_signals()
             if grid is not None:  # every tick: the footprint on the map, or a safe stop
                 session.attach(_MapWatch(grid, radius, start))
@@ -215,6 +216,7 @@ def run(args) -> int:
                            for s, b, a in done],
                 "plans": [goal.plan_json(p) for p in plans]})
             log.close(report)
+            shown.finish(report)
             # still in the session: a signal now is noted, it cannot cut the files short
             if not args.no_mcap:
                 from .run import _mcap

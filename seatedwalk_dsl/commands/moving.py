@@ -1,6 +1,6 @@
-"""What the commands that move a robot share (`sw run`, `sw teach`): the backend flags,
-the session they ask for, the log and the ROS 2 bag beside it, and the units u and s are
-reported in."""
+"""What the commands that move a robot share (`sw run`, `sw go`, `sw teach`, `sw record`):
+the backend flags, the session they ask for (with its Zenoh session, `live`), the log and
+the ROS 2 bag beside it, and the units u and s are reported in."""
 
 from __future__ import annotations
 
@@ -9,16 +9,18 @@ from pathlib import Path
 
 from ..paths import check_output
 from ..usage import UsageError
-from . import options
+from . import live, options
 
 ROS2_HELP = ("also write the log as a ROS 2 bag, the folder <log stem>.ros2/ beside it "
              "(metadata.yaml + MCAP; sensor_msgs/JointState, geometry_msgs/PoseStamped, "
              "std_msgs: for ros2 bag, rosbags, PlotJuggler)")
 
 
-def backend_arguments(parser, fast: str, realtime: str, balance: bool = True) -> None:
-    """What `sw run`, `sw teach` and `sw record` share: the backend, the balancer (`balance`:
-    `--no-balance`, for the commands whose motions say whether it runs), the clock."""
+def backend_arguments(parser, fast: str, realtime: str, balance: bool = True,
+                      across: bool = True) -> None:
+    """What `sw run`, `sw go`, `sw teach` and `sw record` share: the backend, the balancer
+    (`balance`: `--no-balance`, for the commands whose motions say whether it runs), the
+    clock; `across`: Zenoh and Foxglove (`live.arguments`)."""
     from ..runtime.backends import KINDS
 
     parser.add_argument("--robot", choices=KINDS, default="mock",
@@ -32,6 +34,8 @@ def backend_arguments(parser, fast: str, realtime: str, balance: bool = True) ->
     speed.add_argument("--fast", dest="realtime", action="store_false", default=None, help=fast)
     speed.add_argument("--realtime", dest="realtime", action="store_true", help=realtime)
     parser.add_argument("--seed", type=options.seed, metavar="N", help="mock: seeded sensor noise")
+    if across:
+        live.arguments(parser)
 
 
 def log_arguments(parser, default: str) -> None:
@@ -66,7 +70,23 @@ def session_for(args, robot, mock_params=None, config=None, realtime: bool | Non
     elif realtime is None:
         realtime = False  # the mock and the simulator: as fast as the machine allows
     return Session(robot, args.robot, realtime=realtime, seed=args.seed,
-                   mock_params=mock_params, config=config, balance=not args.no_balance)
+                   mock_params=mock_params, config=config, balance=not args.no_balance,
+                   network=_network(args, robot))
+
+
+def _network(args, robot):
+    """The Zenoh session of `--zenoh-listen`/`--zenoh-connect`, or None; its problem is the
+    session's (nothing has moved)."""
+    from ..runtime.network import NetworkError
+    from ..runtime.session import SessionError
+
+    if not hasattr(args, "zenoh_listen"):
+        return None
+    live.check_panel(args)
+    try:
+        return live.network_for(args, robot)
+    except NetworkError as err:
+        raise SessionError(str(err)) from None
 
 
 def open_log(text: str | None, default: Path):

@@ -146,6 +146,17 @@ def port(text: str) -> int:
     return integer(text, 0, 65535)
 
 
+def seconds(text: str) -> float:
+    """A duration in seconds: a finite number above 0, at most a day."""
+    try:
+        value = float(text.removesuffix("s").strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number of seconds: {text!r}") from None
+    if not 0 < value <= 86_400:  # also false for NaN
+        raise argparse.ArgumentTypeError(f"must be above 0 and at most 86400 s, not {text}")
+    return value
+
+
 def control_rate(text: str) -> float:
     """`--rate`: a control rate in Hz, within the bounds of a `rate` line."""
     from ..units import rate_problem

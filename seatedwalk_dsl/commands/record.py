@@ -12,7 +12,7 @@ from pathlib import Path
 from ..paths import display_name, input_path
 from ..render import printable
 from ..usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, UsageError
-from . import moving, options
+from . import live, moving, options
 
 
 def arguments(parser) -> None:
@@ -44,8 +44,9 @@ def arguments(parser) -> None:
                              balance=False)
     parser.add_argument("--robot-description", default="musashi_olegs", metavar="NAME|FILE",
                         help="the robot (default: musashi_olegs)")
-    parser.add_argument("--panel", choices=("web", "script"), default="web",
-                        help="operator input (default: web)")
+    parser.add_argument("--panel", choices=("web", "script", "zenoh"), default="web",
+                        help="operator input (default: web; zenoh: the web panel on another "
+                        "machine, served there by `sw panel`)")
     parser.add_argument("--script", metavar="FILE", help="demonstration script (--panel script)")
     parser.add_argument("--rate", type=options.control_rate, default=5.0, metavar="HZ",
                         help="control rate: ticks a second (default 5, as a motion's)")
@@ -83,7 +84,7 @@ def run(args) -> int:
     moving.check_backend_args(args)
     if args.panel == "script" and not args.script:
         raise UsageError("--panel script needs --script FILE")
-    if args.panel == "web" and args.script:
+    if args.panel != "script" and args.script:
         raise UsageError("--script is for --panel script")
     robot = options.robot_description(args.robot_description)
     if args.balance is not None and robot.buttock is None:
@@ -102,21 +103,25 @@ def run(args) -> int:
             view = RecordView(name)
             targets = Targets(robot, held)
             p_init = _p_init(robot, demo)
-            operator, closer = _operator(args, demo, view, robot, targets)
+            operator, closer = _operator(args, demo, view, robot, targets, session)
             session.on_exit(closer)
+            header = _header(args, robot, name, demo, p_init, session)
             try:
-                log.start(_header(args, robot, name, demo, p_init, session))
+                log.start(header)
             except OSError as err:
                 raise SessionError(f"--log: {err}") from None
             session.attach(log)
+            shown = live.go_live(args, session, header, live.remote_accept(args, operator))
             recorder = Recorder(session.engine, robot, operator, view, args.rate, p_init,
                                 args.balance)
             result = session.drive(recorder.record)
             notes = (demo.notes if demo else []) + result.notes
-            log.close({"loops": result.repetitions, "faults": result.faults,
+            summary = {"loops": result.repetitions, "faults": result.faults,
                        "duration_s": round(result.duration_s, 3), "ticks": result.ticks,
                        "recording": {"status": result.status, "marks": result.marks,
-                                     "repetitions": result.repetitions, "notes": notes}})
+                                     "repetitions": result.repetitions, "notes": notes}}
+            log.close(summary)
+            shown.finish(summary)
             return _finish(result, notes, log.path)
     except SessionError as err:
         log.discard()
@@ -184,7 +189,7 @@ def _finish(result, notes: list[str], log_path: Path) -> int:
     return EXIT_INTERRUPTED if result.status == "e-stop" else EXIT_ERRORS
 
 
-def _operator(args, demo, view, robot, targets):
+def _operator(args, demo, view, robot, targets, session):
     """The operator for --panel, and what to call when the session ends."""
     if demo is not None:
         from ..panel.demo import DemoOperator
@@ -194,7 +199,10 @@ def _operator(args, demo, view, robot, targets):
     from ..panel.free import FreeOperator
     from ..panel.web import new_token, serve
 
-    token = args.token if args.token is not None else new_token()
     operator = FreeOperator(view, robot, targets)
+    if args.panel == "zenoh":
+        remote = live.zenoh_operator(operator, session, "record.html")
+        return remote, lambda: (remote.publish(view), remote.close())
+    token = args.token if args.token is not None else new_token()
     close = serve(operator, view, token, args.host, args.port, "recording", "record.html")
     return operator, close

@@ -16,7 +16,7 @@ from ..paths import display_name
 from ..paths import check_folder, check_output, input_path
 from ..render import printable, render
 from ..usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, UsageError
-from . import moving, options
+from . import live, moving, options
 
 
 def arguments(parser) -> None:
@@ -320,17 +320,18 @@ def run(args) -> int:
     bag = moving.ros2_bag(args, log)
     try:
         with moving.session_for(args, program.robots[robot_name], mock_params, config) as session:
-            plan, frames = prepare(args, session, program, target, overrides, log,
-                                    {"plan": target, "file": display_name(path),
-                                     "robot": robot_name})
-            return _run(args, session, plan, frames, log, moving.units_of(program), bag)
+            plan, frames, header = prepare(args, session, program, target, overrides, log,
+                                            {"plan": target, "file": display_name(path),
+                                             "robot": robot_name})
+            return _run(args, session, plan, frames, log, moving.units_of(program), bag, header)
     except SessionError as err:
         log.discard()
         raise UsageError(str(err)) from None
 
 
 def prepare(args, session, program, target, overrides, log, header):
-    """Everything checked and opened before the run moves: (plan, key frames or None)."""
+    """Everything checked and opened before the run moves: (plan, key frames or None, the
+    log's first line)."""
     from ..runtime.session import SessionError
 
     plan = session.plan(program, target, args.loops, overrides)
@@ -342,7 +343,7 @@ def prepare(args, session, program, target, overrides, log, header):
             check_folder(Path(args.frames), "key frames")
             frames = _frames(session.backend, Path(args.frames))
             session.on_exit(frames.release)
-        log.start({
+        header = {
             **header, "backend": args.robot,
             "clock": "simulated" if session.clock.simulated else "wall",
             "balance": not args.no_balance, "rates_hz": [m.rate_hz for m, _ in plan.items],
@@ -350,10 +351,11 @@ def prepare(args, session, program, target, overrides, log, header):
                       for m, n in plan.items],
             "states": moving.states_of(plan.items, moving.units_of(program)),
             "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        })
+        }
+        log.start(header)
     except OSError as err:
         raise SessionError(str(err)) from None
-    return plan, frames
+    return plan, frames, header
 
 
 def _params(program, key: str) -> dict:
@@ -364,11 +366,12 @@ def _params(program, key: str) -> dict:
         if motion.params else {}
 
 
-def _run(args, session, plan, frames, log, units, bag=None) -> int:
-    """Run, then say what happened: the summary in the log, the MCAP, the ROS 2 bag, the
-    output."""
+def _run(args, session, plan, frames, log, units, bag, header) -> int:
+    """Run, then say what happened: the summary in the log (and on the network), the MCAP,
+    the ROS 2 bag, the output."""
     progress = _Progress(sys.stderr, units) if sys.stderr.isatty() and not args.json else None
     session.attach(log)  # the log first: a frame or a live line never comes before it
+    shown = live.go_live(args, session, header)
     if frames:
         session.attach(frames)
     if progress:
@@ -381,6 +384,7 @@ def _run(args, session, plan, frames, log, units, bag=None) -> int:
             print(printable(f"sw run: warning: key frames stopped: {frames.failed}"),
                   file=sys.stderr)
     log.close(report)
+    shown.finish(report)
     if not args.no_mcap:
         _mcap(log.path, log.path.with_suffix(".mcap"))
     moving.write_ros2("run", log.path, bag, session.robot.angle_unit)

@@ -40,7 +40,7 @@ def arguments(parser) -> None:
                         help="thresholds file or profile folder, as for sw run (the model "
                         "records it)")
     moving.backend_arguments(parser, fast="simulated clock (default on mock and sim)",
-                             realtime="wall clock (always on hardware)")
+                             realtime="wall clock (always on hardware)", across=False)
     parser.add_argument("--mock-params", metavar="FILE", help="mock: model parameters file")
     parser.add_argument("--out", metavar="DIR",
                         help="folder for the logs (default: runs/sweep-<motion>-<UTC time>)")
@@ -144,11 +144,11 @@ def run(args) -> int:
         robot = program.robots[program.motions[target].robot]
         try:
             with moving.session_for(_seeded(args, index), robot, mock_params, config) as session:
-                plan, _ = prepare(args_for(args), session, program, target, {}, log,
-                                   {"plan": target, "file": str(Path(args.file).resolve()),
-                                    "robot": robot.name, "sweep": {name: [value, unit]},
-                                    **({"thresholds": args.thresholds} if args.thresholds
-                                       else {})})
+                plan, _, _ = prepare(args_for(args), session, program, target, {}, log,
+                                     {"plan": target, "file": str(Path(args.file).resolve()),
+                                      "robot": robot.name, "sweep": {name: [value, unit]},
+                                      **({"thresholds": args.thresholds} if args.thresholds
+                                         else {})})
                 session.attach(log)
                 result = session.run(plan)
                 log.close(summary(result, target, args.robot, display_name(log.path)))

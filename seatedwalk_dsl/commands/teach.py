@@ -19,7 +19,7 @@ from ..paths import display_name
 from ..render import printable, render
 from ..paths import check_output, input_path
 from ..usage import EXIT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, UsageError
-from . import moving, options
+from . import live, moving, options
 
 
 def arguments(parser) -> None:
@@ -35,8 +35,9 @@ def arguments(parser) -> None:
                              "hardware)",
                              realtime="wall clock (default with a person at the panel, and "
                              "always on hardware)")
-    parser.add_argument("--panel", choices=("web", "keys", "script"), default="web",
-                        help="operator input (default: web)")
+    parser.add_argument("--panel", choices=("web", "keys", "script", "zenoh"), default="web",
+                        help="operator input (default: web; zenoh: the web panel on another "
+                        "machine, served there by `sw panel`)")
     parser.add_argument("--script", metavar="FILE", help="teaching script (--panel script)")
     parser.add_argument("--out", metavar="FILE",
                         help="thresholds file to write (default: <stem>.thresholds.yaml beside "
@@ -123,22 +124,26 @@ def run(args) -> int:
             code = compile_motion(motion, robot, robot_session.backend.sensors.names, replay,
                                   untaught_ok=True)  # replay: the taught values known, by key
             view = view_for(code, motion, {n: v.value for n, v in session.items()})
-            operator, closer = _operator(args, view, robot, robot_session.backend)
+            operator, closer = _operator(args, view, robot, robot_session)
             robot_session.on_exit(closer)
+            header = _log_header(args, program, motion, code, robot_session)
             try:
-                log.start(_log_header(args, program, motion, code, robot_session))
+                log.start(header)
             except OSError as err:
                 raise SessionError(f"--log: {err}") from None
             robot_session.attach(log)
+            shown = live.go_live(args, robot_session, header, live.remote_accept(args, operator))
             teacher = Teacher(robot_session.engine, code, operator, view,
                               on_taught=saved.on_taught)
             result = robot_session.drive(teacher.teach, first, only)
-            log.close({"teaching": {
+            summary = {"teaching": {
                 "status": result.status, "duration_s": round(result.duration_s, 3),
                 "ticks": result.ticks, "faults": result.faults,
                 "taught": {key: t.value for key, t in result.taught.items()},
                 "units": {key: saved.units[key] for key in result.taught},
-                "exits": {key.partition(".")[0]: t.exit for key, t in result.taught.items()}}})
+                "exits": {key.partition(".")[0]: t.exit for key, t in result.taught.items()}}}
+            log.close(summary)
+            shown.finish(summary)
             return _finish(result, motion, saved.values, saved.units, out, partial, log.path,
                            saved.final(out))
     except SessionError as err:
@@ -198,7 +203,8 @@ class _Saved:
         self.units = {key: c.sensor.unit for key, c in _keys(motion).items()}
         self.values = dict(session)
         self.by = {"script": f"script {args.script}", "web": "operator (web panel)",
-                   "keys": "operator (keyboard)"}[args.panel]
+                   "keys": "operator (keyboard)",
+                   "zenoh": "operator (web panel over Zenoh)"}[args.panel]
 
     def on_taught(self, index, found) -> None:
         """*next* in state `index` taught `found` (by key): all of them saved at once."""
@@ -351,7 +357,7 @@ def _unsaved(values: dict, units: dict, why: str) -> None:
               file=sys.stderr)
 
 
-def _operator(args, view, robot, backend):
+def _operator(args, view, robot, session):
     """The operator input for --panel, and what to call when the session ends."""
     if args.panel == "script":
         from ..panel.script import ScriptError, ScriptOperator
@@ -361,6 +367,11 @@ def _operator(args, view, robot, backend):
                                   {n: s.unit for n, s in robot.sensors.items()}), lambda: None
         except ScriptError as err:
             raise UsageError(str(err)) from None
+    if args.panel == "zenoh":
+        from ..panel.web import WebOperator
+
+        operator = live.zenoh_operator(WebOperator(view), session, "index.html")
+        return operator, lambda: (operator.publish(view), operator.close())
     if args.panel == "web":
         from ..panel.web import WebOperator, new_token, serve
 

@@ -1,0 +1,202 @@
+"""The network between the robot, its boards and its operators: a Zenoh session and the key
+expressions everything is published under (docs/network.md says it for users).
+
+Every key is under `sw/<robot>/`, `<robot>` the robot description's name:
+
+    sw/<robot>/run              the run's first log line, once at its start (JSON)
+    sw/<robot>/telemetry        one tick's record a tick, as in the log (JSON)
+    sw/<robot>/state            a transition: the state entered and the exit taken (JSON)
+    sw/<robot>/fault            a fault, as the log names it (JSON)
+    sw/<robot>/summary          the log's last line, when the run ends (JSON)
+    sw/<robot>/command          queryable: e-stop and teaching commands (JSON), answered
+    sw/<robot>/panel            queryable: the teaching page and its description
+    sw/<robot>/panel/view       the teacher's view, ten times a second (JSON)
+    sw/<robot>/boards/<KEY>/rx  a bridged board's bytes, as its serial port gave them
+    sw/<robot>/boards/<KEY>/tx  bytes for a bridged board's serial port
+    sw/<robot>/alive/robot           liveliness: a command is driving the robot
+    sw/<robot>/alive/operator/<id>   liveliness: a remote operator (`sw panel`)
+    sw/<robot>/alive/board/<KEY>     liveliness: a bridged board (`sw bridge`)
+
+Sessions are peers, multicast scouting off (nothing is found that was not named), with
+the transport's lease set from the robot's `stale_after`: a peer that goes silent (a
+pulled cable, a frozen process) is declared gone, and its liveliness tokens with it,
+within half of it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import hmac
+import json
+import os
+import re
+import secrets
+from dataclasses import dataclass
+from pathlib import Path
+
+SECRET_ENV = "SW_ZENOH_SECRET"
+# a key chunk: no wildcard, no separator, nothing Zenoh reserves
+_CHUNK = re.compile(r"[A-Za-z0-9_.\-]{1,64}")
+_BOARD_KEY = re.compile(r"[A-Za-z0-9_.\-]{1,64}(/[A-Za-z0-9_.\-]{1,64}){0,3}")
+
+
+class NetworkError(Exception):
+    """The network cannot be used as asked (a bad endpoint, a port in use, a bad key)."""
+
+
+def plain_error(err: Exception) -> str:
+    """Zenoh's error as a sentence: its message, without the Rust source locations."""
+    text = str(err)
+    found = re.search(r'msg: "(.*?)"(?:, location|\s*\})', text, re.DOTALL)
+    if found:
+        text = found.group(1)
+    text = re.sub(r"\s+at\s+/\S+\.rs:\d+\.?", "", text)
+    return text.strip().rstrip(".") or type(err).__name__
+
+
+def chunk(name: str, what: str) -> str:
+    """`name` if it can be one key chunk (a robot's name), else NetworkError."""
+    if not _CHUNK.fullmatch(name):
+        raise NetworkError(f"{what} `{name}` cannot be a Zenoh key: use letters, digits, "
+                           "`_`, `-` and `.` (at most 64)")
+    return name
+
+
+def board_key(key: str) -> str:
+    """The KEY of a `zenoh:KEY` port: one to four chunks separated by `/`, no wildcards."""
+    if not _BOARD_KEY.fullmatch(key):
+        raise NetworkError(f"zenoh:{key}: a board's key is one to four words of letters, "
+                           "digits, `_`, `-`, `.` separated by `/` (e.g. zenoh:fsr)")
+    return key
+
+
+@dataclass(frozen=True)
+class Keys:
+    """The key expressions of one robot (the module's docstring lists them)."""
+
+    robot: str
+
+    def __post_init__(self):
+        chunk(self.robot, "robot name")
+
+    def of(self, name: str) -> str:
+        """`sw/<robot>/<name>`: run, telemetry, state, fault, summary, command, panel."""
+        return f"sw/{self.robot}/{name}"
+
+    @property
+    def view(self) -> str:
+        return f"sw/{self.robot}/panel/view"
+
+    def alive(self, who: str = "**") -> str:
+        """The liveliness token of `who` (`robot`, `operator/<id>`, `board/<KEY>`)."""
+        return f"sw/{self.robot}/alive/{who}"
+
+    def board(self, key: str, way: str) -> str:
+        """A bridged board's bytes: `way` is `rx` (from the board) or `tx` (to it)."""
+        return f"sw/{self.robot}/boards/{board_key(key)}/{way}"
+
+
+@dataclass(frozen=True)
+class Endpoints:
+    """Where a session listens and what it connects to (`--zenoh-listen`,
+    `--zenoh-connect`), and a Zenoh configuration file to start from (`--zenoh-config`:
+    TLS, access control)."""
+
+    listen: tuple[str, ...] = ()
+    connect: tuple[str, ...] = ()
+    config: Path | None = None
+
+    def __bool__(self) -> bool:
+        return bool(self.listen or self.connect or self.config)
+
+
+def open_session(endpoints: Endpoints, lease_s: float = 0.5):
+    """A Zenoh peer session on `endpoints`; NetworkError with Zenoh's reason."""
+    import zenoh
+
+    try:
+        config = zenoh.Config.from_file(str(endpoints.config)) if endpoints.config \
+            else zenoh.Config()
+        config.insert_json5("mode", '"peer"')
+        for key, values in (("listen/endpoints", endpoints.listen),
+                            ("connect/endpoints", endpoints.connect)):
+            if values:
+                config.insert_json5(key, json.dumps(list(values)))
+        if endpoints.config is None or config.get_json("scouting/multicast/enabled") is None:
+            config.insert_json5("scouting/multicast/enabled", "false")
+        lease_ms = max(100, int(lease_s * 1000))
+        config.insert_json5("transport/link/tx/lease", str(lease_ms))
+        config.insert_json5("transport/link/tx/keep_alive", "4")
+        return zenoh.open(config)
+    except zenoh.ZError as err:
+        raise NetworkError(f"zenoh: {plain_error(err)}") from None
+
+
+def secret(make: bool) -> tuple[bytes, bool]:
+    """The shared secret (`SW_ZENOH_SECRET`) that signs every command and every bridged
+    board's bytes: (it, made here). Without it, `make` makes one (the robot's side prints
+    it for its operators and its bridges)."""
+    given = os.environ.get(SECRET_ENV, "")
+    if given:
+        if len(given) < 16:
+            raise NetworkError(f"{SECRET_ENV} is too short: use at least 16 characters (e.g. "
+                               "python3 -c 'import secrets; print(secrets.token_urlsafe())')")
+        return given.encode("utf-8"), False
+    if not make:
+        raise NetworkError(f"the robot's commands and boards are signed with a shared secret: "
+                           f"set {SECRET_ENV} to the one the robot's command printed (or "
+                           "was given)")
+    return secrets.token_urlsafe(24).encode("ascii"), True
+
+
+TAG_BYTES = 16  # of HMAC-SHA256: a message's signature, its Zenoh attachment
+
+
+class Network:
+    """One Zenoh session for a robot's keys, and the secret its messages are signed with.
+
+    A command is authorised by its signature (`sign`: an HMAC of the payload, sent as the
+    message's attachment): a peer that does not know the secret can neither drive the
+    robot nor feed it a board's frames, and the secret itself never travels. Who may see
+    the traffic at all is Zenoh's to decide (TLS, access control: `--zenoh-config`)."""
+
+    def __init__(self, endpoints: Endpoints, robot: str, lease_s: float = 0.5,
+                 make_secret: bool = True):
+        self.keys = Keys(robot)
+        self.secret, self.made_secret = secret(make_secret)
+        self.session = open_session(endpoints, lease_s)
+        self.endpoints = endpoints
+        self._closed = False
+
+    def sign(self, payload: bytes) -> bytes:
+        return hmac.new(self.secret, payload, hashlib.sha256).digest()[:TAG_BYTES]
+
+    def signed(self, payload: bytes, tag) -> bool:
+        """`tag` (an attachment, maybe None) is `payload`'s signature."""
+        if tag is None:
+            return False
+        return hmac.compare_digest(self.sign(payload), bytes(tag.to_bytes()
+                                                             if hasattr(tag, "to_bytes") else tag))
+
+    def port(self, name: str, timeout: float = 0.02):
+        """The link of a `zenoh:KEY` port (a bridged board), for a board driver; OSError
+        while no bridge serves it."""
+        from .boards.bridge import ZenohLink
+
+        return ZenohLink(self, board_key(name.removeprefix("zenoh:")), timeout)
+
+    def where(self) -> str:
+        """Where the session is, for a person: its endpoints."""
+        parts = [f"listening on {', '.join(self.endpoints.listen)}"] if self.endpoints.listen \
+            else []
+        if self.endpoints.connect:
+            parts.append(f"connected to {', '.join(self.endpoints.connect)}")
+        return "; ".join(parts) or f"configured by {self.endpoints.config}"
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            try:
+                self.session.close()
+            except Exception:  # closing twice, or a session Zenoh already dropped
+                pass

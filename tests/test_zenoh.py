@@ -1,0 +1,239 @@
+"""Across machines over Zenoh: what `sw run` (and `sw teach`, `sw record`) publish, the
+commands they take and refuse, and the safe stop when a remote operator is lost.
+
+Every peer is on a loopback endpoint with multicast scouting off (the product's sessions,
+and `zenoh_peer` here), and every process a test starts is stopped by it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+
+import pytest
+
+from helpers import REPO, wait_until
+from seatedwalk_dsl.runtime.network import Endpoints, Network
+from seatedwalk_dsl.runtime.telemetry import read_log
+
+SECRET = "test-secret-0123456789-abcdef"
+ENV = {**os.environ, "SW_ZENOH_SECRET": SECRET}
+ROBOT = "musashi_olegs"
+
+
+def free_endpoint() -> str:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return f"tcp/127.0.0.1:{s.getsockname()[1]}"
+
+
+def start(tmp_path, *args, env=ENV, name="sw"):
+    """`sw ARGS` in a subprocess, its output in files (never a full pipe)."""
+    out, err = open(tmp_path / f"{name}.out", "w"), open(tmp_path / f"{name}.err", "w")
+    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", *args], cwd=REPO,
+                            env=env, stdout=out, stderr=err, stdin=subprocess.DEVNULL)
+    proc.files = (tmp_path / f"{name}.out", tmp_path / f"{name}.err")
+    return proc
+
+
+def said(proc) -> str:
+    return "".join(path.read_text() for path in proc.files)
+
+
+def stop(proc, timeout: float = 20) -> int:
+    """Wait for `proc` (terminate it when it does not end); its exit status."""
+    try:
+        return proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.terminate()
+        try:
+            return proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            return proc.wait()
+
+
+class Watcher:
+    """A peer on the robot's keys: everything published, by key, as it came."""
+
+    def __init__(self, endpoint: str, listen: bool = False, secret: str = SECRET):
+        os.environ["SW_ZENOH_SECRET"] = secret
+        try:
+            where = Endpoints(listen=(endpoint,)) if listen else Endpoints(connect=(endpoint,))
+            self.network = Network(where, ROBOT, make_secret=False)
+        finally:
+            del os.environ["SW_ZENOH_SECRET"]
+        self.samples: list[tuple[str, dict]] = []
+        self._sub = self.network.session.declare_subscriber(
+            f"sw/{ROBOT}/**", lambda s: self.samples.append(
+                (str(s.key_expr), json.loads(s.payload.to_bytes()))))
+
+    def on(self, name: str) -> list[dict]:
+        return [data for key, data in list(self.samples) if key == f"sw/{ROBOT}/{name}"]
+
+    def command(self, message, sign=True, raw: bytes | None = None) -> dict | None:
+        """Send a command; the robot's answer (None: no answer)."""
+        data = raw if raw is not None else json.dumps(message).encode()
+        kw = {"attachment": self.network.sign(data)} if sign else {}
+        for reply in self.network.session.get(f"sw/{ROBOT}/command", payload=data,
+                                              timeout=2.0, **kw):
+            if reply.ok is not None:
+                return json.loads(reply.ok.payload.to_bytes())
+        return None
+
+    def close(self):
+        self._sub.undeclare()
+        self.network.close()
+
+
+@pytest.fixture
+def watcher():
+    made = []
+
+    def make(*args, **kw):
+        made.append(Watcher(*args, **kw))
+        return made[-1]
+
+    yield make
+    for w in made:
+        w.close()
+
+
+def _run_args(tmp_path, endpoint, *more):
+    return ["run", "motions/move_forward.sw", "--zenoh-connect", endpoint, "--no-mcap",
+            "--log", str(tmp_path / "r.jsonl"), *more]
+
+
+def test_a_run_publishes_its_log_under_the_documented_keys(tmp_path, watcher):
+    endpoint = free_endpoint()
+    w = watcher(endpoint, listen=True)
+    proc = start(tmp_path, *_run_args(tmp_path, endpoint, "--realtime", "--rate", "25"))
+    assert stop(proc, 60) == 0, said(proc)
+    run, ticks, summary = read_log(tmp_path / "r.jsonl")
+    wait_until(lambda: w.on("summary"), 5, "the summary published")
+    assert w.on("run") == [{"run": run}]
+    assert w.on("summary") == [{"summary": summary}]
+    telemetry = w.on("telemetry")
+    assert telemetry == ticks[len(ticks) - len(telemetry):]  # each tick as logged, in order
+    assert len(telemetry) >= len(ticks) - 3  # (the first may go before the peer is known)
+    # a transition for every state entered, with the exit the state before took
+    where = [(t["item"], t["motion"], t["state"]) for t in ticks]
+    entered = [w[1:] for i, w in enumerate(where) if i == 0 or w != where[i - 1]]
+    states = w.on("state")
+    assert [(s["motion"], s["state"]) for s in states] == entered[len(entered) - len(states):]
+    fired = [s for s in states if s["exit"]]
+    assert fired and all(s["exit"]["to"] == s["state"] for s in fired)
+    assert w.on("fault") == []
+
+
+@pytest.fixture
+def running(tmp_path, watcher):
+    """`sw run` on the wall clock, three loops, publishing; the watcher sees it tick."""
+    endpoint = free_endpoint()
+    w = watcher(endpoint, listen=True)
+    proc = start(tmp_path, *_run_args(tmp_path, endpoint, "--realtime", "--loops", "3"))
+    try:
+        wait_until(lambda: len(w.on("telemetry")) > 3, 30, "telemetry over Zenoh", proc=proc)
+        yield proc, w
+    finally:
+        stop(proc, 1)
+
+
+def test_a_remote_e_stop_stops_the_run(tmp_path, running):
+    proc, w = running
+    assert w.command({"type": "estop"}) == {"ok": True}
+    assert stop(proc) == 130, said(proc)
+    _, ticks, summary = read_log(tmp_path / "r.jsonl")
+    assert summary["faults"] == ["e-stop: remote operator (Zenoh)"]
+    assert "e-stop from a remote operator" in said(proc)
+
+
+def test_commands_not_signed_or_not_valid_are_refused(tmp_path, running, watcher):
+    proc, w = running
+    endpoint = w.network.endpoints.listen[0]
+    stranger = watcher(endpoint, secret="another-secret-not-the-robots")
+    refused = [
+        (w.command({"type": "estop"}, sign=False), "not authorised"),
+        (stranger.command({"type": "estop"}), "not authorised"),
+        (w.command(None, raw=b"x" * 2000), "too long"),
+        (w.command(None, raw=b"\xff\xfe not utf-8"), "not JSON"),
+        (w.command(None, raw=b"{\"type\": \"estop\""), "not JSON"),
+        (w.command({"type": "set_u", "value": 5.0}), "only takes the e-stop"),
+        (w.command({"type": "estop", "extra": 1}), "only takes the e-stop"),
+    ]
+    for answer, why in refused:
+        assert answer["ok"] is False and why in answer["error"], (answer, why)
+    ticked = len(w.on("telemetry"))
+    wait_until(lambda: len(w.on("telemetry")) > ticked + 2, 10, "the run going on", proc=proc)
+    assert proc.poll() is None
+    assert w.command({"type": "estop"}) == {"ok": True}
+    assert stop(proc) == 130
+    assert "refused a command without a valid signature" in said(proc)
+
+
+OPERATOR = """
+import os, sys, time
+from seatedwalk_dsl.runtime.network import Endpoints, Network
+net = Network(Endpoints(connect=(sys.argv[1],)), "musashi_olegs", make_secret=False)
+token = net.session.liveliness().declare_token("sw/musashi_olegs/alive/operator/op1")
+print("there", flush=True)
+time.sleep(600)
+"""
+
+
+@pytest.mark.parametrize("how", ["killed", "frozen"])
+@pytest.mark.slow
+def test_a_lost_remote_operator_is_a_safe_stop_within_stale_after(tmp_path, watcher, how):
+    from seatedwalk_dsl.robot import builtin
+
+    stale = builtin(ROBOT).safety.stale_after_s
+    endpoint = free_endpoint()
+    w = watcher(endpoint, listen=True)
+    proc = start(tmp_path, *_run_args(tmp_path, endpoint, "--realtime", "--loops", "3"))
+    operator = subprocess.Popen([sys.executable, "-c", OPERATOR, endpoint], cwd=REPO, env=ENV,
+                                stdout=subprocess.PIPE, text=True)
+    try:
+        assert operator.stdout.readline() == "there\n"
+        wait_until(lambda: "remote operator op1 joined" in said(proc), 20,
+                   "the robot seeing the operator", proc=proc)
+        wait_until(lambda: len(w.on("telemetry")) > 3, 20, "telemetry", proc=proc)
+        before = w.on("telemetry")[-1]["time"]
+        # killed: its connection closes; frozen: it goes silent (a pulled cable), and only
+        # the transport's lease (half of stale_after) finds it gone
+        os.kill(operator.pid, signal.SIGKILL if how == "killed" else signal.SIGSTOP)
+        assert stop(proc) == 1, said(proc)
+    finally:
+        operator.kill()
+        operator.wait()
+    _, ticks, summary = read_log(tmp_path / "r.jsonl")
+    (fault,) = summary["faults"]
+    assert fault.startswith("remote operator op1 lost"), fault
+    assert ticks[-1]["fault"] == fault
+    rate = 5.0  # the motion's
+    assert ticks[-1]["time"] - before <= stale + 2 / rate, (ticks[-1]["time"], before)
+
+
+def test_a_session_that_cannot_listen_says_why(tmp_path, watcher):
+    endpoint = free_endpoint()
+    watcher(endpoint, listen=True)  # the port is taken
+    log = tmp_path / "r.jsonl"
+    proc = start(tmp_path, "run", "motions/move_forward.sw", "--zenoh-listen", endpoint,
+                 "--log", str(log))
+    assert stop(proc) == 2
+    err = said(proc)
+    assert "sw run: error: zenoh:" in err and "Traceback" not in err and ".rs:" not in err
+    assert not log.exists()
+
+
+def test_the_secret_is_made_and_printed_when_none_is_given(tmp_path, watcher):
+    endpoint = free_endpoint()
+    env = {k: v for k, v in os.environ.items() if k != "SW_ZENOH_SECRET"}
+    proc = start(tmp_path, *_run_args(tmp_path, endpoint, "--loops", "1"), env=env)
+    assert stop(proc, 60) == 0, said(proc)
+    printed = [line for line in said(proc).splitlines() if "SW_ZENOH_SECRET=" in line]
+    assert len(printed) == 1 and len(printed[0].split("SW_ZENOH_SECRET=")[1]) >= 16
