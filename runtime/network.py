@@ -17,7 +17,8 @@ Every key is under `sw/<robot>/`, `<robot>` the robot description's name:
     sw/<robot>/alive/operator/<id>   liveliness: a remote operator (`sw panel`)
     sw/<robot>/alive/board/<KEY>     liveliness: a bridged board (`sw bridge`)
 
-Sessions are peers, multicast scouting off (nothing is found that was not named), with
+Sessions are peers (or clients of a router), multicast scouting off (nothing is found that
+was not named), with
 the transport's lease set from the robot's `stale_after`: a peer that goes silent (a
 pulled cable, a frozen process) is declared gone, and its liveliness tokens with it,
 within half of it.
@@ -99,25 +100,35 @@ class Keys:
 @dataclass(frozen=True)
 class Endpoints:
     """Where a session listens and what it connects to (`--zenoh-listen`,
-    `--zenoh-connect`), and a Zenoh configuration file to start from (`--zenoh-config`:
-    TLS, access control)."""
+    `--zenoh-connect`), a Zenoh configuration file to start from (`--zenoh-config`: TLS,
+    access control), and its mode (`--zenoh-mode`): a peer (the default) talks to every
+    peer it finds, directly; a client only through its router (a `zenohd`), so that the
+    router going away is everything gone."""
 
     listen: tuple[str, ...] = ()
     connect: tuple[str, ...] = ()
     config: Path | None = None
+    mode: str = "peer"  # or "client": only through the router it connects to
+
+    def __post_init__(self):
+        if self.mode not in ("peer", "client"):
+            raise NetworkError(f"zenoh mode `{self.mode}`: peer or client")
+        if self.mode == "client" and self.listen:
+            raise NetworkError("a Zenoh client connects to a router (--zenoh-connect); it "
+                               "does not listen")
 
     def __bool__(self) -> bool:
         return bool(self.listen or self.connect or self.config)
 
 
 def open_session(endpoints: Endpoints, lease_s: float = 0.5):
-    """A Zenoh peer session on `endpoints`; NetworkError with Zenoh's reason."""
+    """A Zenoh session on `endpoints`; NetworkError with Zenoh's reason."""
     import zenoh
 
     try:
         config = zenoh.Config.from_file(str(endpoints.config)) if endpoints.config \
             else zenoh.Config()
-        config.insert_json5("mode", '"peer"')
+        config.insert_json5("mode", json.dumps(endpoints.mode))
         for key, values in (("listen/endpoints", endpoints.listen),
                             ("connect/endpoints", endpoints.connect)):
             if values:
@@ -127,6 +138,10 @@ def open_session(endpoints: Endpoints, lease_s: float = 0.5):
         lease_ms = max(100, int(lease_s * 1000))
         config.insert_json5("transport/link/tx/lease", str(lease_ms))
         config.insert_json5("transport/link/tx/keep_alive", "4")
+        # a handshake with a peer that froze must not hold a command's exit for Zenoh's
+        # default 10 s: a few leases
+        config.insert_json5("transport/unicast/open_timeout", str(4 * lease_ms))
+        config.insert_json5("transport/unicast/accept_timeout", str(4 * lease_ms))
         return zenoh.open(config)
     except zenoh.ZError as err:
         raise NetworkError(f"zenoh: {plain_error(err)}") from None

@@ -3,8 +3,8 @@ ones in functions included) is read and held against it.
 
 - the compiler's stages never import the runtime, the panels, the reports or the commands;
 - the runtime consumes the IR: it never imports the parser, the checker, the loader or a
-  command; the drivers (protocols, clock, data files, backends, boards) not even the IR,
-  nor the engine; the boards never a backend;
+  command; the drivers (protocols, clock, data files, backends, boards, the network) not
+  even the IR, nor the engine; the boards never a backend;
 - the reports read logs: never the runtime;
 - the commands sit on top: nothing below imports them.
 """
@@ -28,9 +28,10 @@ PARSER_AND_CHECKER = {"syntax", "lalr", "grammars", "nodes", "lower", "exits", "
 # navigation (models from logs, maps, plans)
 TOP = {"commands", "panel", "logs", "report", "plots", "transitions", "extraction", "navigation",
        "__main__"}
-# what drives or is a robot: protocols, clock, data files, backends, boards
+# what drives or is a robot: protocols, clock, data files, backends, boards, and the network
+# that bridged boards are reached over
 DRIVERS = {"runtime.protocols", "runtime.clock", "runtime.params", "runtime.backends",
-           "runtime.boards"}
+           "runtime.boards", "runtime.network"}
 
 
 def _module(path: Path) -> str:

@@ -28,9 +28,10 @@ ALIVE = "board"
 
 class ZenohLink:
     """A bridged board's port as a driver reads it: `read(n)`, `in_waiting`, `write`,
-    `close` (pyserial's names). Opening waits up to `wait` s for the bridge's token."""
+    `close` (pyserial's names). Opening waits up to `wait` s for the bridge's token (short:
+    the driver's reader tries again, and closing the board waits for it)."""
 
-    def __init__(self, network: Network, key: str, timeout: float = 0.02, wait: float = 1.0):
+    def __init__(self, network: Network, key: str, timeout: float = 0.02, wait: float = 0.25):
         self.network, self.key, self.timeout = network, key, timeout
         self.unsigned = 0  # messages dropped for a missing or wrong signature
         self._buffer = bytearray()
@@ -59,8 +60,8 @@ class ZenohLink:
             if sample.kind == zenoh.SampleKind.PUT:
                 self._present = True
             elif self._present:
-                self._gone = (f"the bridge of zenoh:{self.key} left (its Zenoh session is "
-                              "gone: it stopped, or the network between went away)")
+                self._gone = (f"the bridge of zenoh:{self.key} is gone: it stopped, its "
+                              "serial port vanished or the network between went away")
             self._cond.notify_all()
 
     def _on_rx(self, sample) -> None:

@@ -156,7 +156,7 @@ class Odometry(SerialBoard):
 
     @property
     def LOST(self) -> str:  # noqa: N802  (SerialBoard's name for losing the link)
-        return "port vanished" if self.address is None else "connection lost"
+        return super().LOST if self.address is None else "connection lost"
 
 
 

@@ -131,7 +131,9 @@ class SerialBoard(ABC):
             if self._fault is None:
                 self._fault = text
 
-    LOST = "port vanished"  # what losing the link is called in the fault
+    @property
+    def LOST(self) -> str:  # noqa: N802  (what losing the link is called in the fault)
+        return "link lost" if self.port.startswith("zenoh:") else "port vanished"
 
     def _connect(self):
         """The link, opened: the serial port, or for `zenoh:KEY` the bridged board's

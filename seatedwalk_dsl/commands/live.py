@@ -27,6 +27,9 @@ def zenoh_arguments(parser, role: str) -> None:
                        help=f"connect to a peer or router here ({ENDPOINT_HELP}; repeatable)")
     group.add_argument("--zenoh-config", metavar="FILE",
                        help="a Zenoh JSON5 configuration to start from (TLS, access control)")
+    group.add_argument("--zenoh-mode", choices=("peer", "client"), default="peer",
+                       help="peer: talk to the peers found directly (default); client: only "
+                       "through the router --zenoh-connect names (a zenohd)")
 
 
 def arguments(parser) -> None:
@@ -45,8 +48,14 @@ def arguments(parser) -> None:
 def endpoints(args):
     from ..runtime.network import Endpoints
 
+    from ..runtime.network import NetworkError
+
     config = input_path("--zenoh-config", getattr(args, "zenoh_config", None))
-    return Endpoints(tuple(args.zenoh_listen), tuple(args.zenoh_connect), config)
+    try:
+        return Endpoints(tuple(args.zenoh_listen), tuple(args.zenoh_connect), config,
+                         args.zenoh_mode)
+    except NetworkError as err:
+        raise UsageError(str(err)) from None
 
 
 def network_for(args, robot, make_secret: bool = True, out=None):
