@@ -115,6 +115,21 @@ def write_rosbag(log: Path, out: Path, angle_unit: str | None = None) -> Path:
     return out
 
 
+def write_ros2_mcap(log: Path, out: Path, angle_unit: str | None = None) -> Path:
+    """The run in `log` as one MCAP file `out` in ROS 2 types (the bag's own, without its
+    folder: `ros2 bag info`, rosbags' AnyReader and Foxglove read it). Moved into place
+    when complete."""
+    out = Path(out)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        bag = write_rosbag(log, staging / "bag", angle_unit)
+        os.replace(bag / "bag.mcap", out)
+        _sync(out.parent)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return out
+
+
 def _angle_unit(run: dict) -> str:
     found = {s.get("u_unit") for states in run.get("states", {}).values() for s in states}
     angles = found & {"deg", "rad"}

@@ -56,6 +56,27 @@ def test_bag_folder_beside_the_log(forward):
     assert types["/sensors/F_lfoot"] == types["/balancer/d"] == "std_msgs/msg/Float64"
 
 
+def test_log_x_mcap_with_ros2_makes_x_mcap_the_ros2_one(tmp_path, forward):
+    """`--log x.mcap --ros2`: x.mcap is in ROS 2 types (no folder), the JSON Lines log is
+    x.jsonl beside it; the same messages as the bag folder's."""
+    assert main(["run", FORWARD, "--log", str(tmp_path / "x.mcap"), "--ros2", "--json"]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.jsonl", "x.mcap"]
+    mine, folder = _messages(tmp_path / "x.mcap"), _messages(forward[1])
+    assert mine["types"] == folder["types"]
+    assert {t: len(m) for t, m in mine.items()} == {t: len(m) for t, m in folder.items()}
+    assert len(read_log(tmp_path / "x.jsonl")[1]) == len(mine["/joint_states"])
+
+
+def test_log_x_mcap_without_ros2_is_the_foxglove_one(tmp_path):
+    assert main(["run", FORWARD, "--log", str(tmp_path / "x.mcap"), "--json"]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.jsonl", "x.mcap"]
+    from mcap.reader import make_reader
+
+    with open(tmp_path / "x.mcap", "rb") as handle:
+        summary = make_reader(handle).get_summary()
+    assert summary.schemas and all(s.encoding != "ros2msg" for s in summary.schemas.values())
+
+
 @pytest.mark.parametrize("which", ["folder", "bare mcap"])
 def test_joint_states_in_radians_one_per_tick(forward, which):
     log, bag = forward

@@ -218,10 +218,11 @@ def run(args) -> int:
             log.close(report)
             shown.finish(report)
             # still in the session: a signal now is noted, it cannot cut the files short
-            if not args.no_mcap:
+            mcap = moving.foxglove_mcap(args, log, bag)
+            if mcap is not None:
                 from .run import _mcap
 
-                _mcap(log.path, log.path.with_suffix(".mcap"), "go")
+                _mcap(log.path, mcap, "go")
             moving.write_ros2("go", log.path, bag, robot.angle_unit)
             if args.picture:
                 from .plan import _picture

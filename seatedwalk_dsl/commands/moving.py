@@ -13,7 +13,8 @@ from . import live, options
 
 ROS2_HELP = ("also write the log as a ROS 2 bag, the folder <log stem>.ros2/ beside it "
              "(metadata.yaml + MCAP; sensor_msgs/JointState, geometry_msgs/PoseStamped, "
-             "std_msgs: for ros2 bag, rosbags, PlotJuggler)")
+             "std_msgs: for ros2 bag, rosbags, PlotJuggler); with --log x.mcap, x.mcap itself "
+             "in those ROS 2 types")
 
 
 def backend_arguments(parser, fast: str, realtime: str, balance: bool = True,
@@ -41,7 +42,8 @@ def backend_arguments(parser, fast: str, realtime: str, balance: bool = True,
 def log_arguments(parser, default: str) -> None:
     """--log, --no-mcap, --ros2: what `sw run` and `sw go` write."""
     parser.add_argument("--log", metavar="FILE",
-                        help=f"telemetry log (default: {default}; the MCAP file goes beside it)")
+                        help=f"telemetry log (default: {default}; the MCAP file goes beside it; "
+                        "x.mcap: the MCAP, the JSON Lines log x.jsonl beside it)")
     parser.add_argument("--no-mcap", action="store_true",
                         help="write no MCAP for Foxglove beside the log")
     parser.add_argument("--ros2", action="store_true", help=ROS2_HELP)
@@ -90,32 +92,41 @@ def _network(args, robot):
 
 
 def open_log(text: str | None, default: Path):
-    """The telemetry log, opened before anything moves (a bad path is a usage error)."""
+    """The telemetry log, opened before anything moves (a bad path is a usage error).
+    `--log x.mcap` names the MCAP: the JSON Lines log, the record of truth, is `x.jsonl`
+    beside it."""
     from ..runtime.telemetry import JsonlLog
 
-    if text and Path(text).suffix.lower() in (".sw", ".yaml", ".yml", ".mcap"):
-        raise UsageError(f"--log {text}: a log is a JSON Lines file (name it .jsonl); this "
-                         f"name is for a motion, a thresholds file or the MCAP beside the log")
+    if text and Path(text).suffix.lower() in (".sw", ".yaml", ".yml"):
+        raise UsageError(f"--log {text}: a log is a JSON Lines file (name it .jsonl, or .mcap "
+                         f"for the MCAP beside it); this name is for a motion or a thresholds "
+                         f"file")
     try:
         if text:
             check_output(text, "log")  # before a Path drops a trailing slash
+            if Path(text).suffix.lower() == ".mcap":
+                text = str(Path(text).with_suffix(".jsonl"))
+                check_output(text, "log")
         return JsonlLog(Path(text) if text else default)
     except OSError as err:
         raise UsageError(f"--log: {err}") from None
 
 
 def ros2_bag(args, log) -> Path | None:
-    """`--ros2`: the bag folder beside the log, `<stem>.ros2/`, checked (rosbags installed,
-    the folder new, empty or an earlier bag) before anything moves; None without the flag.
+    """`--ros2`: where the ROS 2 bag goes, checked (rosbags installed, the place new or an
+    earlier bag) before anything moves; None without the flag. With `--log x.mcap` it is
+    that MCAP file itself, in ROS 2 types; else the folder beside the log, `<stem>.ros2/`.
     A usage error discards the log this run made."""
     if not getattr(args, "ros2", False):
         return None
     from ..paths import display_name
     from ..runtime.ros2 import Ros2Unavailable, check_bag_folder, require_rosbags
 
-    bag = log.path.with_suffix(".ros2")
     try:
         require_rosbags()
+        if args.log and Path(args.log).suffix.lower() == ".mcap":
+            return check_output(log.path.with_suffix(".mcap"), "ROS 2 MCAP")
+        bag = log.path.with_suffix(".ros2")
         if bag == log.path:
             raise OSError(f"{display_name(bag)}: the ROS 2 bag goes to <log stem>.ros2/: "
                           "name the log .jsonl")
@@ -125,6 +136,13 @@ def ros2_bag(args, log) -> Path | None:
         raise UsageError(f"--ros2: {err}") from None
 
 
+def foxglove_mcap(args, log, bag: Path | None) -> Path | None:
+    """Where the MCAP in Foxglove's schemas goes, beside the log; None with `--no-mcap`, or
+    when `--log x.mcap --ros2` makes that file the ROS 2 one."""
+    mcap = log.path.with_suffix(".mcap")
+    return None if args.no_mcap or bag == mcap else mcap
+
+
 def write_ros2(command: str, log: Path, bag: Path | None, angle_unit: str) -> None:
     """The bag from the finished log; a warning, not a failure, when it cannot be made:
     the JSON Lines log is complete."""
@@ -132,10 +150,13 @@ def write_ros2(command: str, log: Path, bag: Path | None, angle_unit: str) -> No
         return
     from ..paths import display_name
     from ..render import printable
-    from ..runtime.ros2 import write_rosbag
+    from ..runtime.ros2 import write_ros2_mcap, write_rosbag
 
     try:
-        write_rosbag(log, bag, angle_unit)
+        if bag.suffix == ".mcap":
+            write_ros2_mcap(log, bag, angle_unit)
+        else:
+            write_rosbag(log, bag, angle_unit)
     except (OSError, ValueError) as err:
         print(printable(f"sw {command}: warning: {display_name(bag)} not written: {err}; the "
                         "JSON Lines log is complete"), file=sys.stderr)

@@ -385,8 +385,9 @@ def _run(args, session, plan, frames, log, units, bag, header) -> int:
                   file=sys.stderr)
     log.close(report)
     shown.finish(report)
-    if not args.no_mcap:
-        _mcap(log.path, log.path.with_suffix(".mcap"))
+    mcap = moving.foxglove_mcap(args, log, bag)
+    if mcap is not None:
+        _mcap(log.path, mcap)
     moving.write_ros2("run", log.path, bag, session.robot.angle_unit)
     if progress:
         progress.done()
