@@ -7,7 +7,12 @@ first line describes the run (`{"run": ...}`), the last one, when the run ended
 by itself, sums it up (`{"summary": ...}`); every other line is a tick.
 
 The MCAP file (for Foxglove) is made from the JSON Lines log when the run ends,
-so a crash can never leave a half-written MCAP as the only copy.
+so a crash can never leave a half-written MCAP as the only copy. `write_mcap` hands it to
+`runtime/foxglove.py` (imported only then): the robot in 3D, its pose and path, every
+sensor and joint plottable, the transitions and the thresholds, on Foxglove's own schemas,
+the same channels as the live view (`FoxgloveLive`); the raw tick records stay on
+`/seatedwalk/tick` (`TICK_SCHEMA`). Without the foxglove-sdk package the MCAP holds only
+that channel.
 """
 
 from __future__ import annotations
@@ -191,10 +196,23 @@ def read_log(path: Path) -> tuple[dict, list[dict], dict | None]:
 
 
 def write_mcap(log: Path, out: Path) -> Path:
-    """The run as an MCAP file: one JSON message per tick on `/seatedwalk/tick`.
+    """The run as an MCAP file for Foxglove: `runtime/foxglove.py`'s channels (the tick
+    records among them, on `/seatedwalk/tick`), or that channel alone without the
+    foxglove-sdk package.
 
     Written beside `out` and renamed over it when complete: a full disk leaves no
     truncated MCAP behind (the JSON Lines log stays the record of truth)."""
+    from importlib.util import find_spec
+
+    if find_spec("foxglove") is None:
+        return _write_ticks_mcap(log, out)
+    from .foxglove import write_mcap as write_foxglove
+
+    return write_foxglove(log, out)
+
+
+def _write_ticks_mcap(log: Path, out: Path) -> Path:
+    """The MCAP of one JSON message per tick on `/seatedwalk/tick`, nothing else."""
     from mcap.writer import Writer
 
     run, ticks, summary = read_log(log)

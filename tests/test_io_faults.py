@@ -74,7 +74,8 @@ def test_disk_full_mid_run_is_a_safe_stop(tmp_path):
         left = sorted(p.name for p in folder.iterdir())  # no temp or reserve file stays
         if "run.mcap" in left:  # it fitted in what the reserve freed: then it is whole
             with open(folder / "run.mcap", "rb") as handle:
-                assert sum(1 for _ in make_reader(handle).iter_messages()) == len(ticks)
+                assert sum(1 for _ in make_reader(handle).iter_messages(
+                    topics=["/seatedwalk/tick"])) == len(ticks)
         else:
             assert "run.mcap not written" in err
         assert set(left) <= {"run.jsonl", "run.mcap"}, left

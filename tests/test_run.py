@@ -8,6 +8,7 @@ import re
 import signal
 import subprocess
 import sys
+from importlib.util import find_spec
 
 import pytest
 from mcap.reader import make_reader
@@ -46,10 +47,14 @@ def test_log_holds_every_tick_and_mcap_opens(tmp_path):
     assert len(first["joints"]) == 13 and set(first["sensors"]) == {"F_lfoot", "F_rfoot",
                                                                     "F_lhip", "F_rhip"}
     with open(log.with_suffix(".mcap"), "rb") as handle:
-        messages = list(make_reader(handle).iter_messages())
-    assert len(messages) == result["ticks"]
+        topics = {c.topic for c in make_reader(handle).get_summary().channels.values()}
+        handle.seek(0)
+        messages = list(make_reader(handle).iter_messages(topics=["/seatedwalk/tick"]))
+    assert len(messages) == result["ticks"]  # the raw tick records, one per tick, as before
     assert messages[0][1].topic == "/seatedwalk/tick"
     assert json.loads(messages[5][2].data)["tick"] == 5
+    if find_spec("foxglove"):  # and Foxglove's own (tests/test_foxglove.py reads them)
+        assert {"/robot/scene", "/tf", "/chair/pose", "/telemetry", "/state", "/log"} <= topics
 
 
 def test_default_target_and_loops(tmp_path):
