@@ -46,13 +46,17 @@ class NetworkError(Exception):
 
 
 def plain_error(err: Exception) -> str:
-    """Zenoh's error as a sentence: its message, without the Rust source locations."""
+    """Zenoh's error as one line: its message, without the Rust source locations (a
+    configuration's error: the position and what was expected)."""
     text = str(err)
     found = re.search(r'msg: "(.*?)"(?:, location|\s*\})', text, re.DOTALL)
     if found:
         text = found.group(1)
     text = re.sub(r"\s+at\s+/\S+\.rs:\d+\.?", "", text)
-    return text.strip().rstrip(".") or type(err).__name__
+    where, expected = re.search(r"--> (\d+:\d+)", text), re.search(r"= (.+)", text)
+    if where and expected:
+        text = f"at {where.group(1)}: {expected.group(1)}"
+    return " ".join(text.split()).rstrip(".") or type(err).__name__
 
 
 def chunk(name: str, what: str) -> str:
@@ -128,6 +132,10 @@ def open_session(endpoints: Endpoints, lease_s: float = 0.5):
     try:
         config = zenoh.Config.from_file(str(endpoints.config)) if endpoints.config \
             else zenoh.Config()
+    except zenoh.ZError as err:
+        raise NetworkError(f"--zenoh-config {endpoints.config}: not a Zenoh configuration "
+                           f"({plain_error(err)})") from None
+    try:
         config.insert_json5("mode", json.dumps(endpoints.mode))
         for key, values in (("listen/endpoints", endpoints.listen),
                             ("connect/endpoints", endpoints.connect)):
@@ -201,11 +209,16 @@ class Network:
         return ZenohLink(self, board_key(name.removeprefix("zenoh:")), timeout)
 
     def where(self) -> str:
-        """Where the session is, for a person: its endpoints."""
+        """Where the session is, for a person: its endpoints, and whether any peer was
+        reached yet (Zenoh keeps trying the ones it could not)."""
         parts = [f"listening on {', '.join(self.endpoints.listen)}"] if self.endpoints.listen \
             else []
         if self.endpoints.connect:
-            parts.append(f"connected to {', '.join(self.endpoints.connect)}")
+            info = self.session.info
+            reached = list(info.peers_zid()) + list(info.routers_zid())
+            parts.append(f"{'connected to' if reached else 'nobody reached yet at'} "
+                         f"{', '.join(self.endpoints.connect)}"
+                         + ("" if reached else " (Zenoh keeps trying)"))
         return "; ".join(parts) or f"configured by {self.endpoints.config}"
 
     def close(self) -> None:

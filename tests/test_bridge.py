@@ -162,10 +162,11 @@ class Bridged:
 
     def run(self, *more, json_out: bool = True):
         self.log = self.tmp / "r.jsonl"
+        client = ["--zenoh-mode", "client"] if self.router else []
         return start(self.tmp, "run", "motions/move_forward.sw", "--robot", "hardware",
                      "--config", str(self.tmp / "robot.yaml"), "--zenoh-connect", self.endpoint,
-                     *(["--zenoh-mode", "client"] if self.router else []), "--no-mcap", "--log", str(self.log), *(["--json"] if json_out else []),
-                     *more, name="robot")
+                     *client, "--no-mcap", "--log", str(self.log),
+                     *(["--json"] if json_out else []), *more, name="robot")
 
     def close(self):
         for proc in (self.bridge, self.router):

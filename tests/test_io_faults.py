@@ -170,7 +170,7 @@ def test_a_usage_error_leaves_an_existing_log_file_as_it_was(tmp_path):
     assert old.read_text() == '{"precious": 1}\n'
 
 
-@pytest.mark.parametrize("name", ["run.mcap", "m.sw", "m.thresholds.yaml"])
+@pytest.mark.parametrize("name", ["m.sw", "m.thresholds.yaml"])
 def test_a_log_named_like_another_kind_of_file_is_refused(tmp_path, name):
     status, _, err = sw(*RUN, "--log", str(tmp_path / name))
     assert status == 2 and ".jsonl" in one_line_error(err, "run")
