@@ -18,7 +18,7 @@ from datetime import datetime
 
 import pytest
 
-from helpers import MOTIONS, wait_until
+from helpers import MOTIONS, REPO, wait_until
 from seatedwalk_dsl.commands import main
 from seatedwalk_dsl.kinematics import Model, links
 from seatedwalk_dsl.robot import builtin
@@ -556,3 +556,34 @@ def test_nothing_that_runs_the_robot_or_lints_imports_foxglove():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stderr
+
+
+def test_sw_run_foxglove_serves_the_live_run(tmp_path):
+    """`sw run --foxglove` as a user runs it: the address on stderr, a client subscribed
+    gets every channel while the robot moves, and the run ends as without it."""
+    import re
+    import subprocess
+
+    err = tmp_path / "err"
+    with open(err, "w") as stderr:
+        proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", "run",
+                                 "motions/move_forward.sw", "--realtime", "--rate", "25",
+                                 "--foxglove", "127.0.0.1:0", "--log", str(tmp_path / "r.jsonl")],
+                                cwd=REPO, stdout=subprocess.DEVNULL, stderr=stderr)
+    try:
+        port = int(wait_until(lambda: re.search(r"ws://127\.0\.0\.1:(\d+)", err.read_text()),
+                              30, "the Foxglove address", proc=proc).group(1))
+        client = Client(port)
+        try:
+            wait_until(lambda: set(fx.TOPICS) <= client.topics(), 10, "every channel advertised")
+            client.subscribe_all()
+            wait_until(lambda: len(client.messages("/telemetry")) > 5, 20, "live telemetry",
+                       proc=proc)
+            assert client.messages("/robot/scene") and client.messages("/chair/pose")
+        finally:
+            client.close()
+        assert proc.wait(timeout=60) == 0, err.read_text()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
