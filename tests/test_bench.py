@@ -88,3 +88,33 @@ def test_plan_bench_times_the_search_beside_one_without_its_obstacle_map():
         assert is_summary(planner["seconds"]) and is_summary(goal["peer"]["seconds"])
         assert is_summary(goal["ratio"]) and isinstance(goal["meets"], bool)
     assert isinstance(result["meets"], bool)
+
+
+def is_latency(value, sent: int) -> bool:
+    """Counts of what was sent (a straggler on a busy machine may be counted lost), and
+    ordered figures: no threshold."""
+    return (value["samples"] > 0 and value["samples"] + value["lost"] == sent
+            and 0 < value["p50_ms"] <= value["p99_ms"] <= value["max_ms"])
+
+
+@pytest.mark.slow
+def test_network_bench_prints_latencies_beside_the_serial_path():
+    result = run_bench("network.py", "--quick")
+    assert result["bench"] == "network" and result["samples"] == 100
+    assert result["machine"]["cpu_count"] >= 1 and "loopback" in result["transport"]
+    assert "pseudo-terminal" in result["peer"]
+    telemetry, frames = result["telemetry"], result["frames"]
+    assert telemetry["rate_hz"] == 50.0 and telemetry["ticks"] >= 100 and telemetry["bytes"] > 0
+    assert is_latency(telemetry["zenoh"], telemetry["ticks"])
+    assert is_latency(telemetry["serial"], telemetry["ticks"])
+    assert frames["rate_hz"] == 100.0 and frames["bytes"] == 25
+    for path in ("serial", "bridged"):
+        assert is_latency(frames[path], 100)
+        assert frames[path]["crc_errors"] == frames[path]["gaps"] == 0
+    assert set(result["ratios"]) == {"frame_bridged_vs_serial", "telemetry_zenoh_vs_serial"}
+    assert all(set(r) == {"p50", "p99"} and all(v > 0 for v in r.values())
+               for r in result["ratios"].values())
+    assert result["targets"] == {"stale_after_s": 0.5, "frame_bridged_p99_ms": 10.0,
+                                 "telemetry_zenoh_p99_ms": 20.0}
+    assert set(result["meets"]) == {"frame_bridged_p99_ms", "telemetry_zenoh_p99_ms"}
+    assert all(isinstance(m, bool) for m in result["meets"].values())
