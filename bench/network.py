@@ -257,7 +257,7 @@ def bridge_peer(endpoint: str, robot: str, lease_s: float, tty_path: str, conn) 
         if bridge is not None:
             bridge.close()
         network.close()
-    conn.send({"puts": bridge.frames_out, "unsigned": bridge.unsigned})
+    conn.send({"puts": bridge.reads_out, "unsigned": bridge.unsigned})
 
 
 # -- telemetry ----------------------------------------------------------------------------

@@ -32,6 +32,7 @@ import json
 import os
 import re
 import secrets
+import socket
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -125,10 +126,30 @@ class Endpoints:
         return bool(self.listen or self.connect or self.config)
 
 
+def _check_connect(endpoint: str) -> None:
+    """A connect endpoint's address, checked now: Zenoh would retry a typo forever."""
+    proto, _, rest = endpoint.partition("/")
+    if proto not in ("tcp", "udp", "tls", "quic", "ws"):
+        return  # (unix sockets, serial links and the like: Zenoh's to judge)
+    address = re.split(r"[?#]", rest, maxsplit=1)[0]
+    host, colon, port = address.rpartition(":")
+    host = host.strip("[]")
+    if not colon or not host or not port.isdigit() or not 0 < int(port) <= 65535:
+        raise NetworkError(f"zenoh: {endpoint[:200]}: give {proto}/HOST:PORT, e.g. "
+                           f"{proto}/127.0.0.1:7447")
+    try:
+        socket.getaddrinfo(host, int(port))
+    except (OSError, UnicodeError) as err:
+        raise NetworkError(f"zenoh: {endpoint[:200]}: cannot resolve `{host[:100]}` "
+                           f"({getattr(err, 'strerror', None) or err})") from None
+
+
 def open_session(endpoints: Endpoints, lease_s: float = 0.5):
     """A Zenoh session on `endpoints`; NetworkError with Zenoh's reason."""
     import zenoh
 
+    for endpoint in endpoints.connect:
+        _check_connect(endpoint)
     try:
         config = zenoh.Config.from_file(str(endpoints.config)) if endpoints.config \
             else zenoh.Config()

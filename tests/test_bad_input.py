@@ -26,11 +26,26 @@ BAD_PATHS = ["missing", "folder", "fifo", "/dev/zero", "/dev/urandom", "/dev/nul
              "binary", "secret-link"]
 BAD_NUMBERS = ["nan", "inf", "-inf", "1e309", "-5", "0", "9" * 4301]
 ESC_NAME = "k\x1b]0;PWNED\x07"  # a terminal escape where a name goes
+ENDPOINTS = ["bogus", "tcp/999.0.0.1:1", "tcp/127.0.0.1:99999", "udp/[::1", "tcp/",
+             "tcp/127.0.0.1:7447" + "x" * 5000]
+
+
+HARDWARE = """\
+fsr:       {port: PORT, left: [0, 1, 2, 3], right: [4, 5, 6, 7]}
+loadcells: {port: /dev/null, left: [0, 1, 2, 3], right: [4, 5, 6, 7],
+            offsets: [0, 0, 0, 0, 0, 0, 0, 0], gains: [1, 1, 1, 1, 1, 1, 1, 1]}
+muscles:   {port: /dev/null}
+"""
 
 
 def _make(folder: Path, kind: str) -> str:
     if kind.startswith("/dev/"):
         return kind
+    if kind.startswith("zenoh-"):  # a hardware config naming a bridged board
+        port = {"zenoh-port": "zenoh:fsr", "zenoh-wildcard": "zenoh:fsr/**"}[kind]
+        path = folder / f"{kind}.yaml"
+        path.write_text(HARDWARE.replace("PORT", f'"{port}"'))
+        return str(path)
     path = folder / f"bad-{kind}"
     if kind == "folder":
         path.mkdir()
@@ -174,6 +189,29 @@ def _cases():
         ("go --config", ["go", "--to", "1", "0", "0", "--robot", "hardware", "--config", "{}"],
          paths),
         ("go --max-loops", ["go", "--to", "1", "0", "0", "--max-loops", "{}"], numbers),
+        # across machines: endpoints, Zenoh configurations, the bridge's config, Foxglove
+        ("run --zenoh-listen", ["run", "motions/move_forward.sw", "--zenoh-listen", "{}"],
+         ENDPOINTS),
+        ("run --zenoh-config", ["run", "motions/move_forward.sw", "--zenoh-config", "{}"],
+         paths),
+        ("teach --zenoh-config", ["teach", "motions/move_forward.sw", "--panel", "zenoh",
+                                  "--zenoh-config", "{}"], paths),
+        ("run --zenoh-mode client", ["run", "motions/move_forward.sw", "--zenoh-mode", "client",
+                                     "--zenoh-listen", "{}"], ["tcp/127.0.0.1:7447"]),
+        ("teach --panel zenoh", ["teach", "motions/move_forward.sw", "--panel", "zenoh",
+                                 "--zenoh-mode", "{}"], ["peer", "server"]),
+        ("bridge --config", ["bridge", "--zenoh", "--config", "{}", "--zenoh-listen",
+                             "tcp/127.0.0.1:1"], paths),
+        ("bridge --zenoh-listen", ["bridge", "--config", "hw.yaml", "--zenoh-listen", "{}"],
+         ENDPOINTS),
+        ("panel --zenoh-connect", ["panel", "--zenoh", "--zenoh-connect", "{}", "--wait", "1"],
+         ENDPOINTS),
+        ("panel --wait", ["panel", "--zenoh-connect", "tcp/127.0.0.1:1", "--wait", "{}"],
+         numbers),
+        ("run --foxglove", ["run", "motions/move_forward.sw", "--foxglove", "{}"],
+         ["nan", "-5", "99999", "host:", ":80", "1e3"]),
+        ("run --config zenoh:", ["run", "motions/move_forward.sw", "--robot", "hardware",
+                                 "--config", "{}"], ["zenoh-port", "zenoh-wildcard"]),
     ]
 
 
@@ -196,6 +234,7 @@ def workdir(tmp_path, good_log):
     shutil.copytree(REPO / "motions", folder / "motions")
     shutil.copy(good_log, folder / good_log.name)
     (folder / "demo.yaml").write_text("moves:\n  - {move: T-p, rate: -2 deg/s, for: 1 s}\n")
+    (folder / "hw.yaml").write_text(HARDWARE.replace("PORT", "/dev/null"))
     return folder
 
 
@@ -206,12 +245,13 @@ def _digest(folder: Path) -> dict[str, str]:
 
 @pytest.mark.parametrize("name,argv,kind", CASES, ids=[f"{n}:{k[:12]}" for n, _, k in CASES])
 def test_bad_input(workdir, tmp_path, name, argv, kind):
-    value = _make(tmp_path, kind) if kind in BAD_PATHS else kind
+    value = _make(tmp_path, kind) if kind in BAD_PATHS or kind.startswith("zenoh-") else kind
     args = [a.replace("{}", value) for a in argv]
     before = _digest(workdir / "motions")
     try:
         done = subprocess.run([sys.executable, "-m", "seatedwalk_dsl", *args], cwd=workdir,
-                              capture_output=True, timeout=60, stdin=subprocess.DEVNULL)
+                              capture_output=True, timeout=60, stdin=subprocess.DEVNULL,
+                              env={**os.environ, "SW_ZENOH_SECRET": "bad-input-0123456789"})
     except subprocess.TimeoutExpired:
         pytest.fail(f"sw {' '.join(args)} hung")
     out, err = done.stdout.decode(errors="replace"), done.stderr.decode(errors="replace")

@@ -66,7 +66,7 @@ def test_bytes_cross_both_ways_signed_and_nothing_unsigned_gets_through(networks
         os.write(leader, b"\x55frame-from-the-board")
         assert _read(link, 21) == b"\x55frame-from-the-board"
         link.write(b"command-to-the-board")
-        wait_until(lambda: bridge.frames_out >= 1, 5, "the bridge reading")
+        wait_until(lambda: bridge.reads_out >= 1, 5, "the bridge reading")
         assert _read_fd(leader, 20) == b"command-to-the-board"
         # a peer that does not know the secret: its bytes are dropped, both ways
         rogue = zenoh.open(_plain_config(boards.endpoints.listen[0]))

@@ -20,6 +20,7 @@ import threading
 import time
 
 import serial
+import zenoh
 
 from ..network import Network
 
@@ -42,7 +43,11 @@ class ZenohLink:
         self._alive = z.liveliness().declare_subscriber(keys.alive(f"{ALIVE}/{key}"),
                                                         self._on_alive, history=True)
         self._rx = z.declare_subscriber(keys.board(key, "rx"), self._on_rx)
-        self._tx = z.declare_publisher(keys.board(key, "tx"))
+        # a command is one whole frame a put: under congestion it is dropped whole (the
+        # next tick sends the next), never blocking the engine's tick
+        self._tx = z.declare_publisher(keys.board(key, "tx"),
+                                       congestion_control=zenoh.CongestionControl.DROP,
+                                       priority=zenoh.Priority.REAL_TIME)
         deadline = time.monotonic() + wait
         with self._cond:
             while not self._present and time.monotonic() < deadline:
@@ -54,8 +59,6 @@ class ZenohLink:
                           "board, on the same Zenoh network?)")
 
     def _on_alive(self, sample) -> None:
-        import zenoh
-
         with self._cond:
             if sample.kind == zenoh.SampleKind.PUT:
                 self._present = True
@@ -114,13 +117,18 @@ class BoardBridge:
         self.network, self.key, self.port, self.baud = network, key, port, baud
         self.out = out  # where what happens is said (a stream), or None
         self.unsigned = 0
-        self.frames_out = 0
+        self.reads_out = 0
         self._serial: serial.Serial | None = None
         self._token = None
         self._lock = threading.Lock()
         self._stop = threading.Event()
         z, keys = network.session, network.keys
-        self._rx = z.declare_publisher(keys.board(key, "rx"))
+        # the byte stream whole: a chunk dropped under congestion would be a broken frame
+        # on the robot (a fault); blocking holds only this reader, and the robot's driver
+        # finds the silence stale
+        self._rx = z.declare_publisher(keys.board(key, "rx"),
+                                       congestion_control=zenoh.CongestionControl.BLOCK,
+                                       priority=zenoh.Priority.REAL_TIME)
         self._tx = z.declare_subscriber(keys.board(key, "tx"), self._on_tx)
         self._thread = threading.Thread(target=self._run, daemon=True, name=f"bridge {key}")
 
@@ -200,7 +208,7 @@ class BoardBridge:
                 continue
             if data:
                 self._rx.put(data, attachment=self.network.sign(data))
-                self.frames_out += 1
+                self.reads_out += 1
 
     def close(self) -> None:
         self._stop.set()

@@ -37,8 +37,8 @@ def arguments(parser) -> None:
     zenoh_arguments(parser, "publish telemetry, transitions and faults under sw/<robot>/, "
                             "take a remote e-stop and teaching commands, stop safely when a "
                             "remote operator or a bridged board is lost")
-    parser.add_argument("--foxglove", nargs="?", const=f"127.0.0.1:{FOXGLOVE_PORT}",
-                        metavar="[HOST:]PORT",
+    parser.add_argument("--foxglove", nargs="?", const=("127.0.0.1", FOXGLOVE_PORT),
+                        type=foxglove_address, metavar="[HOST:]PORT",
                         help="serve the live run to the Foxglove app (a WebSocket server, "
                         f"default 127.0.0.1:{FOXGLOVE_PORT}; open ws://HOST:PORT in Foxglove): "
                         "the robot in 3D, the chair's pose and path, every sensor and command, "
@@ -78,15 +78,14 @@ def network_for(args, robot, make_secret: bool = True, out=None):
 
 
 def foxglove_address(text: str) -> tuple[str, int]:
-    """`[HOST:]PORT` -> (host, port); a usage error otherwise."""
+    """`--foxglove [HOST:]PORT` -> (host, port), checked as the flags are parsed."""
+    import argparse
+
     host, sep, port = text.rpartition(":")
     host = host.strip("[]") if sep else "127.0.0.1"
-    try:
-        number = int(port)
-    except ValueError:
-        number = -1
+    number = int(port) if port.isdigit() and len(port) <= 5 else -1
     if not 0 <= number <= 65535 or not host:
-        raise UsageError(f"--foxglove {text}: give [HOST:]PORT, e.g. 127.0.0.1:8765")
+        raise argparse.ArgumentTypeError(f"give [HOST:]PORT, e.g. 127.0.0.1:8765, not {text!r}")
     return host, number
 
 
@@ -120,7 +119,7 @@ def go_live(args, session, header: dict, accept=None) -> Live:
     if getattr(args, "foxglove", None):
         from ..runtime.foxglove import FoxgloveLive
 
-        host, port = foxglove_address(args.foxglove)
+        host, port = args.foxglove
         try:
             fox = FoxgloveLive(session.robot, header, host, port)
         except OSError as err:

@@ -84,10 +84,10 @@ def _network(args, robot):
 
     if not hasattr(args, "zenoh_listen"):
         return None
-    live.check_panel(args)
     try:
+        live.check_panel(args)
         return live.network_for(args, robot)
-    except NetworkError as err:
+    except (NetworkError, UsageError) as err:  # the log this run made is discarded
         raise SessionError(str(err)) from None
 
 
