@@ -237,3 +237,27 @@ def test_the_secret_is_made_and_printed_when_none_is_given(tmp_path, watcher):
     assert stop(proc, 60) == 0, said(proc)
     printed = [line for line in said(proc).splitlines() if "SW_ZENOH_SECRET=" in line]
     assert len(printed) == 1 and len(printed[0].split("SW_ZENOH_SECRET=")[1]) >= 16
+
+
+@pytest.mark.parametrize("command", [
+    ["go", "--to", "0.4", "0", "0"],
+    ["teach", "motions/move_forward.sw", "--panel", "script", "--script",
+     "motions/teach/move_forward.yaml", "--out", "{tmp}/t.thresholds.yaml"],
+    ["record", "--panel", "script", "--script", "{tmp}/demo.yaml"],
+])
+def test_go_teach_and_record_publish_too(tmp_path, watcher, command):
+    """Every command that moves the robot publishes its log's lines the same way."""
+    (tmp_path / "demo.yaml").write_text("moves:\n  - {move: T-p, rate: -2 deg/s, for: 1 s}\n")
+    endpoint = free_endpoint()
+    w = watcher(endpoint, listen=True)
+    args = [a.replace("{tmp}", str(tmp_path)) for a in command]
+    proc = start(tmp_path, *args, "--zenoh-connect", endpoint, "--log", str(tmp_path / "r.jsonl"))
+    assert stop(proc, 90) == 0, said(proc)
+    run, ticks, summary = read_log(tmp_path / "r.jsonl")
+    wait_until(lambda: w.on("summary"), 5, "the summary published")
+    assert w.on("run") == [{"run": run}]
+    last = w.on("summary")[0]
+    assert last == {"summary": summary}
+    telemetry = w.on("telemetry")
+    assert telemetry and telemetry == ticks[len(ticks) - len(telemetry):]
+    assert w.on("state")
