@@ -11,8 +11,7 @@ so a crash can never leave a half-written MCAP as the only copy. `write_mcap` ha
 `runtime/foxglove.py` (imported only then): the robot in 3D, its pose and path, every
 sensor and joint plottable, the transitions and the thresholds, on Foxglove's own schemas,
 the same channels as the live view (`FoxgloveLive`); the raw tick records stay on
-`/seatedwalk/tick` (`TICK_SCHEMA`). Without the foxglove-sdk package the MCAP holds only
-that channel.
+`/seatedwalk/tick` (`TICK_SCHEMA`).
 """
 
 from __future__ import annotations
@@ -197,44 +196,10 @@ def read_log(path: Path) -> tuple[dict, list[dict], dict | None]:
 
 def write_mcap(log: Path, out: Path) -> Path:
     """The run as an MCAP file for Foxglove: `runtime/foxglove.py`'s channels (the tick
-    records among them, on `/seatedwalk/tick`), or that channel alone without the
-    foxglove-sdk package.
+    records among them, on `/seatedwalk/tick`).
 
     Written beside `out` and renamed over it when complete: a full disk leaves no
     truncated MCAP behind (the JSON Lines log stays the record of truth)."""
-    from importlib.util import find_spec
-
-    if find_spec("foxglove") is None:
-        return _write_ticks_mcap(log, out)
     from .foxglove import write_mcap as write_foxglove
 
     return write_foxglove(log, out)
-
-
-def _write_ticks_mcap(log: Path, out: Path) -> Path:
-    """The MCAP of one JSON message per tick on `/seatedwalk/tick`, nothing else."""
-    from mcap.writer import Writer
-
-    run, ticks, summary = read_log(log)
-    out = Path(out)
-    tmp = out.with_name(f".{out.name}.tmp")
-    try:
-        with open(tmp, "wb") as handle:
-            writer = Writer(handle)
-            writer.start(profile="", library="seatedwalk_dsl")
-            schema = writer.register_schema("seatedwalk.Tick", "jsonschema",
-                                            json.dumps(TICK_SCHEMA).encode())
-            channel = writer.register_channel(TICK_TOPIC, "json", schema,
-                                              metadata={"plan": str(run.get("plan", ""))})
-            for sequence, record in enumerate(ticks):
-                stamp = int(record["time"] * 1e9)
-                writer.add_message(channel, log_time=stamp, publish_time=stamp,
-                                   sequence=sequence, data=json.dumps(record).encode())
-            writer.finish()
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, out)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return out

@@ -17,21 +17,16 @@ from contextlib import ExitStack
 from datetime import datetime
 
 import pytest
+from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+from mcap.reader import make_reader
+from websockets.sync import client as sync_client
 
 from helpers import MOTIONS, REPO, wait_until
 from seatedwalk_dsl.commands import main
 from seatedwalk_dsl.kinematics import Model, links
 from seatedwalk_dsl.robot import builtin
+from seatedwalk_dsl.runtime import foxglove as fx
 from seatedwalk_dsl.runtime.telemetry import read_log, write_mcap
-
-pytest.importorskip("foxglove")
-pytest.importorskip("google.protobuf")
-sync_client = pytest.importorskip("websockets.sync.client")
-
-from google.protobuf import descriptor_pb2, descriptor_pool, message_factory  # noqa: E402
-from mcap.reader import make_reader  # noqa: E402
-
-from seatedwalk_dsl.runtime import foxglove as fx  # noqa: E402
 
 FORWARD = str(MOTIONS / "move_forward.sw")
 PROTOBUF = {fx.SCENE: "foxglove.SceneUpdate", fx.TF: "foxglove.FrameTransforms",

@@ -8,7 +8,6 @@ import re
 import signal
 import subprocess
 import sys
-from importlib.util import find_spec
 
 import pytest
 from mcap.reader import make_reader
@@ -53,8 +52,8 @@ def test_log_holds_every_tick_and_mcap_opens(tmp_path):
     assert len(messages) == result["ticks"]  # the raw tick records, one per tick, as before
     assert messages[0][1].topic == "/seatedwalk/tick"
     assert json.loads(messages[5][2].data)["tick"] == 5
-    if find_spec("foxglove"):  # and Foxglove's own (tests/test_foxglove.py reads them)
-        assert {"/robot/scene", "/tf", "/chair/pose", "/telemetry", "/state", "/log"} <= topics
+    # and Foxglove's own (tests/test_foxglove.py reads them)
+    assert {"/robot/scene", "/tf", "/chair/pose", "/telemetry", "/state", "/log"} <= topics
 
 
 def test_default_target_and_loops(tmp_path):

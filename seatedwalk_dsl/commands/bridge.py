@@ -26,9 +26,7 @@ def arguments(parser) -> None:
     parser.add_argument("--config", metavar="FILE", required=True,
                         help="hardware config of this machine's boards (serial ports; `sw "
                         "emulate --config FILE` writes one for emulated boards)")
-    parser.add_argument("--zenoh", action="store_true",
-                        help="serve over Zenoh (the default, and the only way today)")
-    live.zenoh_arguments(parser, "where the robot's command reaches the boards")
+    live.zenoh_arguments(parser, "where the robot's command reaches the boards", flag=True)
     parser.add_argument("--robot-description", default="musashi_olegs", metavar="NAME|FILE",
                         help="the robot (its name in the keys, its stale_after; default: "
                         "musashi_olegs)")

@@ -13,14 +13,18 @@ ENDPOINT_HELP = "e.g. tcp/127.0.0.1:7447"
 FOXGLOVE_PORT = 8765
 
 
-def zenoh_arguments(parser, role: str) -> None:
-    """The Zenoh session's flags; `role` says what it is for, in the help."""
+def zenoh_arguments(parser, role: str, flag: bool = False) -> None:
+    """The Zenoh session's flags; `role` says what it is for, in the help. `flag`: also
+    `--zenoh`, for the commands that only work across machines (`sw bridge`, `sw panel`)."""
     group = parser.add_argument_group(
         "across machines (Zenoh)",
         f"{role}. Sessions are peers with multicast scouting off: give where to listen or "
         "what to connect to. Commands and bridged boards' bytes are signed with the secret "
         "in SW_ZENOH_SECRET (made and printed by the robot's command when unset); use "
         "--zenoh-config for TLS and access control. Keys: docs/network.md.")
+    if flag:
+        group.add_argument("--zenoh", action="store_true",
+                           help="over Zenoh (the default, and the only way today)")
     group.add_argument("--zenoh-listen", action="append", default=[], metavar="ENDPOINT",
                        help=f"listen for peers here ({ENDPOINT_HELP}; repeatable)")
     group.add_argument("--zenoh-connect", action="append", default=[], metavar="ENDPOINT",

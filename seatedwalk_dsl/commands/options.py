@@ -148,13 +148,7 @@ def port(text: str) -> int:
 
 def seconds(text: str) -> float:
     """A duration in seconds: a finite number above 0, at most a day."""
-    try:
-        value = float(text.removesuffix("s").strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number of seconds: {text!r}") from None
-    if not 0 < value <= 86_400:  # also false for NaN
-        raise argparse.ArgumentTypeError(f"must be above 0 and at most 86400 s, not {text}")
-    return value
+    return _positive(text, "s", "seconds", 86_400)
 
 
 def control_rate(text: str) -> float:
@@ -178,10 +172,16 @@ def token(text: str) -> str:
 
 def rate(text: str) -> float:
     """A rate in Hz: a finite number above 0 and at most 10 kHz."""
+    return _positive(text, "Hz", "Hz", 10_000)
+
+
+def _positive(text: str, suffix: str, unit: str, high: float) -> float:
+    """A finite number above 0 and at most `high`, maybe written with its `suffix`."""
     try:
-        value = float(text.removesuffix("Hz").strip())
+        value = float(text.removesuffix(suffix).strip())
     except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number of Hz: {text!r}") from None
-    if not 0 < value <= 10_000:  # also false for NaN
-        raise argparse.ArgumentTypeError(f"must be above 0 and at most 10000 Hz, not {text}")
+        raise argparse.ArgumentTypeError(f"not a number of {unit}: {text!r}") from None
+    if not 0 < value <= high:  # also false for NaN
+        raise argparse.ArgumentTypeError(f"must be above 0 and at most {high:g} {suffix}, "
+                                         f"not {text}")
     return value

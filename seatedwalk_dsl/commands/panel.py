@@ -18,9 +18,7 @@ def arguments(parser) -> None:
         "SW_ZENOH_SECRET and validated again by the robot, whose answer the page shows. "
         "Its e-stop reaches the robot at once; this panel going away (Ctrl-C, a crash, the "
         "network) is a safe stop there. Ends when the robot's session does.")
-    parser.add_argument("--zenoh", action="store_true",
-                        help="reach the robot over Zenoh (the default, and the only way today)")
-    live.zenoh_arguments(parser, "where the robot's session is")
+    live.zenoh_arguments(parser, "where the robot's session is", flag=True)
     parser.add_argument("--robot-name", default="musashi_olegs", metavar="NAME",
                         help="the robot's name in its keys, sw/NAME/... (default: "
                         "musashi_olegs)")
