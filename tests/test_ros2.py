@@ -218,3 +218,22 @@ def test_sw_go_writes_its_loops_as_a_bag_too(tmp_path, capsys):
     assert poses[-1] == pytest.approx(0.4, abs=0.05) and poses == sorted(poses)
     states = [m.data for _, m in messages["/state"]]
     assert any(s.startswith("move_forward") for s in states)
+
+
+def test_teach_and_record_write_their_logs_as_bags_too(tmp_path):
+    """`sw teach --ros2` and `sw record --ros2`: the same bag of their ticks; `--log x.mcap`
+    also the Foxglove MCAP (without `--ros2`)."""
+    teach = ["teach", FORWARD, "--panel", "script", "--script",
+             str(REPO / "motions" / "teach" / "move_forward.yaml"),
+             "--out", str(tmp_path / "t.thresholds.yaml")]
+    assert main([*teach, "--log", str(tmp_path / "t.jsonl"), "--ros2"]) == 0
+    ticks = read_log(tmp_path / "t.jsonl")[1]
+    assert len(_messages(tmp_path / "t.ros2")["/joint_states"]) == len(ticks)
+    demo = tmp_path / "demo.yaml"
+    demo.write_text("moves:\n  - {move: T-p, rate: -2 deg/s, for: 1 s}\n")
+    record = ["record", "--panel", "script", "--script", str(demo)]
+    assert main([*record, "--log", str(tmp_path / "r.mcap"), "--ros2"]) == 0
+    ticks = read_log(tmp_path / "r.jsonl")[1]
+    assert len(_messages(tmp_path / "r.mcap")["/joint_states"]) == len(ticks)
+    assert main([*record, "--log", str(tmp_path / "f.mcap")]) == 0
+    assert (tmp_path / "f.mcap").is_file() and (tmp_path / "f.jsonl").is_file()

@@ -218,12 +218,7 @@ def run(args) -> int:
             log.close(report)
             shown.finish(report)
             # still in the session: a signal now is noted, it cannot cut the files short
-            mcap = moving.foxglove_mcap(args, log, bag)
-            if mcap is not None:
-                from .run import _mcap
-
-                _mcap(log.path, mcap, "go")
-            moving.write_ros2("go", log.path, bag, robot.angle_unit)
+            moving.write_outputs("go", args, log, bag, robot.angle_unit)
             if args.picture:
                 from .plan import _picture
 

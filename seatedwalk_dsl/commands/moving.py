@@ -137,10 +137,37 @@ def ros2_bag(args, log) -> Path | None:
 
 
 def foxglove_mcap(args, log, bag: Path | None) -> Path | None:
-    """Where the MCAP in Foxglove's schemas goes, beside the log; None with `--no-mcap`, or
-    when `--log x.mcap --ros2` makes that file the ROS 2 one."""
+    """Where the MCAP in Foxglove's schemas goes, beside the log: `sw run` and `sw go` write
+    it unless `--no-mcap`, `sw teach` and `sw record` when `--log x.mcap` names it; None when
+    `--log x.mcap --ros2` makes that file the ROS 2 one."""
     mcap = log.path.with_suffix(".mcap")
-    return None if args.no_mcap or bag == mcap else mcap
+    if bag == mcap:
+        return None
+    if not hasattr(args, "no_mcap"):
+        return mcap if args.log and Path(args.log).suffix.lower() == ".mcap" else None
+    return None if args.no_mcap else mcap
+
+
+def write_outputs(command: str, args, log, bag: Path | None, angle_unit: str) -> None:
+    """What is made from the finished log: the Foxglove MCAP, the ROS 2 bag."""
+    mcap = foxglove_mcap(args, log, bag)
+    if mcap is not None:
+        write_mcap(command, log.path, mcap)
+    write_ros2(command, log.path, bag, angle_unit)
+
+
+def write_mcap(command: str, log: Path, out: Path) -> None:
+    """The MCAP from the finished log; a warning, not a failure, when it cannot be made:
+    the JSON Lines log is complete."""
+    from ..paths import display_name
+    from ..render import printable
+    from ..runtime.telemetry import write_mcap as write
+
+    try:
+        write(log, out)
+    except (OSError, ValueError) as err:
+        print(printable(f"sw {command}: warning: {display_name(out)} not written: {err}; the "
+                        f"JSON Lines log is complete"), file=sys.stderr)
 
 
 def write_ros2(command: str, log: Path, bag: Path | None, angle_unit: str) -> None:

@@ -57,7 +57,9 @@ def arguments(parser) -> None:
     options.add_panel_server(parser)
     parser.add_argument("--log", metavar="FILE",
                         help="the recording's log (default: runs/record-<name>-<UTC time>.jsonl, "
-                        "<name> the script's stem, or `free`)")
+                        "<name> the script's stem, or `free`; x.mcap: also that MCAP for "
+                        "Foxglove, the log x.jsonl beside it)")
+    parser.add_argument("--ros2", action="store_true", help=moving.ROS2_HELP)
 
 
 def _gains(text: str) -> tuple[float, float]:
@@ -95,6 +97,7 @@ def run(args) -> int:
     name = re.sub(r"[^A-Za-z0-9_.-]", "_", script.stem) if script else "free"
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
     log = moving.open_log(args.log, Path("runs") / f"record-{name}-{stamp}.jsonl")
+    bag = moving.ros2_bag(args, log)
     try:
         # a script's demonstration goes as fast as the mock or the simulator can, unless
         # --realtime; the hardware's boards keep the wall clock's time
@@ -122,6 +125,7 @@ def run(args) -> int:
                                      "repetitions": result.repetitions, "notes": notes}}
             log.close(summary)
             shown.finish(summary)
+            moving.write_outputs("record", args, log, bag, robot.angle_unit)
             return _finish(result, notes, log.path)
     except SessionError as err:
         log.discard()

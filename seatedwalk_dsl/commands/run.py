@@ -385,10 +385,7 @@ def _run(args, session, plan, frames, log, units, bag, header) -> int:
                   file=sys.stderr)
     log.close(report)
     shown.finish(report)
-    mcap = moving.foxglove_mcap(args, log, bag)
-    if mcap is not None:
-        _mcap(log.path, mcap)
-    moving.write_ros2("run", log.path, bag, session.robot.angle_unit)
+    moving.write_outputs("run", args, log, bag, session.robot.angle_unit)
     if progress:
         progress.done()
     if args.json:
@@ -398,16 +395,6 @@ def _run(args, session, plan, frames, log, units, bag, header) -> int:
     if result.interrupted:
         return EXIT_INTERRUPTED
     return EXIT_ERRORS if result.faults else EXIT_OK
-
-
-def _mcap(log: Path, out: Path, command: str = "run") -> None:
-    from ..runtime.telemetry import write_mcap
-
-    try:
-        write_mcap(log, out)
-    except (OSError, ValueError) as err:
-        print(printable(f"sw {command}: warning: {display_name(out)} not written: {err}; the "
-                        f"JSON Lines log is complete"), file=sys.stderr)
 
 
 def _frames(backend, folder: Path):

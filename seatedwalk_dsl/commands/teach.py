@@ -47,7 +47,9 @@ def arguments(parser) -> None:
     parser.add_argument("--resume", action="store_true", help="go on from <out>.partial")
     options.add_panel_server(parser)
     parser.add_argument("--log", metavar="FILE",
-                        help="teaching log (default: runs/teach-<motion>-<UTC time>.jsonl)")
+                        help="teaching log (default: runs/teach-<motion>-<UTC time>.jsonl; "
+                        "x.mcap: also that MCAP for Foxglove, the log x.jsonl beside it)")
+    parser.add_argument("--ros2", action="store_true", help=moving.ROS2_HELP)
 
 
 def _motion_name(program, file: str, asked: str | None) -> str:
@@ -117,6 +119,7 @@ def run(args) -> int:
     robot = program.robots[motion.robot]
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
     log = moving.open_log(args.log, Path("runs") / f"teach-{motion.name}-{stamp}.jsonl")
+    bag = moving.ros2_bag(args, log)
     saved = _Saved(args, motion, partial, session)
     try:
         with moving.session_for(args, robot, config=config,
@@ -144,6 +147,7 @@ def run(args) -> int:
                 "exits": {key.partition(".")[0]: t.exit for key, t in result.taught.items()}}}
             log.close(summary)
             shown.finish(summary)
+            moving.write_outputs("teach", args, log, bag, robot.angle_unit)
             return _finish(result, motion, saved.values, saved.units, out, partial, log.path,
                            saved.final(out))
     except SessionError as err:
