@@ -8,7 +8,7 @@ by itself, sums it up (`{"summary": ...}`); every other line is a tick.
 
 The MCAP file (for Foxglove) is made from the JSON Lines log when the run ends,
 so a crash can never leave a half-written MCAP as the only copy. `write_mcap` hands it to
-`runtime/foxglove.py` (imported only then): the robot in 3D, its pose and path, every
+`runtime/foxglove/` (imported only then): the robot in 3D, its pose and path, every
 sensor and joint plottable, the transitions and the thresholds, on Foxglove's own schemas,
 the same channels as the live view (`FoxgloveLive`); the raw tick records stay on
 `/seatedwalk/tick` (`TICK_SCHEMA`).
@@ -195,7 +195,7 @@ def read_log(path: Path) -> tuple[dict, list[dict], dict | None]:
 
 
 def write_mcap(log: Path, out: Path) -> Path:
-    """The run as an MCAP file for Foxglove: `runtime/foxglove.py`'s channels (the tick
+    """The run as an MCAP file for Foxglove: `runtime/foxglove/`'s channels (the tick
     records among them, on `/seatedwalk/tick`).
 
     Written beside `out` and renamed over it when complete: a full disk leaves no
