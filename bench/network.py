@@ -167,7 +167,7 @@ def _wait_stop(conn) -> None:
 
 # -- the other processes ------------------------------------------------------------------
 
-def telemetry_peer(kind: str, where: str, robot: str, lease_s: float, conn) -> None:
+def telemetry_peer(kind: str, where: str, robot: str, stale: float, conn) -> None:
     """Another machine's viewer of one path (`kind`): the robot's telemetry over Zenoh
     (`where` the robot's endpoint), or the same lines on the pty (`where` its path), the
     arrival of each tick noted. One process a path: neither waits on the other's reading."""
@@ -209,7 +209,8 @@ def telemetry_peer(kind: str, where: str, robot: str, lease_s: float, conn) -> N
     network = link = reader = subscriber = None
     try:
         if kind == "zenoh":
-            network = Network(Endpoints(connect=(where,)), robot, lease_s, make_secret=False)
+            network = Network(Endpoints(connect=(where,)), robot, stale_after=stale,
+                              make_secret=False)
             subscriber = network.session.declare_subscriber(network.keys.of("telemetry"),
                                                             on_sample)
         else:
@@ -235,13 +236,14 @@ def telemetry_peer(kind: str, where: str, robot: str, lease_s: float, conn) -> N
     conn.send({"arrived": arrived, "errors": errors[:5]})
 
 
-def bridge_peer(endpoint: str, robot: str, lease_s: float, tty_path: str, conn) -> None:
+def bridge_peer(endpoint: str, robot: str, stale: float, tty_path: str, conn) -> None:
     """`sw bridge` beside the board: the pty served as `zenoh:fsr`, listening."""
     from seatedwalk_dsl.runtime.boards.bridge import BoardBridge
     from seatedwalk_dsl.runtime.network import Endpoints, Network
 
     try:
-        network = Network(Endpoints(listen=(endpoint,)), robot, lease_s, make_secret=False)
+        network = Network(Endpoints(listen=(endpoint,)), robot, stale_after=stale,
+                          make_secret=False)
     except Exception as err:
         conn.send(f"cannot open the bridge's session: {err}")
         return
@@ -281,7 +283,7 @@ def telemetry(samples: int) -> dict:
     with Session(robot, "mock") as session:  # a loop's ticks, on the simulated clock
         per_loop = session.run(session.plan(program, "move_forward", 1)).ticks
     loops = max(1, math.ceil(samples / per_loop))
-    lease_s = robot.safety.stale_after_s / 2  # as the product's commands set it
+    stale = robot.safety.stale_after_s  # as the product's commands give it
 
     endpoint = free_endpoint()
     leader, follower, tty_path = pty_pair()
@@ -303,10 +305,10 @@ def telemetry(samples: int) -> dict:
     with ExitStack() as stack:
         stack.callback(os.close, follower)
         stack.callback(os.close, leader)
-        network = Network(Endpoints(listen=(endpoint,)), robot.name, lease_s)
+        network = Network(Endpoints(listen=(endpoint,)), robot.name, stale_after=stale)
         stack.callback(network.close)  # the session closes it too; twice is once
         session = stack.enter_context(Session(robot, "mock", realtime=True, network=network))
-        peers = {kind: Peer(telemetry_peer, kind, where, robot.name, lease_s)
+        peers = {kind: Peer(telemetry_peer, kind, where, robot.name, stale)
                  for kind, where in (("zenoh", endpoint), ("serial", tty_path))}
         for peer in peers.values():
             stack.callback(peer.close)
@@ -424,7 +426,7 @@ def frames(samples: int, bridged: bool) -> dict:
     from seatedwalk_dsl.runtime.network import Endpoints, Network
 
     robot = builtin(ROBOT_NAME)
-    lease_s = robot.safety.stale_after_s / 2
+    stale = robot.safety.stale_after_s
     leader, follower, tty_path = pty_pair()
     with ExitStack() as stack:
         stack.callback(os.close, follower)
@@ -432,13 +434,13 @@ def frames(samples: int, bridged: bool) -> dict:
         peer = network = None
         if bridged:
             endpoint = free_endpoint()
-            peer = Peer(bridge_peer, endpoint, robot.name, lease_s, tty_path)
+            peer = Peer(bridge_peer, endpoint, robot.name, stale, tty_path)
             stack.callback(peer.close)
             peer.ready()
         writer = Writer(leader).start()
         stack.callback(writer.stop)
         if bridged:
-            network = Network(Endpoints(connect=(endpoint,)), robot.name, lease_s)
+            network = Network(Endpoints(connect=(endpoint,)), robot.name, stale_after=stale)
             stack.callback(network.close)
         board = timed_board("zenoh:fsr" if bridged else tty_path, robot, network)
         board.start(timeout=10.0)

@@ -8,26 +8,28 @@ Every key is under `sw/<robot>/`, `<robot>` the robot description's name:
     sw/<robot>/state            a transition: the state entered and the exit taken (JSON)
     sw/<robot>/fault            a fault, as the log names it (JSON)
     sw/<robot>/summary          the log's last line, when the run ends (JSON)
-    sw/<robot>/command          queryable: e-stop and teaching commands (JSON), answered
-    sw/<robot>/panel            queryable: the teaching page and its description
-    sw/<robot>/panel/view       the teacher's view, ten times a second (JSON)
+    sw/<robot>/command          queryable: e-stop and teaching commands (JSON), answered;
+                                `.../command/hello`, `.../command/open`: the sessions' handshake
+    sw/<robot>/estop            the e-stop, also as a put (signed)
+    sw/<robot>/heartbeat        a remote operator's heartbeats (signed)
+    sw/<robot>/panel/view       with `--panel zenoh`: the panel's view, ten times a second
     sw/<robot>/boards/<KEY>/rx  a bridged board's bytes, as its serial port gave them
     sw/<robot>/boards/<KEY>/tx  bytes for a bridged board's serial port
+    sw/<robot>/boards/<KEY>/ping, .../hello, .../open: queryables of the bridge
     sw/<robot>/alive/robot           liveliness: a command is driving the robot
     sw/<robot>/alive/operator/<id>   liveliness: a remote operator (`sw panel`)
     sw/<robot>/alive/board/<KEY>     liveliness: a bridged board (`sw bridge`)
 
 Sessions are peers (or clients of a router), multicast scouting off (nothing is found that
-was not named), with
-the transport's lease set from the robot's `stale_after`: a peer that goes silent (a
-pulled cable, a frozen process) is declared gone, and its liveliness tokens with it,
-within half of it.
+was not named), with the transport's lease half the robot's `stale_after`: a session's
+liveliness tokens are gone soon after it closes or falls silent. Safety does not rest on
+that (a token can be held by anyone): what can move the robot travels in signed sessions
+(runtime/signed.py), and a remote operator's heartbeats and a bridge's answers to pings,
+signed too, are what is held to `stale_after`.
 """
 
 from __future__ import annotations
 
-import hashlib
-import hmac
 import json
 import os
 import re
@@ -97,9 +99,10 @@ class Keys:
         """The liveliness token of `who` (`robot`, `operator/<id>`, `board/<KEY>`)."""
         return f"sw/{self.robot}/alive/{who}"
 
-    def board(self, key: str, way: str) -> str:
-        """A bridged board's bytes: `way` is `rx` (from the board) or `tx` (to it)."""
-        return f"sw/{self.robot}/boards/{board_key(key)}/{way}"
+    def board(self, key: str, way: str = "") -> str:
+        """A bridged board's key: with `way`, its bytes `rx` (from the board) or `tx` (to
+        it), its `ping`; without, the base of its sessions' handshake."""
+        return f"sw/{self.robot}/boards/{board_key(key)}" + (f"/{way}" if way else "")
 
 
 @dataclass(frozen=True)
@@ -162,7 +165,8 @@ def open_session(endpoints: Endpoints, lease_s: float = 0.5):
                             ("connect/endpoints", endpoints.connect)):
             if values:
                 config.insert_json5(key, json.dumps(list(values)))
-        if endpoints.config is None or config.get_json("scouting/multicast/enabled") is None:
+        scouting = json.loads(config.get_json("scouting/multicast/enabled"))
+        if endpoints.config is None or scouting is None:  # (a config that says nothing)
             config.insert_json5("scouting/multicast/enabled", "false")
         lease_ms = max(100, int(lease_s * 1000))
         config.insert_json5("transport/link/tx/lease", str(lease_ms))
@@ -177,8 +181,8 @@ def open_session(endpoints: Endpoints, lease_s: float = 0.5):
 
 
 def secret(make: bool) -> tuple[bytes, bool]:
-    """The shared secret (`SW_ZENOH_SECRET`) that signs every command and every bridged
-    board's bytes: (it, made here). Without it, `make` makes one (the robot's side prints
+    """The shared secret (`SW_ZENOH_SECRET`) that signs the sessions of commands and of
+    bridged boards: (it, made here). Without it, `make` makes one (the robot's side prints
     it for its operators and its bridges)."""
     given = os.environ.get(SECRET_ENV, "")
     if given:
@@ -193,34 +197,24 @@ def secret(make: bool) -> tuple[bytes, bool]:
     return secrets.token_urlsafe(24).encode("ascii"), True
 
 
-TAG_BYTES = 16  # of HMAC-SHA256: a message's signature, its Zenoh attachment
-
-
 class Network:
-    """One Zenoh session for a robot's keys, and the secret its messages are signed with.
+    """One Zenoh session for a robot's keys, the secret its messages are signed with, and
+    the robot's `stale_after` (a lost peer is found within it).
 
-    A command is authorised by its signature (`sign`: an HMAC of the payload, sent as the
-    message's attachment): a peer that does not know the secret can neither drive the
-    robot nor feed it a board's frames, and the secret itself never travels. Who may see
-    the traffic at all is Zenoh's to decide (TLS, access control: `--zenoh-config`)."""
+    What can move something (a command, a board's bytes) and what answers it travels in
+    signed sessions (runtime/signed.py): a peer that does not know the secret can neither
+    drive the robot nor feed it a board's frames, a message recorded earlier cannot be
+    played again, and the secret itself never travels. Who may see the traffic at all is
+    Zenoh's to decide (TLS, access control: `--zenoh-config`)."""
 
-    def __init__(self, endpoints: Endpoints, robot: str, lease_s: float = 0.5,
+    def __init__(self, endpoints: Endpoints, robot: str, stale_after: float = 0.5,
                  make_secret: bool = True):
         self.keys = Keys(robot)
+        self.stale_after = stale_after
         self.secret, self.made_secret = secret(make_secret)
-        self.session = open_session(endpoints, lease_s)
+        self.session = open_session(endpoints, stale_after / 2)
         self.endpoints = endpoints
         self._closed = False
-
-    def sign(self, payload: bytes) -> bytes:
-        return hmac.new(self.secret, payload, hashlib.sha256).digest()[:TAG_BYTES]
-
-    def signed(self, payload: bytes, tag) -> bool:
-        """`tag` (an attachment, maybe None) is `payload`'s signature."""
-        if tag is None:
-            return False
-        return hmac.compare_digest(self.sign(payload), bytes(tag.to_bytes()
-                                                             if hasattr(tag, "to_bytes") else tag))
 
     def port(self, name: str, timeout: float = 0.02):
         """The link of a `zenoh:KEY` port (a bridged board), for a board driver; OSError

@@ -48,6 +48,13 @@ TICK_SCHEMA = {
 }
 
 
+def state_of(record: dict) -> tuple:
+    """Where a tick is: (item, motion, state, loop). A change of it is a state entered (the
+    same state again, looped, counts: its exit led back to it); what is published across
+    machines and shown in Foxglove judges transitions by it alike."""
+    return (record.get("item"), record.get("motion"), record.get("state"), record.get("loop"))
+
+
 def _clean(value):
     """JSON has no NaN: a missing reading is null."""
     if isinstance(value, float) and value != value:

@@ -55,36 +55,89 @@ def _read(link, size: int, timeout: float = 5.0) -> bytes:
     return got
 
 
-def test_bytes_cross_both_ways_signed_and_nothing_unsigned_gets_through(networks, pty_pair):
+def test_bytes_cross_both_ways_signed_and_nothing_forged_or_replayed_gets_through(
+        networks, pty_pair):
     import zenoh
 
     boards, robot = networks
     leader, port = pty_pair
     bridge = BoardBridge(boards, "fsr", port, 115200).start()
-    link = ZenohLink(robot, "fsr")
+    link = ZenohLink(robot, "fsr", wait=5)
+    rogue = zenoh.open(_plain_config(boards.endpoints.listen[0]))
+    captured = []
+    tx = "sw/musashi_olegs/boards/fsr/tx"
+    sniffer = rogue.declare_subscriber(tx, lambda s: captured.append(
+        (bytes(s.payload.to_bytes()), bytes(s.attachment.to_bytes()))))
     try:
         os.write(leader, b"\x55frame-from-the-board")
         assert _read(link, 21) == b"\x55frame-from-the-board"
-        link.write(b"command-to-the-board")
         wait_until(lambda: bridge.reads_out >= 1, 5, "the bridge reading")
+        link.write(b"command-to-the-board")
         assert _read_fd(leader, 20) == b"command-to-the-board"
-        # a peer that does not know the secret: its bytes are dropped, both ways
-        rogue = zenoh.open(_plain_config(boards.endpoints.listen[0]))
-        try:
-            rogue.put("sw/musashi_olegs/boards/fsr/rx", b"forged sensor frame")
-            rogue.put("sw/musashi_olegs/boards/fsr/tx", b"forged muscle command",
-                      attachment=b"0" * 16)
-            wait_until(lambda: link.unsigned and bridge.unsigned, 5, "the forged bytes arriving")
-        finally:
-            rogue.close()
+        wait_until(lambda: captured, 5, "the command seen on the network")
+        # a peer that does not know the secret: forged bytes are dropped, both ways, and a
+        # signed command it recorded, played again, is dropped too
+        rogue.put("sw/musashi_olegs/boards/fsr/rx", b"forged sensor frame")
+        rogue.put(tx, b"forged muscle command", attachment=b"0" * 40)
+        payload, attachment = captured[0]
+        rogue.put(tx, payload, attachment=attachment)
+        wait_until(lambda: link.unsigned >= 1 and bridge.unsigned >= 2, 5,
+                   "the forged and replayed bytes arriving")
         assert link.in_waiting == 0 and not _ready(leader)
     finally:
+        sniffer.undeclare()
+        rogue.close()
         bridge.close()
     with pytest.raises(OSError, match="the bridge of zenoh:fsr is gone"):
         deadline = time.monotonic() + 5
         while time.monotonic() < deadline:
             link.read(1)
     link.close()
+
+
+def test_a_bridge_that_answers_pings_late_is_the_link_lost(networks, pty_pair, monkeypatch):
+    """Frames may still flow while the network between is too slow: the pings, answered
+    later than `stale_after`, find it."""
+    boards, robot = networks
+    leader, port = pty_pair
+    answer = BoardBridge._on_ping
+    monkeypatch.setattr(BoardBridge, "_on_ping",
+                        lambda self, query: (time.sleep(0.7), answer(self, query)))
+    bridge = BoardBridge(boards, "fsr", port, 115200).start()
+    link = ZenohLink(robot, "fsr", wait=5)
+    try:
+        started = time.monotonic()
+        with pytest.raises(OSError, match=r"answered no ping for .* \(stale_after 0.5 s\)"):
+            while time.monotonic() - started < 5:
+                os.write(leader, b"x")
+                link.read(1)
+        assert time.monotonic() - started < 0.5 + 0.5
+    finally:
+        link.close()
+        bridge.close()
+
+
+def test_a_bridge_with_another_secret_is_refused_by_name(networks, pty_pair, monkeypatch):
+    boards, _ = networks
+    _, port = pty_pair
+    bridge = BoardBridge(boards, "fsr", port, 115200).start()
+    monkeypatch.setenv("SW_ZENOH_SECRET", "another-secret-0123456789")
+    other = Network(Endpoints(connect=(boards.endpoints.listen[0],)), "musashi_olegs")
+    try:
+        with pytest.raises(OSError, match="not signed with this SW_ZENOH_SECRET"):
+            wait_until(lambda: _link_or_none(other), 10, "an answer from the bridge")
+    finally:
+        other.close()
+        bridge.close()
+
+
+def _link_or_none(network):
+    try:
+        return ZenohLink(network, "fsr")
+    except OSError as err:
+        if "not signed" in str(err):
+            raise
+        return None
 
 
 def test_no_bridge_is_a_clear_error(networks):
@@ -139,7 +192,16 @@ class Bridged:
 
     def __init__(self, tmp_path, router: bool = False):
         self.tmp = tmp_path
+        self.router = self.bridge = None
         self.boards = EmulatedRobot(ROBOT, tmp_path / "ports", MonotonicClock()).start()
+        try:
+            self._start(router)
+        except BaseException:  # nothing it started outlives a failed start
+            self.close()
+            raise
+
+    def _start(self, router: bool) -> None:
+        tmp_path = self.tmp
         self.boards.write_config(tmp_path / "boards.yaml")
         config = yaml.safe_load((tmp_path / "boards.yaml").read_text())
         for role in ROLES:
@@ -147,7 +209,6 @@ class Bridged:
                 config[role]["port"] = f"zenoh:{role}"
         (tmp_path / "robot.yaml").write_text(yaml.safe_dump(config))
         self.endpoint = free_endpoint()
-        self.router = None
         if router:
             self.router = subprocess.Popen([sys.executable, "-c", ROUTER, self.endpoint],
                                            cwd=REPO, stdout=subprocess.PIPE, text=True)

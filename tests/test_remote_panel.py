@@ -28,16 +28,24 @@ class Remote:
         extra = ["--out", str(self.out)] if command[0] == "teach" else []
         self.robot = start(tmp_path, *command, "--panel", "zenoh", "--zenoh-listen",
                            self.endpoint, "--log", str(self.log), *extra, *more, name="robot")
-        self.panel = subprocess.Popen(
-            [sys.executable, "-m", "seatedwalk_dsl", "panel", "--zenoh", "--zenoh-connect",
-             self.endpoint, "--wait", "60"], cwd=REPO, env=ENV, stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE, text=True)
-        for line in self.panel.stdout:
-            match = re.search(r"http://([^/]+)/\?token=(\S+)", line)
-            if match:
-                break
-        else:
-            raise AssertionError(self.panel.stderr.read() + said(self.robot))
+        self.panel = None
+        try:
+            self.panel = subprocess.Popen(
+                [sys.executable, "-m", "seatedwalk_dsl", "panel", "--zenoh", "--zenoh-connect",
+                 self.endpoint, "--wait", "60"], cwd=REPO, env=ENV, stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE, text=True)
+            for line in self.panel.stdout:
+                match = re.search(r"http://([^/]+)/\?token=(\S+)", line)
+                if match:
+                    break
+            else:
+                raise AssertionError(self.panel.stderr.read() + said(self.robot))
+        except BaseException:  # nothing it started outlives a failed start
+            stop(self.robot, 1)
+            if self.panel is not None:
+                self.panel.kill()
+                self.panel.communicate(timeout=15)
+            raise
         self.url, self.host, self.token = match.group(0), match.group(1), match.group(2)
 
     def ws(self):

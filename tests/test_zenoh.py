@@ -17,6 +17,8 @@ import pytest
 
 from helpers import REPO, wait_until
 from seatedwalk_dsl.runtime.network import Endpoints, Network
+from seatedwalk_dsl.runtime.remote import Commander
+from seatedwalk_dsl.runtime.signed import Refused
 from seatedwalk_dsl.runtime.telemetry import read_log
 
 SECRET = "test-secret-0123456789-abcdef"
@@ -35,8 +37,9 @@ def free_endpoint() -> str:
 def start(tmp_path, *args, env=ENV, name="sw"):
     """`sw ARGS` in a subprocess, its output in files (never a full pipe)."""
     out, err = open(tmp_path / f"{name}.out", "w"), open(tmp_path / f"{name}.err", "w")
-    proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", *args], cwd=REPO,
-                            env=env, stdout=out, stderr=err, stdin=subprocess.DEVNULL)
+    with out, err:  # the child has its own copies; the files are read by name
+        proc = subprocess.Popen([sys.executable, "-m", "seatedwalk_dsl", *args], cwd=REPO,
+                                env=env, stdout=out, stderr=err, stdin=subprocess.DEVNULL)
     proc.files = (tmp_path / f"{name}.out", tmp_path / f"{name}.err")
     return proc
 
@@ -58,8 +61,12 @@ def stop(proc, timeout: float = 20) -> int:
             return proc.wait()
 
 
+JSON_KEYS = ("run", "telemetry", "state", "fault", "summary")
+
+
 class Watcher:
-    """A peer on the robot's keys: everything published, by key, as it came."""
+    """A peer on the robot's keys: everything published as JSON, by key, as it came; and
+    an operator's commands (`operator`), or raw queries (`raw`) as a stranger would send."""
 
     def __init__(self, endpoint: str, listen: bool = False, secret: str = SECRET):
         os.environ["SW_ZENOH_SECRET"] = secret
@@ -69,26 +76,46 @@ class Watcher:
         finally:
             del os.environ["SW_ZENOH_SECRET"]
         self.samples: list[tuple[str, dict]] = []
-        self._sub = self.network.session.declare_subscriber(
-            f"sw/{ROBOT}/**", lambda s: self.samples.append(
-                (str(s.key_expr), json.loads(s.payload.to_bytes()))))
+        self.commanders: list = []
+
+        def take(sample):
+            key = str(sample.key_expr)
+            if key.rpartition("/")[2] in JSON_KEYS:
+                self.samples.append((key, json.loads(sample.payload.to_bytes())))
+
+        self._sub = self.network.session.declare_subscriber(f"sw/{ROBOT}/*", take)
 
     def on(self, name: str) -> list[dict]:
         return [data for key, data in list(self.samples) if key == f"sw/{ROBOT}/{name}"]
 
-    def command(self, message, sign=True, raw: bytes | None = None) -> dict | None:
-        """Send a command; the robot's answer (None: no answer)."""
-        data = raw if raw is not None else json.dumps(message).encode()
-        kw = {"attachment": self.network.sign(data)} if sign else {}
-        for reply in self.network.session.get(f"sw/{ROBOT}/command", payload=data,
-                                              timeout=2.0, **kw):
-            if reply.ok is not None:
-                return json.loads(reply.ok.payload.to_bytes())
-        return None
+    def operator(self, name: str = "op1", heartbeat: bool = False):
+        """A signed session with the robot's command (`runtime.remote.Commander`)."""
+        commander = wait_until(lambda: _try(Commander, self.network, name, heartbeat=heartbeat),
+                               20, "a session with the robot")
+        self.commanders.append(commander)
+        return commander
+
+    def raw(self, payload: bytes, attachment=None, key: str = "command") -> list[dict]:
+        """A query as any peer can send it; the answers' payloads."""
+        kw = {} if attachment is None else {"attachment": attachment}
+        return [json.loads(r.ok.payload.to_bytes()) for r in self.network.session.get(
+            f"sw/{ROBOT}/{key}", payload=payload, timeout=2.0, **kw) if r.ok is not None]
 
     def close(self):
+        for commander in self.commanders:
+            commander.close()
         self._sub.undeclare()
         self.network.close()
+
+
+def _try(make, *args, **kw):
+    """`make(...)`, or None while nobody answers (a secret that differs raises)."""
+    try:
+        return make(*args, **kw)
+    except Refused as err:
+        if "not signed" in str(err):
+            raise
+        return None
 
 
 @pytest.fixture
@@ -146,70 +173,126 @@ def running(tmp_path, watcher):
 
 def test_a_remote_e_stop_stops_the_run(tmp_path, running):
     proc, w = running
-    assert w.command({"type": "estop"}) == {"ok": True}
+    assert w.operator().command({"type": "estop"}) is None  # taken
     assert stop(proc) == 130, said(proc)
     _, ticks, summary = read_log(tmp_path / "r.jsonl")
     assert summary["faults"] == ["e-stop: remote operator (Zenoh)"]
     assert "e-stop from a remote operator" in said(proc)
 
 
-def test_commands_not_signed_or_not_valid_are_refused(tmp_path, running, watcher):
+def test_commands_not_signed_played_again_or_not_valid_are_refused(tmp_path, running,
+                                                                     watcher):
     proc, w = running
     endpoint = w.network.endpoints.listen[0]
+    estop = b'{"type": "estop"}'
+    unsigned = w.raw(estop)
+    assert [a["ok"] for a in unsigned] == [False] and "not authorised" in unsigned[0]["error"]
+    # a peer with another secret cannot even open a session
     stranger = watcher(endpoint, secret="another-secret-not-the-robots")
-    refused = [
-        (w.command({"type": "estop"}, sign=False), "not authorised"),
-        (stranger.command({"type": "estop"}), "not authorised"),
-        (w.command(None, raw=b"x" * 2000), "too long"),
-        (w.command(None, raw=b"\xff\xfe not utf-8"), "not JSON"),
-        (w.command(None, raw=b"{\"type\": \"estop\""), "not JSON"),
-        (w.command({"type": "set_u", "value": 5.0}), "only takes the e-stop"),
-        (w.command({"type": "estop", "extra": 1}), "only takes the e-stop"),
-    ]
-    for answer, why in refused:
-        assert answer["ok"] is False and why in answer["error"], (answer, why)
+    with pytest.raises(Refused, match="not signed with this SW_ZENOH_SECRET"):
+        wait_until(lambda: _try(Commander, stranger.network, "stranger"), 20, "an answer")
+    # a signed command played again is refused: its counter has passed
+    op = w.operator()
+    key = f"sw/{ROBOT}/command"
+    stamp = json.dumps({"type": "set_u", "value": 1.0}).encode()
+    attachment = op.session.stream("command").seal(key, stamp)
+    first, again = w.raw(stamp, attachment), w.raw(stamp, attachment)
+    assert first[0]["ok"] is False and "only takes the e-stop" in first[0]["error"]
+    assert again[0]["ok"] is False and "not authorised" in again[0]["error"]
+    for raw, why in [(b"x" * 2000, "too long"), (b"\xff\xfe not utf-8", "not JSON"),
+                     (b'{"type": "estop"', "not JSON"),
+                     (json.dumps({"type": "set_u", "value": 5.0}).encode(),
+                      "only takes the e-stop"),
+                     (json.dumps({"type": "estop", "extra": 1}).encode(),
+                      "only takes the e-stop")]:
+        problem = op.command(raw)
+        assert problem and why in problem, (raw[:30], problem)
     ticked = len(w.on("telemetry"))
     wait_until(lambda: len(w.on("telemetry")) > ticked + 2, 10, "the run going on", proc=proc)
     assert proc.poll() is None
-    assert w.command({"type": "estop"}) == {"ok": True}
-    assert stop(proc) == 130
-    assert "refused a command without a valid signature" in said(proc)
+    assert "refused a message without a valid signature" in said(proc)
+    # a stranger answering in the robot's stead does not swallow the e-stop
+    fake = stranger.network.session.declare_queryable(
+        key, lambda q: q.reply(q.key_expr, b'{"for": 1, "ok": true}'), complete=True)
+    try:
+        assert op.command({"type": "estop"}) is None
+        assert stop(proc) == 130
+    finally:
+        fake.undeclare()
 
 
 OPERATOR = """
 import os, sys, time
 from seatedwalk_dsl.runtime.network import Endpoints, Network
-net = Network(Endpoints(connect=(sys.argv[1],)), "musashi_olegs", make_secret=False)
+from seatedwalk_dsl.runtime.remote import Commander
+# lease: stale_after 20 s gives Zenoh's own 10 s, as a peer not made by sw would have
+net = Network(Endpoints(connect=(sys.argv[1],)), "musashi_olegs", stale_after=float(sys.argv[2]),
+              make_secret=False)
+while True:  # until the robot's command answers
+    try:
+        commander = Commander(net, "op1")
+        break
+    except OSError:
+        time.sleep(0.1)
 token = net.session.liveliness().declare_token("sw/musashi_olegs/alive/operator/op1")
 print("there", flush=True)
 time.sleep(600)
 """
 
+HOLDER = """
+import sys, time, zenoh
+c = zenoh.Config()
+c.insert_json5("connect/endpoints", '["' + sys.argv[1] + '"]')
+c.insert_json5("scouting/multicast/enabled", "false")
+z = zenoh.open(c)
+token = z.liveliness().declare_token("sw/musashi_olegs/alive/operator/op1")
+print("there", flush=True)
+time.sleep(600)
+"""
 
-@pytest.mark.parametrize("how", ["killed", "frozen"])
+LOSSES = {
+    # its session closes: the token goes at once
+    "killed": (signal.SIGKILL, 0.5, False),
+    # silent (a pulled cable, a frozen machine): the lease (half of stale_after) ends it
+    "frozen": (signal.SIGSTOP, 0.5, False),
+    # silent, and its Zenoh lease the default 10 s: its heartbeats stop, which is enough
+    "frozen, a long lease": (signal.SIGSTOP, 20.0, False),
+    # killed while a peer without the secret holds the same token: heartbeats again
+    "killed, its token held by another": (signal.SIGKILL, 20.0, True),
+}
+
+
+@pytest.mark.parametrize("how", list(LOSSES))
 @pytest.mark.slow
 def test_a_lost_remote_operator_is_a_safe_stop_within_stale_after(tmp_path, watcher, how):
     from seatedwalk_dsl.robot import builtin
 
+    kill, lease_from, held = LOSSES[how]
     stale = builtin(ROBOT).safety.stale_after_s
     endpoint = free_endpoint()
     w = watcher(endpoint, listen=True)
-    proc = start(tmp_path, *_run_args(tmp_path, endpoint, "--realtime", "--loops", "3"))
-    operator = subprocess.Popen([sys.executable, "-c", OPERATOR, endpoint], cwd=REPO, env=ENV,
-                                stdout=subprocess.PIPE, text=True)
+    started = []
     try:
-        assert operator.stdout.readline() == "there\n"
-        wait_until(lambda: "remote operator op1 joined" in said(proc), 20,
+        proc = start(tmp_path, *_run_args(tmp_path, endpoint, "--realtime", "--loops", "3"))
+        started.append(proc)
+        for script, args in [(OPERATOR, [endpoint, str(lease_from)])] + (
+                [(HOLDER, [endpoint])] if held else []):
+            peer = subprocess.Popen([sys.executable, "-c", script, *args], cwd=REPO, env=ENV,
+                                    stdout=subprocess.PIPE, text=True)
+            started.append(peer)
+            assert peer.stdout.readline() == "there\n"
+        operator = started[1]
+        wait_until(lambda: "remote operator op1 connected" in said(proc), 20,
                    "the robot seeing the operator", proc=proc)
         wait_until(lambda: len(w.on("telemetry")) > 3, 20, "telemetry", proc=proc)
         before = w.on("telemetry")[-1]["time"]
-        # killed: its connection closes; frozen: it goes silent (a pulled cable), and only
-        # the transport's lease (half of stale_after) finds it gone
-        os.kill(operator.pid, signal.SIGKILL if how == "killed" else signal.SIGSTOP)
+        os.kill(operator.pid, kill)
         assert stop(proc) == 1, said(proc)
     finally:
-        operator.kill()
-        operator.wait()
+        for peer in started[1:]:
+            peer.kill()
+            peer.wait()
+        stop(started[0], 1) if started else None
     _, ticks, summary = read_log(tmp_path / "r.jsonl")
     (fault,) = summary["faults"]
     assert fault.startswith("remote operator op1 lost"), fault

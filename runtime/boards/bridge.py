@@ -7,11 +7,17 @@ while its port is open. On the robot, a board whose port is `zenoh:KEY` reads th
 `ZenohLink`, which stands where the serial port stood: the board's driver (framing,
 CRC, sequence gaps, staleness, faults) is the same code either way.
 
-Every message is signed (`Network.sign`, its attachment); one that is not is dropped and
-counted, so a peer that does not know the secret cannot feed the robot frames nor drive
-the muscles. The bridge leaving (its token gone: it stopped, its machine froze, the
-router between went away) is the link lost, which the driver latches as the board's
-fault; bytes that stop coming are its staleness.
+Everything travels signed (runtime/signed.py): the link opens a session with the bridge
+(`.../hello`, `.../open`), sends its bytes in that session, and takes the bridge's only in
+the bridge's own stream; a message without a valid signature, or one played again, is
+dropped and counted. So a peer that does not know the secret can neither feed the robot
+frames nor drive the muscles, not even with bytes it recorded.
+
+The link pings the bridge (a signed query, a signed answer) four times per `stale_after`:
+no answer to a ping sent within the last `stale_after` — the bridge stopped or froze, the
+network between went away or delays everything past `stale_after` — is the link lost,
+which the driver latches as the board's fault; so is the bridge's token going away.
+Bytes that stop coming are the driver's staleness, as on a serial port.
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ import time
 import serial
 import zenoh
 
+from .. import signed
 from ..network import Network
 
 ALIVE = "board"
@@ -29,52 +36,106 @@ ALIVE = "board"
 
 class ZenohLink:
     """A bridged board's port as a driver reads it: `read(n)`, `in_waiting`, `write`,
-    `close` (pyserial's names). Opening waits up to `wait` s for the bridge's token (short:
-    the driver's reader tries again, and closing the board waits for it)."""
+    `close` (pyserial's names). Opening finds the bridge's token and opens a signed session
+    within `wait` s (short: the driver's reader tries again, and closing the board waits
+    for it); OSError saying why otherwise."""
 
-    def __init__(self, network: Network, key: str, timeout: float = 0.02, wait: float = 0.25):
+    def __init__(self, network: Network, key: str, timeout: float = 0.02, wait: float = 0.5):
         self.network, self.key, self.timeout = network, key, timeout
-        self.unsigned = 0  # messages dropped for a missing or wrong signature
+        self.stale_after = network.stale_after
+        self.unsigned = 0  # messages dropped: not signed in the bridge's stream, or replayed
         self._buffer = bytearray()
         self._cond = threading.Condition()
         self._present = False
         self._gone: str | None = None
+        self._stop = threading.Event()
+        self._answered = time.monotonic()  # when the newest ping answered was sent
         z, keys = network.session, network.keys
-        self._alive = z.liveliness().declare_subscriber(keys.alive(f"{ALIVE}/{key}"),
-                                                        self._on_alive, history=True)
-        self._rx = z.declare_subscriber(keys.board(key, "rx"), self._on_rx)
-        # a command is one whole frame a put: under congestion it is dropped whole (the
-        # next tick sends the next), never blocking the engine's tick
-        self._tx = z.declare_publisher(keys.board(key, "tx"),
-                                       congestion_control=zenoh.CongestionControl.DROP,
-                                       priority=zenoh.Priority.REAL_TIME)
+        self._entities = [z.liveliness().declare_subscriber(
+            keys.alive(f"{ALIVE}/{key}"), self._on_alive, history=True)]
         deadline = time.monotonic() + wait
         with self._cond:
             while not self._present and time.monotonic() < deadline:
                 self._cond.wait(0.02)
             present = self._present
-        if not present:
+        try:
+            if not present:
+                raise OSError(f"no bridge serves zenoh:{key} (is `sw bridge` running beside "
+                              "the board, on the same Zenoh network?)")
+            try:
+                self.session = signed.connect(network, keys.board(key), "robot",
+                                              max(0.1, deadline - time.monotonic()))
+            except signed.Refused as err:
+                raise OSError(f"the bridge of zenoh:{key}: {err}") from None
+        except OSError:
             self.close()
-            raise OSError(f"no bridge serves zenoh:{key} (is `sw bridge` running beside the "
-                          "board, on the same Zenoh network?)")
+            raise
+        self._rx_key, self._tx_key = keys.board(key, "rx"), keys.board(key, "tx")
+        self._entities += [z.declare_subscriber(self._rx_key, self._on_rx)]
+        # a command is one whole frame a put: under congestion it is dropped whole (the
+        # next tick sends the next), never blocking the engine's tick
+        self._tx = z.declare_publisher(self._tx_key,
+                                       congestion_control=zenoh.CongestionControl.DROP,
+                                       priority=zenoh.Priority.REAL_TIME)
+        self._entities.append(self._tx)
+        self._pinger = threading.Thread(target=self._ping, daemon=True, name=f"ping {key}")
+        self._pinger.start()
 
     def _on_alive(self, sample) -> None:
         with self._cond:
             if sample.kind == zenoh.SampleKind.PUT:
                 self._present = True
             elif self._present:
-                self._gone = (f"the bridge of zenoh:{self.key} is gone: it stopped, its "
-                              "serial port vanished or the network between went away")
+                self._lose(f"the bridge of zenoh:{self.key} is gone: it stopped, its serial "
+                           "port vanished or the network between went away")
             self._cond.notify_all()
 
+    def _lose(self, why: str) -> None:
+        with self._cond:
+            self._gone = self._gone or why
+            self._cond.notify_all()
+
+    def _ping(self) -> None:
+        """Four pings per `stale_after`; the newest answered one's send time noted."""
+        key = self.network.keys.board(self.key, "ping")
+        stream, bridge = self.session.stream("ping"), self.session.server_stream("pong")
+        while not self._stop.wait(self.stale_after / 4):
+            sent = time.monotonic()
+            payload = sent.hex().encode()
+            try:
+                for reply in self.network.session.get(
+                        key, payload=payload, attachment=stream.seal(key, payload),
+                        timeout=self.stale_after):
+                    if reply.ok is None:
+                        continue
+                    data = bytes(reply.ok.payload.to_bytes())
+                    taken = self.session.accepted.take(key, data, reply.ok.attachment)
+                    if taken and taken[0] == bridge and data == payload:
+                        with self._cond:
+                            self._answered = max(self._answered, sent)
+            except Exception:  # the session closing
+                pass
+
     def _on_rx(self, sample) -> None:
-        data = sample.payload.to_bytes()
-        if not self.network.signed(data, sample.attachment):
+        data = bytes(sample.payload.to_bytes())
+        taken = self.session.accepted.take(self._rx_key, data, sample.attachment)
+        if taken is None or taken[0] != self.session.server_stream("rx"):
             self.unsigned += 1
             return
         with self._cond:
             self._buffer += data
             self._cond.notify_all()
+
+    def _problem(self) -> str | None:
+        """Why the link is lost (a gone bridge, pings unanswered), or None."""
+        silent = time.monotonic() - self._answered
+        if self._gone is None and silent > self.stale_after:
+            self._gone = (f"the bridge of zenoh:{self.key} answered no ping for {silent:.2f} s "
+                          f"(stale_after {self.stale_after} s): it froze, or the network "
+                          "between is down or that slow")
+        if self._gone is not None and self.unsigned:
+            return f"{self._gone}; {self.unsigned} unsigned messages dropped"
+        return self._gone
 
     @property
     def in_waiting(self) -> int:
@@ -86,21 +147,25 @@ class ZenohLink:
         with self._cond:
             if not self._buffer and self._gone is None:
                 self._cond.wait(self.timeout)
-            if self._gone is not None and not self._buffer:
-                raise OSError(self._gone)
+            problem = self._problem()
+            if problem is not None:
+                raise OSError(problem)
             out = bytes(self._buffer[:size])
             del self._buffer[:size]
             return out
 
     def write(self, data: bytes) -> int:
-        if self._gone is not None:
-            raise OSError(self._gone)
+        with self._cond:
+            problem = self._problem()
+        if problem is not None:
+            raise OSError(problem)
         data = bytes(data)
-        self._tx.put(data, attachment=self.network.sign(data))
+        self._tx.put(data, attachment=self.session.stream("tx").seal(self._tx_key, data))
         return len(data)
 
     def close(self) -> None:
-        for entity in (self._alive, self._rx, self._tx):
+        self._stop.set()
+        for entity in self._entities:
             try:
                 entity.undeclare()
             except Exception:  # already undeclared, or the session closed first
@@ -117,19 +182,26 @@ class BoardBridge:
         self.network, self.key, self.port, self.baud = network, key, port, baud
         self.out = out  # where what happens is said (a stream), or None
         self.unsigned = 0
-        self.reads_out = 0
+        self.reads_out = 0  # the port's reads published
         self._serial: serial.Serial | None = None
         self._token = None
         self._lock = threading.Lock()
         self._stop = threading.Event()
-        z, keys = network.session, network.keys
+        keys = network.keys
+        self._rx_key, self._tx_key = keys.board(key, "rx"), keys.board(key, "tx")
+        self._ping_key = keys.board(key, "ping")
+        self.streams = {"rx": signed.Stream(network.secret),
+                        "pong": signed.Stream(network.secret)}
+        self.server = signed.Server(network, keys.board(key), self.streams, ("tx", "ping"))
+        z = network.session
         # the byte stream whole: a chunk dropped under congestion would be a broken frame
         # on the robot (a fault); blocking holds only this reader, and the robot's driver
         # finds the silence stale
-        self._rx = z.declare_publisher(keys.board(key, "rx"),
+        self._rx = z.declare_publisher(self._rx_key,
                                        congestion_control=zenoh.CongestionControl.BLOCK,
                                        priority=zenoh.Priority.REAL_TIME)
-        self._tx = z.declare_subscriber(keys.board(key, "tx"), self._on_tx)
+        self._entities = [self._rx, z.declare_subscriber(self._tx_key, self._on_tx),
+                          z.declare_queryable(self._ping_key, self._on_ping)]
         self._thread = threading.Thread(target=self._run, daemon=True, name=f"bridge {key}")
 
     def start(self, timeout: float = 5.0) -> "BoardBridge":
@@ -151,7 +223,9 @@ class BoardBridge:
             print(f"bridge zenoh:{self.key} ({self.port}): {text}", file=self.out, flush=True)
 
     def _open(self) -> None:
-        link = serial.Serial(self.port, self.baud, timeout=0.02)
+        # a write that cannot go within a tick is dropped, not waited for (a Zenoh thread
+        # writes it)
+        link = serial.Serial(self.port, self.baud, timeout=0.02, write_timeout=0.05)
         with self._lock:
             self._serial = link
         self._token = self.network.session.liveliness().declare_token(
@@ -173,13 +247,30 @@ class BoardBridge:
         except Exception:
             pass
 
+    def _refused(self) -> None:
+        self.unsigned += 1
+        if self.unsigned == 1:
+            self._say("refused a message without a valid signature (is SW_ZENOH_SECRET the "
+                      "robot's? or one played again); further ones are counted")
+
+    def _on_ping(self, query) -> None:
+        payload = bytes(query.payload.to_bytes()) if query.payload is not None else b""
+        if self.server.accepted.take(self._ping_key, payload, query.attachment) is None:
+            self._refused()
+            return
+        with self._lock:
+            serving = self._serial is not None
+        if serving:  # no port: no answer, the robot finds the link lost
+            try:
+                query.reply(query.key_expr, payload, attachment=self.streams["pong"].seal(
+                    self._ping_key, payload))
+            except Exception:
+                pass
+
     def _on_tx(self, sample) -> None:
-        data = sample.payload.to_bytes()
-        if not self.network.signed(data, sample.attachment):
-            self.unsigned += 1
-            if self.unsigned == 1:
-                self._say("refused bytes without a valid signature (is SW_ZENOH_SECRET the "
-                          "robot's?); further ones are counted")
+        data = bytes(sample.payload.to_bytes())
+        if self.server.accepted.take(self._tx_key, data, sample.attachment) is None:
+            self._refused()
             return
         with self._lock:
             link = self._serial
@@ -207,14 +298,15 @@ class BoardBridge:
                     self._drop(str(err))
                 continue
             if data:
-                self._rx.put(data, attachment=self.network.sign(data))
+                self._rx.put(data, attachment=self.streams["rx"].seal(self._rx_key, data))
                 self.reads_out += 1
 
     def close(self) -> None:
         self._stop.set()
         if self._thread.is_alive():
             self._thread.join(timeout=2)
-        for entity in (self._token, self._tx, self._rx):
+        self.server.close()
+        for entity in (self._token, *self._entities):
             if entity is not None:
                 try:
                     entity.undeclare()

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+from ..telemetry import state_of
 from .scene import Scene
 from .schemas import CHAIR, WORLD, _num, _safe, telemetry_schema
 
@@ -100,7 +101,7 @@ class Translator:
         a state entered, an exit taken, a fault."""
         m = self.m
         motion, state, loop = record.get("motion"), record.get("state"), record.get("loop")
-        key = (record.get("item"), motion, state, loop)
+        key = state_of(record)
         base = {"time": _num(record.get("time")), "tick": record.get("tick"),
                 "item": record.get("item"), "motion": motion, "state": state, "loop": loop}
         out = []

@@ -71,7 +71,7 @@ def network_for(args, robot, make_secret: bool = True, out=None):
     where = endpoints(args)
     if not where:
         return None
-    network = Network(where, robot.name, lease_s=robot.safety.stale_after_s / 2,
+    network = Network(where, robot.name, stale_after=robot.safety.stale_after_s,
                       make_secret=make_secret)
     out = out if out is not None else sys.stderr
     print(f"zenoh: {network.where()}; keys sw/{robot.name}/...", file=out, flush=True)
@@ -103,20 +103,29 @@ class Live:
     def finish(self, summary: dict) -> None:
         if self.link is not None:
             self.link.finish(summary)
+        if self.foxglove is not None and self.foxglove.failed:
+            from ..render import printable
+
+            print(printable(f"warning: the Foxglove view stopped: {self.foxglove.failed}"),
+                  file=sys.stderr)
 
 
-def go_live(args, session, header: dict, accept=None) -> Live:
+def go_live(args, session, header: dict, operator=None) -> Live:
     """Attach to `session` (after the log) what the flags ask for: the network link
     (telemetry published, commands taken, operators watched) and the Foxglove server.
-    `accept`: the teaching operator's validation, for remote teaching commands."""
+    `operator`: with `--panel zenoh`, the panel's (`zenoh_operator`), served by the link."""
     from ..runtime.session import SessionError
 
     link = fox = None
     if session.network is not None:
         from ..runtime.remote import RobotLink
 
-        link = RobotLink(session.network, accept)
+        link = RobotLink(session.network)
         session.on_exit(link.close)
+        if getattr(args, "panel", None) == "zenoh":
+            link.serve_panel(operator.page, operator)
+            operator.link = link
+            session.on_exit(operator.finish)  # the page sees how it ended, then the link goes
         session.watch(link.check)
         link.start(header)
         session.attach(link)
@@ -145,19 +154,12 @@ def check_panel(args) -> None:
 
 
 def zenoh_operator(inner, session, page: str):
-    """The page's operator `inner`, served across the network (`--panel zenoh`): the
-    operator to teach with and what closes it."""
+    """The page's operator `inner`, served across the network (`--panel zenoh`, by the
+    link `go_live` attaches): the operator to teach with."""
     from ..panel.remote import ZenohOperator
     from ..runtime.network import SECRET_ENV
 
-    operator = ZenohOperator(inner, session.network, page)
     print(f"panel over Zenoh: on the operator's machine, with the same {SECRET_ENV}, run "
           f"`sw panel --zenoh-connect ENDPOINT --robot-name {session.network.keys.robot}`",
           file=sys.stderr, flush=True)
-    return operator
-
-
-def remote_accept(args, operator):
-    """What takes remote teaching commands: the operator's validation with `--panel zenoh`;
-    with any other panel the network takes only the e-stop (one operator teaches)."""
-    return operator.accept if args.panel == "zenoh" else None
+    return ZenohOperator(inner, page)

@@ -86,9 +86,22 @@ def _network(args, robot):
         return None
     try:
         live.check_panel(args)
-        return live.network_for(args, robot)
+        return live.network_for(args, robot, make_secret=not _bridged(args))
     except (NetworkError, UsageError) as err:  # the log this run made is discarded
         raise SessionError(str(err)) from None
+
+
+def _bridged(args) -> bool:
+    """The hardware config names bridged boards: then the secret must be the bridge's,
+    given, never one made here (its frames would all be refused, looking stale)."""
+    if args.robot != "hardware" or not getattr(args, "config", None):
+        return False
+    from ..runtime.backends.hardware import load_config
+
+    try:
+        return bool(load_config(Path(args.config)).bridged())
+    except (OSError, ValueError):
+        return False  # the backend says what is wrong with it
 
 
 def open_log(text: str | None, default: Path):

@@ -48,8 +48,10 @@ def run(args) -> int:
         print(f"zenoh: {network.where()}; waiting for {args.robot_name}'s teaching session",
               flush=True)
         try:
-            operator = RemoteOperator(network, args.wait)
+            operator = RemoteOperator(network, args.wait, stop)
         except RobotGone as err:
+            if stop.is_set():  # SIGTERM while waiting: nothing to say
+                return EXIT_OK
             raise UsageError(str(err)) from None
         token = args.token if args.token is not None else new_token()
         what = "recording" if operator.page == "record.html" else "teaching"

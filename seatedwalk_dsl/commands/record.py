@@ -114,7 +114,7 @@ def run(args) -> int:
             except OSError as err:
                 raise SessionError(f"--log: {err}") from None
             session.attach(log)
-            shown = live.go_live(args, session, header, live.remote_accept(args, operator))
+            shown = live.go_live(args, session, header, operator)
             recorder = Recorder(session.engine, robot, operator, view, args.rate, p_init,
                                 args.balance)
             result = session.drive(recorder.record)
@@ -205,8 +205,7 @@ def _operator(args, demo, view, robot, targets, session):
 
     operator = FreeOperator(view, robot, targets)
     if args.panel == "zenoh":
-        remote = live.zenoh_operator(operator, session, "record.html")
-        return remote, lambda: (remote.publish(view), remote.close())
+        return live.zenoh_operator(operator, session, "record.html"), lambda: None
     token = args.token if args.token is not None else new_token()
     close = serve(operator, view, token, args.host, args.port, "recording", "record.html")
     return operator, close

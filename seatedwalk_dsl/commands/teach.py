@@ -135,7 +135,7 @@ def run(args) -> int:
             except OSError as err:
                 raise SessionError(f"--log: {err}") from None
             robot_session.attach(log)
-            shown = live.go_live(args, robot_session, header, live.remote_accept(args, operator))
+            shown = live.go_live(args, robot_session, header, operator)
             teacher = Teacher(robot_session.engine, code, operator, view,
                               on_taught=saved.on_taught)
             result = robot_session.drive(teacher.teach, first, only)
@@ -147,9 +147,10 @@ def run(args) -> int:
                 "exits": {key.partition(".")[0]: t.exit for key, t in result.taught.items()}}}
             log.close(summary)
             shown.finish(summary)
-            moving.write_outputs("teach", args, log, bag, robot.angle_unit)
-            return _finish(result, motion, saved.values, saved.units, out, partial, log.path,
+            status = _finish(result, motion, saved.values, saved.units, out, partial, log.path,
                            saved.final(out))
+            moving.write_outputs("teach", args, log, bag, robot.angle_unit)  # after the file
+            return status
     except SessionError as err:
         log.discard()
         raise UsageError(str(err)) from None
@@ -374,8 +375,7 @@ def _operator(args, view, robot, session):
     if args.panel == "zenoh":
         from ..panel.web import WebOperator
 
-        operator = live.zenoh_operator(WebOperator(view), session, "index.html")
-        return operator, lambda: (operator.publish(view), operator.close())
+        return live.zenoh_operator(WebOperator(view), session, "index.html"), lambda: None
     if args.panel == "web":
         from ..panel.web import WebOperator, new_token, serve
 

@@ -3,15 +3,17 @@ record --panel zenoh`), the operator's machine serves the page (`sw panel`).
 
 On the robot, `ZenohOperator` stands where the web server stood: it keeps the page's own
 operator (`WebOperator`, `FreeOperator`), whose `accept` validates every message exactly
-as for a page (the robot's `RobotLink` hands it the signed commands it receives), and
-publishes that operator's view on `sw/<robot>/panel/view` ten times a second; the
-queryable `sw/<robot>/panel` answers which page it is and its description (`hello`).
+as for a page (the robot's `RobotLink` hands it the commands of signed sessions), and has
+the link publish that operator's view ten times a second, signed; every session's hello
+carries the page and its description.
 
 On the operator's machine, `RemoteOperator` is what the page's server (`web.make_app`)
-talks to: the description and the latest view from the robot, and `accept`, which signs
-the page's message and sends it to the robot, answering with the robot's verdict. It
-holds the liveliness token `sw/<robot>/alive/operator/<id>`: the robot stops safely if
-this side goes away while it runs.
+talks to: the description and the latest view from the robot (only views signed in the
+robot's stream), and `submit`, which sends the page's message in the signed session
+(`runtime.remote.Commander`: in order, the e-stop at once, heartbeats meanwhile) and
+answers with the robot's verdict. It also holds the liveliness token
+`sw/<robot>/alive/operator/<id>`: the robot stops safely when this side goes away while it
+runs, at once when the session closes and within `stale_after` when its heartbeats stop.
 """
 
 from __future__ import annotations
@@ -19,57 +21,41 @@ from __future__ import annotations
 import json
 import threading
 import time
+from concurrent.futures import Future
 
-from .web import MAX_MESSAGE, dumps
+from .web import MAX_MESSAGE, plain
 
 VIEW_PERIOD = 0.1  # s: the view ten times a second, as the page's own server pushes it
 
 
 class ZenohOperator:
     """The robot's side: `inner` (a page's operator) polled by the teacher, its view
-    published, its page's description served."""
+    published by the link (`link`, set when the link serves the panel)."""
 
-    def __init__(self, inner, network, page: str):
-        self.inner, self.network, self.page = inner, network, page
+    def __init__(self, inner, page: str):
+        self.inner, self.page = inner, page
+        self.description = inner.description
         self.accept = inner.accept  # for `RobotLink`: the panel's validation and queue
+        self.view = inner.view
+        self.link = None
         self._sent = 0.0
-        z, keys = network.session, network.keys
-        self._view = z.declare_publisher(keys.view)
-        self._hello = z.declare_queryable(keys.of("panel"), self._answer)
-
-    def _answer(self, query) -> None:
-        try:
-            query.reply(query.key_expr, dumps({"page": self.page,
-                                               "hello": self.inner.description,
-                                               "view": self.inner.view()}))
-        except Exception:
-            pass
+        self._view = None  # the teacher's view, as last polled
 
     def poll(self, view) -> list[tuple]:
+        self._view = view
         commands = self.inner.poll(view)
         now = time.monotonic()
-        if now - self._sent >= VIEW_PERIOD:
+        if self.link is not None and now - self._sent >= VIEW_PERIOD:
             self._sent = now
-            self._send()
+            self.link.publish_view(plain(self.inner.view()))
         return commands
 
-    def publish(self, view) -> None:
-        """How the session ended, for the remote page."""
-        self.inner.publish(view)
-        self._send()
-
-    def _send(self) -> None:
-        try:
-            self._view.put(dumps(self.inner.view()))
-        except Exception:  # a remote page's loss is not the robot's
-            pass
-
-    def close(self) -> None:
-        for entity in (self._hello, self._view):
-            try:
-                entity.undeclare()
-            except Exception:
-                pass
+    def finish(self) -> None:
+        """How the session ended, for the remote page (before the link closes)."""
+        if self._view is not None:
+            self.inner.publish(self._view)
+        if self.link is not None:
+            self.link.publish_view(plain(self.inner.view()))
 
 
 class RobotGone(Exception):
@@ -77,47 +63,64 @@ class RobotGone(Exception):
 
 
 class RemoteOperator:
-    """The operator's side, for `web.make_app`: `description`, `view()`, `accept(raw)`."""
+    """The operator's side, for `web.make_app`: `description`, `view()`, `submit(raw)`."""
 
-    def __init__(self, network, wait: float | None = None, timeout: float = 1.0):
-        """Wait up to `wait` s (None: until found) for the robot's teaching session."""
+    def __init__(self, network, wait: float | None = None, stop: threading.Event | None = None,
+                 timeout: float = 1.0):
+        """Wait up to `wait` s (None: until found, or `stop` is set) for the robot's
+        teaching session."""
         import zenoh
 
-        self.network, self.timeout = network, timeout
+        from ..runtime.remote import Commander
+
+        self.network = network
         z, keys = network.session, network.keys
+        self.id = str(z.zid())[:16]
         self._lock = threading.Lock()
         self.gone: str | None = None
-        hello = self._hello(wait)
-        self.page, self.description = hello["page"], hello["hello"]
-        self._latest = hello["view"]
-        self._sub = z.declare_subscriber(keys.view, self._on_view)
-        self._robot = z.liveliness().declare_subscriber(keys.alive("robot"), self._on_robot,
-                                                        history=True)
-        self.id = str(z.zid())[:16]
-        self._token = z.liveliness().declare_token(keys.alive(f"operator/{self.id}"))
+        self.commander = self._connect(Commander, wait, stop or threading.Event(), timeout)
+        panel = self.commander.hello["panel"]
+        self.page, self.description, self._latest = panel["page"], panel["hello"], panel["view"]
+        self._view_stream = self.commander.session.server_stream("view")
         self._kind = zenoh.SampleKind
+        self._entities = [
+            z.declare_subscriber(keys.view, self._on_view),
+            z.liveliness().declare_subscriber(keys.alive("robot"), self._on_robot,
+                                              history=True),
+            z.liveliness().declare_token(keys.alive(f"operator/{self.id}"))]
 
-    def _hello(self, wait: float | None) -> dict:
+    def _connect(self, make, wait, stop, timeout):
+        from ..runtime.signed import Refused
+
         deadline = None if wait is None else time.monotonic() + wait
-        key = self.network.keys.of("panel")
+        why = "nobody answered"
         while True:
-            for reply in self.network.session.get(key, timeout=self.timeout):
-                if reply.ok is not None:
-                    try:
-                        data = json.loads(reply.ok.payload.to_bytes())
-                        if isinstance(data, dict) and {"page", "hello", "view"} <= set(data):
-                            return data
-                    except ValueError:
-                        pass
+            try:
+                commander = make(self.network, self.id, timeout)
+                if "panel" in commander.hello:
+                    return commander
+                commander.close()
+                why = "the robot answered, but teaches with no --panel zenoh"
+            except Refused as err:
+                why = str(err).partition(": ")[2] or str(err)
+                if "not signed" in why:
+                    raise RobotGone(f"{self.network.keys.robot} {why}") from None
+            if stop.is_set():
+                raise RobotGone("stopped while waiting for the robot")
             if deadline is not None and time.monotonic() > deadline:
-                raise RobotGone(f"no teaching session of {self.network.keys.robot} answered "
-                                f"on {key} within {wait:g} s (is `sw teach --panel zenoh` "
-                                "running, on the same Zenoh network?)")
-            time.sleep(0.2)
+                raise RobotGone(f"no teaching session of {self.network.keys.robot} within "
+                                f"{wait:g} s ({why}; is `sw teach --panel zenoh` running, on "
+                                "the same Zenoh network?)")
+            stop.wait(0.2)
 
     def _on_view(self, sample) -> None:
+        data = bytes(sample.payload.to_bytes())
+        taken = self.commander.session.accepted.take(self.network.keys.view, data,
+                                                     sample.attachment)
+        if taken is None or taken[0] != self._view_stream:
+            return  # not the robot's
         try:
-            view = json.loads(sample.payload.to_bytes())
+            view = json.loads(data)
         except ValueError:
             return
         if isinstance(view, dict):
@@ -139,35 +142,24 @@ class RemoteOperator:
     def publish(self, view) -> None:
         """The robot publishes how its session ended; nothing to add here."""
 
-    def accept(self, raw: str) -> str | None:
-        """Sign and send one message of the page; the robot's answer (None: taken)."""
+    def submit(self, raw: str) -> Future:
+        """One message of the page, sent to the robot in order (the e-stop at once): a
+        future of the robot's answer (None: taken)."""
         data = raw.encode("utf-8", "replace")
-        if len(data) > MAX_MESSAGE:
-            return f"message too long (at most {MAX_MESSAGE} bytes)"
-        if self.gone:
-            return self.gone
-        try:
-            replies = list(self.network.session.get(
-                self.network.keys.of("command"), payload=data,
-                attachment=self.network.sign(data), timeout=self.timeout))
-        except Exception as err:
-            return f"not sent to the robot: {err}"
-        for reply in replies:
-            if reply.ok is None:
-                continue
-            try:
-                answer = json.loads(reply.ok.payload.to_bytes())
-            except ValueError:
-                continue
-            if isinstance(answer, dict) and answer.get("ok") is True:
-                return None
-            if isinstance(answer, dict) and isinstance(answer.get("error"), str):
-                return answer["error"][:300]
-        return f"the robot did not answer within {self.timeout:g} s"
+        if len(data) > MAX_MESSAGE or self.gone:
+            done: Future = Future()
+            done.set_result(f"message too long (at most {MAX_MESSAGE} bytes)"
+                            if len(data) > MAX_MESSAGE else self.gone)
+            return done
+        return self.commander.submit(data)
+
+    def accept(self, raw: str) -> str | None:
+        return self.submit(raw).result()
 
     def close(self) -> None:
-        for entity in (self._token, self._robot, self._sub):
+        for entity in self._entities:
             try:
                 entity.undeclare()
             except Exception:
                 pass
+        self.commander.close()

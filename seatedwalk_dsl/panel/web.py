@@ -371,17 +371,32 @@ def make_app(operator: WebOperator, token: str, host: str = "127.0.0.1",
             except (WebSocketDisconnect, RuntimeError, OSError):
                 pass  # the page went away; the receiving side ends the session
 
+        async def answer(future) -> None:
+            """A remote operator's verdict, when the robot gives it (`sw panel`)."""
+            problem = await asyncio.wrap_future(future)
+            if problem:
+                try:
+                    await say({"type": "error", "message": problem})
+                except (WebSocketDisconnect, RuntimeError, OSError):
+                    pass
+
         await say({"type": "hello", **operator.description})
         pusher = asyncio.create_task(push())
+        waiting: set = set()  # the answers still to come (kept: a task needs a reference)
         try:
             while True:
                 message = await websocket.receive()
                 if message["type"] == "websocket.disconnect":
                     break
-                if message.get("text") is not None:
-                    problem = operator.accept(message["text"])
-                else:
+                problem = None
+                if message.get("text") is None:
                     problem = "binary messages are not accepted: send JSON text"
+                elif hasattr(operator, "submit"):  # across the network: never wait here
+                    task = asyncio.create_task(answer(operator.submit(message["text"])))
+                    waiting.add(task)
+                    task.add_done_callback(waiting.discard)
+                else:
+                    problem = operator.accept(message["text"])
                 if problem:
                     await say({"type": "error", "message": problem})
         except (WebSocketDisconnect, RuntimeError, OSError):
