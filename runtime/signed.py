@@ -35,8 +35,8 @@ import time
 
 ID, COUNT, TAG = 16, 8, 16
 ATTACHMENT = ID + COUNT + TAG
-PENDING_S = 10.0
-MAX_PENDING = 64
+PENDING_S = 2.0  # an open follows its hello within a round trip
+MAX_PENDING = 256
 
 
 def mac(secret: bytes, *parts: bytes) -> bytes:

@@ -341,3 +341,13 @@ def test_the_bridge_refuses_a_config_of_bridged_ports(bridged):
     assert "already a zenoh: port" in said(proc)
 
 
+
+
+def test_a_robot_with_another_secret_says_so_before_anything_moves(bridged):
+    env = {**os.environ, "SW_ZENOH_SECRET": "not-the-bridges-secret-0123"}
+    proc = start(bridged.tmp, "run", "motions/move_forward.sw", "--robot", "hardware",
+                 "--config", str(bridged.tmp / "robot.yaml"), "--zenoh-connect",
+                 bridged.endpoint, "--log", str(bridged.tmp / "x.jsonl"), env=env, name="other")
+    assert stop(proc, 60) == 2
+    assert "not signed with this SW_ZENOH_SECRET" in said(proc)
+    assert not (bridged.tmp / "x.jsonl").exists()

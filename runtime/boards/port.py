@@ -36,6 +36,7 @@ class SerialBoard(ABC):
         self._serial: serial.Serial | None = None
         self._latest: tuple[float, list[float]] | None = None
         self._fault: str | None = None
+        self._unreached: str | None = None  # why the link could not be opened, lately
         self._replies: dict[int, bytes] = {}
         self._lock = threading.Condition()
         self._write_lock = threading.Lock()
@@ -52,8 +53,8 @@ class SerialBoard(ABC):
             while self._latest is None and time.monotonic() < deadline:
                 self._lock.wait(0.05)
         if self._latest is None:
-            raise OSError(f"{self.name} ({self.port}): no data within {timeout} s "
-                          f"({self._fault or 'is the board connected and flashed?'})")
+            why = self._fault or self._unreached or "is the board connected and flashed?"
+            raise OSError(f"{self.name} ({self.port}): no data within {timeout} s ({why})")
         return self
 
     def latest(self) -> tuple[float, list[float]]:
@@ -154,7 +155,8 @@ class SerialBoard(ABC):
                         self.reconnects += 1
                         self.parser.restart()  # frames sent while away are not a gap
                     self.connected = self._was_connected = True
-                except (serial.SerialException, OSError, ValueError):
+                except (serial.SerialException, OSError, ValueError) as err:
+                    self._unreached = str(err)  # said if the board never answers
                     time.sleep(0.05)
                     continue
             try:
