@@ -18,9 +18,10 @@ def zenoh_arguments(parser, role: str, flag: bool = False) -> None:
     `--zenoh`, for the commands that only work across machines (`sw bridge`, `sw panel`)."""
     group = parser.add_argument_group(
         "across machines (Zenoh)",
-        f"{role}. Sessions are peers with multicast scouting off: give where to listen or "
-        "what to connect to. Commands and bridged boards' bytes are signed with the secret "
-        "in SW_ZENOH_SECRET (made and printed by the robot's command when unset); use "
+        f"{role}. Sessions are peers (or a router's clients: --zenoh-mode client) with "
+        "multicast scouting off: give where to listen or what to connect to. Commands and "
+        "bridged boards' bytes travel in sessions signed with the secret in SW_ZENOH_SECRET "
+        "(made and printed by the robot's command when unset and no board is bridged); use "
         "--zenoh-config for TLS and access control. Keys: docs/network.md.")
     if flag:
         group.add_argument("--zenoh", action="store_true",
