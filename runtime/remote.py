@@ -12,13 +12,14 @@ side of it (`Commander`).
   web panel's (`{"type": "estop"}`; while teaching with `--panel zenoh` also `set_u`,
   `exit`, `next`, `back`, `stop`, or while recording `set`, `mark`), at most 1024 bytes,
   validated by the same code as the panel's messages, answered in its own signed stream:
-  `{"for": N, "ok": true}` or `{"for": N, "ok": false, "error": "..."}`. An e-stop (also a
-  signed put on `sw/<robot>/estop`) is taken whatever runs: the next snapshot raises
-  `EStop`;
-- an operator that opened a session sends signed heartbeats on `sw/<robot>/heartbeat`;
-  one that falls silent for the robot's `stale_after` (it stopped, its machine froze, the
-  network went away) is a safe stop, named. Liveliness (`.../alive/operator/*`) is the
-  faster path when a session closes: an operator token lost is a safe stop too.
+  `{"for": [STREAM, N], "ok": true}` or `{..., "ok": false, "error": "..."}` (the command's
+  stream and counter). An e-stop (also a signed put on `sw/<robot>/estop`) is taken
+  whatever runs: the next snapshot raises `EStop`;
+- it pings every operator that opened a session, signed, four times per `stale_after`;
+  one whose answers stop or come later than `stale_after` (it stopped, its machine froze,
+  the network went away or is that slow) is a safe stop, named, whatever its Zenoh lease.
+  Liveliness (`.../alive/operator/<name>`) is the faster path when a session closes: the
+  token of an operator with a session, lost, is a safe stop too (any other is ignored).
 
 Publishing never stops the robot: a put that fails is said once and the run goes on (the
 log on disk is the record of truth).
@@ -30,7 +31,6 @@ import json
 import queue
 import sys
 import threading
-import time
 from concurrent.futures import Future
 
 from . import signed
@@ -54,8 +54,7 @@ class RobotLink:
         self._lock = threading.Lock()
         self._estop: str | None = None
         self._lost: str | None = None
-        self._operators: set[str] = set()
-        self._beats: dict[str, float] = {}  # an operator's name -> its last heartbeat
+        self._pingers: dict[bytes, tuple[str, signed.Pinger]] = {}  # session -> operator
         self._noted: set[str] = set()
         self._last: tuple | None = None  # `state_of` the latest record
         self._exit = None  # the exit the latest record took
@@ -64,33 +63,29 @@ class RobotLink:
         self._pubs = {name: z.declare_publisher(keys.of(name))
                       for name in ("run", "telemetry", "state", "fault", "summary")}
         self._view = z.declare_publisher(keys.view)
-        self.streams = {"reply": signed.Stream(network.secret),
-                        "view": signed.Stream(network.secret)}
+        self.streams = {name: signed.Stream(network.secret) for name in ("reply", "view", "ping")}
         self.server = signed.Server(network, keys.of("command"), self.streams,
-                                    ("command", "heartbeat", "estop"), self._hello,
-                                    self._opened)
+                                    ("command", "estop", "pong"), self._hello, self._opened)
         self._token = z.liveliness().declare_token(keys.alive("robot"))
         self._entities = [
             z.declare_queryable(keys.of("command"), self._on_command),
-            z.declare_subscriber(keys.of("heartbeat"), self._on_heartbeat),
             z.declare_subscriber(keys.of("estop"), self._on_estop),
-            z.liveliness().declare_subscriber(keys.alive("operator/*"), self._on_operator,
-                                              history=True)]
+            z.liveliness().declare_subscriber(keys.alive("operator/*"), self._on_token)]
 
     # -- what the session asks ------------------------------------------------------------
 
     def check(self) -> str | None:
         """With each snapshot: an e-stop asked (raised), an operator lost (its fault)."""
-        now = time.monotonic()
         with self._lock:
-            estop, lost = self._estop, self._lost
-            if lost is None:
-                silent = [(now - t, who) for who, t in self._beats.items()
-                          if now - t > self.stale_after]
-                if silent:
-                    age, who = max(silent)
-                    lost = self._lost = (f"remote operator {who} lost: no heartbeat for "
-                                         f"{age:.2f} s (stale_after {self.stale_after} s)")
+            estop, lost, pingers = self._estop, self._lost, list(self._pingers.values())
+        if lost is None:
+            silent = [(p.silent(), who) for who, p in pingers if p.silent() > self.stale_after]
+            if silent:
+                age, who = max(silent)
+                with self._lock:
+                    lost = self._lost = self._lost or (
+                        f"remote operator {who} lost: no answer to pings for {age:.2f} s "
+                        f"(stale_after {self.stale_after} s)")
         if estop is not None:
             raise EStop(estop)
         return lost
@@ -134,6 +129,10 @@ class RobotLink:
                                 "motion": where[1], "state": where[2], "fault": fault})
 
     def close(self) -> None:
+        with self._lock:
+            pingers, self._pingers = list(self._pingers.values()), {}
+        for _, pinger in pingers:
+            pinger.stop()
         self.server.close()
         for entity in (*self._entities, self._token, self._view, *self._pubs.values()):
             try:
@@ -168,48 +167,44 @@ class RobotLink:
         return extra
 
     def _opened(self, session: bytes, who: str) -> None:
+        """A session opened: its operator is watched from now on (`who` is a plain name)."""
+        keys = self.network.keys
+        pinger = signed.Pinger(self.network, keys.of(f"operators/{session.hex()}/ping"),
+                               self.streams["ping"], self.server.accepted,
+                               signed.derived(session, "pong"), self.stale_after)
+        with self._lock:
+            self._pingers[session] = (who, pinger)
         self._note(f"opened:{who}", f"zenoh: remote operator {who} connected")
 
-    def _on_operator(self, sample) -> None:
+    def _on_token(self, sample) -> None:
+        """An operator's token gone: a safe stop, if it is one with a session."""
         import zenoh
 
+        if sample.kind == zenoh.SampleKind.PUT:
+            return
         who = str(sample.key_expr).rpartition("/")[2]
         with self._lock:
-            if sample.kind == zenoh.SampleKind.PUT:
-                self._operators.add(who)
-                joined = True
-            elif who in self._operators:
-                self._operators.discard(who)
-                self._lost = self._lost or (f"remote operator {who} lost (its Zenoh session "
-                                            "is gone: it stopped, or the network between went "
-                                            "away)")
-                joined = False
-            else:
-                return
-        print(f"zenoh: remote operator {who} {'joined' if joined else 'left'}", file=self.out,
-              flush=True)
+            if who not in {name for name, _ in self._pingers.values()}:
+                return  # a token of no session's: whoever made it moves nothing
+            first = self._lost is None
+            self._lost = self._lost or (f"remote operator {who} lost (its Zenoh session is "
+                                        "gone: it stopped, or the network between went away)")
+        if first:
+            print(f"zenoh: remote operator {who} left", file=self.out, flush=True)
 
-    def _taken(self, key: str, payload: bytes, attachment) -> str | None:
-        """The name of the operator whose session signed this message on `key` (the tag
-        binds the key: a heartbeat is no e-stop), or None."""
-        taken = self.server.accepted.take(key, payload, attachment)
-        if taken is None:
+    def _taken(self, key: str, payload: bytes, attachment) -> bool:
+        """The message is signed in a session open now (the tag binds the key: a ping
+        answer is no e-stop); a refusal noted once."""
+        if self.server.accepted.take(key, payload, attachment) is None:
             self._note("unsigned", "zenoh: refused a message without a valid signature (a peer "
                        "without the secret, or one played again); further ones are refused "
                        "silently")
-            return None
-        return self.server.sessions.get(taken[0], "?")
-
-    def _on_heartbeat(self, sample) -> None:
-        data = bytes(sample.payload.to_bytes())
-        who = self._taken(self.network.keys.of("heartbeat"), data, sample.attachment)
-        if who is not None:
-            with self._lock:
-                self._beats[who] = time.monotonic()
+            return False
+        return True
 
     def _on_estop(self, sample) -> None:
         data = bytes(sample.payload.to_bytes())
-        if self._taken(self.network.keys.of("estop"), data, sample.attachment) is not None:
+        if self._taken(self.network.keys.of("estop"), data, sample.attachment):
             self._stop()
 
     def _stop(self) -> None:
@@ -224,17 +219,19 @@ class RobotLink:
         taken = self.server.accepted.take(key, raw, query.attachment)
         if taken is None:
             self._taken(key, raw, query.attachment)  # noted once
-            answer = {"for": None, "ok": False,
-                      "error": "not authorised: not signed in a session opened with the "
-                               "robot's secret (or played again)"}
-        else:
-            try:
-                problem = self._command(raw)
-            except Exception as err:  # never let a peer's message crash the link
-                problem = f"command not taken: {type(err).__name__}"
-            answer = {"for": taken[1], "ok": problem is None,
-                      **({"error": problem} if problem else {})}
-        data = json.dumps(answer).encode()
+            try:  # unsigned: the robot's stream is for its sessions' answers
+                query.reply(query.key_expr, json.dumps({
+                    "ok": False, "error": "not authorised: not signed in a session opened "
+                    "with the robot's secret (or played again)"}).encode())
+            except Exception:
+                pass
+            return
+        try:
+            problem = self._command(raw)
+        except Exception as err:  # never let a peer's message crash the link
+            problem = f"command not taken: {type(err).__name__}"
+        data = json.dumps({"for": [taken[0].hex(), taken[1]], "ok": problem is None,
+                           **({"error": problem} if problem else {})}).encode()
         try:
             query.reply(query.key_expr, data, attachment=self.streams["reply"].seal(key, data))
         except Exception:
@@ -256,52 +253,54 @@ class RobotLink:
         return self.accept(text)  # the panel's own validation, and its queue
 
 
-class Commander:
-    """A remote operator's side: a signed session with the robot's command, heartbeats
-    while it is open, commands sent one at a time in order (`submit`, a future of the
-    robot's answer), the e-stop sent at once."""
+MAX_IN_FLIGHT = 16  # commands waiting for the robot: a page cannot queue without end
 
-    def __init__(self, network: Network, name: str, timeout: float = 1.0,
-                 heartbeat: bool = True):
+
+class Commander:
+    """A remote operator's side: a signed session with the robot's command, the robot's
+    pings answered while it is open (the robot stops when they are not), commands sent one
+    at a time in order (`submit`, a future of the robot's answer), the e-stop sent at once.
+    `want(hello)`: open only a session whose hello it accepts (`NotServed` otherwise: e.g.
+    a panel waiting for a robot that teaches over Zenoh)."""
+
+    def __init__(self, network: Network, name: str, timeout: float = 1.0, want=None):
         self.network, self.timeout = network, timeout
         keys = network.keys
-        self.session = signed.connect(network, keys.of("command"), name, timeout)
-        self.hello = self.session.hello
-        self.stale_after = float(self.hello.get("stale_after", network.stale_after))
-        self._stop = threading.Event()
+        base = keys.of("command")
+        nonce, hello = signed.hello(network, base, timeout)
+        if want is not None and not want(hello):
+            raise NotServed(hello)
+        self.session = signed.open_session(network, base, nonce, hello, name, timeout)
+        self.hello = hello
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._in_flight = threading.Semaphore(MAX_IN_FLIGHT)
         z = network.session
-        self._beat = z.declare_publisher(keys.of("heartbeat"))
         self._estop = z.declare_publisher(keys.of("estop"))
-        self._threads = [threading.Thread(target=self._send, daemon=True, name="commands")]
-        if heartbeat:
-            self._threads.append(threading.Thread(target=self._heartbeat, daemon=True,
-                                                  name="heartbeat"))
-        for thread in self._threads:
-            thread.start()
-
-    def _heartbeat(self) -> None:
-        key, stream = self.network.keys.of("heartbeat"), self.session.stream("heartbeat")
-        while not self._stop.wait(self.stale_after / 5):
-            try:
-                self._beat.put(b"", attachment=stream.seal(key, b""))
-            except Exception:
-                pass
+        ping = keys.of(f"operators/{self.session.id.hex()}/ping")
+        self._pings = signed.answer_pings(network, ping, self.session.accepted,
+                                          self.session.stream("pong"))
+        self._thread = threading.Thread(target=self._send, daemon=True, name="commands")
+        self._thread.start()
 
     def submit(self, raw: bytes) -> Future:
-        """Send `raw` (a JSON command) after those before it; an e-stop goes at once, also
+        """Send `raw` (a JSON command) after those before it; an e-stop goes at once too,
         as a put that no queryable can answer in the robot's stead."""
         future: Future = Future()
         try:
-            if json.loads(raw) == ESTOP:
-                key = self.network.keys.of("estop")
-                self._estop.put(raw, attachment=self.session.stream("estop").seal(key, raw))
+            estop = json.loads(raw) == ESTOP
         except (ValueError, UnicodeDecodeError):
-            pass
-        except Exception as err:
-            future.set_result(f"not sent to the robot: {err}")
+            estop = False
+        if estop:
+            key = self.network.keys.of("estop")
+            try:
+                self._estop.put(raw, attachment=self.session.stream("estop").seal(key, raw))
+            except Exception:
+                pass  # the query below goes all the same
+        elif not self._in_flight.acquire(blocking=False):
+            future.set_result(f"too many commands waiting for the robot (at most "
+                              f"{MAX_IN_FLIGHT}): wait for its answers")
             return future
-        self._queue.put((raw, future))
+        self._queue.put((raw, future, not estop))
         return future
 
     def command(self, message) -> str | None:
@@ -311,45 +310,50 @@ class Commander:
         return self.submit(raw).result()
 
     def _send(self) -> None:
-        import zenoh
-
         key = self.network.keys.of("command")
-        stream = self.session.stream("command")
-        accepted = self.session.accepted
+        stream, robot = self.session.stream("command"), self.session.server_stream("reply")
         while True:
             item = self._queue.get()
             if item is None:
                 return
-            raw, future = item
+            raw, future, counted = item
             answer = f"the robot did not answer within {self.timeout:g} s"
             try:
                 attachment = stream.seal(key, raw)
-                number = int.from_bytes(attachment[signed.ID:signed.ID + signed.COUNT], "big")
-                for reply in self.network.session.get(
-                        key, payload=raw, attachment=attachment, timeout=self.timeout,
-                        target=zenoh.QueryTarget.ALL,
-                        consolidation=zenoh.ConsolidationMode.NONE):
+                mine = [stream.id.hex(), int.from_bytes(
+                    attachment[signed.ID:signed.ID + signed.COUNT], "big")]
+                for reply in signed.query(self.network, key, self.timeout, payload=raw,
+                                         attachment=attachment):
                     if reply.ok is None:
                         continue
                     data = bytes(reply.ok.payload.to_bytes())
-                    if accepted.take(key, data, reply.ok.attachment) is None:
+                    taken = self.session.accepted.take(key, data, reply.ok.attachment)
+                    if taken is None or taken[0] != robot:
                         continue  # not the robot's (a peer answering in its stead)
                     found = json.loads(data)
-                    if found.get("for") == number:
+                    if found.get("for") == mine:
                         answer = None if found.get("ok") is True else \
                             str(found.get("error"))[:300]
                         break
             except Exception as err:
                 answer = f"not sent to the robot: {err}"
+            if counted:
+                self._in_flight.release()
             future.set_result(answer)
 
     def close(self) -> None:
-        self._stop.set()
         self._queue.put(None)
-        for thread in self._threads:
-            thread.join(timeout=2)
-        for entity in (self._beat, self._estop):
+        self._thread.join(timeout=2)
+        for entity in (self._pings, self._estop):
             try:
                 entity.undeclare()
             except Exception:
                 pass
+
+
+class NotServed(OSError):
+    """The robot answered, but not with what was wanted (`Commander(want=...)`)."""
+
+    def __init__(self, hello: dict):
+        super().__init__("the robot answered, but not with what was asked")
+        self.hello = hello

@@ -18,6 +18,7 @@ import yaml
 from helpers import REPO, lines_in, wait_until
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.runtime.backends.emulated import EmulatedRobot
+from seatedwalk_dsl.runtime import signed
 from seatedwalk_dsl.runtime.boards.bridge import BoardBridge, ZenohLink
 from seatedwalk_dsl.runtime.clock import MonotonicClock
 from seatedwalk_dsl.runtime.network import Endpoints, Network
@@ -95,14 +96,46 @@ def test_bytes_cross_both_ways_signed_and_nothing_forged_or_replayed_gets_throug
     link.close()
 
 
+def test_bytes_of_a_link_gone_drive_nothing(networks, pty_pair):
+    """A frame sealed in a session whose link went away (never delivered, recorded) is not
+    written when it comes later: the bridge takes only what a session pinging it sends,
+    and a new session ends the old one."""
+    import zenoh
+
+    boards, robot = networks
+    leader, port = pty_pair
+    bridge = BoardBridge(boards, "fsr", port, 115200).start()
+    link = ZenohLink(robot, "fsr", wait=5)
+    tx = "sw/musashi_olegs/boards/fsr/tx"
+    try:
+        wait_until(lambda: bridge._live(signed.derived(link.session.id, "tx")), 5,
+                   "the link's pings heard")
+        held = b"MOVE-LATER"
+        attachment = link.session.stream("tx").seal(tx, held)  # sealed, never sent
+        link.close()
+        time.sleep(ROBOT.safety.stale_after_s + 0.2)  # (the condition: no ping since)
+        rogue = zenoh.open(_plain_config(boards.endpoints.listen[0]))
+        try:
+            refused = bridge.unsigned
+            rogue.put(tx, held, attachment=attachment)
+            wait_until(lambda: bridge.unsigned > refused, 5, "the late frame arriving")
+        finally:
+            rogue.close()
+        assert not _ready(leader)
+        second = ZenohLink(robot, "fsr", wait=5)  # a new session: the old one is over
+        second.close()
+    finally:
+        bridge.close()
+
+
 def test_a_bridge_that_answers_pings_late_is_the_link_lost(networks, pty_pair, monkeypatch):
     """Frames may still flow while the network between is too slow: the pings, answered
     later than `stale_after`, find it."""
     boards, robot = networks
     leader, port = pty_pair
-    answer = BoardBridge._on_ping
-    monkeypatch.setattr(BoardBridge, "_on_ping",
-                        lambda self, query: (time.sleep(0.7), answer(self, query)))
+    heard = BoardBridge._heard  # (called before each answer, in Zenoh's thread)
+    monkeypatch.setattr(BoardBridge, "_heard",
+                        lambda self, ident: (time.sleep(0.7), heard(self, ident))[1])
     bridge = BoardBridge(boards, "fsr", port, 115200).start()
     link = ZenohLink(robot, "fsr", wait=5)
     try:

@@ -91,7 +91,7 @@ def test_the_remote_page_teaches_and_the_robot_validates(remote):
     assert list(partial["thresholds"]) == ["lean_back"]
     assert partial["thresholds"]["lean_back"]["value"] <= 0
     err = said(remote.robot)
-    assert "remote operator" in err and "joined" in err
+    assert "remote operator" in err and "connected" in err
 
 
 def test_the_e_stop_from_the_remote_page(remote):

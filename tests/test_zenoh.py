@@ -88,10 +88,11 @@ class Watcher:
     def on(self, name: str) -> list[dict]:
         return [data for key, data in list(self.samples) if key == f"sw/{ROBOT}/{name}"]
 
-    def operator(self, name: str = "op1", heartbeat: bool = False):
-        """A signed session with the robot's command (`runtime.remote.Commander`)."""
-        commander = wait_until(lambda: _try(Commander, self.network, name, heartbeat=heartbeat),
-                               20, "a session with the robot")
+    def operator(self, name: str = "op1"):
+        """A signed session with the robot's command (`runtime.remote.Commander`): the
+        robot watches it from now on."""
+        commander = wait_until(lambda: _try(Commander, self.network, name), 20,
+                               "a session with the robot")
         self.commanders.append(commander)
         return commander
 
@@ -187,6 +188,10 @@ def test_commands_not_signed_played_again_or_not_valid_are_refused(tmp_path, run
     estop = b'{"type": "estop"}'
     unsigned = w.raw(estop)
     assert [a["ok"] for a in unsigned] == [False] and "not authorised" in unsigned[0]["error"]
+    # a flood of hellos without the secret costs the robot nothing kept: sessions still open
+    for _ in range(400):
+        w.network.session.put(f"sw/{ROBOT}/command/hello", b"0" * 32)
+    w.raw(b"0" * 32, key="command/hello")
     # a peer with another secret cannot even open a session
     stranger = watcher(endpoint, secret="another-secret-not-the-robots")
     with pytest.raises(Refused, match="not signed with this SW_ZENOH_SECRET"):
@@ -299,6 +304,21 @@ def test_a_lost_remote_operator_is_a_safe_stop_within_stale_after(tmp_path, watc
     assert ticks[-1]["fault"] == fault
     rate = 5.0  # the motion's
     assert ticks[-1]["time"] - before <= stale + 2 / rate, (ticks[-1]["time"], before)
+
+
+def test_a_token_of_no_session_neither_stops_nor_fools_the_robot(tmp_path, running):
+    proc, w = running
+    z = w.network.session
+    for name in ("evil", "x\x1b[2J\nfake line"):
+        try:
+            z.liveliness().declare_token(f"sw/{ROBOT}/alive/operator/{name}").undeclare()
+        except Exception:  # (Zenoh may refuse the key itself)
+            pass
+    ticked = len(w.on("telemetry"))
+    wait_until(lambda: len(w.on("telemetry")) > ticked + 3, 10, "the run going on", proc=proc)
+    assert proc.poll() is None and "\x1b" not in said(proc)
+    assert w.operator().command({"type": "estop"}) is None
+    assert stop(proc) == 130
 
 
 def test_a_session_that_cannot_listen_says_why(tmp_path, watcher):

@@ -8,16 +8,18 @@ while its port is open. On the robot, a board whose port is `zenoh:KEY` reads th
 CRC, sequence gaps, staleness, faults) is the same code either way.
 
 Everything travels signed (runtime/signed.py): the link opens a session with the bridge
-(`.../hello`, `.../open`), sends its bytes in that session, and takes the bridge's only in
-the bridge's own stream; a message without a valid signature, or one played again, is
-dropped and counted. So a peer that does not know the secret can neither feed the robot
-frames nor drive the muscles, not even with bytes it recorded.
+(`.../hello`, `.../open`; a new one ends the one before: one robot drives a board), sends
+its bytes in that session, and takes the bridge's only in the bridge's own stream; a
+message without a valid signature, or one played again, is dropped and counted. So a peer
+that does not know the secret can neither feed the robot frames nor drive the muscles, not
+even with bytes it recorded.
 
-The link pings the bridge (a signed query, a signed answer) four times per `stale_after`:
-no answer to a ping sent within the last `stale_after` — the bridge stopped or froze, the
-network between went away or delays everything past `stale_after` — is the link lost,
-which the driver latches as the board's fault; so is the bridge's token going away.
-Bytes that stop coming are the driver's staleness, as on a serial port.
+The link pings the bridge (`signed.Pinger`) four times per `stale_after`: no answer to a
+ping sent within the last `stale_after` — the bridge stopped or froze, the network between
+went away or delays everything past `stale_after` — is the link lost, which the driver
+latches as the board's fault; so is the bridge's token going away. The bridge in turn
+writes to the board only what a session pinging it within `stale_after` sent. Bytes that
+stop coming are the driver's staleness, as on a serial port.
 """
 
 from __future__ import annotations
@@ -48,8 +50,6 @@ class ZenohLink:
         self._cond = threading.Condition()
         self._present = False
         self._gone: str | None = None
-        self._stop = threading.Event()
-        self._answered = time.monotonic()  # when the newest ping answered was sent
         z, keys = network.session, network.keys
         self._entities = [z.liveliness().declare_subscriber(
             keys.alive(f"{ALIVE}/{key}"), self._on_alive, history=True)]
@@ -78,8 +78,9 @@ class ZenohLink:
                                        congestion_control=zenoh.CongestionControl.DROP,
                                        priority=zenoh.Priority.REAL_TIME)
         self._entities.append(self._tx)
-        self._pinger = threading.Thread(target=self._ping, daemon=True, name=f"ping {key}")
-        self._pinger.start()
+        self._pinger = signed.Pinger(network, keys.board(key, "ping"), self.session.stream("ping"),
+                                     self.session.accepted, self.session.server_stream("pong"),
+                                     self.stale_after)
 
     def _on_alive(self, sample) -> None:
         with self._cond:
@@ -95,27 +96,6 @@ class ZenohLink:
             self._gone = self._gone or why
             self._cond.notify_all()
 
-    def _ping(self) -> None:
-        """Four pings per `stale_after`; the newest answered one's send time noted."""
-        key = self.network.keys.board(self.key, "ping")
-        stream, bridge = self.session.stream("ping"), self.session.server_stream("pong")
-        while not self._stop.wait(self.stale_after / 4):
-            sent = time.monotonic()
-            payload = sent.hex().encode()
-            try:
-                for reply in self.network.session.get(
-                        key, payload=payload, attachment=stream.seal(key, payload),
-                        timeout=self.stale_after):
-                    if reply.ok is None:
-                        continue
-                    data = bytes(reply.ok.payload.to_bytes())
-                    taken = self.session.accepted.take(key, data, reply.ok.attachment)
-                    if taken and taken[0] == bridge and data == payload:
-                        with self._cond:
-                            self._answered = max(self._answered, sent)
-            except Exception:  # the session closing
-                pass
-
     def _on_rx(self, sample) -> None:
         data = bytes(sample.payload.to_bytes())
         taken = self.session.accepted.take(self._rx_key, data, sample.attachment)
@@ -128,7 +108,7 @@ class ZenohLink:
 
     def _problem(self) -> str | None:
         """Why the link is lost (a gone bridge, pings unanswered), or None."""
-        silent = time.monotonic() - self._answered
+        silent = self._pinger.silent()
         if self._gone is None and silent > self.stale_after:
             self._gone = (f"the bridge of zenoh:{self.key} answered no ping for {silent:.2f} s "
                           f"(stale_after {self.stale_after} s): it froze, or the network "
@@ -164,7 +144,8 @@ class ZenohLink:
         return len(data)
 
     def close(self) -> None:
-        self._stop.set()
+        if hasattr(self, "_pinger"):
+            self._pinger.stop()
         for entity in self._entities:
             try:
                 entity.undeclare()
@@ -192,7 +173,11 @@ class BoardBridge:
         self._ping_key = keys.board(key, "ping")
         self.streams = {"rx": signed.Stream(network.secret),
                         "pong": signed.Stream(network.secret)}
-        self.server = signed.Server(network, keys.board(key), self.streams, ("tx", "ping"))
+        # one robot drives a board: a session opened ends the one before
+        self.server = signed.Server(network, keys.board(key), self.streams, ("tx", "ping"),
+                                    exclusive=True)
+        self._pinged: dict[bytes, float] = {}  # a session -> when it last pinged
+        self.write_failures = 0  # in a row
         z = network.session
         # the byte stream whole: a chunk dropped under congestion would be a broken frame
         # on the robot (a fault); blocking holds only this reader, and the robot's driver
@@ -201,7 +186,8 @@ class BoardBridge:
                                        congestion_control=zenoh.CongestionControl.BLOCK,
                                        priority=zenoh.Priority.REAL_TIME)
         self._entities = [self._rx, z.declare_subscriber(self._tx_key, self._on_tx),
-                          z.declare_queryable(self._ping_key, self._on_ping)]
+                          signed.answer_pings(network, self._ping_key, self.server.accepted,
+                                              self.streams["pong"], self._heard)]
         self._thread = threading.Thread(target=self._run, daemon=True, name=f"bridge {key}")
 
     def start(self, timeout: float = 5.0) -> "BoardBridge":
@@ -253,23 +239,27 @@ class BoardBridge:
             self._say("refused a message without a valid signature (is SW_ZENOH_SECRET the "
                       "robot's? or one played again); further ones are counted")
 
-    def _on_ping(self, query) -> None:
-        payload = bytes(query.payload.to_bytes()) if query.payload is not None else b""
-        if self.server.accepted.take(self._ping_key, payload, query.attachment) is None:
-            self._refused()
-            return
+    def _heard(self, ident: bytes) -> bool:
+        """A ping of a session: it is there (answered only while the port is open)."""
+        session = self.server.session_of(ident)
+        if session is None:
+            return False
         with self._lock:
-            serving = self._serial is not None
-        if serving:  # no port: no answer, the robot finds the link lost
-            try:
-                query.reply(query.key_expr, payload, attachment=self.streams["pong"].seal(
-                    self._ping_key, payload))
-            except Exception:
-                pass
+            self._pinged[session] = time.monotonic()
+            return self._serial is not None
+
+    def _live(self, ident: bytes) -> bool:
+        """The session of `ident` is open and pinged within `stale_after`: a robot's link
+        that went away drives nothing, not even with bytes it sent before."""
+        session = self.server.session_of(ident)
+        with self._lock:
+            pinged = self._pinged.get(session) if session is not None else None
+        return pinged is not None and time.monotonic() - pinged <= self.network.stale_after
 
     def _on_tx(self, sample) -> None:
         data = bytes(sample.payload.to_bytes())
-        if self.server.accepted.take(self._tx_key, data, sample.attachment) is None:
+        taken = self.server.accepted.take(self._tx_key, data, sample.attachment)
+        if taken is None or not self._live(taken[0]):
             self._refused()
             return
         with self._lock:
@@ -278,8 +268,11 @@ class BoardBridge:
             return  # the port is away: the robot's driver is in fault already
         try:
             link.write(data)
-        except (serial.SerialException, OSError):
-            pass  # the reader finds the port gone and drops the token
+            self.write_failures = 0
+        except (serial.SerialException, OSError) as err:
+            self.write_failures += 1
+            if self.write_failures >= 3:  # commands not reaching the board: the robot stops
+                self._drop(f"{self.write_failures} writes failed ({err})")
 
     def _run(self) -> None:
         while not self._stop.is_set():

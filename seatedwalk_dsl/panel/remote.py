@@ -10,10 +10,11 @@ carries the page and its description.
 On the operator's machine, `RemoteOperator` is what the page's server (`web.make_app`)
 talks to: the description and the latest view from the robot (only views signed in the
 robot's stream), and `submit`, which sends the page's message in the signed session
-(`runtime.remote.Commander`: in order, the e-stop at once, heartbeats meanwhile) and
+(`runtime.remote.Commander`: in order, the e-stop at once, the robot's pings answered) and
 answers with the robot's verdict. It also holds the liveliness token
 `sw/<robot>/alive/operator/<id>`: the robot stops safely when this side goes away while it
-runs, at once when the session closes and within `stale_after` when its heartbeats stop.
+runs, at once when the session closes and within `stale_after` when it stops answering
+the robot's pings.
 """
 
 from __future__ import annotations
@@ -90,16 +91,15 @@ class RemoteOperator:
             z.liveliness().declare_token(keys.alive(f"operator/{self.id}"))]
 
     def _connect(self, make, wait, stop, timeout):
+        from ..runtime.remote import NotServed
         from ..runtime.signed import Refused
 
         deadline = None if wait is None else time.monotonic() + wait
         why = "nobody answered"
         while True:
-            try:
-                commander = make(self.network, self.id, timeout)
-                if "panel" in commander.hello:
-                    return commander
-                commander.close()
+            try:  # a session only with a robot that teaches over Zenoh
+                return make(self.network, self.id, timeout, want=lambda h: "panel" in h)
+            except NotServed:
                 why = "the robot answered, but teaches with no --panel zenoh"
             except Refused as err:
                 why = str(err).partition(": ")[2] or str(err)
