@@ -11,7 +11,7 @@ Every key is under `sw/<robot>/`, `<robot>` the robot description's name:
     sw/<robot>/command          queryable: e-stop and teaching commands (JSON), answered;
                                 `.../command/hello`, `.../command/open`: the sessions' handshake
     sw/<robot>/estop            the e-stop, also as a put (signed)
-    sw/<robot>/heartbeat        a remote operator's heartbeats (signed)
+    sw/<robot>/operators/<S>/ping  a remote operator's session, pinged by the robot (signed)
     sw/<robot>/panel/view       with `--panel zenoh`: the panel's view, ten times a second
     sw/<robot>/boards/<KEY>/rx  a bridged board's bytes, as its serial port gave them
     sw/<robot>/boards/<KEY>/tx  bytes for a bridged board's serial port
@@ -24,8 +24,8 @@ Sessions are peers (or clients of a router), multicast scouting off (nothing is 
 was not named), with the transport's lease half the robot's `stale_after`: a session's
 liveliness tokens are gone soon after it closes or falls silent. Safety does not rest on
 that (a token can be held by anyone): what can move the robot travels in signed sessions
-(runtime/signed.py), and a remote operator's heartbeats and a bridge's answers to pings,
-signed too, are what is held to `stale_after`.
+(runtime/signed.py), and the answers to its pings, signed too, of a remote operator and of
+a bridge are what is held to `stale_after`.
 """
 
 from __future__ import annotations

@@ -55,7 +55,7 @@ def mac(secret: bytes, *parts: bytes) -> bytes:
 
 
 def derived(session: bytes, purpose: str) -> bytes:
-    """The id of a session's stream for one purpose (commands, heartbeats, a board's bytes):
+    """The id of a session's stream for one purpose (commands, pings, a board's bytes):
     each its own counter, so messages on different keys never overtake one another's."""
     return hashlib.sha256(session + purpose.encode()).digest()[:ID]
 

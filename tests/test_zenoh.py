@@ -260,9 +260,9 @@ LOSSES = {
     "killed": (signal.SIGKILL, 0.5, False),
     # silent (a pulled cable, a frozen machine): the lease (half of stale_after) ends it
     "frozen": (signal.SIGSTOP, 0.5, False),
-    # silent, and its Zenoh lease the default 10 s: its heartbeats stop, which is enough
+    # silent, and its Zenoh lease the default 10 s: it stops answering pings, enough
     "frozen, a long lease": (signal.SIGSTOP, 20.0, False),
-    # killed while a peer without the secret holds the same token: heartbeats again
+    # killed while a peer without the secret holds the same token: the pings again
     "killed, its token held by another": (signal.SIGKILL, 20.0, True),
 }
 
