@@ -29,9 +29,9 @@ PARSER_AND_CHECKER = {"syntax", "lalr", "grammars", "nodes", "lower", "exits", "
 TOP = {"commands", "panel", "logs", "report", "plots", "transitions", "extraction", "navigation",
        "__main__"}
 # what drives or is a robot: protocols, clock, data files, backends, boards, and the network
-# that bridged boards are reached over
+# that bridged boards are reached over (its signed sessions)
 DRIVERS = {"runtime.protocols", "runtime.clock", "runtime.params", "runtime.backends",
-           "runtime.boards", "runtime.network"}
+           "runtime.boards", "runtime.network", "runtime.signed"}
 
 
 def _module(path: Path) -> str:

@@ -218,4 +218,6 @@ class HardwareBackend:
 
     def close(self) -> None:
         for board in self.boards:
+            board.stop()  # every reader asked at once, then each waited for
+        for board in self.boards:
             board.close()

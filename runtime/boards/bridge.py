@@ -14,7 +14,7 @@ message without a valid signature, or one played again, is dropped and counted. 
 that does not know the secret can neither feed the robot frames nor drive the muscles, not
 even with bytes it recorded.
 
-The link pings the bridge (`signed.Pinger`) four times per `stale_after`: no answer to a
+The link pings the bridge (`Pinger`) four times per `stale_after`: no answer to a
 ping sent within the last `stale_after` — the bridge stopped or froze, the network between
 went away or delays everything past `stale_after` — is the link lost, which the driver
 latches as the board's fault; so is the bridge's token going away. The bridge in turn
@@ -30,7 +30,7 @@ import time
 import serial
 import zenoh
 
-from .. import signed
+from ..signed import Pinger, Refused, Server, Stream, answer_pings, connect
 from ..network import Network
 
 ALIVE = "board"
@@ -63,9 +63,9 @@ class ZenohLink:
                 raise OSError(f"no bridge serves zenoh:{key} (is `sw bridge` running beside "
                               "the board, on the same Zenoh network?)")
             try:
-                self.session = signed.connect(network, keys.board(key), "robot",
+                self.session = connect(network, keys.board(key), "robot",
                                               max(0.1, deadline - time.monotonic()))
-            except signed.Refused as err:
+            except Refused as err:
                 raise OSError(f"the bridge of zenoh:{key}: {err}") from None
         except OSError:
             self.close()
@@ -78,7 +78,7 @@ class ZenohLink:
                                        congestion_control=zenoh.CongestionControl.DROP,
                                        priority=zenoh.Priority.REAL_TIME)
         self._entities.append(self._tx)
-        self._pinger = signed.Pinger(network, keys.board(key, "ping"), self.session.stream("ping"),
+        self._pinger = Pinger(network, keys.board(key, "ping"), self.session.stream("ping"),
                                      self.session.accepted, self.session.server_stream("pong"),
                                      self.stale_after)
 
@@ -171,11 +171,11 @@ class BoardBridge:
         keys = network.keys
         self._rx_key, self._tx_key = keys.board(key, "rx"), keys.board(key, "tx")
         self._ping_key = keys.board(key, "ping")
-        self.streams = {"rx": signed.Stream(network.secret),
-                        "pong": signed.Stream(network.secret)}
+        self.streams = {"rx": Stream(network.secret),
+                        "pong": Stream(network.secret)}
         # one robot drives a board: a session opened ends the one before
-        self.server = signed.Server(network, keys.board(key), self.streams, ("tx", "ping"),
-                                    exclusive=True)
+        self.server = Server(network, keys.board(key), self.streams, ("tx", "ping"),
+                             exclusive=True, on_open=self._opened)
         self._pinged: dict[bytes, float] = {}  # a session -> when it last pinged
         self.write_failures = 0  # in a row
         z = network.session
@@ -186,7 +186,7 @@ class BoardBridge:
                                        congestion_control=zenoh.CongestionControl.BLOCK,
                                        priority=zenoh.Priority.REAL_TIME)
         self._entities = [self._rx, z.declare_subscriber(self._tx_key, self._on_tx),
-                          signed.answer_pings(network, self._ping_key, self.server.accepted,
+                          answer_pings(network, self._ping_key, self.server.accepted,
                                               self.streams["pong"], self._heard)]
         self._thread = threading.Thread(target=self._run, daemon=True, name=f"bridge {key}")
 
@@ -238,6 +238,11 @@ class BoardBridge:
         if self.unsigned == 1:
             self._say("refused a message without a valid signature (is SW_ZENOH_SECRET the "
                       "robot's? or one played again); further ones are counted")
+
+    def _opened(self, session: bytes, who: str) -> None:
+        """A session opened is live from now, as if it had pinged."""
+        with self._lock:
+            self._pinged = {session: time.monotonic()}  # (the one before is over)
 
     def _heard(self, ident: bytes) -> bool:
         """A ping of a session: it is there (answered only while the port is open)."""

@@ -113,8 +113,12 @@ class SerialBoard(ABC):
     def version(self) -> str:
         return self.request(wire.GET_VERSION, answer=wire.VERSION).decode("ascii", "replace")
 
-    def close(self) -> None:
+    def stop(self) -> None:
+        """Ask the reader to end (`close` waits for it): several boards end together."""
         self._stop.set()
+
+    def close(self) -> None:
+        self.stop()
         self._thread.join(timeout=2)
         if self._serial is not None:
             self._serial.close()
