@@ -55,6 +55,7 @@ class RobotLink:
         self._estop: str | None = None
         self._lost: str | None = None
         self._pingers: dict[bytes, tuple[str, signed.Pinger]] = {}  # session -> operator
+        self._closed = False
         self._noted: set[str] = set()
         self._last: tuple | None = None  # `state_of` the latest record
         self._exit = None  # the exit the latest record took
@@ -129,11 +130,12 @@ class RobotLink:
                                 "motion": where[1], "state": where[2], "fault": fault})
 
     def close(self) -> None:
+        self.server.close()  # first: no session opens while the pings stop
         with self._lock:
+            self._closed = True
             pingers, self._pingers = list(self._pingers.values()), {}
         for _, pinger in pingers:
             pinger.stop()
-        self.server.close()
         for entity in (*self._entities, self._token, self._view, *self._pubs.values()):
             try:
                 entity.undeclare()
@@ -169,10 +171,12 @@ class RobotLink:
     def _opened(self, session: bytes, who: str) -> None:
         """A session opened: its operator is watched from now on (`who` is a plain name)."""
         keys = self.network.keys
-        pinger = signed.Pinger(self.network, keys.of(f"operators/{session.hex()}/ping"),
-                               self.streams["ping"], self.server.accepted,
-                               signed.derived(session, "pong"), self.stale_after)
         with self._lock:
+            if self._closed:
+                return
+            pinger = signed.Pinger(self.network, keys.of(f"operators/{session.hex()}/ping"),
+                                   self.streams["ping"], self.server.accepted,
+                                   signed.derived(session, "pong"), self.stale_after)
             self._pingers[session] = (who, pinger)
         self._note(f"opened:{who}", f"zenoh: remote operator {who} connected")
 

@@ -19,7 +19,8 @@ robot's command, a bridge), under the server's key `BASE`:
     server -> client   reply              "opened", tagged with S
 
 A hello that is not tagged is answered with a refusal and costs the server nothing kept; a
-nonce is taken once; a hello not opened within `PENDING_S` is forgotten. The client then
+nonce is taken once, ever (a recorded hello played again is not answered); a hello not
+opened within `PENDING_S` is forgotten. The client then
 sends in streams derived from S (`Session.stream(purpose)`); it takes the server's own
 streams (`streams`) from the counters it was told.
 
@@ -135,7 +136,9 @@ class Server:
         self.sessions: dict[bytes, str] = {}  # session id -> the client's name
         self._of: dict[bytes, bytes] = {}  # a purpose's stream id -> its session id
         self._pending: dict[bytes, tuple[bytes, float]] = {}
-        self._nonces: dict[bytes, float] = {}  # taken within PENDING_S: a nonce once
+        # every tagged nonce ever taken: a hello is answered once (only a holder of the
+        # secret makes new ones, so this grows with legitimate traffic alone)
+        self._nonces: set[bytes] = set()
         self._lock = threading.Lock()
         z = network.session
         self._queryables = [z.declare_queryable(f"{base}/hello", self._hello),
@@ -170,14 +173,17 @@ class Server:
         now = time.monotonic()
         with self._lock:
             self._pending = {s: p for s, p in self._pending.items() if now - p[1] < PENDING_S}
-            self._nonces = {n: t for n, t in self._nonces.items() if now - t < PENDING_S}
             if nonce in self._nonces or len(self._pending) >= MAX_PENDING:
                 return  # a hello played again, or too many at once: no answer
-            self._nonces[nonce] = now
+            self._nonces.add(nonce)
             self._pending[session] = (nonce, now)
+        try:
+            extra = self.extra()
+        except Exception:  # (the server's own: a hello is answered all the same)
+            extra = {}
         body = json.dumps({"session": session.hex(),
                            "streams": {n: [s.id.hex(), s.count] for n, s in self.streams.items()},
-                           **self.extra()}).encode()
+                           **extra}).encode()
         try:
             query.reply(query.key_expr, body, attachment=mac(secret, b"hello", base, nonce, body))
         except Exception:
@@ -205,7 +211,10 @@ class Server:
         for purpose in self.purposes:
             self.accepted.know(derived(session, purpose))
         if self.on_open is not None:
-            self.on_open(session, who)
+            try:
+                self.on_open(session, who)
+            except Exception:  # never raise into Zenoh's thread
+                pass
         try:
             query.reply(query.key_expr, b"opened", attachment=mac(
                 self.network.secret, b"opened", self.base.encode(), session))
@@ -335,7 +344,7 @@ class Pinger:
             if taken is None or taken[0] != self.peer:
                 return
             sent = float.fromhex(data.decode("ascii"))
-        except (ValueError, UnicodeDecodeError):
+        except (ValueError, UnicodeDecodeError, OverflowError):
             return
         with self._lock:
             self.answered = max(self.answered, sent)
@@ -346,6 +355,8 @@ class Pinger:
 
     def stop(self) -> None:
         self._stop.set()
+        if self._thread is not threading.current_thread():
+            self._thread.join(timeout=1)
 
 
 def answer_pings(network, key: str, accepted: Accepted, stream: Stream, heard=None):

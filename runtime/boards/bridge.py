@@ -64,23 +64,30 @@ class ZenohLink:
                               "the board, on the same Zenoh network?)")
             try:
                 self.session = connect(network, keys.board(key), "robot",
-                                              max(0.1, deadline - time.monotonic()))
+                                       max(0.1, deadline - time.monotonic()))
             except Refused as err:
                 raise OSError(f"the bridge of zenoh:{key}: {err}") from None
-        except OSError:
+            theirs = self.session.hello.get("stale_after")
+            if theirs != self.stale_after:
+                raise OSError(f"the bridge of zenoh:{key} holds the robot to stale_after "
+                              f"{theirs} s, this robot's is {self.stale_after} s: give `sw "
+                              "bridge --robot-description` this robot's description")
+            self._rx_key, self._tx_key = keys.board(key, "rx"), keys.board(key, "tx")
+            self._entities.append(z.declare_subscriber(self._rx_key, self._on_rx))
+            # a command is one whole frame a put: under congestion it is dropped whole (the
+            # next tick sends the next), never blocking the engine's tick
+            self._tx = z.declare_publisher(self._tx_key,
+                                           congestion_control=zenoh.CongestionControl.DROP,
+                                           priority=zenoh.Priority.REAL_TIME)
+            self._entities.append(self._tx)
+        except Exception as err:  # nothing half-made is left behind
             self.close()
-            raise
-        self._rx_key, self._tx_key = keys.board(key, "rx"), keys.board(key, "tx")
-        self._entities += [z.declare_subscriber(self._rx_key, self._on_rx)]
-        # a command is one whole frame a put: under congestion it is dropped whole (the
-        # next tick sends the next), never blocking the engine's tick
-        self._tx = z.declare_publisher(self._tx_key,
-                                       congestion_control=zenoh.CongestionControl.DROP,
-                                       priority=zenoh.Priority.REAL_TIME)
-        self._entities.append(self._tx)
+            if isinstance(err, OSError):
+                raise
+            raise OSError(f"zenoh:{key}: {err}") from None
         self._pinger = Pinger(network, keys.board(key, "ping"), self.session.stream("ping"),
-                                     self.session.accepted, self.session.server_stream("pong"),
-                                     self.stale_after)
+                              self.session.accepted, self.session.server_stream("pong"),
+                              self.stale_after)
 
     def _on_alive(self, sample) -> None:
         with self._cond:
@@ -175,6 +182,7 @@ class BoardBridge:
                         "pong": Stream(network.secret)}
         # one robot drives a board: a session opened ends the one before
         self.server = Server(network, keys.board(key), self.streams, ("tx", "ping"),
+                             lambda: {"stale_after": network.stale_after},
                              exclusive=True, on_open=self._opened)
         self._pinged: dict[bytes, float] = {}  # a session -> when it last pinged
         self.write_failures = 0  # in a row
@@ -187,7 +195,7 @@ class BoardBridge:
                                        priority=zenoh.Priority.REAL_TIME)
         self._entities = [self._rx, z.declare_subscriber(self._tx_key, self._on_tx),
                           answer_pings(network, self._ping_key, self.server.accepted,
-                                              self.streams["pong"], self._heard)]
+                                       self.streams["pong"], self._heard)]
         self._thread = threading.Thread(target=self._run, daemon=True, name=f"bridge {key}")
 
     def start(self, timeout: float = 5.0) -> "BoardBridge":
