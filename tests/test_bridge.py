@@ -168,7 +168,7 @@ def _link_or_none(network):
     try:
         return ZenohLink(network, "fsr")
     except OSError as err:
-        if "not signed" in str(err):
+        if "not signed" in str(err) or "stale_after" in str(err):
             raise
         return None
 
@@ -384,3 +384,18 @@ def test_a_robot_with_another_secret_says_so_before_anything_moves(bridged):
     assert stop(proc, 60) == 2
     assert "not signed with this SW_ZENOH_SECRET" in said(proc)
     assert not (bridged.tmp / "x.jsonl").exists()
+
+
+def test_a_bridge_for_another_stale_after_is_refused_by_name(networks, pty_pair, monkeypatch):
+    boards, _ = networks
+    _, port = pty_pair
+    bridge = BoardBridge(boards, "fsr", port, 115200).start()
+    other = Network(Endpoints(connect=(boards.endpoints.listen[0],)), "musashi_olegs",
+                    stale_after=0.3)
+    try:
+        with pytest.raises(OSError, match=r"holds the robot to stale_after 0.5 s, this robot's "
+                                          r"is 0.3 s"):
+            wait_until(lambda: _link_or_none(other), 10, "an answer from the bridge")
+    finally:
+        other.close()
+        bridge.close()
