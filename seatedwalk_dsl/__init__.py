@@ -39,6 +39,10 @@ def main() -> int:
 
     os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     gc.set_threshold(100_000, 50, 100)
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        # started in the background by a shell, which ignores SIGINT for it: an interrupt
+        # sent all the same (`kill -INT`) still stops `sw`, as a run's e-stop always has
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     held: list[int] = []
     previous = signal.signal(signal.SIGINT, lambda signum, frame: held.append(signum))
     try:

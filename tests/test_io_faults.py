@@ -129,10 +129,14 @@ def test_sighup_is_an_estop(tmp_path):
     assert read_log(log)[2] == result
 
 
+@pytest.mark.parametrize("inherited", ["default", "ignored"])
 @pytest.mark.slow
-def test_ctrl_c_while_loading_exits_quietly(tmp_path):
+def test_ctrl_c_while_loading_exits_quietly(tmp_path, inherited):
     """Ctrl-C at any moment of start-up: exit 130 (or killed before Python could catch
-    it), never a traceback."""
+    it), never a traceback; also for `sw` started in the background by a shell, which
+    starts it with SIGINT ignored (`ignored`)."""
+    ignore = (lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if inherited == "ignored" \
+        else None
     # the interpreter itself starts first (a Ctrl-C inside Python's own start-up is
     # Python's to report); then `sw` as its entry point runs it, and the signal comes
     # while its modules load
@@ -140,7 +144,7 @@ def test_ctrl_c_while_loading_exits_quietly(tmp_path):
              "print('ready', flush=True); sys.exit(seatedwalk_dsl.main())")
     for delay in (0.005, 0.01, 0.03, 0.06, 0.1, 0.15, 0.2, 0.3):
         proc = subprocess.Popen([sys.executable, "-c", start, *RUN, "--realtime",
-                                 "--log", str(tmp_path / "c.jsonl")],
+                                 "--log", str(tmp_path / "c.jsonl")], preexec_fn=ignore,
                                 cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         assert proc.stdout.readline() == b"ready\n"
         time.sleep(delay)
