@@ -142,7 +142,9 @@ def test_ctrl_c_while_loading_exits_quietly(tmp_path, inherited):
     # while its modules load
     start = ("import sys, seatedwalk_dsl; sys.argv = ['sw', *sys.argv[1:]]; "
              "print('ready', flush=True); sys.exit(seatedwalk_dsl.main())")
-    for delay in (0.005, 0.01, 0.03, 0.06, 0.1, 0.15, 0.2, 0.3):
+    # (ignored: a signal before `sw`'s own first line is lost, as for any program started so)
+    delays = (0.005, 0.01) * (inherited == "default") + (0.03, 0.06, 0.1, 0.15, 0.2, 0.3)
+    for delay in delays:
         proc = subprocess.Popen([sys.executable, "-c", start, *RUN, "--realtime",
                                  "--log", str(tmp_path / "c.jsonl")], preexec_fn=ignore,
                                 cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
