@@ -88,7 +88,8 @@ class Keys:
         chunk(self.robot, "robot name")
 
     def of(self, name: str) -> str:
-        """`sw/<robot>/<name>`: run, telemetry, state, fault, summary, command, panel."""
+        """`sw/<robot>/<name>`: run, telemetry, state, fault, summary, command, estop, ...
+        (the module's docstring lists them)."""
         return f"sw/{self.robot}/{name}"
 
     @property
@@ -215,13 +216,6 @@ class Network:
         self.session = open_session(endpoints, stale_after / 2)
         self.endpoints = endpoints
         self._closed = False
-
-    def port(self, name: str, timeout: float = 0.02):
-        """The link of a `zenoh:KEY` port (a bridged board), for a board driver; OSError
-        while no bridge serves it."""
-        from .boards.bridge import ZenohLink
-
-        return ZenohLink(self, board_key(name.removeprefix("zenoh:")), timeout)
 
     def where(self) -> str:
         """Where the session is, for a person: its endpoints, and whether any peer was

@@ -7,8 +7,8 @@ first line describes the run (`{"run": ...}`), the last one, when the run ended
 by itself, sums it up (`{"summary": ...}`); every other line is a tick.
 
 The MCAP file (for Foxglove) is made from the JSON Lines log when the run ends,
-so a crash can never leave a half-written MCAP as the only copy. `write_mcap` hands it to
-`runtime/foxglove/` (imported only then): the robot in 3D, its pose and path, every
+so a crash can never leave a half-written MCAP as the only copy: `runtime/foxglove/`'s
+`write_mcap` makes it (imported only then): the robot in 3D, its pose and path, every
 sensor and joint plottable, the transitions and the thresholds, on Foxglove's own schemas,
 the same channels as the live view (`FoxgloveLive`); the raw tick records stay on
 `/seatedwalk/tick` (`TICK_SCHEMA`).
@@ -199,14 +199,3 @@ def read_log(path: Path) -> tuple[dict, list[dict], dict | None]:
         else:
             ticks.append(record)
     return run, ticks, summary
-
-
-def write_mcap(log: Path, out: Path) -> Path:
-    """The run as an MCAP file for Foxglove: `runtime/foxglove/`'s channels (the tick
-    records among them, on `/seatedwalk/tick`).
-
-    Written beside `out` and renamed over it when complete: a full disk leaves no
-    truncated MCAP behind (the JSON Lines log stays the record of truth)."""
-    from .foxglove import write_mcap as write_foxglove
-
-    return write_foxglove(log, out)

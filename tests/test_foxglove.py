@@ -26,7 +26,8 @@ from seatedwalk_dsl.commands import main
 from seatedwalk_dsl.kinematics import Model, links
 from seatedwalk_dsl.robot import builtin
 from seatedwalk_dsl.runtime import foxglove as fx
-from seatedwalk_dsl.runtime.telemetry import read_log, write_mcap
+from seatedwalk_dsl.runtime.foxglove import write_mcap
+from seatedwalk_dsl.runtime.telemetry import read_log
 
 FORWARD = str(MOTIONS / "move_forward.sw")
 PROTOBUF = {fx.SCENE: "foxglove.SceneUpdate", fx.TF: "foxglove.FrameTransforms",

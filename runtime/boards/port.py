@@ -147,7 +147,9 @@ class SerialBoard(ABC):
             if self.network is None:
                 raise OSError(f"{self.port}: a bridged board needs the command's Zenoh "
                               "session (--zenoh-connect or --zenoh-listen)")
-            return self.network.port(self.port)
+            from .bridge import ZenohLink  # (Zenoh loaded only for a bridged board)
+
+            return ZenohLink(self.network, self.port.removeprefix("zenoh:"))
         return serial.Serial(self.port, self.baud, timeout=0.02)
 
     def _run(self) -> None:

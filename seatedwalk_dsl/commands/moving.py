@@ -174,7 +174,7 @@ def write_mcap(command: str, log: Path, out: Path) -> None:
     the JSON Lines log is complete."""
     from ..paths import display_name
     from ..render import printable
-    from ..runtime.telemetry import write_mcap as write
+    from ..runtime.foxglove import write_mcap as write
 
     try:
         write(log, out)
