@@ -153,9 +153,6 @@ class RemoteOperator:
             return done
         return self.commander.submit(data)
 
-    def accept(self, raw: str) -> str | None:
-        return self.submit(raw).result()
-
     def close(self) -> None:
         for entity in self._entities:
             try:
