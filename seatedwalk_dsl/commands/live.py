@@ -51,9 +51,7 @@ def arguments(parser) -> None:
 
 
 def endpoints(args):
-    from ..runtime.network import Endpoints
-
-    from ..runtime.network import NetworkError
+    from ..runtime.network import Endpoints, NetworkError
 
     config = input_path("--zenoh-config", getattr(args, "zenoh_config", None))
     try:
